@@ -1,0 +1,102 @@
+"""Small helpers shared by the Fig. 7 blocks (scalar-generic, TemplateSystem friendly).
+
+Every block follows one pattern (DESIGN.md §3): a per-tick cache entry computes, from the current
+inputs and the previous discrete state, the new state and every output of this tick; output ports
+read that entry and the periodic discrete update stores it. A chain of blocks therefore adds no
+delay and the closed loop stays a difference equation.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import ValueProducer
+
+
+def ReadState(context, index) -> np.ndarray:
+    """Copy of the discrete state group ``index`` (works for float and AutoDiffXd)."""
+    return context.get_discrete_state(index).CopyToVector()
+
+
+def ReadInput(port, context) -> np.ndarray:
+    """Copy of a vector input's value as a 1-D array (float or object dtype)."""
+    return np.array(port.Eval(context), copy=True).reshape(-1)
+
+
+def DeclareTickCache(system, name: str, size: int, calc, T=float):
+    """Declares the per-tick cache entry holding a length-``size`` vector.
+
+    Args:
+        system: the LeafSystem_[T].
+        name: cache entry name.
+        size: number of scalars in the tick vector (new state and outputs, laid out by the block).
+        calc: ``calc(context) -> np.ndarray`` of length ``size``.
+        T: the scalar type (float or AutoDiffXd).
+
+    Returns:
+        The CacheEntry; ``entry.Eval(context)`` returns the tick vector.
+    """
+    dtype = float if T is float else object
+
+    def allocate():
+        return AbstractValue.Make(np.zeros(size, dtype=dtype))
+
+    def calc_value(context, value):
+        result = np.asarray(calc(context)).reshape(-1)
+        if result.shape != (size,):
+            raise RuntimeError(f"{system.get_name()}: tick vector of size {result.shape}, "
+                               f"expected {size}")
+        value.set_value(result)
+
+    return system.DeclareCacheEntry(
+        name, ValueProducer(allocate=allocate, calc=calc_value),
+        prerequisites_of_calc={system.all_input_ports_ticket(), system.xd_ticket(),
+                               system.all_parameters_ticket()})
+
+
+def DeclareTickOutput(system, name: str, tick, start: int, size: int):
+    """Declares a vector output port reading ``tick[start:start + size]``."""
+    stop = start + size
+
+    def calc(context, output):
+        output.SetFromVector(tick.Eval(context)[start:stop])
+
+    return system.DeclareVectorOutputPort(name, size, calc,
+                                          prerequisites_of_calc={tick.ticket()})
+
+
+def DeclareTickUpdate(system, period_s: float, tick, state_index, start: int, size: int):
+    """Declares the periodic update that stores ``tick[start:start + size]`` as the new state."""
+    stop = start + size
+
+    def update(context, discrete_state):
+        discrete_state.get_mutable_vector(state_index).SetFromVector(
+            tick.Eval(context)[start:stop])
+
+    system.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, update)
+
+
+def CheckPeriod(period_s) -> float:
+    """Validates a control period (s): finite and > 0."""
+    try:
+        value = float(period_s)
+    except (TypeError, ValueError):
+        raise ValueError(f"period_s = {period_s!r}: must be a number of seconds > 0") from None
+    if not np.isfinite(value) or value <= 0.0:
+        raise ValueError(f"period_s = {period_s}: accepted range (0, inf) s")
+    return value
+
+
+def CheckPair(name: str, value, positive: bool = False, nonnegative: bool = False) -> list:
+    """Validates a per-axis ``[x, y]`` parameter; returns it as a list of two floats."""
+    try:
+        arr = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} = {value!r}: must be a list [x, y] of two numbers") from None
+    if arr.shape != (2,) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} = {value!r}: must be a list [x, y] of two finite numbers")
+    if positive and np.any(arr <= 0):
+        raise ValueError(f"{name} = {value!r}: accepted range (0, inf) for each axis")
+    if nonnegative and np.any(arr < 0):
+        raise ValueError(f"{name} = {value!r}: accepted range [0, inf) for each axis")
+    return [float(arr[0]), float(arr[1])]

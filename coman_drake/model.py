@@ -1,0 +1,188 @@
+"""The COMAN lower-body model: file locations, names, the robot-only plant and the standing pose.
+
+Frames and names follow DESIGN.md §2 and §4: body ``waist`` (floating base, frame ``imu`` on it),
+frames ``l_sole``/``r_sole`` (sole plane under each ankle, x forward, z up) and ``l_ft``/``r_ft``
+(F/T sensor origins, 0.065 m below each ankle axis), and the 12 leg joints named as in
+``coman_facts.md`` §1. Every 2-vector of angles is ``[about x, about y]`` in rad.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib.resources
+from pathlib import Path
+
+import numpy as np
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import JointIndex
+
+#: The 12 leg joints in the plant's actuator order (left leg then right; coman_facts.md §1 order).
+LEG_JOINT_SUFFIXES = ("HipSag", "HipLat", "HipYaw", "KneeSag", "AnkLat", "AnkSag")
+LEG_JOINT_NAMES = tuple(f"{s}{j}" for s in ("L", "R") for j in LEG_JOINT_SUFFIXES)
+#: Compliant (SEA) joints: hip, knee and ankle pitch (coman_facts.md §3, RBT).
+COMPLIANT_JOINT_NAMES = tuple(n for n in LEG_JOINT_NAMES if n.endswith("Sag"))
+NUM_LEG_JOINTS = 12
+PLATFORM_JOINT_NAMES = ("platform_roll", "platform_pitch")
+
+ANKLE_TO_SOLE_M = 0.09  # coman_facts.md §1 (URDF r_sole_joint)
+ANKLE_TO_FT_M = 0.065  # coman_facts.md §4 (URDF l/r_leg_ft)
+HIP_HALF_SPACING_M = 0.0726  # coman_facts.md §1 [D]
+#: Sole extent in the sole frame (coman_facts.md §1 "recommended foot").
+SOLE_X_RANGE_M = (-0.06, 0.13)
+SOLE_Y_RANGE_M = (-0.05, 0.05)
+
+
+def ModelsDirectory() -> Path:
+    """Returns the directory that holds the URDF files (installed or source checkout)."""
+    try:
+        path = Path(str(importlib.resources.files("coman_drake.urdf")))
+        if (path / "coman_lower_body.urdf").exists():
+            return path
+    except (ModuleNotFoundError, TypeError):
+        pass
+    path = Path(__file__).resolve().parent.parent / "urdf"
+    if (path / "coman_lower_body.urdf").exists():
+        return path
+    raise FileNotFoundError("coman_drake cannot find its urdf/ directory")
+
+
+def ModelFile(name: str) -> str:
+    """Returns the absolute path of one of the model files in ``urdf/``."""
+    path = ModelsDirectory() / name
+    if not path.exists():
+        raise FileNotFoundError(f"no model file {name!r} in {ModelsDirectory()}")
+    return str(path)
+
+
+def AddComan(plant: MultibodyPlant, name: str = "coman"):
+    """Parses the COMAN lower body into ``plant`` (strict parsing); returns its model instance."""
+    parser = Parser(plant, name)
+    parser.SetStrictParsing()
+    (instance,) = parser.AddModels(ModelFile("coman_lower_body.urdf"))
+    return instance
+
+
+def LegJoints(plant: MultibodyPlant, instance=None):
+    """Returns the 12 leg joints of ``plant`` in actuator order."""
+    if instance is None:
+        return [plant.GetJointByName(n) for n in LEG_JOINT_NAMES]
+    return [plant.GetJointByName(n, instance) for n in LEG_JOINT_NAMES]
+
+
+def MakeComanPlant(time_step_s: float = 0.0) -> MultibodyPlant:
+    """Returns the finalised robot-only plant (floating ``waist``, no ground, no platform).
+
+    Used by the COM inverse kinematics and the analysis. Its positions are
+    ``[q_waist (quaternion wxyz, xyz; 7), q_legs (12, actuator order)]``.
+
+    Args:
+        time_step_s: plant time step in s (0 for a continuous plant).
+    """
+    if not time_step_s >= 0.0:
+        raise ValueError(f"time_step_s = {time_step_s}: must be >= 0")
+    plant = MultibodyPlant(time_step_s)
+    AddComan(plant)
+    plant.Finalize()
+    return plant
+
+
+@dataclasses.dataclass
+class StandingPose:
+    """The named standing pose: knees slightly bent, soles flat, COM over the Σ_B origin.
+
+    Attributes:
+        knee_rad: knee flexion (both legs), rad; hip and ankle pitch are solved so that the soles
+            stay parallel to the waist and the COM lies over the midpoint of the ankles.
+        hip_roll_rad: hip roll, rad (0: feet under the hips).
+    """
+
+    knee_rad: float = 0.4
+    hip_roll_rad: float = 0.0
+
+    def __post_init__(self):
+        if not 0.0 <= self.knee_rad <= 1.2:
+            raise ValueError(f"StandingPose.knee_rad = {self.knee_rad}: accepted range [0, 1.2] rad")
+        if not -0.2 <= self.hip_roll_rad <= 0.2:
+            raise ValueError(
+                f"StandingPose.hip_roll_rad = {self.hip_roll_rad}: accepted range [-0.2, 0.2] rad")
+
+
+def StandingJointPositions(plant: MultibodyPlant, pose: StandingPose = StandingPose()):
+    """Returns the 12 leg-joint angles of ``pose`` (actuator order), rad.
+
+    Solved on ``plant`` (a robot-only plant) by bisection on the hip/ankle split so that the COM's
+    x coordinate relative to the ankles' midpoint is zero with the soles parallel to the waist.
+    """
+    context = plant.CreateDefaultContext()
+    joints = LegJoints(plant)
+
+    def com_x(hip):
+        q = _leg_angles(hip, pose)
+        for j, qi in zip(joints, q):
+            j.set_angle(context, qi)
+        p_com = plant.CalcCenterOfMassPositionInWorld(context)
+        p_l = plant.GetFrameByName("l_sole").CalcPoseInWorld(context).translation()
+        p_r = plant.GetFrameByName("r_sole").CalcPoseInWorld(context).translation()
+        return p_com[0] - 0.5 * (p_l[0] + p_r[0])
+
+    lo, hi = -pose.knee_rad, 0.0
+    f_lo, f_hi = com_x(lo), com_x(hi)
+    if f_lo * f_hi > 0:
+        raise ValueError(f"StandingPose(knee_rad={pose.knee_rad}): no hip angle puts the COM over "
+                         "the ankles")
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        f_mid = com_x(mid)
+        if f_mid * f_lo > 0:
+            lo, f_lo = mid, f_mid
+        else:
+            hi = mid
+    return _leg_angles(0.5 * (lo + hi), pose)
+
+
+def _leg_angles(hip_pitch, pose):
+    ankle = -(hip_pitch + pose.knee_rad)  # soles parallel to the waist (pitch angles add to 0)
+    one = [hip_pitch, pose.hip_roll_rad, 0.0, pose.knee_rad, -pose.hip_roll_rad, ankle]
+    other = [hip_pitch, -pose.hip_roll_rad, 0.0, pose.knee_rad, pose.hip_roll_rad, ankle]
+    return np.array(one + other)
+
+
+def SetStandingState(plant: MultibodyPlant, context, q_legs, X_WSupport: RigidTransform,
+                     instance=None):
+    """Places the robot with joint angles ``q_legs`` so that its soles lie flat at ``X_WSupport``.
+
+    ``X_WSupport`` is the pose of Σ_B (midpoint of the ankles' sole projections; z normal to the
+    support). The waist is oriented like Σ_B; all velocities are zeroed.
+    """
+    waist = plant.GetBodyByName("waist", instance) if instance is not None else \
+        plant.GetBodyByName("waist")
+    joints = LegJoints(plant, instance)
+    for j, qi in zip(joints, q_legs):
+        j.set_angle(context, qi)
+    plant.SetFreeBodyPose(context, waist, RigidTransform())
+    get = (lambda n: plant.GetFrameByName(n, instance)) if instance is not None else \
+        plant.GetFrameByName
+    p_l = get("l_sole").CalcPoseInWorld(context).translation()
+    p_r = get("r_sole").CalcPoseInWorld(context).translation()
+    p_WaistB = 0.5 * (p_l + p_r)  # Σ_B origin seen from the waist (waist at identity)
+    X_BWaist = RigidTransform(RotationMatrix(), -p_WaistB)
+    plant.SetFreeBodyPose(context, waist, X_WSupport @ X_BWaist)
+    plant.SetVelocities(context, instance, np.zeros(plant.num_velocities(instance))) \
+        if instance is not None else plant.SetVelocities(context, np.zeros(plant.num_velocities()))
+
+
+def JointIndices(plant: MultibodyPlant, instance=None):
+    """Returns the position and velocity start indices of the 12 leg joints (actuator order)."""
+    joints = LegJoints(plant, instance)
+    return (np.array([j.position_start() for j in joints]),
+            np.array([j.velocity_start() for j in joints]))
+
+
+__all__ = [
+    "ANKLE_TO_FT_M", "ANKLE_TO_SOLE_M", "AddComan", "COMPLIANT_JOINT_NAMES", "JointIndex",
+    "JointIndices", "LEG_JOINT_NAMES", "LegJoints", "MakeComanPlant", "ModelFile",
+    "ModelsDirectory", "NUM_LEG_JOINTS", "PLATFORM_JOINT_NAMES", "SOLE_X_RANGE_M",
+    "SOLE_Y_RANGE_M", "SetStandingState", "StandingJointPositions", "StandingPose",
+]
