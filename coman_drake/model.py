@@ -6,7 +6,6 @@ frames ``l_sole``/``r_sole`` (sole plane under each ankle, x forward, z up) and 
 ``coman_facts.md`` §1. Every 2-vector of angles is ``[about x, about y]`` in rad.
 """
 
-from __future__ import annotations
 
 import dataclasses
 import importlib.resources
@@ -58,9 +57,10 @@ def ModelFile(name: str) -> str:
 
 def AddComan(plant: MultibodyPlant, name: str = "coman"):
     """Parses the COMAN lower body into ``plant`` (strict parsing); returns its model instance."""
-    parser = Parser(plant, name)
+    parser = Parser(plant)
     parser.SetStrictParsing()
     (instance,) = parser.AddModels(ModelFile("coman_lower_body.urdf"))
+    plant.RenameModelInstance(instance, name)
     return instance
 
 

@@ -1,0 +1,321 @@
+"""The admittance controller of Fig. 7: foot wrenches -> pendulum reference θ_d -> COM reference.
+
+Paper (Li et al., Auton. Robots 2016), Section 2.1 and 2.3: the robot is a 1-DOF inverted pendulum
+about each axis of Σ_B (eq. 1); the controller chooses the motor reference θ_d so that gravity and
+the physical spring-damper (K_s, B) add up to a desired spring-damper (K_d, B_d) about the
+equilibrium q0 (eq. 4), using the resultant ground torque of both feet (eq. 24) as the measurement
+of the spring torque (eqs. 6-7). θ_d is turned into a Cartesian COM reference by eq. 25.
+
+Sign conventions (DESIGN.md §2, paper eqs. 2, 6, 25). A positive angle about y leans the COM
+forward (x_d = z_d·tan θ_y > 0), a positive angle about x leans it to the right (y_d = −z_d·tan θ_x
+< 0); gravity then pushes the lean further (τ_g = m g l sin(q + α) > 0, eq. 2). The measured torque
+τ (eq. 24) is the moment about the Σ_B origin of the wrench the ground exerts on the robot. In the
+pendulum model of Fig. 2 that is the torque the spring applies to the link, τ = K_s(θ_d − q) =
+−K_s θ_s (eq. 6), so q = θ_d − τ/K_s (eq. 7). Example: standing still with the COM 5 cm ahead of
+the origin, the COP is 5 cm ahead too, f = (0, 0, m g) there, and (r × f)_y = r_z f_x − r_x f_z =
+−0.05 m g < 0: τ_y < 0 while q_y > 0 — the spring holds gravity, and q = θ_d − τ/K_s > θ_d (the
+link sags forward beyond its reference).
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import math
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from coman_drake._systems import (
+    CheckPair,
+    CheckPeriod,
+    DeclareTickCache,
+    DeclareTickOutput,
+    DeclareTickUpdate,
+    ReadInput,
+    ReadState,
+)
+
+#: Accepted values of ``AdmittanceParams.discretization``.
+DISCRETIZATIONS = ("consistent", "paper")
+
+# Lower-body model used for the pendulum (coman_facts.md §2 "+ DWL + DWS" total, §6 "suggested
+# lumped model": legs + pelvis + waist modules, 15.95 kg, COM ≈ 0.35 m above the Σ_B origin).
+LOWER_BODY_MASS_KG = 15.95
+LOWER_BODY_COM_HEIGHT_M = 0.35
+
+
+@dataclasses.dataclass
+class AdmittanceParams:
+    """Parameters of the admittance controller (paper eqs. 10-13; per-axis values are [x, y]).
+
+    Attributes:
+        desired_stiffness: K_d, desired spring about x and y, N·m/rad (> 0). Default: the standing
+            gains of Section 3.
+        desired_damping: B_d, desired damper about x and y, N·m·s/rad (>= 0). Default: Section 3.
+        physical_stiffness: K_s, identified stiffness about the Σ_B origin, N·m/rad (> 0).
+            Default: Fig. 3(a).
+        physical_damping: B, identified viscous coefficient, N·m·s/rad (>= 0). Default: Fig. 3(b).
+        mass_kg: m, pendulum mass, kg (> 0). Default: the lower-body model (coman_facts.md §2, §6).
+        length_m: l, pivot-to-COM length, m (> 0). Default: the lower-body model (coman_facts.md
+            §6).
+        gravity_mps2: g, m/s² (>= 0).
+        elastic: True: A of eq. (11) (series-elastic robot); False: eq. (12), the rigid variant
+            (K_s → ∞), which ignores ``discretization``.
+        enabled: False holds θ_d = q0 every tick (no stabilisation, the baseline of Exp. II).
+        discretization: ``"consistent"`` (eq. 5 with q and q̇ estimated by eq. 7 against the
+            reference actually applied; DESIGN.md §3) or ``"paper"`` (eqs. 10-11 literally).
+    """
+
+    desired_stiffness: list[float] = dataclasses.field(default_factory=lambda: [225.0, 110.0])
+    desired_damping: list[float] = dataclasses.field(default_factory=lambda: [135.0, 50.0])
+    physical_stiffness: list[float] = dataclasses.field(default_factory=lambda: [2822.0, 217.0])
+    physical_damping: list[float] = dataclasses.field(default_factory=lambda: [47.0, 3.5])
+    mass_kg: float = LOWER_BODY_MASS_KG
+    length_m: float = LOWER_BODY_COM_HEIGHT_M
+    gravity_mps2: float = 9.81
+    elastic: bool = True
+    enabled: bool = True
+    discretization: str = "consistent"
+
+    def __post_init__(self):
+        self.Validate()
+
+    def Validate(self):
+        """Checks every field (raises ValueError naming the field and its accepted range).
+
+        Called by ``__post_init__`` and again by the controller, since loaders such as
+        ``yaml_load_typed`` assign fields after construction.
+        """
+        name = type(self).__name__
+        self.desired_stiffness = CheckPair(f"{name}.desired_stiffness", self.desired_stiffness,
+                                           positive=True)
+        self.desired_damping = CheckPair(f"{name}.desired_damping", self.desired_damping,
+                                         nonnegative=True)
+        self.physical_stiffness = CheckPair(f"{name}.physical_stiffness",
+                                            self.physical_stiffness, positive=True)
+        self.physical_damping = CheckPair(f"{name}.physical_damping", self.physical_damping,
+                                          nonnegative=True)
+        for field, lower_open in (("mass_kg", True), ("length_m", True), ("gravity_mps2", False)):
+            value = getattr(self, field)
+            bound = "(0, inf)" if lower_open else "[0, inf)"
+            try:
+                number = float(value)
+            except (TypeError, ValueError):
+                raise ValueError(f"{name}.{field} = {value!r}: must be a number in {bound}") \
+                    from None
+            if isinstance(value, bool) or not math.isfinite(number) or number < 0.0 or (
+                    lower_open and number == 0.0):
+                raise ValueError(f"{name}.{field} = {value!r}: accepted range {bound}")
+            setattr(self, field, number)
+        for field in ("elastic", "enabled"):
+            value = getattr(self, field)
+            if not isinstance(value, (bool, np.bool_)):
+                raise ValueError(f"{name}.{field} = {value!r}: must be True or False")
+            setattr(self, field, bool(value))
+        if self.discretization not in DISCRETIZATIONS:
+            raise ValueError(f"{name}.discretization = {self.discretization!r}: accepted values "
+                             f"{', '.join(repr(d) for d in DISCRETIZATIONS)}")
+
+
+@TemplateSystem.define("AdmittanceController_")
+def AdmittanceController_(T):
+    """The admittance controller, templated on the scalar type T (float, AutoDiffXd)."""
+
+    class Impl(LeafSystem_[T]):
+        """Admittance control about x and y of Σ_B (paper eqs. 5, 7, 10-13, 24, 25).
+
+        Input ports:
+            equilibrium (2): q0, equilibrium of the pendulum [about x, about y], rad (eq. 20).
+            terrain_inclination (2): α for the gravity torque of eq. 13, rad.
+            wrench_l, wrench_r (6): [τx, τy, τz, fx, fy, fz] the ground exerts on the robot through
+                each foot, about the F/T sensor origin, expressed in Σ_B, N·m and N.
+            sensor_position_l, sensor_position_r (3): F/T sensor origins in Σ_B, m (r of eq. 24).
+
+        Output ports (values of the current tick):
+            pendulum_angle (2): θ_d, the reference angle of the pendulum, rad (eq. 10 or eq. 5).
+            com_position (3): COM reference p_BCom_B, m (eq. 25).
+            resultant_torque (2): τ, tangential resultant ground torque about the Σ_B origin,
+                N·m (eq. 24).
+
+        Discrete state (one group, updated every ``period_s``; see ``state_names()``):
+            θ_d(i−1) (2), τ(i−1) (2), q0(i−1) (2), then q̂(i−1) (2) for the consistent form only,
+            then a 0/1 flag ``initialised``. The default state has the flag at 0: on that first
+            tick the memories take the current inputs — τ(i−1) = τ(i), q0(i−1) = q0(i),
+            θ_d(i−1) = q0(i) and q̂(i−1) = q0(i) − τ(i)/K_s — so every backward difference is
+            zero and there is no start-up kick; the law then runs as on any other tick. For the
+            consistent form the first tick gives θ_d = q0 − (K_s − K_d)τ/K_s² − τ_g/K_s with
+            τ_g = m g l sin(q0 − τ/K_s + α); θ_d = q0 exactly when τ = 0 and q0 + α = 0.
+
+        The law per axis, given τ(i) from eq. 24 and T = ``period_s``:
+
+        - ``enabled=False``: θ_d(i) = q0(i).
+        - ``discretization="consistent"`` (default, elastic): q̂(i) = θ_d(i−1) − τ(i)/K_s (eq. 7
+          with the reference applied over the last period), q̂̇ = (q̂(i) − q̂(i−1))/T,
+          q̇0 = (q0(i) − q0(i−1))/T, τ_g = m g l sin(q̂(i) + α(i)) (eq. 13), and eq. 5:
+          θ_d(i) = (K_d/K_s) q0 + ((K_s − K_d)/K_s) q̂ + ((B_d − B)/K_s)(q̇0 − q̂̇) − τ_g/K_s.
+        - ``discretization="paper"`` (elastic): eqs. 10, 11 and 13 literally, with
+          τ̇ = (τ(i) − τ(i−1))/T and q̇0 = (q0(i) − q0(i−1))/T.
+        - ``elastic=False`` (rigid, eq. 12 in eq. 10): τ_g = m g l sin(θ_d(i−1) + α(i)), which is
+          eq. 13 in the limit K_s → ∞ that eq. 12 takes.
+
+        With constant inputs every form has the fixed point of eq. 4 with q = θ_d − τ/K_s (q = θ_d
+        for the rigid form): τ_g + K_s(θ_d − q) = K_d(q0 − q).
+
+        Args:
+            params: AdmittanceParams (validated again here).
+            period_s: control period T, s (the one periodic discrete update).
+        """
+
+        def _construct(self, params, period_s=0.001, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            if not isinstance(params, AdmittanceParams):
+                raise TypeError(f"params must be an AdmittanceParams, got {type(params).__name__}")
+            params = copy.deepcopy(params)
+            params.Validate()
+            period_s = CheckPeriod(period_s)
+            self._params = params
+            self._period_s = period_s
+
+            # The law's coefficients, per axis (plain floats).
+            p = params
+            self._Kd = tuple(p.desired_stiffness)
+            self._Bd = tuple(p.desired_damping)
+            self._Ks = tuple(p.physical_stiffness)
+            self._B = tuple(p.physical_damping)
+            self._mgl = p.mass_kg * p.gravity_mps2 * p.length_m
+            self._length_m = p.length_m
+            if not p.enabled:
+                self._form = "disabled"
+            elif not p.elastic:
+                self._form = "rigid"
+            else:
+                self._form = p.discretization
+            if self._form in ("paper", "rigid"):
+                for k in range(2):
+                    # Eq. 10 divides by K_d T + B_d − B.
+                    if not self._Kd[k] * period_s + self._Bd[k] - self._B[k] > 0.0:
+                        raise ValueError(
+                            f"AdmittanceParams.desired_damping = {p.desired_damping}: eq. (10) "
+                            f"needs desired_damping > physical_damping − desired_stiffness·"
+                            f"period_s on each axis (axis {'xy'[k]})")
+            self._has_qhat = self._form == "consistent"
+            self._state_names = (
+                "theta_d_x", "theta_d_y", "tau_prev_x", "tau_prev_y", "q0_prev_x", "q0_prev_y")
+            if self._has_qhat:
+                self._state_names += ("qhat_prev_x", "qhat_prev_y")
+            self._state_names += ("initialised",)
+            n = len(self._state_names)
+            self._num_states = n
+
+            if T is float:
+                self._sin, self._tan, self._sqrt = math.sin, math.tan, math.sqrt
+            else:
+                self._sin, self._tan, self._sqrt = np.sin, np.tan, np.sqrt
+
+            self._equilibrium = self.DeclareVectorInputPort("equilibrium", 2)
+            self._terrain_inclination = self.DeclareVectorInputPort("terrain_inclination", 2)
+            self._wrench_l = self.DeclareVectorInputPort("wrench_l", 6)
+            self._wrench_r = self.DeclareVectorInputPort("wrench_r", 6)
+            self._sensor_position_l = self.DeclareVectorInputPort("sensor_position_l", 3)
+            self._sensor_position_r = self.DeclareVectorInputPort("sensor_position_r", 3)
+
+            self._state_index = self.DeclareDiscreteState(n)
+            # Tick vector: [new state (n), com_position (3)].
+            self._tick = DeclareTickCache(self, "tick", n + 3, self._CalcTick, T)
+            self._pendulum_angle = DeclareTickOutput(self, "pendulum_angle", self._tick, 0, 2)
+            self._com_position = DeclareTickOutput(self, "com_position", self._tick, n, 3)
+            # τ(i) is stored as the next tick's τ(i−1): the output reads that slot.
+            self._resultant_torque = DeclareTickOutput(self, "resultant_torque", self._tick,
+                                                       2, 2)
+            DeclareTickUpdate(self, period_s, self._tick, self._state_index, 0, n)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._params, other._period_s, converter=converter)
+
+        def params(self) -> AdmittanceParams:
+            """A copy of the parameters."""
+            return copy.deepcopy(self._params)
+
+        def period_s(self) -> float:
+            """The control period, s."""
+            return self._period_s
+
+        def state_names(self) -> tuple:
+            """Names of the discrete state entries, in order."""
+            return self._state_names
+
+        def _CalcTick(self, context):
+            x = ReadState(context, self._state_index).tolist()
+            q0 = ReadInput(self._equilibrium, context).tolist()
+            alpha = ReadInput(self._terrain_inclination, context).tolist()
+            w_l = ReadInput(self._wrench_l, context).tolist()
+            w_r = ReadInput(self._wrench_r, context).tolist()
+            r_l = ReadInput(self._sensor_position_l, context).tolist()
+            r_r = ReadInput(self._sensor_position_r, context).tolist()
+
+            # Eq. 24: τ_{x,y} = (τ_l + τ_r + r_l × f_l + r_r × f_r)_{x,y}, f = w[3:6].
+            tau = [w_l[0] + w_r[0] + (r_l[1] * w_l[5] - r_l[2] * w_l[4])
+                   + (r_r[1] * w_r[5] - r_r[2] * w_r[4]),
+                   w_l[1] + w_r[1] + (r_l[2] * w_l[3] - r_l[0] * w_l[5])
+                   + (r_r[2] * w_r[3] - r_r[0] * w_r[5])]
+
+            initialised = x[-1] > 0.5  # a 0/1 flag; its derivative is zero either way
+            form = self._form
+            inv_T = 1.0 / self._period_s
+            sin = self._sin
+            theta = [None, None]
+            qhat = [None, None]
+            for k in range(2):
+                if initialised:
+                    theta_prev, tau_prev, q0_prev = x[k], x[2 + k], x[4 + k]
+                    qhat_prev = x[6 + k] if self._has_qhat else None
+                else:  # first tick: the memories take the current inputs (no start-up kick)
+                    theta_prev, tau_prev, q0_prev = q0[k], tau[k], q0[k]
+                    qhat_prev = q0[k] - tau[k] / self._Ks[k]
+                Kd, Bd, Ks, B = self._Kd[k], self._Bd[k], self._Ks[k], self._B[k]
+                q0_dot = (q0[k] - q0_prev) * inv_T  # backward difference
+                if form == "consistent":
+                    qhat[k] = theta_prev - tau[k] / Ks  # eq. 7 against the applied reference
+                    qhat_dot = (qhat[k] - qhat_prev) * inv_T
+                    tau_g = self._mgl * sin(qhat[k] + alpha[k])  # eq. 13
+                    theta[k] = (Kd / Ks * q0[k] + (Ks - Kd) / Ks * qhat[k]  # eq. 5
+                                + (Bd - B) / Ks * (q0_dot - qhat_dot) - tau_g / Ks)
+                elif form == "paper":
+                    tau_dot = (tau[k] - tau_prev) * inv_T
+                    tau_g = self._mgl * sin(theta_prev - tau[k] / Ks + alpha[k])  # eq. 13
+                    A = (Kd * q0[k] + (Bd - B) * q0_dot + (Kd - Ks) / Ks * tau[k]  # eq. 11
+                         + (Bd - B) / Ks * tau_dot - tau_g)
+                    den = Kd * self._period_s + Bd - B
+                    theta[k] = self._period_s / den * A + (Bd - B) / den * theta_prev  # eq. 10
+                elif form == "rigid":
+                    tau_g = self._mgl * sin(theta_prev + alpha[k])  # eq. 13, K_s → ∞
+                    A = Kd * q0[k] + (Bd - B) * q0_dot - tau[k] - tau_g  # eq. 12
+                    den = Kd * self._period_s + Bd - B
+                    theta[k] = self._period_s / den * A + (Bd - B) / den * theta_prev  # eq. 10
+                else:  # disabled
+                    theta[k] = q0[k]
+
+            # Eq. 25: z_d = l·cos(atan2(sqrt(tan²θx + tan²θy), 1)) written as
+            # l / sqrt(1 + tan²θx + tan²θy) (cos(atan2(r, 1)) = 1/sqrt(1 + r²)), which is smooth
+            # at θ_d = 0 (sqrt(r²) has an infinite derivative there under AutoDiff).
+            tan_x, tan_y = self._tan(theta[0]), self._tan(theta[1])
+            z_d = self._length_m / self._sqrt(1.0 + tan_x * tan_x + tan_y * tan_y)
+            com = [z_d * tan_y, -z_d * tan_x, z_d]  # x_d = z_d tan θy, y_d = z_d tan(−θx)
+
+            new_state = theta + tau + q0
+            if self._has_qhat:
+                new_state += qhat
+            new_state.append(1.0)
+            if T is float:
+                return np.array(new_state + com)
+            return np.array(new_state + com, dtype=object)
+
+    return Impl
+
+
+AdmittanceController = AdmittanceController_[None]
+
+__all__ = ["AdmittanceController", "AdmittanceController_", "AdmittanceParams",
+           "DISCRETIZATIONS", "LOWER_BODY_COM_HEIGHT_M", "LOWER_BODY_MASS_KG"]

@@ -1,0 +1,245 @@
+"""Builders: the robot on the tilting platform with sensors and actuators, and (later) the
+closed-loop stabilisation diagram.
+
+``MakeComanOnPlatform(scenario)`` returns a Diagram with the discrete MultibodyPlant (time step =
+control period, SAP), COMAN free on the two-revolute tilting platform driven by the plant's own
+PD-controlled actuators, the sensor block, the series-elastic actuators and the push source.
+Its exported input is ``coman.position_reference`` (12, rad); its exported outputs are every sensor
+output as ``coman.<name>`` plus ``coman.joint_torque``, ``coman.motor_position`` and
+``coman.push_force``.
+"""
+
+import dataclasses
+
+import numpy as np
+from pydrake.geometry import (
+    AddCompliantHydroelasticProperties,
+    AddContactMaterial,
+    AddRigidHydroelasticProperties,
+    Box,
+    CollisionFilterDeclaration,
+    GeometrySet,
+    MeshcatVisualizer,
+    MeshcatVisualizerParams,
+    ProximityProperties,
+    RoleAssign,
+)
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import (
+    AddMultibodyPlant,
+    CoulombFriction,
+    MultibodyPlantConfig,
+)
+from pydrake.multibody.tree import PdControllerGains
+from pydrake.systems.framework import DiagramBuilder
+
+from coman_drake.disturbances import PushDisturbance
+from coman_drake.model import (
+    AddComan,
+    MakeComanPlant,
+    ModelFile,
+    SetStandingState,
+    StandingJointPositions,
+)
+from coman_drake.platform import PlatformMotionSource
+from coman_drake.scenario import Scenario
+from coman_drake.sensors import SENSOR_OUTPUTS, ComanSensors
+from coman_drake.series_elastic_actuators import (
+    ApplyActuatorModelToPlant,
+    SeriesElasticActuators,
+)
+
+
+@dataclasses.dataclass
+class ComanOnPlatformParts:
+    """Handles to the systems added by :func:`AddComanOnPlatform`."""
+
+    plant: object
+    scene_graph: object
+    robot: object
+    platform: object
+    sensors: object
+    actuators: object
+    platform_source: object
+    pushes: object
+    standing_q: np.ndarray
+    visualizer: object = None
+
+
+def PlantConfig(scenario: Scenario, use_sampled_output_ports: bool = False):
+    """The MultibodyPlantConfig of a scenario (discrete, SAP, time step = control period)."""
+    return MultibodyPlantConfig(
+        time_step=scenario.control_period_s,
+        discrete_contact_approximation="sap",
+        contact_model="point" if scenario.contact.model == "point" else
+        "hydroelastic_with_fallback",
+        use_sampled_output_ports=use_sampled_output_ports,
+    )
+
+
+def _contact_properties(plant, scene_graph, robot, platform, contact):
+    """Assigns contact properties to the soles and plate; sets up the hydroelastic sole box."""
+    source = plant.get_source_id()
+    friction = CoulombFriction(contact.friction_coefficient, contact.friction_coefficient)
+    plate_body = plant.GetBodyByName("platform_plate", platform)
+    plate_ids = plant.GetCollisionGeometriesForBody(plate_body)
+    for gid in plate_ids:
+        props = ProximityProperties()
+        AddContactMaterial(contact.hunt_crossley_dissipation_s_per_m,
+                           contact.point_stiffness_N_per_m, friction, props)
+        if contact.model == "hydroelastic":
+            AddRigidHydroelasticProperties(0.05, props)
+        scene_graph.AssignRole(source, gid, props, RoleAssign.kReplace)
+    sphere_ids = []
+    for side in ("l", "r"):
+        body = plant.GetBodyByName(f"{side}_foot_plate", robot)
+        for gid in plant.GetCollisionGeometriesForBody(body):
+            props = ProximityProperties()
+            AddContactMaterial(contact.hunt_crossley_dissipation_s_per_m,
+                               contact.point_stiffness_N_per_m, friction, props)
+            scene_graph.AssignRole(source, gid, props, RoleAssign.kReplace)
+            sphere_ids.append(gid)
+        if contact.model == "hydroelastic":
+            from coman_drake.model import SOLE_X_RANGE_M, SOLE_Y_RANGE_M
+            t = contact.sole_box_thickness_m
+            lx = SOLE_X_RANGE_M[1] - SOLE_X_RANGE_M[0]
+            ly = SOLE_Y_RANGE_M[1] - SOLE_Y_RANGE_M[0]
+            cx = 0.5 * (SOLE_X_RANGE_M[0] + SOLE_X_RANGE_M[1])
+            props = ProximityProperties()
+            AddContactMaterial(contact.hunt_crossley_dissipation_s_per_m, None, friction, props)
+            AddCompliantHydroelasticProperties(0.02, contact.hydroelastic_modulus_Pa, props)
+            sole = plant.GetFrameByName(f"{side}_sole", robot)
+            X = sole.GetFixedPoseInBodyFrame() @ RigidTransform([cx, 0.0, 0.5 * t])
+            plant.RegisterCollisionGeometry(body, X, Box(lx, ly, t), f"{side}_sole_box",
+                                            props)
+    if contact.model == "hydroelastic":
+        scene_graph.collision_filter_manager().Apply(
+            CollisionFilterDeclaration().ExcludeBetween(GeometrySet(sphere_ids),
+                                                        GeometrySet(plate_ids)))
+
+
+def AddComanOnPlatform(builder: DiagramBuilder, scenario: Scenario, meshcat=None,
+                       use_sampled_output_ports: bool = False) -> ComanOnPlatformParts:
+    """Adds plant + scene graph, platform source, pushes, sensors and SEA to ``builder``.
+
+    Args:
+        builder: the DiagramBuilder.
+        scenario: a validated :class:`Scenario`.
+        meshcat: optional Meshcat instance for visualisation (``None``: none).
+        use_sampled_output_ports: the plant's sampled-output-port option (False: outputs are
+            computed from the current state, so the first tick already reads real forces and the
+            diagram can be linearised).
+    """
+    scenario.validate()
+    plant, scene_graph = AddMultibodyPlant(PlantConfig(scenario, use_sampled_output_ports),
+                                           builder)
+    plant.set_name("plant")
+    robot = AddComan(plant, "coman")
+    parser = Parser(plant)
+    parser.SetStrictParsing()
+    (platform,) = parser.AddModels(ModelFile("tilting_platform.urdf"))
+    plant.RenameModelInstance(platform, "platform")
+    ApplyActuatorModelToPlant(plant, scenario.robot.actuators, robot)
+    for name in ("platform_roll", "platform_pitch"):
+        plant.GetJointActuatorByName(f"{name}_motor", platform).set_controller_gains(
+            PdControllerGains(p=scenario.platform.kp_Nm_per_rad,
+                              d=scenario.platform.kd_Nms_per_rad))
+    _contact_properties(plant, scene_graph, robot, platform, scenario.contact)
+    plant.Finalize()
+
+    standing_q = StandingJointPositions(MakeComanPlant(), scenario.robot.standing)
+    period = scenario.control_period_s
+    source = builder.AddNamedSystem("platform_motion", PlatformMotionSource(scenario.platform))
+    builder.Connect(source.get_output_port(), plant.get_desired_state_input_port(platform))
+
+    waist = plant.GetBodyByName("waist", robot)
+    com_in_waist = _standing_com_in_waist(standing_q)
+    pushes = builder.AddNamedSystem("pushes", PushDisturbance(waist.index(), scenario.pushes,
+                                                              com_in_waist))
+    builder.Connect(pushes.GetOutputPort("spatial_forces"),
+                    plant.get_applied_spatial_force_input_port())
+
+    sensors = builder.AddNamedSystem("sensors", ComanSensors(plant, robot, platform, period))
+    builder.Connect(plant.get_state_output_port(), sensors.GetInputPort("plant_state"))
+    builder.Connect(plant.get_body_poses_output_port(), sensors.GetInputPort("body_poses"))
+    builder.Connect(plant.get_body_spatial_velocities_output_port(),
+                    sensors.GetInputPort("body_spatial_velocities"))
+    builder.Connect(plant.get_reaction_forces_output_port(),
+                    sensors.GetInputPort("reaction_forces"))
+
+    actuators = builder.AddNamedSystem(
+        "actuators", SeriesElasticActuators(scenario.robot.actuators, period))
+    builder.Connect(sensors.GetOutputPort("joint_state"), actuators.GetInputPort("joint_state"))
+    builder.Connect(actuators.GetOutputPort("joint_torque"),
+                    plant.get_actuation_input_port(robot))
+
+    visualizer = None
+    if meshcat is not None:
+        visualizer = MeshcatVisualizer.AddToBuilder(
+            builder, scene_graph, meshcat, MeshcatVisualizerParams(publish_period=1.0 / 30))
+    return ComanOnPlatformParts(plant, scene_graph, robot, platform, sensors, actuators, source,
+                                pushes, standing_q, visualizer)
+
+
+def _standing_com_in_waist(standing_q):
+    plant = MakeComanPlant()
+    context = plant.CreateDefaultContext()
+    SetStandingState(plant, context, standing_q, RigidTransform())
+    X_WWaist = plant.GetBodyByName("waist").EvalPoseInWorld(context)
+    return X_WWaist.inverse() @ plant.CalcCenterOfMassPositionInWorld(context)
+
+
+def MakeComanOnPlatform(scenario: Scenario, meshcat=None, use_sampled_output_ports=False):
+    """The robot on the platform with sensors and SEA; the joint references are an input.
+
+    Returns:
+        A Diagram named ``coman_on_platform`` with input ``coman.position_reference`` (12, rad)
+        and outputs ``coman.<sensor output>``, ``coman.joint_torque``, ``coman.motor_position``,
+        ``coman.push_force``. Use :func:`SetInitialState` on its context before simulating.
+    """
+    builder = DiagramBuilder()
+    parts = AddComanOnPlatform(builder, scenario, meshcat, use_sampled_output_ports)
+    builder.ExportInput(parts.actuators.GetInputPort("position_reference"),
+                        "coman.position_reference")
+    for name, _ in SENSOR_OUTPUTS:
+        builder.ExportOutput(parts.sensors.GetOutputPort(name), f"coman.{name}")
+    builder.ExportOutput(parts.actuators.GetOutputPort("joint_torque"), "coman.joint_torque")
+    builder.ExportOutput(parts.actuators.GetOutputPort("motor_position"), "coman.motor_position")
+    builder.ExportOutput(parts.pushes.GetOutputPort("push_force"), "coman.push_force")
+    diagram = builder.Build()
+    diagram.set_name("coman_on_platform")
+    return diagram
+
+
+def PlatformPose(roll_rad: float, pitch_rad: float) -> RigidTransform:
+    """Pose in W of the plate's top frame for the given joint angles (roll about x, then pitch)."""
+    return RigidTransform(RotationMatrix.MakeXRotation(roll_rad)
+                          @ RotationMatrix.MakeYRotation(pitch_rad))
+
+
+def SetInitialState(diagram, context, scenario: Scenario, standing_q=None):
+    """Sets the initial state: the platform at its t = 0 pose, the robot standing on it.
+
+    The robot takes the standing joint angles with its soles flat on the plate, Σ_B at the plate's
+    pivot, zero velocities; the compliant motors start at the link angles (springs relaxed).
+    """
+    plant = diagram.GetSubsystemByName("plant")
+    actuators = diagram.GetSubsystemByName("actuators")
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    robot = plant.GetModelInstanceByName("coman")
+    platform = plant.GetModelInstanceByName("platform")
+    if standing_q is None:
+        standing_q = StandingJointPositions(MakeComanPlant(), scenario.robot.standing)
+    x0 = scenario.platform.evaluate(0.0)
+    plant.GetJointByName("platform_roll", platform).set_angle(plant_context, x0[0])
+    plant.GetJointByName("platform_pitch", platform).set_angle(plant_context, x0[1])
+    plant.GetJointByName("platform_roll", platform).set_angular_rate(plant_context, x0[2])
+    plant.GetJointByName("platform_pitch", platform).set_angular_rate(plant_context, x0[3])
+    SetStandingState(plant, plant_context, standing_q, PlatformPose(x0[0], x0[1]), robot)
+    actuators.SetMotorState(actuators.GetMyMutableContextFromRoot(context), standing_q)
+    return standing_q
+
+
+__all__ = ["AddComanOnPlatform", "ComanOnPlatformParts", "MakeComanOnPlatform", "PlantConfig",
+           "PlatformPose", "SetInitialState"]

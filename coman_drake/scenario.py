@@ -1,0 +1,194 @@
+"""Scenarios: typed dataclasses loaded from strict YAML (``yaml_load_typed``) and validated.
+
+Every field has a default; unknown keys, malformed YAML and out-of-range values fail before any
+simulation with a :class:`ScenarioError` naming the field, its value and the accepted range.
+The parameter dataclasses of each block live in the block's own module and are nested here.
+"""
+
+import dataclasses
+import typing
+from pathlib import Path
+
+import numpy as np
+import yaml
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+
+from coman_drake.disturbances import Push
+from coman_drake.model import StandingPose
+from coman_drake.platform import PlatformParams
+from coman_drake.series_elastic_actuators import SeaParams
+
+CONTACT_MODELS = ("point", "hydroelastic")
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be run: malformed YAML, an unknown key or a value out of range."""
+
+
+@dataclasses.dataclass
+class ContactParams:
+    """Sole–plate contact (SAP solver in a discrete plant).
+
+    Attributes:
+        model: ``point`` (4 corner spheres per sole, the default) or ``hydroelastic``
+            (a compliant hydroelastic sole box against the rigid plate).
+        friction_coefficient: Coulomb friction, static = dynamic (assumption: rubber on wood).
+        point_stiffness_N_per_m: point-contact stiffness of each corner sphere.
+        hunt_crossley_dissipation_s_per_m: Hunt–Crossley dissipation of the point contacts.
+        hydroelastic_modulus_Pa: modulus of the compliant sole box (hydroelastic only).
+        sole_box_thickness_m: thickness of the compliant sole box (hydroelastic only).
+    """
+
+    model: str = "point"
+    friction_coefficient: float = 1.0
+    point_stiffness_N_per_m: float = 1.0e6
+    hunt_crossley_dissipation_s_per_m: float = 20.0
+    hydroelastic_modulus_Pa: float = 5.0e6
+    sole_box_thickness_m: float = 0.01
+
+    def validate(self, prefix: str = "contact"):
+        """Raises ValueError naming the first field out of its accepted range."""
+        if self.model not in CONTACT_MODELS:
+            raise ValueError(f"{prefix}.model = {self.model!r}: accepted values "
+                             f"{list(CONTACT_MODELS)}")
+        _positive(prefix, "friction_coefficient", self.friction_coefficient, hi=3.0)
+        _positive(prefix, "point_stiffness_N_per_m", self.point_stiffness_N_per_m)
+        _positive(prefix, "hydroelastic_modulus_Pa", self.hydroelastic_modulus_Pa)
+        _positive(prefix, "sole_box_thickness_m", self.sole_box_thickness_m, hi=0.025)
+        v = self.hunt_crossley_dissipation_s_per_m
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or v < 0:
+            raise ValueError(f"{prefix}.hunt_crossley_dissipation_s_per_m = {v!r}: accepted "
+                             "range [0, inf) s/m")
+
+
+@dataclasses.dataclass
+class RobotParams:
+    """The robot: its standing pose and its actuators.
+
+    Attributes:
+        standing: the initial pose and the fixed joint references of the standing pose.
+        actuators: SEA parameters (:class:`SeaParams`).
+    """
+
+    standing: StandingPose = dataclasses.field(default_factory=StandingPose)
+    actuators: SeaParams = dataclasses.field(default_factory=SeaParams)
+
+    def validate(self, prefix: str = "robot"):
+        """Raises ValueError naming the first field out of its accepted range."""
+        self.standing.__post_init__()
+        self.actuators.validate(prefix + ".actuators")
+
+
+@dataclasses.dataclass
+class Scenario:
+    """One simulation: plant, platform motion, disturbances, duration.
+
+    Attributes:
+        name: a label for the run.
+        description: free text.
+        duration_s: simulated time (s).
+        control_period_s: control period = plant time step (s); every block uses it (DESIGN §3).
+        contact: sole–plate contact model.
+        platform: platform motion and actuator gains.
+        robot: standing pose and actuators.
+        pushes: external forces on the waist.
+    """
+
+    name: str = "custom"
+    description: str = ""
+    duration_s: float = 10.0
+    control_period_s: float = 0.001
+    contact: ContactParams = dataclasses.field(default_factory=ContactParams)
+    platform: PlatformParams = dataclasses.field(default_factory=PlatformParams)
+    robot: RobotParams = dataclasses.field(default_factory=RobotParams)
+    pushes: typing.List[Push] = dataclasses.field(default_factory=list)
+
+    def validate(self):
+        """Raises ScenarioError naming the first field out of its accepted range."""
+        try:
+            if not isinstance(self.name, str):
+                raise ValueError(f"name = {self.name!r}: must be a string")
+            _positive("scenario", "duration_s", self.duration_s, hi=3600.0)
+            _positive("scenario", "control_period_s", self.control_period_s, hi=0.01)
+            self.contact.validate("contact")
+            self.platform.validate("platform")
+            self.robot.validate("robot")
+            for i, p in enumerate(self.pushes):
+                p.validate(f"pushes[{i}]")
+        except ScenarioError:
+            raise
+        except ValueError as e:
+            raise ScenarioError(str(e)) from None
+        return self
+
+
+def _positive(prefix, name, value, hi=np.inf):
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
+        raise ValueError(f"{prefix}.{name} = {value!r}: must be a finite number")
+    if not 0 < value <= hi:
+        raise ValueError(f"{prefix}.{name} = {value}: accepted range (0, {hi}]")
+
+
+def _check_keys(data, schema, path):
+    """Walks YAML data against a dataclass schema; unknown keys raise ScenarioError with a path."""
+    if not dataclasses.is_dataclass(schema):
+        return
+    if not isinstance(data, dict):
+        raise ScenarioError(f"{path or 'scenario'}: expected a mapping of fields, got {data!r}")
+    hints = typing.get_type_hints(schema)
+    for key, value in data.items():
+        if key not in hints:
+            known = ", ".join(sorted(hints))
+            raise ScenarioError(f"{path + '.' if path else ''}{key}: unknown key (accepted: "
+                                f"{known})")
+        ftype = hints[key]
+        sub = f"{path + '.' if path else ''}{key}"
+        if dataclasses.is_dataclass(ftype):
+            _check_keys(value, ftype, sub)
+        elif typing.get_origin(ftype) in (list, typing.List):
+            (item_type,) = typing.get_args(ftype)
+            if not isinstance(value, list):
+                raise ScenarioError(f"{sub} = {value!r}: expected a list")
+            for i, item in enumerate(value):
+                _check_keys(item, item_type, f"{sub}[{i}]")
+
+
+def LoadScenario(source, schema=Scenario):
+    """Loads and validates a scenario.
+
+    Args:
+        source: a path to a YAML file, or YAML text (a string containing a newline or ``:``).
+        schema: the scenario dataclass (``Scenario`` or a subclass).
+
+    Raises:
+        ScenarioError: on malformed YAML, unknown keys, wrong types or out-of-range values.
+    """
+    if isinstance(source, Path) or (isinstance(source, str) and "\n" not in source
+                                    and ":" not in source):
+        path = Path(source)
+        if not path.exists():
+            raise ScenarioError(f"scenario file {str(path)!r} does not exist")
+        text = path.read_text()
+    else:
+        text = source
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        raise ScenarioError(f"malformed YAML: {e}") from None
+    if data is None:
+        data = {}
+    _check_keys(data, schema, "")
+    try:
+        scenario = yaml_load_typed(schema=schema, data=text, allow_undeclared_fields=False)
+    except (RuntimeError, ValueError, TypeError) as e:
+        raise ScenarioError(f"scenario does not match its schema: {e}") from None
+    return scenario.validate()
+
+
+def DumpScenario(scenario) -> str:
+    """The scenario as YAML text (``yaml_dump_typed``), for writing beside results."""
+    return yaml_dump_typed(scenario)
+
+
+__all__ = ["CONTACT_MODELS", "ContactParams", "DumpScenario", "LoadScenario", "RobotParams",
+           "Scenario", "ScenarioError"]

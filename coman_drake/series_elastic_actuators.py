@@ -1,0 +1,256 @@
+"""Position-controlled series-elastic actuators (SEA) of the COMAN legs.
+
+Hip, knee and ankle pitch are compliant: a motor, position-servoed by a PD loop, drives the link
+through a torsional spring (coman_facts.md §3: 415 N·m/rad, RBT). Hip roll, hip yaw and ankle roll
+are stiff: the Harmonic-Drive output is taken as rigid and the joint is a PD position servo; the
+motor's reflected inertia of a stiff joint moves with the link, so it is given to the plant as the
+joint actuator's rotor inertia (see :func:`ApplyActuatorModelToPlant`).
+"""
+
+import dataclasses
+
+import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
+from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from coman_drake._systems import (
+    CheckPeriod,
+    DeclareTickCache,
+    DeclareTickOutput,
+    DeclareTickUpdate,
+    ReadInput,
+    ReadState,
+)
+from coman_drake.model import LEG_JOINT_NAMES, NUM_LEG_JOINTS
+
+#: Indices (actuator order) of the compliant pitch joints and of the stiff roll/yaw joints.
+COMPLIANT_INDICES = tuple(i for i, n in enumerate(LEG_JOINT_NAMES) if n.endswith("Sag"))
+STIFF_INDICES = tuple(i for i, n in enumerate(LEG_JOINT_NAMES) if not n.endswith("Sag"))
+
+
+@dataclasses.dataclass
+class SeaParams:
+    """Parameters of the leg actuators (link-side units: rad, N·m).
+
+    The defaults are the calibrated set: with them the whole robot, identified as in the paper's
+    Fig. 3 (``coman-drake sysid``), shows K_x / K_y ≈ 2822 / 217 N·m/rad and ζ_x / ζ_y ≈ 0.27 /
+    0.072 (see README for the measured figures).
+
+    Attributes:
+        spring_stiffness_Nm_per_rad: series spring of each compliant joint (coman_facts.md §3, RBT
+            ``Kcompjoint = 415``).
+        spring_damping_Nms_per_rad: viscous damping in parallel with the spring (RBT
+            ``SeriesDamping`` 0.0015, negligible).
+        motor_inertia_kgm2: reflected rotor + gear inertia, (5.4e-6 + 8.47e-6)·100² (RBT).
+        motor_damping_Nms_per_rad: reflected viscous friction 1.9958e-5·100² (RBT). The back-EMF
+            term (25.3 N·m·s/rad under voltage drive) is taken as cancelled by the current loop.
+        compliant_kp_Nm_per_rad: motor position gain of the compliant joints (calibrated).
+        compliant_kd_Nms_per_rad: motor velocity gain of the compliant joints (calibrated).
+        stiff_kp_Nm_per_rad: position gain of the stiff joints (calibrated).
+        stiff_kd_Nms_per_rad: velocity gain of the stiff joints (calibrated).
+        torque_limit_Nm: peak link torque of every joint (coman_facts.md §1: URDF 50 N·m, "fake").
+    """
+
+    spring_stiffness_Nm_per_rad: float = 415.0
+    spring_damping_Nms_per_rad: float = 0.0015
+    motor_inertia_kgm2: float = 0.1387
+    motor_damping_Nms_per_rad: float = 0.20
+    compliant_kp_Nm_per_rad: float = 150.0
+    compliant_kd_Nms_per_rad: float = 2.0
+    stiff_kp_Nm_per_rad: float = 1000.0
+    stiff_kd_Nms_per_rad: float = 10.0
+    torque_limit_Nm: float = 50.0
+
+    def __post_init__(self):
+        self.validate()
+
+    def validate(self, prefix: str = "SeaParams"):
+        """Raises ValueError naming the first field out of its accepted range."""
+        positive = ("spring_stiffness_Nm_per_rad", "motor_inertia_kgm2", "torque_limit_Nm")
+        nonnegative = ("spring_damping_Nms_per_rad", "motor_damping_Nms_per_rad",
+                       "compliant_kp_Nm_per_rad", "compliant_kd_Nms_per_rad",
+                       "stiff_kp_Nm_per_rad", "stiff_kd_Nms_per_rad")
+        for name in positive + nonnegative:
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ValueError(f"{prefix}.{name} = {value!r}: must be a number")
+            if not np.isfinite(value):
+                raise ValueError(f"{prefix}.{name} = {value}: must be finite")
+            if name in positive and value <= 0:
+                raise ValueError(f"{prefix}.{name} = {value}: accepted range (0, inf)")
+            if name in nonnegative and value < 0:
+                raise ValueError(f"{prefix}.{name} = {value}: accepted range [0, inf)")
+
+
+def _expm(M: np.ndarray) -> np.ndarray:
+    """Matrix exponential by scaling and squaring with a 20-term Taylor series (small matrices)."""
+    norm = np.max(np.sum(np.abs(M), axis=1))
+    s = max(0, int(np.ceil(np.log2(norm))) + 1) if norm > 0.5 else 0
+    A = M / (2.0**s)
+    E = np.eye(M.shape[0])
+    term = np.eye(M.shape[0])
+    for k in range(1, 21):
+        term = term @ A / k
+        E = E + term
+    for _ in range(s):
+        E = E @ E
+    return E
+
+
+def MotorDiscretization(params: SeaParams, period_s: float):
+    """Exact zero-order-hold discretisation of one compliant joint's motor.
+
+    Continuous motor dynamics (link-side units), with reference θ_r and link angle q held over the
+    period: J θ̈ = k_p(θ_r − θ) − (k_d + b) θ̇ − k_s(θ − q) [− b_s(θ̇ − q̇), q̇ = 0 in the hold].
+
+    Returns:
+        (Ad, Bd, Cm, Dm): x⁺ = Ad x + Bd u with x = [θ, θ̇], u = [θ_r, q]; and the mean motor
+        angle over the period θ̄ = Cm x + Dm u (used for the spring torque the link receives).
+    """
+    J = params.motor_inertia_kgm2
+    kp, ks = params.compliant_kp_Nm_per_rad, params.spring_stiffness_Nm_per_rad
+    d = params.compliant_kd_Nms_per_rad + params.motor_damping_Nms_per_rad \
+        + params.spring_damping_Nms_per_rad
+    A = np.array([[0.0, 1.0], [-(kp + ks) / J, -d / J]])
+    B = np.array([[0.0, 0.0], [kp / J, ks / J]])
+    # Augment with ∫θ dt and the held inputs: z = [θ, θ̇, ∫θ, θ_r, q].
+    M = np.zeros((5, 5))
+    M[0:2, 0:2] = A
+    M[0:2, 3:5] = B
+    M[2, 0] = 1.0
+    E = _expm(M * period_s)
+    Ad, Bd = E[0:2, 0:2], E[0:2, 3:5]
+    Cm, Dm = E[2, 0:2] / period_s, E[2, 3:5] / period_s
+    return Ad, Bd, Cm, Dm
+
+
+def _clip(x, limit):
+    """Scalar-generic clip to ±limit (keeps AutoDiffXd derivatives inside the range)."""
+    out = np.array(x, copy=True)
+    for i in range(out.shape[0]):
+        v = out[i].value() if isinstance(out[i], AutoDiffXd) else out[i]
+        if v > limit:
+            out[i] = out[i] * 0.0 + limit
+        elif v < -limit:
+            out[i] = out[i] * 0.0 - limit
+    return out
+
+
+@TemplateSystem.define("SeriesElasticActuators_")
+def SeriesElasticActuators_(T):
+    """Scalar-templated SeriesElasticActuators (see :data:`SeriesElasticActuators`)."""
+
+    class Impl(LeafSystem_[T]):
+        """The 12 leg actuators: 6 series-elastic pitch joints, 6 stiff position servos.
+
+        Ports (actuator order of the plant, see ``LEG_JOINT_NAMES``):
+            input ``position_reference`` (12, rad): joint (link-side) position references.
+            input ``joint_state`` (24): measured link angles q (rad) then velocities v (rad/s).
+            output ``joint_torque`` (12, N·m): torque applied to each joint over the next period,
+                limited to ±torque_limit_Nm.
+            output ``motor_position`` (12, rad): motor angle (link-side units) of the compliant
+                joints; the reference for the stiff ones.
+
+        State: one discrete group of 12: [θ_m (6), θ̇_m (6)] of the compliant joints' motors,
+        initialised by :meth:`SetMotorState` or to zero.
+
+        Compliant joint j (hip/knee/ankle pitch): the motor state advances exactly over one
+        period (matrix exponential, :func:`MotorDiscretization`) and the link torque is the spring
+        torque averaged over that period, τ = k_s(θ̄_m − q) − b_s q̇. Stiff joint: τ = k_p(θ_r − q)
+        − k_d q̇, its reflected motor inertia being part of the plant.
+
+        Parameters: :class:`SeaParams`; ``period_s`` the control period (s).
+        """
+
+        def _construct(self, params: SeaParams = None, period_s: float = 0.001,
+                       converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            params = SeaParams() if params is None else params
+            if not isinstance(params, SeaParams):
+                raise ValueError(f"params must be a SeaParams, got {type(params).__name__}")
+            params.validate()
+            self._params = params
+            self._period_s = CheckPeriod(period_s)
+            Ad, Bd, Cm, Dm = MotorDiscretization(params, self._period_s)
+            self._Ad, self._Bd, self._Cm, self._Dm = Ad, Bd, Cm, Dm
+            self._ci = np.array(COMPLIANT_INDICES)
+            self._si = np.array(STIFF_INDICES)
+            n = NUM_LEG_JOINTS
+            self._reference = self.DeclareVectorInputPort("position_reference", n)
+            self._joint_state = self.DeclareVectorInputPort("joint_state", 2 * n)
+            self._state = self.DeclareDiscreteState(n)
+            # Tick vector: [new motor state (12), joint torque (12), motor position (12)].
+            self._tick = DeclareTickCache(self, "tick", 3 * n, self._calc_tick, T)
+            DeclareTickOutput(self, "joint_torque", self._tick, n, n)
+            DeclareTickOutput(self, "motor_position", self._tick, 2 * n, n)
+            DeclareTickUpdate(self, self._period_s, self._tick, self._state, 0, n)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._params, other._period_s, converter=converter)
+
+        def params(self) -> SeaParams:
+            """The actuator parameters."""
+            return self._params
+
+        def SetMotorState(self, context, q_motor_rad, v_motor_radps=None):
+            """Sets the compliant motors' angles (12-vector in actuator order; only the pitch
+            entries are used) and velocities (default zero)."""
+            q_motor_rad = np.asarray(q_motor_rad).reshape(-1)
+            v = np.zeros(NUM_LEG_JOINTS) if v_motor_radps is None else \
+                np.asarray(v_motor_radps).reshape(-1)
+            x = np.concatenate([q_motor_rad[self._ci], v[self._ci]])
+            context.get_mutable_discrete_state(self._state).SetFromVector(x)
+
+        def _calc_tick(self, context):
+            p = self._params
+            x = ReadState(context, self._state)
+            ref = ReadInput(self._reference, context)
+            js = ReadInput(self._joint_state, context)
+            n = NUM_LEG_JOINTS
+            q, v = js[:n], js[n:]
+            th, om = x[:6], x[6:]
+            ci, si = self._ci, self._si
+            u_ref, u_q = ref[ci], q[ci]
+            # Exact ZOH step of the motor dynamics (see MotorDiscretization).
+            th_new = self._Ad[0, 0] * th + self._Ad[0, 1] * om \
+                + self._Bd[0, 0] * u_ref + self._Bd[0, 1] * u_q
+            om_new = self._Ad[1, 0] * th + self._Ad[1, 1] * om \
+                + self._Bd[1, 0] * u_ref + self._Bd[1, 1] * u_q
+            th_mean = self._Cm[0] * th + self._Cm[1] * om + self._Dm[0] * u_ref \
+                + self._Dm[1] * u_q
+            tau = np.zeros(n, dtype=js.dtype) if T is float else np.array(
+                [AutoDiffXd(0.0)] * n, dtype=object)
+            tau[ci] = p.spring_stiffness_Nm_per_rad * (th_mean - u_q) \
+                - p.spring_damping_Nms_per_rad * v[ci]
+            tau[si] = p.stiff_kp_Nm_per_rad * (ref[si] - q[si]) - p.stiff_kd_Nms_per_rad * v[si]
+            tau = _clip(tau, p.torque_limit_Nm) if T is not float else \
+                np.clip(tau, -p.torque_limit_Nm, p.torque_limit_Nm)
+            motor = np.array(ref, copy=True)
+            motor[ci] = th
+            return np.concatenate([th_new, om_new, tau, motor])
+
+    return Impl
+
+
+#: The float instantiation: ``SeriesElasticActuators(params, period_s)``.
+SeriesElasticActuators = SeriesElasticActuators_[None]
+
+
+def ApplyActuatorModelToPlant(plant, params: SeaParams, instance=None):
+    """Gives the stiff joints' actuators the reflected motor inertia (before ``Finalize``).
+
+    A stiff joint's motor is rigidly geared to the link, so its reflected inertia
+    ``motor_inertia_kgm2`` adds to the joint's inertia: set as rotor inertia with gear ratio 1.
+    The compliant joints' motors sit behind the spring and live in the actuator block's state.
+    """
+    for i in STIFF_INDICES:
+        name = f"{LEG_JOINT_NAMES[i]}_motor"
+        act = plant.GetJointActuatorByName(name) if instance is None else \
+            plant.GetJointActuatorByName(name, instance)
+        act.set_default_rotor_inertia(params.motor_inertia_kgm2)
+        act.set_default_gear_ratio(1.0)
+
+
+__all__ = ["ApplyActuatorModelToPlant", "COMPLIANT_INDICES", "MotorDiscretization", "STIFF_INDICES",
+           "SeaParams", "SeriesElasticActuators", "SeriesElasticActuators_"]

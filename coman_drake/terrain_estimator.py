@@ -1,0 +1,340 @@
+"""Terrain inclination estimation from IMU, leg kinematics and foot contact (paper eqs. 14-20).
+
+The ``TerrainEstimator`` block of Fig. 7: each foot is a probe of the terrain while it is firmly
+loaded (COP inside a central region of the sole, normal force above a threshold); the support
+phase decides which feet the overall estimate comes from; a first-order low-pass filter smooths
+the switching; the admittance controller's equilibrium is the opposite of the filtered estimate.
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
+from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from coman_drake._systems import (
+    CheckPair,
+    CheckPeriod,
+    DeclareTickCache,
+    DeclareTickOutput,
+    DeclareTickUpdate,
+    ReadInput,
+    ReadState,
+)
+
+
+def _CheckRange(name: str, value) -> list:
+    """Validates a ``[lower, upper]`` COP range (m): two finite numbers with lower < upper."""
+    accepted = "accepted: [lower, upper] in m, two finite numbers with lower < upper"
+    try:
+        lower, upper = CheckPair(name, value)
+    except ValueError as error:
+        raise ValueError(f"{error}; {accepted}") from None
+    if not lower < upper:
+        raise ValueError(f"{name} = {value!r}: empty or inverted range; {accepted}")
+    return [lower, upper]
+
+
+def _CheckFlag(name: str, value) -> bool:
+    """Validates an on/off switch: a bool (numpy bools accepted)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} = {value!r}: must be a bool (True or False)")
+    return bool(value)
+
+
+@dataclasses.dataclass
+class TerrainEstimatorParams:
+    """Parameters of the terrain inclination estimator (defaults: the paper, Sections 2.2 and 3).
+
+    Attributes:
+        cop_x_range_m: ``[x−, x+]``, m: the COP band along the sole's x axis (sole frame) inside
+            which a loaded foot is a valid probe of the terrain (set X of eq. 18).
+        cop_y_range_m: ``[y−, y+]``, m: the same along the sole's y axis (set Y of eq. 18).
+        force_z_min_N: F_z^min, N: a foot is loaded when its normal force exceeds this (set F of
+            eq. 18, support phases of eq. 19).
+        cutoff_hz: ``[about x, about y]`` cut-off frequencies, Hz, of the first-order low-pass
+            filters on α̂ (Section 3: 5 Hz standing; 2 Hz about x for walking).
+        use_contact_logic: ``False`` is the paper's naive baseline α_t = α_f (no X∩Y∩F test in
+            eq. 17; eq. 19 still selects feet by their normal force).
+        adapt_equilibrium: ``False`` outputs a zero equilibrium instead of eq. (20) (the
+            inclination is still estimated).
+    """
+
+    cop_x_range_m: list[float] = dataclasses.field(default_factory=lambda: [-0.03, 0.10])
+    cop_y_range_m: list[float] = dataclasses.field(default_factory=lambda: [-0.04, 0.04])
+    force_z_min_N: float = 10.0
+    cutoff_hz: list[float] = dataclasses.field(default_factory=lambda: [5.0, 5.0])
+    use_contact_logic: bool = True
+    adapt_equilibrium: bool = True
+
+    def __post_init__(self):
+        prefix = "TerrainEstimatorParams."
+        self.cop_x_range_m = _CheckRange(prefix + "cop_x_range_m", self.cop_x_range_m)
+        self.cop_y_range_m = _CheckRange(prefix + "cop_y_range_m", self.cop_y_range_m)
+        force = self.force_z_min_N
+        if isinstance(force, (bool, np.bool_)) or not isinstance(force, (int, float, np.number)):
+            raise ValueError(f"{prefix}force_z_min_N = {force!r}: must be a number of newtons; "
+                             "accepted range [0, inf) N")
+        if not (np.isfinite(force) and force >= 0.0):
+            raise ValueError(f"{prefix}force_z_min_N = {force!r}: accepted range [0, inf) N")
+        self.force_z_min_N = float(force)
+        try:
+            self.cutoff_hz = CheckPair(prefix + "cutoff_hz", self.cutoff_hz, positive=True)
+        except ValueError as error:
+            if "accepted range" in str(error):
+                raise
+            raise ValueError(f"{error}; accepted range (0, inf) Hz for each axis") from None
+        self.use_contact_logic = _CheckFlag(prefix + "use_contact_logic",
+                                            self.use_contact_logic)
+        self.adapt_equilibrium = _CheckFlag(prefix + "adapt_equilibrium",
+                                            self.adapt_equilibrium)
+
+
+def _val(x):
+    """The value of a scalar: ``x.value()`` for AutoDiffXd, ``x`` itself for a float."""
+    return x.value() if isinstance(x, AutoDiffXd) else x
+
+
+def _identity(x):
+    return x
+
+
+#: Elementary functions per scalar type: (sin, cos, atan2, sqrt, value-of). The float tick works
+#: on plain Python floats with the C library's functions (the same ones AutoDiffXd calls, so both
+#: scalar types give bit-identical values); AutoDiffXd goes through numpy's object dispatch.
+_FLOAT_OPS = (math.sin, math.cos, math.atan2, math.sqrt, _identity)
+_GENERIC_OPS = (np.sin, np.cos, np.arctan2, np.sqrt, _val)
+
+# Layout of the discrete state (one group of 8) and of the per-tick vector (state then outputs).
+_ALPHA_T_L = 0  # α_t^l (2), rad
+_ALPHA_T_R = 2  # α_t^r (2), rad
+_ALPHA_HAT = 4  # α̂_t (2), rad
+_FILTERED = 6  # α̂_t^filter (2), rad
+_NUM_STATES = 8
+_EQUILIBRIUM = 8  # q0 (2), rad
+_ALPHA_F_L = 10  # α_f^l (2), rad
+_ALPHA_F_R = 12  # α_f^r (2), rad
+_VALID = 14  # X∩Y∩F for left, right (2)
+_TICK_SIZE = 16
+
+
+def _Finite(values, value_of) -> bool:
+    """True when every scalar in ``values`` has a finite value."""
+    for x in values:
+        if not math.isfinite(value_of(x)):
+            return False
+    return True
+
+
+def _FootInclination(c_r, s_r, c_p, s_p, q, ops):
+    """α_f = [about x, about y] (rad) of one sole, or None when the quaternion is unusable.
+
+    Args:
+        c_r: cos(roll) of the IMU.
+        s_r: sin(roll) of the IMU.
+        c_p: cos(pitch) of the IMU.
+        s_p: sin(pitch) of the IMU.
+        q: ``[w, x, y, z]`` orientation of the sole frame in the waist frame (any norm > 0).
+        ops: the elementary functions of the scalar type.
+    """
+    _, _, atan2, sqrt, value_of = ops
+    w, x, y, z = q
+    norm_sq = w * w + x * x + y * y + z * z
+    n2 = value_of(norm_sq)
+    if not (math.isfinite(n2) and n2 > 1e-12):
+        return None
+    norm = sqrt(norm_sq)
+    w, x, y, z = w / norm, x / norm, y / norm, z / norm
+    # R_foot·e_z: third column of the rotation matrix of the unit quaternion [w, x, y, z].
+    cx = 2.0 * (x * z + w * y)
+    cy = 2.0 * (y * z - w * x)
+    cz = 1.0 - 2.0 * (x * x + y * y)
+    # k = R_f·e_z = R_IMU·(R_foot·e_z) with R_IMU = R_y(pitch)·R_x(roll)  (eqs. 14, 15)
+    k_x = c_p * cx + s_p * (s_r * cy + c_r * cz)
+    k_y = c_r * cy - s_r * cz
+    k_z = -s_p * cx + c_p * (s_r * cy + c_r * cz)
+    return [atan2(-k_y, k_z), atan2(k_x, k_z)]  # eq. (16)
+
+
+@TemplateSystem.define("TerrainEstimator_")
+def TerrainEstimator_(T):
+    """The terrain estimator, templated on the scalar type (float, AutoDiffXd)."""
+
+    class Impl(LeafSystem_[T]):
+        """Estimates the terrain inclination under the feet (Li et al. 2016, eqs. 14-20).
+
+        Every 2-vector of angles is ``[about x (lateral plane), about y (sagittal plane)]`` in
+        rad, in the world frame W with yaw dropped (the IMU's roll and pitch only). All outputs
+        carry this tick's values: one cache entry computes them from the current inputs and the
+        previous state, and the periodic update stores the new state (DESIGN.md §3).
+
+        Input ports:
+            imu_rpy (3): waist roll, pitch, yaw in W, rad (yaw is not used, eq. 14).
+            foot_orientation_l (4): quaternion ``[w, x, y, z]`` of the ``l_sole`` frame in the
+                waist frame (forward kinematics); normalised here.
+            foot_orientation_r (4): the same for ``r_sole``.
+            cop_l (2): COP of the left foot in the ``l_sole`` frame ``[x, y]``, m.
+            cop_r (2): the same for the right foot, m.
+            force_z_l (1): normal force on the left foot, N, positive when loaded.
+            force_z_r (1): the same for the right foot, N.
+
+        Output ports:
+            terrain_inclination (2): α̂_t^filter, the low-pass filtered estimate, rad.
+            equilibrium (2): q0 = −α̂_t^filter (eq. 20), rad; zeros when
+                ``adapt_equilibrium`` is False.
+            terrain_inclination_raw (2): α̂_t before filtering (eq. 19), rad.
+            foot_inclination_l (2): α_f^l, the left sole's inclination (eq. 16), rad; while
+                the IMU or that foot's quaternion is not finite it repeats α_t^l.
+            foot_inclination_r (2): α_f^r, the same for the right foot, rad.
+            foot_valid (2): 1.0 where X∩Y∩F (eq. 18) holds for the left, right foot, else 0.0.
+
+        State (one discrete group of 8, initial zeros: flat ground assumed):
+            ``[α_t^l (2), α_t^r (2), α̂_t (2), α̂_t^filter (2)]``, rad.
+
+        Parameters:
+            params: a ``TerrainEstimatorParams`` (COP ranges in m, F_z^min in N, cut-offs in Hz,
+                the two switches).
+            period_s: the control period T, s (the periodic update's period, offset 0).
+
+        Faults: a non-finite normal force or COP means "no reliable contact" for that foot (F
+        fails, in eq. 18 and in eq. 19); a non-finite IMU roll/pitch or quaternion (or a zero
+        quaternion) means no reliable orientation, and the affected feet hold α_t. Outputs
+        stay finite. Logic is decided on values, so AutoDiffXd derivatives flow through the
+        branch taken.
+        """
+
+        def _construct(self, params: TerrainEstimatorParams, period_s: float = 0.001,
+                       converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            if not isinstance(params, TerrainEstimatorParams):
+                raise ValueError(f"TerrainEstimator: params = {params!r}: must be a "
+                                 "TerrainEstimatorParams")
+            self._params = dataclasses.replace(params)  # a validated private copy
+            self._period_s = CheckPeriod(period_s)
+            p = self._params
+            self._x_lo, self._x_hi = p.cop_x_range_m
+            self._y_lo, self._y_hi = p.cop_y_range_m
+            self._f_min = p.force_z_min_N
+            # Discrete first-order low-pass gain per axis: a = 1 − exp(−2π f_c T).
+            self._gain = tuple(float(1.0 - np.exp(-2.0 * np.pi * f * self._period_s))
+                               for f in p.cutoff_hz)
+            self._ops = _FLOAT_OPS if T is float else _GENERIC_OPS
+            self._one = 1.0 if T is float else T(1.0)
+            self._zero = 0.0 if T is float else T(0.0)
+
+            self._imu_rpy = self.DeclareVectorInputPort("imu_rpy", 3)
+            self._foot_orientation_l = self.DeclareVectorInputPort("foot_orientation_l", 4)
+            self._foot_orientation_r = self.DeclareVectorInputPort("foot_orientation_r", 4)
+            self._cop_l = self.DeclareVectorInputPort("cop_l", 2)
+            self._cop_r = self.DeclareVectorInputPort("cop_r", 2)
+            self._force_z_l = self.DeclareVectorInputPort("force_z_l", 1)
+            self._force_z_r = self.DeclareVectorInputPort("force_z_r", 1)
+
+            self._state_index = self.DeclareDiscreteState(_NUM_STATES)
+            self._tick = DeclareTickCache(self, "tick", _TICK_SIZE, self._CalcTick, T)
+
+            self._terrain_inclination = DeclareTickOutput(
+                self, "terrain_inclination", self._tick, _FILTERED, 2)
+            self._equilibrium = DeclareTickOutput(
+                self, "equilibrium", self._tick, _EQUILIBRIUM, 2)
+            self._terrain_inclination_raw = DeclareTickOutput(
+                self, "terrain_inclination_raw", self._tick, _ALPHA_HAT, 2)
+            self._foot_inclination_l = DeclareTickOutput(
+                self, "foot_inclination_l", self._tick, _ALPHA_F_L, 2)
+            self._foot_inclination_r = DeclareTickOutput(
+                self, "foot_inclination_r", self._tick, _ALPHA_F_R, 2)
+            self._foot_valid = DeclareTickOutput(self, "foot_valid", self._tick, _VALID, 2)
+            DeclareTickUpdate(self, self._period_s, self._tick, self._state_index, 0,
+                              _NUM_STATES)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._params, other._period_s, converter=converter)
+
+        def params(self) -> TerrainEstimatorParams:
+            """A copy of the parameters."""
+            return dataclasses.replace(self._params)
+
+        def period_s(self) -> float:
+            """The control period, s."""
+            return self._period_s
+
+        def _Contact(self, cop, force, value_of):
+            """(loaded, valid): F of eq. (18) and X∩Y∩F; non-finite F/T or COP fails F."""
+            f = value_of(force)
+            x = value_of(cop[0])
+            y = value_of(cop[1])
+            if not (math.isfinite(f) and math.isfinite(x) and math.isfinite(y)):
+                return False, False
+            loaded = f > self._f_min  # F (eq. 18)
+            valid = (loaded and self._x_lo <= x <= self._x_hi  # X (eq. 18)
+                     and self._y_lo <= y <= self._y_hi)  # Y (eq. 18)
+            return loaded, valid
+
+        def _CalcTick(self, context):
+            ops = self._ops
+            sin, cos, _, _, value_of = ops
+            s = ReadState(context, self._state_index).tolist()
+            rpy = ReadInput(self._imu_rpy, context).tolist()
+            q_l = ReadInput(self._foot_orientation_l, context).tolist()
+            q_r = ReadInput(self._foot_orientation_r, context).tolist()
+            cop_l = ReadInput(self._cop_l, context).tolist()
+            cop_r = ReadInput(self._cop_r, context).tolist()
+            f_l = ReadInput(self._force_z_l, context).tolist()[0]
+            f_r = ReadInput(self._force_z_r, context).tolist()[0]
+
+            alpha_t_l = s[_ALPHA_T_L:_ALPHA_T_L + 2]
+            alpha_t_r = s[_ALPHA_T_R:_ALPHA_T_R + 2]
+            alpha_hat = s[_ALPHA_HAT:_ALPHA_HAT + 2]
+            filtered = s[_FILTERED:_FILTERED + 2]
+
+            # α_f per foot (eqs. 14-16); None when the orientation measurement is unusable.
+            alpha_f_l = alpha_f_r = None
+            if _Finite(rpy[:2], value_of):
+                roll, pitch = rpy[0], rpy[1]  # yaw dropped (eq. 14)
+                c_r, s_r, c_p, s_p = cos(roll), sin(roll), cos(pitch), sin(pitch)
+                if _Finite(q_l, value_of):
+                    alpha_f_l = _FootInclination(c_r, s_r, c_p, s_p, q_l, ops)
+                if _Finite(q_r, value_of):
+                    alpha_f_r = _FootInclination(c_r, s_r, c_p, s_p, q_r, ops)
+
+            loaded_l, valid_l = self._Contact(cop_l, f_l, value_of)
+            loaded_r, valid_r = self._Contact(cop_r, f_r, value_of)
+            logic = self._params.use_contact_logic
+            # α_t = α_f if X∩Y∩F (or always, without the contact logic), else hold (eq. 17).
+            if alpha_f_l is not None and (valid_l or not logic):
+                alpha_t_l = alpha_f_l
+            if alpha_f_r is not None and (valid_r or not logic):
+                alpha_t_r = alpha_f_r
+
+            # α̂ by support phase (eq. 19); neither foot loaded: hold.
+            if loaded_l and loaded_r:
+                alpha_hat = [0.5 * (alpha_t_l[0] + alpha_t_r[0]),
+                             0.5 * (alpha_t_l[1] + alpha_t_r[1])]
+            elif loaded_l:
+                alpha_hat = alpha_t_l
+            elif loaded_r:
+                alpha_hat = alpha_t_r
+
+            # First-order low-pass per axis: y ← y + a·(α̂ − y).
+            a_x, a_y = self._gain
+            filtered = [filtered[0] + a_x * (alpha_hat[0] - filtered[0]),
+                        filtered[1] + a_y * (alpha_hat[1] - filtered[1])]
+            if self._params.adapt_equilibrium:
+                equilibrium = [-filtered[0], -filtered[1]]  # eq. (20)
+            else:
+                equilibrium = [self._zero, self._zero]
+            if alpha_f_l is None:
+                alpha_f_l = alpha_t_l
+            if alpha_f_r is None:
+                alpha_f_r = alpha_t_r
+            one, zero = self._one, self._zero
+            return (alpha_t_l + alpha_t_r + alpha_hat + filtered + equilibrium
+                    + alpha_f_l + alpha_f_r
+                    + [one if valid_l else zero, one if valid_r else zero])
+
+    return Impl
+
+
+TerrainEstimator = TerrainEstimator_[None]
