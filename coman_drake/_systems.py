@@ -6,7 +6,6 @@ read that entry and the periodic discrete update stores it. A chain of blocks th
 delay and the closed loop stays a difference equation.
 """
 
-from __future__ import annotations
 
 import numpy as np
 from pydrake.common.value import AbstractValue

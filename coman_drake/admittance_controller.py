@@ -17,7 +17,6 @@ the origin, the COP is 5 cm ahead too, f = (0, 0, m g) there, and (r × f)_y = r
 link sags forward beyond its reference).
 """
 
-from __future__ import annotations
 
 import copy
 import dataclasses
@@ -163,6 +162,13 @@ def AdmittanceController_(T):
         With constant inputs every form has the fixed point of eq. 4 with q = θ_d − τ/K_s (q = θ_d
         for the rigid form): τ_g + K_s(θ_d − q) = K_d(q0 − q).
 
+        Caveat (consistent form): q̂ assumes the torque answers the reference θ_d(i−1) within the
+        tick, as in the reduced model of Fig. 2 with an ideal position source. A torque change
+        that does not come from the link moving goes through q̂̇ with the gain
+        ∂θ_d/∂τ ≈ (B_d − B)/(K_s² T) (≈ 1 rad per N·m about y at the defaults, 0.011 about x):
+        torque noise reaches θ_d nearly undamped, and any actuator lag between θ_d and the
+        measured torque makes that loop unstable (tests/test_admittance_controller.py).
+
         Args:
             params: AdmittanceParams (validated again here).
             period_s: control period T, s (the one periodic discrete update).
@@ -200,6 +206,21 @@ def AdmittanceController_(T):
                             f"AdmittanceParams.desired_damping = {p.desired_damping}: eq. (10) "
                             f"needs desired_damping > physical_damping − desired_stiffness·"
                             f"period_s on each axis (axis {'xy'[k]})")
+            # Per-axis coefficients of the law, computed once (T = period_s):
+            T_s = period_s
+            if self._form == "consistent":  # eq. 5: K_d/K_s, (K_s − K_d)/K_s, (B_d − B)/K_s, 1/K_s
+                self._coefficients = tuple(
+                    (Kd / Ks, (Ks - Kd) / Ks, (Bd - B) / Ks, 1.0 / Ks)
+                    for Kd, Bd, Ks, B in zip(self._Kd, self._Bd, self._Ks, self._B))
+            elif self._form in ("paper", "rigid"):
+                # eq. 10: T/(K_d T + B_d − B), (B_d − B)/(K_d T + B_d − B); eqs. 11-12: K_d,
+                # B_d − B, (K_d − K_s)/K_s, (B_d − B)/K_s, 1/K_s
+                self._coefficients = tuple(
+                    (T_s / (Kd * T_s + Bd - B), (Bd - B) / (Kd * T_s + Bd - B), Kd, Bd - B,
+                     (Kd - Ks) / Ks, (Bd - B) / Ks, 1.0 / Ks)
+                    for Kd, Bd, Ks, B in zip(self._Kd, self._Bd, self._Ks, self._B))
+            else:
+                self._coefficients = ((), ())
             self._has_qhat = self._form == "consistent"
             self._state_names = (
                 "theta_d_x", "theta_d_y", "tau_prev_x", "tau_prev_y", "q0_prev_x", "q0_prev_y")
@@ -264,38 +285,38 @@ def AdmittanceController_(T):
             initialised = x[-1] > 0.5  # a 0/1 flag; its derivative is zero either way
             form = self._form
             inv_T = 1.0 / self._period_s
+            mgl = self._mgl
             sin = self._sin
-            theta = [None, None]
+            theta = [q0[0], q0[1]]  # enabled=False: θ_d = q0
             qhat = [None, None]
             for k in range(2):
+                if form == "disabled":
+                    continue
                 if initialised:
                     theta_prev, tau_prev, q0_prev = x[k], x[2 + k], x[4 + k]
                     qhat_prev = x[6 + k] if self._has_qhat else None
                 else:  # first tick: the memories take the current inputs (no start-up kick)
                     theta_prev, tau_prev, q0_prev = q0[k], tau[k], q0[k]
                     qhat_prev = q0[k] - tau[k] / self._Ks[k]
-                Kd, Bd, Ks, B = self._Kd[k], self._Bd[k], self._Ks[k], self._B[k]
                 q0_dot = (q0[k] - q0_prev) * inv_T  # backward difference
                 if form == "consistent":
-                    qhat[k] = theta_prev - tau[k] / Ks  # eq. 7 against the applied reference
-                    qhat_dot = (qhat[k] - qhat_prev) * inv_T
-                    tau_g = self._mgl * sin(qhat[k] + alpha[k])  # eq. 13
-                    theta[k] = (Kd / Ks * q0[k] + (Ks - Kd) / Ks * qhat[k]  # eq. 5
-                                + (Bd - B) / Ks * (q0_dot - qhat_dot) - tau_g / Ks)
-                elif form == "paper":
-                    tau_dot = (tau[k] - tau_prev) * inv_T
-                    tau_g = self._mgl * sin(theta_prev - tau[k] / Ks + alpha[k])  # eq. 13
-                    A = (Kd * q0[k] + (Bd - B) * q0_dot + (Kd - Ks) / Ks * tau[k]  # eq. 11
-                         + (Bd - B) / Ks * tau_dot - tau_g)
-                    den = Kd * self._period_s + Bd - B
-                    theta[k] = self._period_s / den * A + (Bd - B) / den * theta_prev  # eq. 10
-                elif form == "rigid":
-                    tau_g = self._mgl * sin(theta_prev + alpha[k])  # eq. 13, K_s → ∞
-                    A = Kd * q0[k] + (Bd - B) * q0_dot - tau[k] - tau_g  # eq. 12
-                    den = Kd * self._period_s + Bd - B
-                    theta[k] = self._period_s / den * A + (Bd - B) / den * theta_prev  # eq. 10
-                else:  # disabled
-                    theta[k] = q0[k]
+                    c_q0, c_q, c_v, inv_Ks = self._coefficients[k]
+                    qhat[k] = qh = theta_prev - tau[k] * inv_Ks  # eq. 7, applied reference
+                    qhat_dot = (qh - qhat_prev) * inv_T
+                    tau_g = mgl * sin(qh + alpha[k])  # eq. 13
+                    # eq. 5: (K_d/K_s) q0 + ((K_s − K_d)/K_s) q̂ + ((B_d − B)/K_s)(q̇0 − q̂̇) − τ_g/K_s
+                    theta[k] = c_q0 * q0[k] + c_q * qh + c_v * (q0_dot - qhat_dot) - tau_g * inv_Ks
+                else:
+                    c_A, c_theta, Kd, dB, c_tau, c_taud, inv_Ks = self._coefficients[k]
+                    if form == "paper":
+                        tau_dot = (tau[k] - tau_prev) * inv_T
+                        tau_g = mgl * sin(theta_prev - tau[k] * inv_Ks + alpha[k])  # eq. 13
+                        A = (Kd * q0[k] + dB * q0_dot + c_tau * tau[k] + c_taud * tau_dot
+                             - tau_g)  # eq. 11
+                    else:
+                        tau_g = mgl * sin(theta_prev + alpha[k])  # eq. 13 with K_s → ∞
+                        A = Kd * q0[k] + dB * q0_dot - tau[k] - tau_g  # eq. 12
+                    theta[k] = c_A * A + c_theta * theta_prev  # eq. 10
 
             # Eq. 25: z_d = l·cos(atan2(sqrt(tan²θx + tan²θy), 1)) written as
             # l / sqrt(1 + tan²θx + tan²θy) (cos(atan2(r, 1)) = 1/sqrt(1 + r²)), which is smooth

@@ -6,7 +6,6 @@ turned by the rotation that takes a onto b (Rodrigues' formula about n = a×b/|a
 φ = acos(a·b), eqs. 22-23), which keeps the upper body upright in the steady state.
 """
 
-from __future__ import annotations
 
 import math
 

@@ -37,15 +37,18 @@ from pydrake.systems.framework import DiagramBuilder
 from coman_drake.disturbances import PushDisturbance
 from coman_drake.model import (
     AddComan,
+    LegJoints,
     MakeComanPlant,
     ModelFile,
     SetStandingState,
     StandingJointPositions,
+    StaticStandingState,
 )
 from coman_drake.platform import PlatformMotionSource
 from coman_drake.scenario import Scenario
 from coman_drake.sensors import SENSOR_OUTPUTS, ComanSensors
 from coman_drake.series_elastic_actuators import (
+    COMPLIANT_INDICES,
     ApplyActuatorModelToPlant,
     SeriesElasticActuators,
 )
@@ -219,10 +222,16 @@ def PlatformPose(roll_rad: float, pitch_rad: float) -> RigidTransform:
 
 
 def SetInitialState(diagram, context, scenario: Scenario, standing_q=None):
-    """Sets the initial state: the platform at its t = 0 pose, the robot standing on it.
+    """Sets the initial state: the platform at its t = 0 pose, the robot standing on it at rest.
 
-    The robot takes the standing joint angles with its soles flat on the plate, Σ_B at the plate's
-    pivot, zero velocities; the compliant motors start at the link angles (springs relaxed).
+    The robot holds the standing joint references ``standing_q`` (default: from the scenario);
+    it starts at the static equilibrium of its compliant joints under gravity on the plate
+    (:func:`StaticStandingState`), soles flat on the plate with Σ_B at the plate's pivot, the
+    springs preloaded with the static joint torques and all velocities zero — so a still platform
+    gives a still robot from the first tick.
+
+    Returns:
+        The joint references ``standing_q`` (12, rad).
     """
     plant = diagram.GetSubsystemByName("plant")
     actuators = diagram.GetSubsystemByName("actuators")
@@ -236,10 +245,30 @@ def SetInitialState(diagram, context, scenario: Scenario, standing_q=None):
     plant.GetJointByName("platform_pitch", platform).set_angle(plant_context, x0[1])
     plant.GetJointByName("platform_roll", platform).set_angular_rate(plant_context, x0[2])
     plant.GetJointByName("platform_pitch", platform).set_angular_rate(plant_context, x0[3])
-    SetStandingState(plant, plant_context, standing_q, PlatformPose(x0[0], x0[1]), robot)
-    actuators.SetMotorState(actuators.GetMyMutableContextFromRoot(context), standing_q)
+    X_WP = PlatformPose(x0[0], x0[1])
+    sea = scenario.robot.actuators
+    g_B = X_WP.rotation().inverse() @ plant.gravity_field().gravity_vector()
+    q, X_BWaist, tau = StaticStandingState(standing_q, JointStiffness(sea), g_B)
+    joints = LegJoints(plant, robot)
+    for jnt, qi in zip(joints, q):
+        jnt.set_angle(plant_context, qi)
+    plant.SetFreeBodyPose(plant_context, plant.GetBodyByName("waist", robot), X_WP @ X_BWaist)
+    plant.SetVelocities(plant_context, robot, np.zeros(plant.num_velocities(robot)))
+    # Compliant joints: spring preloaded with the static torque, θ_m = q + τ / k_s.
+    q_motor = q + tau / sea.spring_stiffness_Nm_per_rad
+    actuators.SetMotorState(actuators.GetMyMutableContextFromRoot(context), q_motor)
     return standing_q
 
 
-__all__ = ["AddComanOnPlatform", "ComanOnPlatformParts", "MakeComanOnPlatform", "PlantConfig",
+def JointStiffness(params) -> np.ndarray:
+    """Effective static stiffness of each leg joint (N·m/rad): k_p k_s / (k_p + k_s) for the
+    compliant joints (servo in series with the spring), k_p for the stiff ones.
+    """
+    k = np.full(12, params.stiff_kp_Nm_per_rad, dtype=float)
+    kp, ks = params.compliant_kp_Nm_per_rad, params.spring_stiffness_Nm_per_rad
+    k[list(COMPLIANT_INDICES)] = kp * ks / (kp + ks) if kp > 0 else 1e-9
+    return k
+
+
+__all__ = ["AddComanOnPlatform", "ComanOnPlatformParts", "JointStiffness", "MakeComanOnPlatform", "PlantConfig",
            "PlatformPose", "SetInitialState"]

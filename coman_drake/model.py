@@ -186,3 +186,73 @@ __all__ = [
     "ModelsDirectory", "NUM_LEG_JOINTS", "PLATFORM_JOINT_NAMES", "SOLE_X_RANGE_M",
     "SOLE_Y_RANGE_M", "SetStandingState", "StandingJointPositions", "StandingPose",
 ]
+
+
+def StaticStandingState(q_ref, joint_stiffness_Nm_per_rad, gravity_B_mps2=(0.0, 0.0, -9.81),
+                        iterations: int = 30, plant: MultibodyPlant = None):
+    """The static equilibrium of the robot standing on both soles with compliant joints.
+
+    With joint references ``q_ref`` and an effective joint stiffness K_j per joint (the series
+    stiffness of motor servo and spring), finds the joint angles q at which the joints carry the
+    static load: K_j (q_ref − q) = τ_j(q), where τ_j are the joint torques that hold the robot
+    against gravity with the ground wrenches split at minimum norm between the two soles. Solved by
+    fixed-point iteration; the soles stay flat and Σ_B (midpoint of the sole origins) is the frame
+    of ``gravity_B_mps2``.
+
+    Args:
+        q_ref: 12 joint references (actuator order), rad.
+        joint_stiffness_Nm_per_rad: 12 effective joint stiffnesses, N·m/rad.
+        gravity_B_mps2: gravity expressed in Σ_B (m/s²).
+        iterations: fixed-point iterations.
+        plant: a robot-only plant (default: a new ``MakeComanPlant()``).
+
+    Returns:
+        (q, X_BWaist, tau_joints): equilibrium joint angles (12, rad), the waist pose in Σ_B and
+        the joint torques there (12, N·m).
+    """
+    from pydrake.multibody.tree import JacobianWrtVariable
+
+    plant = MakeComanPlant() if plant is None else plant
+    context = plant.CreateDefaultContext()
+    plant.mutable_gravity_field().set_gravity_vector(np.asarray(gravity_B_mps2, dtype=float))
+    q_ref = np.asarray(q_ref, dtype=float)
+    k = np.asarray(joint_stiffness_Nm_per_rad, dtype=float)
+    q = q_ref.copy()
+    joints = LegJoints(plant)
+    v_idx = np.array([j.velocity_start() for j in joints])
+    soles = [plant.GetFrameByName("l_sole"), plant.GetFrameByName("r_sole")]
+    waist = plant.GetBodyByName("waist")
+    tau = np.zeros(12)
+    for _ in range(iterations):
+        X_BWaist = _waist_pose_for_flat_soles(plant, context, q, waist, joints, soles)
+        plant.SetFreeBodyPose(context, waist, X_BWaist)
+        tau_g = plant.CalcGravityGeneralizedForces(context)
+        J = np.vstack([plant.CalcJacobianSpatialVelocity(
+            context, JacobianWrtVariable.kV, s, np.zeros(3), plant.world_frame(),
+            plant.world_frame()) for s in soles])  # 12 × nv, wrenches at the sole origins
+        base = np.arange(6)
+        lam = -np.linalg.pinv(J[:, base].T) @ tau_g[base]
+        tau = -(tau_g + J.T @ lam)[v_idx]
+        q_new = q_ref - tau / k
+        if np.max(np.abs(q_new - q)) < 1e-12:
+            q = q_new
+            break
+        q = q_new
+    X_BWaist = _waist_pose_for_flat_soles(plant, context, q, waist, joints, soles)
+    return q, X_BWaist, tau
+
+
+def _waist_pose_for_flat_soles(plant, context, q, waist, joints, soles):
+    """Waist pose in Σ_B such that the sole frames' mean pose is Σ_B (soles flat at z = 0)."""
+    for j, qi in zip(joints, q):
+        j.set_angle(context, qi)
+    plant.SetFreeBodyPose(context, waist, RigidTransform())
+    X = [s.CalcPoseInWorld(context) for s in soles]  # in the waist frame (waist at identity)
+    p_mid = 0.5 * (X[0].translation() + X[1].translation())
+    R_l = X[0].rotation()
+    R_rel = R_l.inverse() @ X[1].rotation()
+    aa = R_rel.ToAngleAxis()
+    from pydrake.common.eigen_geometry import AngleAxis
+    R_mid = R_l @ RotationMatrix(AngleAxis(0.5 * aa.angle(), aa.axis()))
+    X_WaistB = RigidTransform(R_mid, p_mid)
+    return X_WaistB.inverse()

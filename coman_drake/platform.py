@@ -150,7 +150,8 @@ def PlatformMotionSource_(T):
 
     class Impl(LeafSystem_[T]):
         """Outputs ``desired_state`` (4: [roll, pitch, roll_rate, pitch_rate], rad, rad/s) of the
-        platform as a function of time, for the plant's desired-state input."""
+        platform as a function of time, for the plant's desired-state input.
+        """
 
         def _construct(self, params: PlatformParams = None, converter=None):
             LeafSystem_[T].__init__(self, converter)

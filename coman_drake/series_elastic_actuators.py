@@ -56,10 +56,10 @@ class SeaParams:
     spring_damping_Nms_per_rad: float = 0.0015
     motor_inertia_kgm2: float = 0.1387
     motor_damping_Nms_per_rad: float = 0.20
-    compliant_kp_Nm_per_rad: float = 150.0
-    compliant_kd_Nms_per_rad: float = 2.0
-    stiff_kp_Nm_per_rad: float = 1000.0
-    stiff_kd_Nms_per_rad: float = 10.0
+    compliant_kp_Nm_per_rad: float = 91.0
+    compliant_kd_Nms_per_rad: float = 1.1
+    stiff_kp_Nm_per_rad: float = 530.0
+    stiff_kd_Nms_per_rad: float = 8.5
     torque_limit_Nm: float = 50.0
 
     def __post_init__(self):
@@ -195,7 +195,8 @@ def SeriesElasticActuators_(T):
 
         def SetMotorState(self, context, q_motor_rad, v_motor_radps=None):
             """Sets the compliant motors' angles (12-vector in actuator order; only the pitch
-            entries are used) and velocities (default zero)."""
+            entries are used) and velocities (default zero).
+            """
             q_motor_rad = np.asarray(q_motor_rad).reshape(-1)
             v = np.zeros(NUM_LEG_JOINTS) if v_motor_radps is None else \
                 np.asarray(v_motor_radps).reshape(-1)

@@ -106,9 +106,9 @@ def Eq24(w_l, w_r, r_l, r_r):
     return (w_l[:3] + w_r[:3] + np.cross(r_l, w_l[3:]) + np.cross(r_r, w_r[3:]))[:2]
 
 
-def Eq25Literal(theta, l):
+def Eq25Literal(theta, length_m):
     tx, ty = math.tan(theta[0]), math.tan(theta[1])
-    z = l * math.cos(math.atan2(math.sqrt(tx ** 2 + ty ** 2), 1.0))
+    z = length_m * math.cos(math.atan2(math.sqrt(tx ** 2 + ty ** 2), 1.0))
     return np.array([z * ty, z * math.tan(-theta[0]), z])
 
 
@@ -298,8 +298,7 @@ def WrenchesWithResultant(rng, tau_xy):
 
 @pytest.mark.parametrize("variant", list(VARIANTS) + ["rigid_paper"])
 def test_ticks_match_paper_equations(variant):
-    """Seeded random sequences: every tick's outputs equal the paper's equations (eqs. 5, 7,
-    10-13, 24, 25) computed independently."""
+    """Seeded random sequences: each tick's outputs equal eqs. 5, 7, 10-13, 24, 25 by hand."""
     rng = np.random.default_rng(2016)
     kwargs = dict(elastic=False, discretization="paper") if variant == "rigid_paper" else {}
     system = Make("rigid" if variant == "rigid_paper" else variant, **kwargs)
@@ -403,7 +402,7 @@ def test_first_tick_has_no_startup_kick(variant):
 
 @pytest.mark.parametrize("variant", list(VARIANTS))
 def test_first_tick_at_rest_gives_equilibrium(variant):
-    """With τ = 0 and q0 + α = 0 (no load, on the slope's equilibrium) the first tick is θ_d = q0."""
+    """With τ = 0 and q0 + α = 0 (unloaded, upright on the slope) the first tick is θ_d = q0."""
     system = Make(variant)
     context = system.CreateDefaultContext()
     FixInputs(system, context, q0=(0.05, -0.08), alpha=(-0.05, 0.08))
@@ -445,9 +444,11 @@ def test_steady_state_satisfies_eq4(variant):
     context.SetDiscreteState(np.array(state + [1.0]))
     FixInputs(system, context, q0=q0, alpha=alpha, w_l=TorqueWrench(tau), r_l=(0, 0, 0),
               r_r=(0, 0, 0))
-    for _ in range(3):
-        out, _ = Tick(system, context)
-        np.testing.assert_allclose(out["pendulum_angle"], theta, rtol=1e-12, atol=1e-15)
+    # One tick maps the fixed point to itself (iterating further would only show the open-loop
+    # instability of the law with a torque that does not answer the reference).
+    out, x = Tick(system, context)
+    np.testing.assert_allclose(out["pendulum_angle"], theta, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(x, state + [1.0], rtol=1e-12, atol=1e-15)
     Kd, Ks = np.array(p.desired_stiffness), np.array(p.physical_stiffness)
     tau_g = p.mass_kg * G * p.length_m * np.sin(q + alpha)
     spring = tau if variant == "rigid" else Ks * (theta - q)  # = τ (eq. 6)
@@ -462,33 +463,38 @@ I_PIVOT, KS_Y, B_Y, MGL = 2.7, 217.0, 3.5, 15.95 * 9.81 * 0.35
 class ReducedPendulum:
     """Sagittal pendulum of eq. 1 with θ_d held over each period (RK4 substeps).
 
-    I q̈ = τ_ext + m g l sin q + K_s(θ_d − q) − B q̇; the F/T torque is the spring's
-    τ = K_s(θ_d − q) (eq. 6), optionally with the damper, − B q̇.
+    I q̈ = τ_ext + m g l sin q + K_s(θ_m − q) − B q̇, where θ_m is the applied reference: θ_d
+    itself (an ideal position source), or θ_d through a first-order servo lag
+    θ̇_m = (θ_d − θ_m)/``servo_lag_s``. The F/T torque is the spring's τ = K_s(θ_m − q) (eq. 6),
+    optionally with the damper, − B q̇.
     """
 
-    def __init__(self, q=0.0, v=0.0, theta=0.0, measure_damper=False, substeps=4):
+    def __init__(self, q=0.0, v=0.0, theta=0.0, measure_damper=False, substeps=4,
+                 servo_lag_s=0.0):
         self.q, self.v, self.theta = q, v, theta
-        self.measure_damper, self.substeps = measure_damper, substeps
+        self.measure_damper, self.substeps, self.lag = measure_damper, substeps, servo_lag_s
 
     def Torque(self):
+        """The F/T torque about y, N·m."""
         return KS_Y * (self.theta - self.q) - (B_Y * self.v if self.measure_damper else 0.0)
 
-    def Advance(self, theta, tau_ext, T):
-        self.theta = theta
-        h = T / self.substeps
+    def Advance(self, theta_d, tau_ext, T):
+        """Holds θ_d over one period T under the external torque ``tau_ext``."""
+        h, lag = T / self.substeps, self.lag
 
-        def f(q, v):
-            return v, (tau_ext + MGL * math.sin(q) + KS_Y * (theta - q) - B_Y * v) / I_PIVOT
+        def f(y):
+            q, v, th = y
+            return np.array([v, (tau_ext + MGL * math.sin(q) + KS_Y * (th - q) - B_Y * v)
+                             / I_PIVOT, (theta_d - th) / lag if lag > 0 else 0.0])
 
-        q, v = self.q, self.v
+        y = np.array([self.q, self.v, self.theta if lag > 0 else theta_d])
         for _ in range(self.substeps):
-            k1 = f(q, v)
-            k2 = f(q + 0.5 * h * k1[0], v + 0.5 * h * k1[1])
-            k3 = f(q + 0.5 * h * k2[0], v + 0.5 * h * k2[1])
-            k4 = f(q + h * k3[0], v + h * k3[1])
-            q += h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0])
-            v += h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
-        self.q, self.v = q, v
+            k1 = f(y)
+            k2 = f(y + 0.5 * h * k1)
+            k3 = f(y + 0.5 * h * k2)
+            k4 = f(y + h * k3)
+            y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        self.q, self.v, self.theta = y
 
 
 def SimulateReduced(discretization, duration_s, q_init=0.0, tau_ext=0.0, T=0.001):
@@ -512,8 +518,7 @@ def SimulateReduced(discretization, duration_s, q_init=0.0, tau_ext=0.0, T=0.001
 
 
 def test_reduced_model_step_follows_desired_spring_damper():
-    """Consistent form on Fig. 2's pendulum: a torque step gives eq. 3's response (gravity
-    compensated): steady deflection τ_ext/K_d within 2 %, trajectory within 1 % of the step."""
+    """Consistent form on Fig. 2's pendulum: a torque step follows eq. 3 (within 2 % / 1 %)."""
     tau_ext, Kd, Bd, T = 2.0, 110.0, 50.0, 0.001
     q = SimulateReduced("consistent", 3.0, tau_ext=tau_ext)
     # Eq. 3 with q0 = 0: I q̈ + B_d q̇ + K_d q = τ_ext, from rest (exact solution).
@@ -526,7 +531,8 @@ def test_reduced_model_step_follows_desired_spring_damper():
     assert np.max(np.abs(q - q_desired)) < 0.01 * tau_ext / Kd
 
 
-def ClosedLoopSpectrum(discretization, measure_damper, T=0.001, h=1e-7):
+def ClosedLoopSpectrum(discretization, measure_damper=False, servo_lag_s=0.0, T=0.001,
+                       h=1e-7):
     """Eigenvalues of the linearised one-tick map (pendulum + block, y axis), by central FD."""
     system = Make(discretization, T)
     names = system.state_names()
@@ -534,18 +540,20 @@ def ClosedLoopSpectrum(discretization, measure_damper, T=0.001, h=1e-7):
     idx = [names.index(k) for k in keys]
     context = system.CreateDefaultContext()
     FixInputs(system, context, r_l=(0, 0, 0), r_r=(0, 0, 0))
+    n_plant = 3 if servo_lag_s > 0 else 2
 
-    def step(z):  # z = [q, q̇, controller y-state]
+    def step(z):  # z = [q, q̇, (θ_m), controller y-state]
         x = np.zeros(len(names))
-        x[idx], x[-1] = z[2:], 1.0
+        x[idx], x[-1] = z[n_plant:], 1.0
         context.SetDiscreteState(x)
-        plant = ReducedPendulum(z[0], z[1], x[1], measure_damper, substeps=20)
+        theta_m = z[2] if servo_lag_s > 0 else x[1]
+        plant = ReducedPendulum(z[0], z[1], theta_m, measure_damper, 20, servo_lag_s)
         system.GetInputPort("wrench_l").FixValue(context, np.array([0, plant.Torque(), 0, 0, 0, 0]))
         new = system.EvalUniquePeriodicDiscreteUpdate(context).get_vector().CopyToVector()
         plant.Advance(new[1], 0.0, T)
-        return np.concatenate([[plant.q, plant.v], new[idx]])
+        return np.concatenate([[plant.q, plant.v, plant.theta][:n_plant], new[idx]])
 
-    n = 2 + len(idx)
+    n = n_plant + len(idx)
     J = np.column_stack([(step(h * e) - step(-h * e)) / (2 * h) for e in np.eye(n)])
     return np.linalg.eigvals(J)
 
@@ -555,8 +563,7 @@ def ClosedLoopSpectrum(discretization, measure_damper, T=0.001, h=1e-7):
     (True, 1.0051, 12.4, 0.9972),   # F/T torque includes the physical damper −B q̇
 ])
 def test_reduced_model_spectral_radius(measure_damper, rho_paper, hz_paper, rho_consistent):
-    """Fig. 2 model: the paper form has a growing ~11-12 Hz mode, the consistent form is stable
-    with its slow pole at the designed spring-damper's (DESIGN.md §3)."""
+    """Fig. 2 model: paper form has a growing 11-12 Hz mode; consistent form is stable."""
     T = 0.001
     paper = ClosedLoopSpectrum("paper", measure_damper)
     lead = paper[np.argmax(np.abs(paper))]
@@ -570,9 +577,18 @@ def test_reduced_model_spectral_radius(measure_damper, rho_paper, hz_paper, rho_
     assert slow.real == pytest.approx(designed, rel=0.1)
 
 
+@pytest.mark.parametrize("servo_lag_s", [0.0005, 0.005])
+def test_reduced_model_servo_lag_breaks_consistent_form(servo_lag_s):
+    """Known limitation: with any servo lag the consistent form's q̂̇ gain makes it unstable."""
+    # q̂ = θ_d(i−1) − τ/K_s assumes the reference is realised within the tick; otherwise the lag
+    # enters q̂̇ with the gain (B_d − B)/(K_s T) ≈ 214 per tick (y axis). The paper form stays at
+    # its slow ~1.005 growth.
+    assert np.max(np.abs(ClosedLoopSpectrum("consistent", servo_lag_s=servo_lag_s))) > 10.0
+    assert np.max(np.abs(ClosedLoopSpectrum("paper", servo_lag_s=servo_lag_s))) < 1.01
+
+
 def test_reduced_model_release_paper_diverges_consistent_settles():
-    """Release from 0.2 rad: the literal paper form diverges within 1.5 s, the consistent one
-    decays like the designed spring-damper."""
+    """Release from 0.2 rad: the paper form diverges within 1.5 s, the consistent one settles."""
     paper = SimulateReduced("paper", 1.5, q_init=0.2)
     assert not np.all(np.abs(paper) < 0.4)  # grew past twice the release angle (or NaN)
     consistent = SimulateReduced("consistent", 1.5, q_init=0.2)
@@ -657,8 +673,9 @@ def test_jacobian_matches_finite_differences(variant, initialised):
 
 
 def test_com_jacobian_smooth_at_zero():
-    """Eq. 25 written as l/sqrt(1 + tan²θx + tan²θy) has the finite Jacobian l·[[0, 1], [−1, 0],
-    [0, 0]] at θ_d = 0 (the literal sqrt form would give an infinite derivative)."""
+    """Eq. 25's COM has the finite Jacobian l·[[0, 1], [−1, 0], [0, 0]] at θ_d = 0."""
+    # Written as l/sqrt(1 + tan²θx + tan²θy); the literal sqrt(tan² + tan²) has an infinite
+    # derivative at 0 under AutoDiff.
     ad = Make("disabled").ToScalarType[AutoDiffXd]()
     context = ad.CreateDefaultContext()
     for name, size in PORTS_IN:

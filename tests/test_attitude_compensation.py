@@ -19,7 +19,7 @@ def Orientation(system, context, q0):
 
 
 def Eq21(q0):
-    """b of eq. 21, in its literal atan2/cos form."""
+    """The unit vector b of eq. 21, in its literal atan2/cos form."""
     tx, ty = math.tan(q0[0]), math.tan(q0[1])
     bz = math.cos(math.atan2(math.sqrt(tx ** 2 + ty ** 2), 1.0))
     return np.array([bz * ty, bz * math.tan(-q0[0]), bz])
@@ -134,8 +134,7 @@ def AutoDiffOutputs(ad, q0, x):
 
 
 def test_autodiff_same_values_and_jacobian_matches_finite_differences():
-    """ToScalarType[AutoDiffXd]() gives the same values, and its Jacobian w.r.t. input and state
-    equals central finite differences at fixed-seed operating points."""
+    """AutoDiffXd gives the same values and a Jacobian equal to central finite differences."""
     rng = np.random.default_rng(23)
     system = AttitudeCompensation(0.001)
     ad = system.ToScalarType[AutoDiffXd]()
