@@ -9,6 +9,11 @@ from coman_drake.attitude_compensation import (  # noqa: F401
     AttitudeCompensation,
     AttitudeCompensation_,
 )
+from coman_drake.com_inverse_kinematics import (  # noqa: F401
+    ComInverseKinematics,
+    ComInverseKinematics_,
+    ComInverseKinematicsParams,
+)
 from coman_drake.diagram import (  # noqa: F401
     AddComanOnPlatform,
     MakeComanOnPlatform,
@@ -48,6 +53,7 @@ from coman_drake.terrain_estimator import (  # noqa: F401
 __all__ = [
     "AddComanOnPlatform", "AdmittanceController", "AdmittanceController_", "AdmittanceParams",
     "AttitudeCompensation", "AttitudeCompensation_", "AxisMotion", "COMPLIANT_JOINT_NAMES",
+    "ComInverseKinematics", "ComInverseKinematics_", "ComInverseKinematicsParams",
     "ComanSensors", "ComanSensors_", "ContactParams", "DumpScenario", "LEG_JOINT_NAMES",
     "LoadScenario", "MakeComanOnPlatform", "MakeComanPlant", "ModelFile", "PLATFORM_JOINT_NAMES",
     "PlatformMotionSource", "PlatformParams", "Push", "PushDisturbance", "Scenario",

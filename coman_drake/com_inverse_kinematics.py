@@ -14,8 +14,6 @@ by warm-started damped Newton (Levenberg–Marquardt) steps on Drake's own Jacob
 ``InverseKinematics`` with a solver is ~5 ms per call (DRAKE_NOTES.md), too slow for a 1 ms tick.
 """
 
-from __future__ import annotations
-
 import dataclasses
 import math
 import numbers
@@ -58,8 +56,9 @@ _NUM_TASKS = 15  # COM (3) + two sole poses (6 + 6)
 _TICK_SIZE = _NUM_UNKNOWNS + 2
 _RESIDUAL = _NUM_UNKNOWNS
 _STATUS = _NUM_UNKNOWNS + 1
-_AT_LIMIT_RAD = 1e-12  # a joint this close to a bound counts as "at the limit"
+_AT_LIMIT_RAD = 1e-12  # a joint this close to a limit counts as "at the limit" (ik_status)
 _MIN_QUATERNION_NORM = 1e-6
+_STALL_RATIO = 0.99  # a step that leaves > 99 % of the weighted error means "stalled"
 
 
 @dataclasses.dataclass
@@ -69,19 +68,37 @@ class ComInverseKinematicsParams:
     Attributes:
         max_newton_steps: most Newton steps per tick (count, 1..100).
         min_newton_steps: Newton steps taken every tick even when the warm start already meets the
-            tolerance (count, 0..max_newton_steps). With 1 (the default) the update is a smooth
-            function of inputs and state, so its linearisation (AutoDiff or finite differences of
-            any size) is the solution's sensitivity; 0 skips the Jacobian when the target is still.
+            tolerance (count, 0..max_newton_steps). With 1 (the default) the update stays a
+            smooth function of inputs and state at a converged point, so its linearisation
+            (AutoDiff, or finite differences smaller than the tolerance) is the solution's
+            sensitivity; with 0 a still target costs no Jacobian, but the update is then locally
+            constant in the targets.
         tolerance_m: converged when the COM error and both sole position errors are at most this
             long, m.
         tolerance_rad: ... and both sole orientation errors at most this angle, rad.
         damping: Levenberg–Marquardt λ added to the diagonal of JᵀJ (J mixes m/m, m/rad, rad/m,
             rad/rad; λ in those squared units). Small: it only regularises singular poses.
+        error_damping_gain: μ in λ = damping + μ·max(0, ‖W e‖ − r0)², where W e is the
+            weighted task error (see ``foot_weight``; m and rad counted alike), [0, 1000]. Far
+            from a solution (an unreachable target) the step turns towards steepest descent and
+            the iteration settles at the best compromise instead of wandering.
+        error_damping_threshold: r0, the weighted error norm (m/rad mixed, as ``ik_residual``)
+            below which λ = damping exactly, so near a solution the steps are plain Newton
+            steps and the update is smooth, [0, 1].
         joint_limit_margin_rad: leg joints are kept this far inside the plant's position limits,
             rad (0..0.1).
+        knee_min_rad: lower bound of both knees in the solution, rad, [-0.2, 1.0]. The model lets
+            the knees hyperextend to −0.1745 rad; a target beyond reach would otherwise drive
+            the solution through the straight-leg singularity onto the hyperextended branch,
+            where it stays. The effective bound is the larger of this and the model's limit
+            plus ``joint_limit_margin_rad``.
         max_joint_step_rad: largest change of any leg joint in one Newton step, rad; a longer step
             is scaled down as a whole (keeps unreachable targets from throwing the solution around).
         max_waist_step_m: largest waist translation in one Newton step, m (scaled the same way).
+        foot_weight: weight of the sole pose errors (m and rad) against the COM error (m) in the
+            least-squares step, dimensionless (0, 1000]. Reachable targets are met exactly
+            whatever it is; for unreachable ones the soles stay near their targets and the COM
+            gives.
     """
 
     max_newton_steps: int = 3
@@ -89,9 +106,13 @@ class ComInverseKinematicsParams:
     tolerance_m: float = 1e-6
     tolerance_rad: float = 1e-5
     damping: float = 1e-6
+    error_damping_gain: float = 1.0
+    error_damping_threshold: float = 0.01
     joint_limit_margin_rad: float = 0.0
+    knee_min_rad: float = 0.05
     max_joint_step_rad: float = 0.3
     max_waist_step_m: float = 0.05
+    foot_weight: float = 10.0
 
     def __post_init__(self):
         self.max_newton_steps = _CheckInt("max_newton_steps", self.max_newton_steps, 1, 100)
@@ -100,13 +121,21 @@ class ComInverseKinematicsParams:
         self.tolerance_m = _CheckFloat("tolerance_m", self.tolerance_m, 0.0, 1e-2, "m")
         self.tolerance_rad = _CheckFloat("tolerance_rad", self.tolerance_rad, 0.0, 1e-1, "rad")
         self.damping = _CheckFloat("damping", self.damping, 0.0, 1.0, "")
+        self.error_damping_gain = _CheckFloat("error_damping_gain", self.error_damping_gain,
+                                              0.0, 1000.0, "", include_low=True)
+        self.error_damping_threshold = _CheckFloat(
+            "error_damping_threshold", self.error_damping_threshold, 0.0, 1.0, "",
+            include_low=True)
         self.joint_limit_margin_rad = _CheckFloat(
             "joint_limit_margin_rad", self.joint_limit_margin_rad, 0.0, 0.1, "rad",
             include_low=True)
+        self.knee_min_rad = _CheckFloat("knee_min_rad", self.knee_min_rad, -0.2, 1.0, "rad",
+                                        include_low=True)
         self.max_joint_step_rad = _CheckFloat("max_joint_step_rad", self.max_joint_step_rad,
                                               0.0, np.pi, "rad")
         self.max_waist_step_m = _CheckFloat("max_waist_step_m", self.max_waist_step_m,
                                             0.0, 1.0, "m")
+        self.foot_weight = _CheckFloat("foot_weight", self.foot_weight, 0.0, 1000.0, "")
 
 
 def _CheckInt(name, value, low, high):
@@ -171,6 +200,10 @@ def _RotationLog(R, sqrt, atan2, value):
     return (f * wx, f * wy, f * wz)
 
 
+def _Norm2(v):
+    return float(v @ v)
+
+
 def _AutoDiffValue(x):
     return x.value()
 
@@ -231,18 +264,22 @@ def ComInverseKinematics_(T):
         value, no delay).
 
         Method: the robot-only plant's world frame is Σ_B. The waist orientation is set to
-        ``torso_orientation`` (normalised) exactly. The 15 unknowns [p_BWaist_B, q_legs] are
-        solved against the 15 task errors [COM; l_sole (rotation, position); r_sole (rotation,
-        position)] with steps Δx = (JᵀJ + λI)⁻¹ Jᵀ e, where J holds the columns of Drake's
-        kV-Jacobians for the waist translation (velocities 3..5 of the floating base — its
-        velocities are [ω_WB, v_WB] and its positions [quaternion, p_WB], so these columns are
-        ∂/∂p_BWaist_B) and the 12 leg joints. Orientation errors are log(R_target·R_currentᵀ)
-        expressed in Σ_B. The step is scaled so that no joint moves more than
-        ``max_joint_step_rad`` and the waist no more than ``max_waist_step_m``; a joint at a
-        limit whose step points outward is frozen (its column removed) and the step recomputed;
-        joints are then clamped to the limits (± ``joint_limit_margin_rad``). Steps stop when
+        ``torso_orientation`` (normalised) exactly. The 15 unknowns x = [p_BWaist_B, q_legs]
+        are solved against the 15 task errors e = [COM; l_sole (rotation, position); r_sole
+        (rotation, position)] with damped, weighted Newton steps
+        Δx = (JᵀW²J + λI)⁻¹ JᵀW² e, W = diag(1 (COM), ``foot_weight`` (soles)),
+        λ = ``damping`` + ``error_damping_gain``·max(0, ‖W e‖ − ``error_damping_threshold``)².
+        J holds the columns of Drake's kV-Jacobians for the waist translation (velocities 3..5
+        of the floating base: its velocities are [ω_WB, v_WB] and its positions [quaternion,
+        p_WB], so these columns are ∂/∂p_BWaist_B) and the 12 leg joints. Orientation errors
+        are log(R_target·R_currentᵀ) expressed in Σ_B. A joint whose step would cross a limit
+        (± ``joint_limit_margin_rad``; knees ≥ ``knee_min_rad``) is fixed to land on it and the
+        other unknowns are re-solved; the step is then scaled so that no joint moves more than
+        ``max_joint_step_rad`` and the waist no more than ``max_waist_step_m``. Steps stop when
         the tolerances are met (after at least ``min_newton_steps``) or after
-        ``max_newton_steps``.
+        ``max_newton_steps``. A reachable target is met exactly (W and λ only shape the path);
+        an unreachable one settles at the weighted least-squares compromise within the limits,
+        soles first.
 
         Input ports:
             com_position (3): desired COM p_BCom_B, m.
@@ -253,15 +290,17 @@ def ComInverseKinematics_(T):
 
         Output ports:
             joint_position_reference (12): leg-joint angles, rad, the plant's actuator order
-                (``LEG_JOINT_NAMES``), always finite and within the joint limits.
+                (``LEG_JOINT_NAMES``), always finite and within the limits (model limits ±
+                ``joint_limit_margin_rad``, knees ≥ ``knee_min_rad``).
             ik_residual (1): Euclidean norm of the 15-vector task error after this tick's
                 steps, mixing m (COM and sole positions) and rad (sole orientations) with
                 1 rad counted as 1 m; +inf when the inputs are invalid.
             ik_status (1): 0 = converged (every position error ≤ ``tolerance_m``, every
                 orientation error ≤ ``tolerance_rad``); 1 = not converged within this tick's
-                steps; 2 = unreachable: not converged with a joint clamped at a limit, or
-                invalid inputs (non-finite, or a zero quaternion) — then the previous solution
-                is held.
+                steps, still progressing; 2 = unreachable: not converged with a joint at a
+                limit, or stalled (the last step removed < 1 % of the weighted error: the best
+                compromise of an out-of-reach target), or invalid inputs (non-finite, or a zero
+                quaternion) — then the previous solution is held.
 
         State:
             One periodic discrete group (15): the warm start [p_BWaist_B (3, m), q_legs (12,
@@ -276,10 +315,13 @@ def ComInverseKinematics_(T):
             params: :class:`ComInverseKinematicsParams`.
 
         Scalar types: float and AutoDiffXd. The AutoDiffXd version takes the same steps on the
-        converted plant (same values) and differentiates them exactly: the linear solve is
-        differentiated as d(Δx) = A⁻¹(d(Jᵀe) − dA·Δx); branch decisions (tolerance, step scaling,
-        freezing, clamping) use the values. At a converged point with ``min_newton_steps`` ≥ 1
-        this is the implicit-function-theorem sensitivity −J⁻¹ ∂e/∂u. ``ik_residual`` and
+        converted plant (same values) and differentiates them exactly — the linear solve as
+        d(Δx) = A⁻¹(d(b) − dA·Δx), the step-limit scale and λ included; branch decisions
+        (tolerance, which joints are fixed at a limit, which step limit binds) use the values.
+        At a converged point with ``min_newton_steps`` ≥ 1 the derivative of the update with
+        respect to the targets is the solution's sensitivity J⁻¹ ∂(target) up to the damping
+        (relative error ~λ/σ_min(WJ)², ~1e-3 here), and with respect to the warm start it is
+        of that small size (the block is a fast, almost dead-beat filter). ``ik_residual`` and
         ``ik_status`` carry no derivatives.
 
         Note: the block holds one plant context per system (not per Context) for speed. Each
@@ -329,17 +371,23 @@ def ComInverseKinematics_(T):
             margin = self._params.joint_limit_margin_rad
             lower = plant.GetPositionLowerLimits()[self._q_legs] + margin
             upper = plant.GetPositionUpperLimits()[self._q_legs] - margin
+            knees = [i for i, name in enumerate(LEG_JOINT_NAMES) if name.endswith("KneeSag")]
+            lower[knees] = np.maximum(lower[knees], self._params.knee_min_rad)
             if np.any(lower >= upper):
                 name = LEG_JOINT_NAMES[int(np.argmax(lower >= upper))]
-                raise ValueError(f"ComInverseKinematicsParams.joint_limit_margin_rad = {margin}: "
-                                 f"leaves no range for joint {name}")
+                raise ValueError(f"ComInverseKinematicsParams.joint_limit_margin_rad = {margin} "
+                                 f"and knee_min_rad = {self._params.knee_min_rad}: leave no "
+                                 f"range for joint {name}")
             self._lower, self._upper = lower, upper
             self._lower_at, self._upper_at = lower + _AT_LIMIT_RAD, upper - _AT_LIMIT_RAD
-            self._damping_eye = self._params.damping * np.eye(_NUM_UNKNOWNS)
+            self._eye = np.eye(_NUM_UNKNOWNS)
             self._tolerance2 = np.array([self._params.tolerance_m, self._params.tolerance_rad,
                                          self._params.tolerance_m, self._params.tolerance_rad,
                                          self._params.tolerance_m]) ** 2
+            self._block_sums = np.kron(np.eye(5), np.ones(3))  # 5×15: sums of the 3-blocks
             self._kV = JacobianWrtVariable.kV
+            self._weights = np.ones(_NUM_TASKS)
+            self._weights[3:] = self._params.foot_weight
 
             self._default_warm_start = self._StandingWarmStart(StandingJointPositions(plant))
             self._state_index = self.DeclareDiscreteState(self._default_warm_start.copy())
@@ -411,7 +459,7 @@ def ComInverseKinematics_(T):
             x_prev = ReadState(context, self._state_index)
             targets = self._Targets(*(ReadInput(port, context) for port in self._inputs))
             if targets is None:  # invalid inputs: hold the previous solution
-                return self._Tick(x_prev, np.inf, IK_STATUS_UNREACHABLE)
+                return self._Tick(self._Clamp(x_prev), np.inf, IK_STATUS_UNREACHABLE)
             return self._Tick(*self._Solve(x_prev, targets))
 
         def _Tick(self, x, residual, status):
@@ -451,35 +499,43 @@ def ComInverseKinematics_(T):
                     _QuaternionToRotation(units[2]), pose_r[4:])
 
         def _Solve(self, x_prev, targets):
-            """Newton steps from ``x_prev``; returns (x, residual, status)."""
+            """Damped Newton steps from ``x_prev``; returns (x, residual, status)."""
             p = self._params
-            value = self._value
             q_full = self._q_template.copy()
             q_full[self._q_quaternion] = targets[1]
             x = x_prev
             e = self._TaskError(q_full, x, targets)
-            steps = 0
-            while True:
-                e_value = np.array([v.value() for v in e]) if self._is_autodiff else e
-                converged = self._Converged(e_value)
-                if steps >= p.max_newton_steps or (converged and steps >= p.min_newton_steps):
+            e_value = self._Values(e)
+            e_before = None
+            converged = p.min_newton_steps == 0 and self._Converged(e_value)
+            for step in range(p.max_newton_steps):
+                if converged and step >= p.min_newton_steps:
                     break
-                J = self._TaskJacobian()
-                x = self._Step(x, J, e)
+                x = self._Step(x, self._TaskJacobian(), e)
                 e = self._TaskError(q_full, x, targets)
-                steps += 1
+                e_before, e_value = e_value, self._Values(e)
+                converged = self._Converged(e_value)
+            if x is x_prev:  # no step taken: a warm start set outside the limits is clamped
+                x = self._Clamp(x)
             residual = float(np.sqrt(e_value @ e_value))
             if not np.isfinite(residual):  # a numerical failure: hold the previous solution
-                return x_prev, np.inf, IK_STATUS_UNREACHABLE
+                return self._Clamp(x_prev), np.inf, IK_STATUS_UNREACHABLE
             if converged:
                 return x, residual, IK_STATUS_CONVERGED
-            legs = np.array([value(v) for v in x[3:]]) if self._is_autodiff else x[3:]
+            legs = self._Values(x[3:])
             at_limit = np.any(legs <= self._lower_at) or np.any(legs >= self._upper_at)
-            return x, residual, IK_STATUS_UNREACHABLE if at_limit else IK_STATUS_NOT_CONVERGED
+            w = self._weights
+            stalled = e_before is not None and \
+                _Norm2(w * e_value) >= _STALL_RATIO ** 2 * _Norm2(w * e_before)
+            unreachable = at_limit or stalled
+            return x, residual, IK_STATUS_UNREACHABLE if unreachable else IK_STATUS_NOT_CONVERGED
+
+        def _Values(self, a):
+            return np.array([v.value() for v in a]) if self._is_autodiff else a
 
         def _Converged(self, e):
             # Squared norms of [COM, l rotation, l position, r rotation, r position] errors.
-            return bool((np.square(e).reshape(5, 3).sum(axis=1) <= self._tolerance2).all())
+            return bool((self._block_sums @ (e * e) <= self._tolerance2).all())
 
         def _TaskError(self, q_full, x, targets):
             """Sets the plant positions to (torso, x); returns the 15 task errors."""
@@ -510,71 +566,120 @@ def ComInverseKinematics_(T):
                                                         self._p_zero, world, world)
             return J[:, self._v_columns]
 
-        def _Direction(self, x0, J0, e0):
-            """The damped Newton step on values: returns (Δx, scale, Jf, A).
+        def _Direction(self, x0, Jw, ew):
+            """The damped, weighted Newton step on values, respecting the joint limits.
 
-            Δx = A⁻¹ Jfᵀ e with A = JfᵀJf + λI, where Jf is J with the columns of the joints
-            frozen at a limit (step pointing outward) zeroed; ``scale`` ≤ 1 limits the step.
+            ``Jw`` = W J and ``ew`` = W e come weighted. The step solves A·Δx_free = Jfᵀ r with
+            A = JfᵀJf + λI (λ from ``_Damping``): joints whose step would cross a limit are
+            fixed to reach it exactly (their step d_F = limit − x), Jf is W J with their columns
+            zeroed and r = W e − W J d_F; this repeats until no free joint crosses. Δx = Δx_free
+            + d_F is continuous as a joint approaches its limit. Finally ``scale`` ≤ 1 limits
+            the step length.
+
+            Returns (Δx, scale, binding, Jf, A, r, fixed, d_F): ``binding`` names the step limit
+            that set ``scale`` (None, "joint" or "waist"); ``fixed`` is the mask of fixed
+            unknowns (None when there are none).
             """
             p = self._params
-            legs = x0[3:]
-            at_lower = legs <= self._lower_at
-            at_upper = legs >= self._upper_at
-            limited = bool(at_lower.any() or at_upper.any())
-            Jf = J0
-            while True:
-                Jft = Jf.T
-                A = Jft @ Jf + self._damping_eye
-                dx = np.linalg.solve(A, Jft @ e0)
-                if not limited:
-                    break
-                pushing = (at_lower & (dx[3:] < 0.0)) | (at_upper & (dx[3:] > 0.0))
-                if not pushing.any():
-                    break
-                at_lower = at_lower & ~pushing
-                at_upper = at_upper & ~pushing
-                free = np.ones(_NUM_UNKNOWNS)
-                free[3:][pushing] = 0.0
-                Jf = Jf * free  # frozen joints: zero column, so their Δx is exactly 0
+            damping_eye = self._Damping(ew)[0] * self._eye
+            A = Jw.T @ Jw + damping_eye
+            dx = np.linalg.solve(A, Jw.T @ ew)
+            Jf, r, fixed, d_F = Jw, ew, None, None
+            new = x0[3:] + dx[3:]
+            crossing = (new < self._lower) | (new > self._upper)
+            if crossing.any():
+                fixed = np.zeros(_NUM_UNKNOWNS, dtype=bool)
+                d_F = np.zeros(_NUM_UNKNOWNS)
+                for _ in range(NUM_LEG_JOINTS):
+                    legs = np.flatnonzero(crossing)
+                    bound = np.where(new[legs] < self._lower[legs], self._lower[legs],
+                                     self._upper[legs])
+                    fixed[3 + legs] = True
+                    d_F[3 + legs] = bound - x0[3 + legs]
+                    Jf = Jw * (~fixed)
+                    r = ew - Jw @ d_F
+                    A = Jf.T @ Jf + damping_eye
+                    dx = np.linalg.solve(A, Jf.T @ r) + d_F
+                    new = x0[3:] + dx[3:]
+                    crossing = ~fixed[3:] & ((new < self._lower) | (new > self._upper))
+                    if not crossing.any():
+                        break
             largest_joint = float(np.abs(dx[3:]).max())
             waist_step = float(np.sqrt(dx[:3] @ dx[:3]))
-            scale = 1.0
+            scale, binding = 1.0, None
             if largest_joint > p.max_joint_step_rad:
-                scale = p.max_joint_step_rad / largest_joint
+                scale, binding = p.max_joint_step_rad / largest_joint, "joint"
             if waist_step * scale > p.max_waist_step_m:
-                scale = p.max_waist_step_m / waist_step
-            return dx, scale, Jf, A
+                scale, binding = p.max_waist_step_m / waist_step, "waist"
+            return dx, scale, binding, Jf, A, r, fixed, d_F
+
+        def _Damping(self, ew):
+            """λ = damping + μ·max(0, ‖W e‖ − r0)² and the factor g with dλ = g·(ew·d(ew))."""
+            p = self._params
+            norm = float(np.sqrt(ew @ ew))
+            excess = norm - p.error_damping_threshold
+            if excess <= 0.0:
+                return p.damping, 0.0
+            return p.damping + p.error_damping_gain * excess ** 2, \
+                2.0 * p.error_damping_gain * excess / norm
 
         def _Step(self, x, J, e):
-            """One damped Newton step from x: frozen joints at limits, step limit, clamping."""
+            """One damped Newton step from x within the joint limits (see ``_Direction``)."""
+            w = self._weights
             if not self._is_autodiff:
-                dx, scale, _, _ = self._Direction(x, J, e)
-                x_new = x + scale * dx
-                x_new[3:] = np.minimum(np.maximum(x_new[3:], self._lower), self._upper)
-                return x_new
-            J0, dJ = _SplitAutoDiff(J)
-            e0, de = _SplitAutoDiff(e)
-            x0 = np.array([v.value() for v in x])
-            dx, scale, Jf, A = self._Direction(x0, J0, e0)
-            # Exact derivative of the solve: d(Δx) = A⁻¹ (d(Jfᵀ e) − dA·Δx), with
-            # dA = dJfᵀ Jf + Jfᵀ dJf and dJf = dJ on the free columns.
-            k = max(dJ.shape[-1], de.shape[-1])
-            dJ = np.pad(dJ, ((0, 0), (0, 0), (0, k - dJ.shape[-1])))
-            de = np.pad(de, ((0, 0), (0, k - de.shape[-1])))
-            free = np.any(Jf != 0.0, axis=0) | np.all(J0 == 0.0, axis=0)
-            dJf = dJ * free[None, :, None]
-            dA_dx = np.einsum("jin,jk,k->in", dJf, Jf, dx) + \
-                np.einsum("ji,jkn,k->in", Jf, dJf, dx)
-            db = np.einsum("jin,j->in", dJf, e0) + Jf.T @ de
-            grad = np.linalg.solve(A, db - dA_dx) * scale
-            x_new = x + InitializeAutoDiff(dx * scale, grad).reshape(-1)
+                dx, scale = self._Direction(x, w[:, None] * J, w * e)[:2]
+                return self._Clamp(x + scale * dx)
+            (J0, dJ), (e0, de), (x0, dx0) = _SplitAutoDiff(J), _SplitAutoDiff(e), \
+                _SplitAutoDiff(x)
+            k = max(dJ.shape[-1], de.shape[-1], dx0.shape[-1])
+            dJ = np.pad(dJ, ((0, 0), (0, 0), (0, k - dJ.shape[-1]))) * w[:, None, None]
+            de = np.pad(de, ((0, 0), (0, k - de.shape[-1]))) * w[:, None]
+            dx0 = np.pad(dx0, ((0, 0), (0, k - dx0.shape[-1])))
+            Jw, ew = w[:, None] * J0, w * e0
+            dx, scale, binding, Jf, A, r, fixed, d_F = self._Direction(x0, Jw, ew)
+            # Exact derivative of A·Δx_free = Jfᵀ r: d(Δx_free) = A⁻¹ (d(Jfᵀ r) − dA·Δx_free)
+            # with dA = dJfᵀ Jf + Jfᵀ dJf + dλ·I (dλ from ``_Damping``), dJf = d(W J) on the
+            # free columns, dr = d(W e) − d(W J)·d_F − W J·d(d_F) and d(d_F) = −dx on the fixed
+            # unknowns. Branch decisions (which joints are fixed, which limit binds) use values.
+            dr = de
+            d_step_fixed = np.zeros((_NUM_UNKNOWNS, k))
+            dJf = dJ
+            dx_free = dx
+            if fixed is not None:
+                d_step_fixed[fixed] = -dx0[fixed]
+                dJf = dJ * (~fixed)[None, :, None]
+                dr = de - np.einsum("ijn,j->in", dJ, d_F) - Jw @ d_step_fixed
+                dx_free = dx - d_F
+            d_damping = self._Damping(ew)[1] * (ew @ de)
+            dA_dx = np.einsum("jin,j->in", dJf, Jf @ dx_free) + \
+                Jf.T @ np.einsum("jkn,k->jn", dJf, dx_free) + np.outer(dx_free, d_damping)
+            db = np.einsum("jin,j->in", dJf, r) + Jf.T @ dr
+            d_dx = np.linalg.solve(A, db - dA_dx) + d_step_fixed
+            # The step limit scale = limit/|Δx_i| or limit/‖Δx_waist‖ is differentiated too.
+            if binding == "joint":
+                i = 3 + int(np.argmax(np.abs(dx[3:])))
+                d_scale = -scale / dx[i] * d_dx[i]
+            elif binding == "waist":
+                d_scale = -scale / (dx[:3] @ dx[:3]) * (dx[:3] @ d_dx[:3])
+            else:
+                d_scale = np.zeros(k)
+            step = InitializeAutoDiff(scale * dx, scale * d_dx + np.outer(dx, d_scale))
+            return self._Clamp(x + step.reshape(-1))
+
+        def _Clamp(self, x):
+            """Returns x with the joints clamped to the limits (after a step: round-off only)."""
+            if not self._is_autodiff:
+                x = x.copy()
+                x[3:] = np.minimum(np.maximum(x[3:], self._lower), self._upper)
+                return x
+            x = x.copy()
             for i in range(3, _NUM_UNKNOWNS):
-                v = x_new[i].value()
+                v = x[i].value()
                 if v < self._lower[i - 3]:
-                    x_new[i] = AutoDiffXd(self._lower[i - 3])
+                    x[i] = AutoDiffXd(self._lower[i - 3])
                 elif v > self._upper[i - 3]:
-                    x_new[i] = AutoDiffXd(self._upper[i - 3])
-            return x_new
+                    x[i] = AutoDiffXd(self._upper[i - 3])
+            return x
 
     return Impl
 
