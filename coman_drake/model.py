@@ -127,7 +127,7 @@ def StandingJointPositions(plant: MultibodyPlant, pose: StandingPose = StandingP
         p_r = plant.GetFrameByName("r_sole").CalcPoseInWorld(context).translation()
         return p_com[0] - 0.5 * (p_l[0] + p_r[0])
 
-    lo, hi = -pose.knee_rad, 0.0
+    lo, hi = -pose.knee_rad - 0.2, 0.2
     f_lo, f_hi = com_x(lo), com_x(hi)
     if f_lo * f_hi > 0:
         raise ValueError(f"StandingPose(knee_rad={pose.knee_rad}): no hip angle puts the COM over "
@@ -210,11 +210,19 @@ def StaticStandingState(q_ref, joint_stiffness_Nm_per_rad, gravity_B_mps2=(0.0, 
         (q, X_BWaist, tau_joints): equilibrium joint angles (12, rad), the waist pose in Σ_B and
         the joint torques there (12, N·m).
     """
+    plant = MakeComanPlant() if plant is None else plant
+    gravity_before = plant.gravity_field().gravity_vector().copy()
+    try:
+        plant.mutable_gravity_field().set_gravity_vector(np.asarray(gravity_B_mps2, dtype=float))
+        return _static_standing_state(plant, q_ref, joint_stiffness_Nm_per_rad, iterations)
+    finally:
+        plant.mutable_gravity_field().set_gravity_vector(gravity_before)
+
+
+def _static_standing_state(plant, q_ref, joint_stiffness_Nm_per_rad, iterations):
     from pydrake.multibody.tree import JacobianWrtVariable
 
-    plant = MakeComanPlant() if plant is None else plant
     context = plant.CreateDefaultContext()
-    plant.mutable_gravity_field().set_gravity_vector(np.asarray(gravity_B_mps2, dtype=float))
     q_ref = np.asarray(q_ref, dtype=float)
     k = np.asarray(joint_stiffness_Nm_per_rad, dtype=float)
     q = q_ref.copy()

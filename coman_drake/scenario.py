@@ -143,6 +143,12 @@ def _check_keys(data, schema, path):
                                 f"{known})")
         ftype = hints[key]
         sub = f"{path + '.' if path else ''}{key}"
+        if ftype is float and (isinstance(value, bool) or not isinstance(value, (int, float))):
+            raise ScenarioError(f"{sub} = {value!r}: must be a number")
+        if ftype is bool and not isinstance(value, bool):
+            raise ScenarioError(f"{sub} = {value!r}: must be true or false")
+        if ftype is str and not isinstance(value, str):
+            raise ScenarioError(f"{sub} = {value!r}: must be a string")
         if dataclasses.is_dataclass(ftype):
             _check_keys(value, ftype, sub)
         elif typing.get_origin(ftype) in (list, typing.List):
@@ -166,9 +172,12 @@ def LoadScenario(source, schema=Scenario):
     if isinstance(source, Path) or (isinstance(source, str) and "\n" not in source
                                     and ":" not in source):
         path = Path(source)
-        if not path.exists():
-            raise ScenarioError(f"scenario file {str(path)!r} does not exist")
-        text = path.read_text()
+        if not str(source) or not path.is_file():
+            raise ScenarioError(f"scenario file {str(source)!r} does not exist or is not a file")
+        try:
+            text = path.read_text()
+        except (OSError, UnicodeDecodeError) as e:
+            raise ScenarioError(f"scenario file {str(source)!r} cannot be read: {e}") from None
     else:
         text = source
     try:
@@ -179,7 +188,7 @@ def LoadScenario(source, schema=Scenario):
         data = {}
     _check_keys(data, schema, "")
     try:
-        scenario = yaml_load_typed(schema=schema, data=text, allow_undeclared_fields=False)
+        scenario = yaml_load_typed(schema=schema, data=text)
     except (RuntimeError, ValueError, TypeError) as e:
         raise ScenarioError(f"scenario does not match its schema: {e}") from None
     return scenario.validate()

@@ -1,0 +1,229 @@
+"""Tests of the tilting-platform motion profiles and their source system."""
+
+import numpy as np
+import pytest
+from pydrake.autodiffutils import AutoDiffXd, ExtractValue
+
+from coman_drake.platform import (
+    PROFILE_TYPES,
+    AxisMotion,
+    PlatformMotionSource,
+    PlatformMotionSource_,
+    PlatformParams,
+)
+
+D2R = np.pi / 180.0
+
+
+def fd_rate(motion, t, h=1e-6):
+    """Central finite difference of the profile's angle at ``t``."""
+    return (motion.evaluate(t + h)[0] - motion.evaluate(t - h)[0]) / (2 * h)
+
+
+def check_rates(motion, times):
+    """The profile's rate equals the finite difference of its angle at every given time."""
+    for t in times:
+        assert motion.evaluate(t)[1] == pytest.approx(fd_rate(motion, t), rel=1e-6, abs=1e-8), t
+
+
+# ---------------------------------------------------------------------------------------------
+# AxisMotion.evaluate, per profile type.
+
+def test_constant_profile():
+    """A constant profile holds offset_deg (in rad) with zero rate at all times."""
+    motion = AxisMotion(type="constant", offset_deg=5.0, amplitude_deg=3.0, frequency_hz=1.0)
+    motion.validate()
+    for t in (0.0, 0.3, 7.0):
+        angle, rate = motion.evaluate(t)
+        assert angle == pytest.approx(5.0 * D2R, rel=1e-15)
+        assert rate == 0.0
+
+
+def test_sinusoid_profile_with_phase_and_offset():
+    """A sinusoid is offset_deg before start_s, then offset + A sin(2π f (t − start) + phase)."""
+    motion = AxisMotion(type="sinusoid", offset_deg=2.0, amplitude_deg=4.0, frequency_hz=0.5,
+                        phase_deg=30.0, start_s=1.0)
+    motion.validate()
+    assert motion.evaluate(0.5) == (pytest.approx(2.0 * D2R), 0.0)
+    # t = 1.5: argument 2π·0.5·0.5 + π/6 = π/2 + π/6.
+    angle, rate = motion.evaluate(1.5)
+    assert angle == pytest.approx((2.0 + 4.0 * np.cos(np.pi / 6)) * D2R, rel=1e-12)
+    assert rate == pytest.approx(4.0 * np.pi * -np.sin(np.pi / 6) * D2R, rel=1e-12)
+    # t = 2.0: argument π + π/6.
+    angle, rate = motion.evaluate(2.0)
+    assert angle == pytest.approx((2.0 - 4.0 * 0.5) * D2R, abs=1e-14)
+    assert rate == pytest.approx(4.0 * np.pi * -np.cos(np.pi / 6) * D2R, rel=1e-12)
+    # At start_s the phase applies at once (no fade-in).
+    assert motion.evaluate(1.0)[0] == pytest.approx((2.0 + 4.0 * 0.5) * D2R, rel=1e-12)
+    check_rates(motion, [1.1, 1.37, 2.2, 3.9])
+
+
+def test_sinusoid_profile_fades_in():
+    """With ramp_s > 0 the sinusoid's amplitude grows linearly from 0 over ramp_s, then is full."""
+    motion = AxisMotion(type="sinusoid", offset_deg=-1.0, amplitude_deg=6.0, frequency_hz=1.0,
+                        phase_deg=90.0, start_s=0.5, ramp_s=2.0)
+    motion.validate()
+    # t = start + 0.5: fade 0.25, argument π + π/2 → sin = -1, cos = 0.
+    angle, rate = motion.evaluate(1.0)
+    assert angle == pytest.approx((-1.0 - 6.0 * 0.25) * D2R, rel=1e-12)
+    assert rate == pytest.approx(6.0 * (0.5 * -1.0) * D2R, rel=1e-9)
+    # After the fade: full amplitude, t = start + 3 → argument 2π·3 + π/2 → sin = 1.
+    angle, _ = motion.evaluate(3.5)
+    assert angle == pytest.approx((-1.0 + 6.0) * D2R, rel=1e-12)
+    assert motion.evaluate(0.5)[0] == pytest.approx(-1.0 * D2R, rel=1e-12)
+    assert motion.evaluate(0.5 + 1e-9)[0] == pytest.approx(-1.0 * D2R, abs=1e-8)
+    check_rates(motion, [0.6, 1.0, 1.77, 2.4, 2.6, 4.1])
+
+
+def test_ramp_profile():
+    """A ramp holds offset_deg until start_s, goes linearly to target_deg over ramp_s, then holds."""
+    motion = AxisMotion(type="ramp", offset_deg=1.0, target_deg=5.0, start_s=1.0, ramp_s=2.0)
+    motion.validate()
+    assert motion.evaluate(0.5) == (pytest.approx(1.0 * D2R), 0.0)
+    angle, rate = motion.evaluate(2.0)
+    assert angle == pytest.approx(3.0 * D2R, rel=1e-12)
+    assert rate == pytest.approx(2.0 * D2R, rel=1e-12)
+    assert motion.evaluate(2.5)[0] == pytest.approx(4.0 * D2R, rel=1e-12)
+    assert motion.evaluate(4.0) == (pytest.approx(5.0 * D2R), 0.0)
+    check_rates(motion, [0.3, 1.2, 2.0, 2.9, 3.5])
+
+
+def test_ramp_profile_without_duration_is_a_step():
+    """A ramp with ramp_s = 0 steps from offset_deg to target_deg at start_s."""
+    motion = AxisMotion(type="ramp", offset_deg=-2.0, target_deg=3.0, start_s=1.0, ramp_s=0.0)
+    assert motion.evaluate(1.0) == (pytest.approx(-2.0 * D2R), 0.0)
+    assert motion.evaluate(1.0 + 1e-9) == (pytest.approx(3.0 * D2R), 0.0)
+
+
+def test_piecewise_linear_profile():
+    """A piecewise-linear profile interpolates its knots, slope as rate, and holds outside."""
+    motion = AxisMotion(type="piecewise_linear", times_s=[1.0, 2.0, 4.0],
+                        angles_deg=[0.0, 4.0, -2.0])
+    motion.validate()
+    assert motion.evaluate(0.0) == (pytest.approx(0.0), 0.0)
+    angle, rate = motion.evaluate(1.5)
+    assert angle == pytest.approx(2.0 * D2R, rel=1e-12)
+    assert rate == pytest.approx(4.0 * D2R, rel=1e-12)
+    angle, rate = motion.evaluate(3.0)
+    assert angle == pytest.approx(1.0 * D2R, rel=1e-12)
+    assert rate == pytest.approx(-3.0 * D2R, rel=1e-12)
+    assert motion.evaluate(2.0)[0] == pytest.approx(4.0 * D2R, rel=1e-12)  # at a knot
+    assert motion.evaluate(9.0) == (pytest.approx(-2.0 * D2R), 0.0)
+    check_rates(motion, [0.5, 1.25, 1.9, 2.1, 3.7, 5.0])
+
+
+def test_piecewise_linear_single_knot_is_constant():
+    """A single knot is a constant angle."""
+    motion = AxisMotion(type="piecewise_linear", times_s=[1.0], angles_deg=[3.0])
+    motion.validate()
+    for t in (0.0, 1.0, 2.0):
+        assert motion.evaluate(t) == (pytest.approx(3.0 * D2R), 0.0)
+
+
+def test_platform_params_evaluate_order():
+    """PlatformParams.evaluate returns [roll, pitch, roll_rate, pitch_rate]."""
+    params = PlatformParams(
+        roll=AxisMotion(type="ramp", offset_deg=0.0, target_deg=4.0, start_s=0.0, ramp_s=4.0),
+        pitch=AxisMotion(type="ramp", offset_deg=0.0, target_deg=-6.0, start_s=0.0, ramp_s=2.0))
+    params.validate()
+    np.testing.assert_allclose(params.evaluate(1.0), np.array([1.0, -3.0, 1.0, -3.0]) * D2R,
+                               rtol=1e-12)
+    assert params.evaluate(1.0).shape == (4,)
+
+
+# ---------------------------------------------------------------------------------------------
+# Validation.
+
+def test_unknown_type_lists_accepted_values():
+    """An unknown profile type raises ValueError naming the field and every accepted type."""
+    with pytest.raises(ValueError, match="type") as info:
+        AxisMotion(type="square").validate()
+    for name in PROFILE_TYPES:
+        assert name in str(info.value)
+    assert "square" in str(info.value)
+
+
+@pytest.mark.parametrize("kwargs, pattern", [
+    (dict(type="sinusoid", amplitude_deg=31.0), r"amplitude_deg = 31.*accepted range"),
+    (dict(type="sinusoid", amplitude_deg=-1.0), r"amplitude_deg = -1.*accepted range"),
+    (dict(type="sinusoid", offset_deg=20.0, amplitude_deg=15.0), r"amplitude_deg.*\[0, 30\]"),
+    (dict(offset_deg=45.0), r"offset_deg = 45.*accepted range"),
+    (dict(type="ramp", target_deg=-31.0), r"target_deg = -31.*accepted range"),
+    (dict(start_s=-0.5), r"start_s = -0.5.*accepted range"),
+    (dict(ramp_s=-1.0), r"ramp_s = -1.*accepted range"),
+    (dict(frequency_hz=float("nan")), r"frequency_hz = nan"),
+    (dict(phase_deg="90"), r"phase_deg"),
+    (dict(type="piecewise_linear", times_s=[0.0, 1.0, 1.0], angles_deg=[0.0, 1.0, 2.0]),
+     r"times_s = .*strictly increasing"),
+    (dict(type="piecewise_linear", times_s=[0.0, 2.0, 1.0], angles_deg=[0.0, 1.0, 2.0]),
+     r"times_s = .*strictly increasing"),
+    (dict(type="piecewise_linear", times_s=[0.0, 1.0], angles_deg=[0.0]),
+     r"times_s / angles_deg.*2 and 1"),
+    (dict(type="piecewise_linear"), r"times_s / angles_deg"),
+    (dict(type="piecewise_linear", times_s=[-1.0, 1.0], angles_deg=[0.0, 1.0]),
+     r"times_s\[0\] = -1.*accepted range"),
+    (dict(type="piecewise_linear", times_s=[0.0, 1.0], angles_deg=[0.0, 35.0]),
+     r"angles_deg\[1\] = 35.*accepted range"),
+])
+def test_axis_motion_validation_names_the_field(kwargs, pattern):
+    """Out-of-range or inconsistent AxisMotion fields raise ValueError naming the field."""
+    with pytest.raises(ValueError, match=pattern):
+        AxisMotion(**kwargs).validate("platform.roll")
+
+
+def test_platform_params_validation_prefixes_the_axis():
+    """PlatformParams.validate names axis and field (platform.pitch.start_s), checks gains."""
+    with pytest.raises(ValueError, match=r"platform\.pitch\.start_s"):
+        PlatformParams(pitch=AxisMotion(start_s=-1.0)).validate()
+    with pytest.raises(ValueError, match=r"platform\.roll\.amplitude_deg"):
+        PlatformParams(roll=AxisMotion(amplitude_deg=40.0)).validate()
+    with pytest.raises(ValueError, match=r"platform\.kp_Nm_per_rad = 0.*accepted range"):
+        PlatformParams(kp_Nm_per_rad=0.0).validate()
+    with pytest.raises(ValueError, match=r"platform\.kd_Nms_per_rad = -1"):
+        PlatformParams(kd_Nms_per_rad=-1.0).validate()
+    PlatformParams().validate()  # the defaults are valid
+
+
+def test_source_rejects_invalid_params():
+    """PlatformMotionSource validates its parameters on construction."""
+    with pytest.raises(ValueError, match="times_s"):
+        PlatformMotionSource(PlatformParams(roll=AxisMotion(type="piecewise_linear")))
+
+
+# ---------------------------------------------------------------------------------------------
+# PlatformMotionSource.
+
+def make_params():
+    return PlatformParams(
+        roll=AxisMotion(type="sinusoid", offset_deg=1.0, amplitude_deg=5.0, frequency_hz=0.4,
+                        phase_deg=20.0, start_s=0.5, ramp_s=1.0),
+        pitch=AxisMotion(type="piecewise_linear", times_s=[0.0, 1.0, 3.0],
+                         angles_deg=[0.0, 8.0, -4.0]))
+
+
+TIMES = (0.0, 0.25, 0.9, 1.3, 2.0, 3.5)
+
+
+def test_source_output_equals_evaluate():
+    """The desired_state output equals PlatformParams.evaluate(t) at several times."""
+    params = make_params()
+    source = PlatformMotionSource(params)
+    assert source.num_input_ports() == 0
+    port = source.GetOutputPort("desired_state")
+    assert port.size() == 4
+    context = source.CreateDefaultContext()
+    for t in TIMES:
+        context.SetTime(t)
+        np.testing.assert_array_equal(port.Eval(context), params.evaluate(t))
+
+
+def test_source_converts_to_autodiff():
+    """PlatformMotionSource converts to AutoDiffXd and outputs the same values."""
+    params = make_params()
+    ad_source = PlatformMotionSource(params).ToScalarType[AutoDiffXd]()
+    assert isinstance(ad_source, PlatformMotionSource_[AutoDiffXd])
+    context = ad_source.CreateDefaultContext()
+    for t in TIMES:
+        context.SetTime(AutoDiffXd(t))
+        value = ExtractValue(ad_source.GetOutputPort("desired_state").Eval(context)).reshape(-1)
+        np.testing.assert_array_equal(value, params.evaluate(t))
