@@ -117,9 +117,17 @@ def _contact_properties(plant, scene_graph, robot, platform, contact):
             plant.RegisterCollisionGeometry(body, X, Box(lx, ly, t), f"{side}_sole_box",
                                             props)
     if contact.model == "hydroelastic":
-        scene_graph.collision_filter_manager().Apply(
-            CollisionFilterDeclaration().ExcludeBetween(GeometrySet(sphere_ids),
-                                                        GeometrySet(plate_ids)))
+        # The corner spheres stay as geometry but do not collide with the plate.
+        # Query the ids again: registering the sole boxes reallocated the plant's id vectors, so
+        # ids taken before are stale. The box is each sole plate's last collision geometry.
+        sphere_ids = []
+        for side in ("l", "r"):
+            body = plant.GetBodyByName(f"{side}_foot_plate", robot)
+            sphere_ids += list(plant.GetCollisionGeometriesForBody(body))[:-1]
+        plate_ids = plant.GetCollisionGeometriesForBody(plate_body)
+        spheres, plate = GeometrySet(sphere_ids), GeometrySet(plate_ids)
+        exclude = CollisionFilterDeclaration().ExcludeBetween(spheres, plate)
+        scene_graph.collision_filter_manager().Apply(exclude)
 
 
 def AddComanOnPlatform(builder: DiagramBuilder, scenario: Scenario, meshcat=None,

@@ -34,3 +34,12 @@ def test_fall_is_reported_not_raised():
     assert metrics["fell"] is True
     assert metrics["fall_reason"]
     assert metrics["fall_time_s"] < 4.0
+
+
+def test_hydroelastic_soles_stand():
+    """The hydroelastic sole-box option builds (spheres filtered out) and carries the robot."""
+    from coman_drake.scenario import ContactParams
+    metrics, log = RunStanding(Scenario(duration_s=2.0, contact=ContactParams(model="hydroelastic")))
+    assert not metrics["fell"]
+    assert metrics["sole_slip_max_m"] < 0.005
+    assert metrics["force_z_sum_mean_N"] == pytest.approx(15.95 * 9.81, rel=0.02)
