@@ -99,3 +99,23 @@ def CheckPair(name: str, value, positive: bool = False, nonnegative: bool = Fals
     if nonnegative and np.any(arr < 0):
         raise ValueError(f"{name} = {value!r}: accepted range [0, inf) for each axis")
     return [float(arr[0]), float(arr[1])]
+
+
+def CheckNumber(prefix: str, name: str, value, lo=-np.inf, hi=np.inf, lo_open=False,
+                hi_open=False, unit: str = "") -> float:
+    """Validates one scalar parameter; returns it as a float.
+
+    Raises ValueError ``"<prefix>.<name> = <value>: accepted range [lo, hi] <unit>"`` (brackets
+    open or closed as asked) for a non-number, a non-finite value or a value out of range.
+    """
+    field = f"{prefix}.{name}" if prefix else name
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)) \
+            or not np.isfinite(value):
+        raise ValueError(f"{field} = {value!r}: must be a finite number")
+    below = value <= lo if lo_open else value < lo
+    above = value >= hi if hi_open else value > hi
+    if below or above:
+        suffix = f" {unit}" if unit else ""
+        raise ValueError(f"{field} = {value}: accepted range {'(' if lo_open else '['}{lo:g}, "
+                         f"{hi:g}{')' if hi_open or np.isinf(hi) else ']'}{suffix}")
+    return float(value)

@@ -10,6 +10,8 @@ from pydrake.multibody.plant import ExternallyAppliedSpatialForce_
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from coman_drake._systems import CheckNumber
+
 PUSH_SHAPES = ("constant", "ramp", "half_sine")
 
 
@@ -41,12 +43,9 @@ class Push:
         """Raises ValueError naming the first field out of its accepted range."""
         if self.shape not in PUSH_SHAPES:
             raise ValueError(f"{prefix}.shape = {self.shape!r}: accepted values {list(PUSH_SHAPES)}")
-        for name, lo in (("start_s", 0.0), ("duration_s", 0.0), ("rise_s", 0.0)):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or v < lo:
-                raise ValueError(f"{prefix}.{name} = {v!r}: accepted range [{lo}, inf) s")
-        if self.duration_s <= 0:
-            raise ValueError(f"{prefix}.duration_s = {self.duration_s}: accepted range (0, inf) s")
+        CheckNumber(prefix, "start_s", self.start_s, 0.0, unit="s")
+        CheckNumber(prefix, "rise_s", self.rise_s, 0.0, unit="s")
+        CheckNumber(prefix, "duration_s", self.duration_s, 0.0, lo_open=True, unit="s")
         for name, size, bound in (("force_N", 3, 1000.0), ("point_in_waist_m", 3, 1.0)):
             v = getattr(self, name)
             if len(v) != size or not all(np.isfinite(v)) or max(abs(x) for x in v) > bound:

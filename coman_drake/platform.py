@@ -12,15 +12,9 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from coman_drake._systems import CheckNumber
+
 PROFILE_TYPES = ("constant", "sinusoid", "ramp", "piecewise_linear")
-
-
-def _number(prefix, name, value, lo=-np.inf, hi=np.inf, lo_open=False):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
-        raise ValueError(f"{prefix}.{name} = {value!r}: must be a finite number")
-    if value < lo or value > hi or (lo_open and value <= lo):
-        lo_s = "(" if lo_open else "["
-        raise ValueError(f"{prefix}.{name} = {value}: accepted range {lo_s}{lo}, {hi}]")
 
 
 @dataclasses.dataclass
@@ -60,12 +54,12 @@ class AxisMotion:
         if self.type not in PROFILE_TYPES:
             raise ValueError(f"{prefix}.type = {self.type!r}: accepted values {list(PROFILE_TYPES)}")
         for name in ("offset_deg", "target_deg"):
-            _number(prefix, name, getattr(self, name), -30.0, 30.0)
-        _number(prefix, "amplitude_deg", self.amplitude_deg, 0.0, 30.0)
-        _number(prefix, "frequency_hz", self.frequency_hz, 0.0, 5.0)
-        _number(prefix, "phase_deg", self.phase_deg, -360.0, 360.0)
-        _number(prefix, "start_s", self.start_s, 0.0)
-        _number(prefix, "ramp_s", self.ramp_s, 0.0)
+            CheckNumber(prefix, name, getattr(self, name), -30.0, 30.0)
+        CheckNumber(prefix, "amplitude_deg", self.amplitude_deg, 0.0, 30.0)
+        CheckNumber(prefix, "frequency_hz", self.frequency_hz, 0.0, 5.0)
+        CheckNumber(prefix, "phase_deg", self.phase_deg, -360.0, 360.0)
+        CheckNumber(prefix, "start_s", self.start_s, 0.0)
+        CheckNumber(prefix, "ramp_s", self.ramp_s, 0.0)
         if self.type == "sinusoid" and abs(self.offset_deg) + self.amplitude_deg > 30.0:
             raise ValueError(f"{prefix}: |offset_deg| + amplitude_deg = "
                              f"{abs(self.offset_deg) + self.amplitude_deg}: accepted range [0, 30]")
@@ -74,8 +68,8 @@ class AxisMotion:
                 raise ValueError(f"{prefix}.times_s / angles_deg: need equal, non-zero lengths, "
                                  f"got {len(self.times_s)} and {len(self.angles_deg)}")
             for i, (t, a) in enumerate(zip(self.times_s, self.angles_deg)):
-                _number(prefix, f"times_s[{i}]", t, 0.0)
-                _number(prefix, f"angles_deg[{i}]", a, -30.0, 30.0)
+                CheckNumber(prefix, f"times_s[{i}]", t, 0.0)
+                CheckNumber(prefix, f"angles_deg[{i}]", a, -30.0, 30.0)
             if np.any(np.diff(self.times_s) <= 0):
                 raise ValueError(f"{prefix}.times_s = {self.times_s}: must be strictly increasing")
 
@@ -134,8 +128,8 @@ class PlatformParams:
         """Raises ValueError naming the first field out of its accepted range."""
         self.roll.validate(prefix + ".roll")
         self.pitch.validate(prefix + ".pitch")
-        _number(prefix, "kp_Nm_per_rad", self.kp_Nm_per_rad, 0.0, lo_open=True)
-        _number(prefix, "kd_Nms_per_rad", self.kd_Nms_per_rad, 0.0)
+        CheckNumber(prefix, "kp_Nm_per_rad", self.kp_Nm_per_rad, 0.0, lo_open=True)
+        CheckNumber(prefix, "kd_Nms_per_rad", self.kd_Nms_per_rad, 0.0)
 
     def evaluate(self, t: float) -> np.ndarray:
         """Returns the desired platform state [roll, pitch, roll_rate, pitch_rate] (rad, rad/s)."""

@@ -13,6 +13,7 @@ import numpy as np
 import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
+from coman_drake._systems import CheckNumber
 from coman_drake.disturbances import Push
 from coman_drake.model import StandingPose
 from coman_drake.platform import PlatformParams
@@ -55,10 +56,8 @@ class ContactParams:
         _positive(prefix, "point_stiffness_N_per_m", self.point_stiffness_N_per_m)
         _positive(prefix, "hydroelastic_modulus_Pa", self.hydroelastic_modulus_Pa)
         _positive(prefix, "sole_box_thickness_m", self.sole_box_thickness_m, hi=0.025)
-        v = self.hunt_crossley_dissipation_s_per_m
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v) or v < 0:
-            raise ValueError(f"{prefix}.hunt_crossley_dissipation_s_per_m = {v!r}: accepted "
-                             "range [0, inf) s/m")
+        CheckNumber(prefix, "hunt_crossley_dissipation_s_per_m",
+                    self.hunt_crossley_dissipation_s_per_m, 0.0, unit="s/m")
 
 
 @dataclasses.dataclass
@@ -123,10 +122,7 @@ class Scenario:
 
 
 def _positive(prefix, name, value, hi=np.inf):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
-        raise ValueError(f"{prefix}.{name} = {value!r}: must be a finite number")
-    if not 0 < value <= hi:
-        raise ValueError(f"{prefix}.{name} = {value}: accepted range (0, {hi}]")
+    CheckNumber(prefix, name, value, 0.0, hi, lo_open=True)
 
 
 def _check_keys(data, schema, path):

@@ -15,6 +15,7 @@ from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from coman_drake._systems import (
+    CheckNumber,
     CheckPeriod,
     DeclareTickCache,
     DeclareTickOutput,
@@ -72,15 +73,7 @@ class SeaParams:
                        "compliant_kp_Nm_per_rad", "compliant_kd_Nms_per_rad",
                        "stiff_kp_Nm_per_rad", "stiff_kd_Nms_per_rad")
         for name in positive + nonnegative:
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ValueError(f"{prefix}.{name} = {value!r}: must be a number")
-            if not np.isfinite(value):
-                raise ValueError(f"{prefix}.{name} = {value}: must be finite")
-            if name in positive and value <= 0:
-                raise ValueError(f"{prefix}.{name} = {value}: accepted range (0, inf)")
-            if name in nonnegative and value < 0:
-                raise ValueError(f"{prefix}.{name} = {value}: accepted range [0, inf)")
+            CheckNumber(prefix, name, getattr(self, name), 0.0, lo_open=name in positive)
 
 
 def _expm(M: np.ndarray) -> np.ndarray:
