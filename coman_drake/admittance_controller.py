@@ -27,6 +27,7 @@ from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from coman_drake._systems import (
+    CheckNumber,
     CheckPair,
     CheckPeriod,
     DeclareTickCache,
@@ -37,7 +38,7 @@ from coman_drake._systems import (
 )
 
 #: Accepted values of ``AdmittanceParams.discretization``.
-DISCRETIZATIONS = ("consistent", "paper")
+DISCRETIZATIONS = ("consistent", "paper", "measured_rate", "measured")
 
 # Lower-body model used for the pendulum (coman_facts.md §2 "+ DWL + DWS" total, §6 "suggested
 # lumped model": legs + pelvis + waist modules, 15.95 kg, COM ≈ 0.35 m above the Σ_B origin).
@@ -64,7 +65,17 @@ class AdmittanceParams:
             (K_s → ∞), which ignores ``discretization``.
         enabled: False holds θ_d = q0 every tick (no stabilisation, the baseline of Exp. II).
         discretization: ``"consistent"`` (eq. 5 with q and q̇ estimated by eq. 7 against the
-            reference actually applied; DESIGN.md §3) or ``"paper"`` (eqs. 10-11 literally).
+            reference actually applied; DESIGN.md §3), ``"paper"`` (eqs. 10-11 literally) or
+            ``"measured_rate"``: eq. 5 with q̂ from eq. 7 (torque and applied reference, as
+            "consistent") but q̇ measured by the kinematics (input ``com_measured``: IMU and
+            link-side encoders), low-pass filtered at ``rate_filter_hz``; or ``"measured"``:
+            eq. 5 with both q and q̇ measured by the kinematics. The closed loop of the full model
+            uses ``"measured"``: there the actuators do not realise θ_d within a tick, the
+            consistent and paper forms diverge and measured_rate rings at the SEA motors'
+            resonance (README, "Discretisation of the admittance law").
+        rate_filter_hz: first-order low-pass cut-off on the measured q̇ (``measured_rate`` and
+            ``measured``), Hz; 0 = no filter. Not from the paper (engineering choice, 5 Hz in the
+            closed loop, documented in the README).
     """
 
     desired_stiffness: list[float] = dataclasses.field(default_factory=lambda: [225.0, 110.0])
@@ -77,6 +88,7 @@ class AdmittanceParams:
     elastic: bool = True
     enabled: bool = True
     discretization: str = "consistent"
+    rate_filter_hz: float = 0.0
 
     def __post_init__(self):
         self.Validate()
@@ -113,6 +125,8 @@ class AdmittanceParams:
             if not isinstance(value, (bool, np.bool_)):
                 raise ValueError(f"{name}.{field} = {value!r}: must be True or False")
             setattr(self, field, bool(value))
+        self.rate_filter_hz = CheckNumber(name, "rate_filter_hz", self.rate_filter_hz, 0.0,
+                                          unit="Hz")
         if self.discretization not in DISCRETIZATIONS:
             raise ValueError(f"{name}.discretization = {self.discretization!r}: accepted values "
                              f"{', '.join(repr(d) for d in DISCRETIZATIONS)}")
@@ -208,7 +222,7 @@ def AdmittanceController_(T):
                             f"period_s on each axis (axis {'xy'[k]})")
             # Per-axis coefficients of the law, computed once (T = period_s):
             T_s = period_s
-            if self._form == "consistent":  # eq. 5: K_d/K_s, (K_s − K_d)/K_s, (B_d − B)/K_s, 1/K_s
+            if self._form in ("consistent", "measured_rate", "measured"):  # eq. 5 coefficients
                 self._coefficients = tuple(
                     (Kd / Ks, (Ks - Kd) / Ks, (Bd - B) / Ks, 1.0 / Ks)
                     for Kd, Bd, Ks, B in zip(self._Kd, self._Bd, self._Ks, self._B))
@@ -226,6 +240,11 @@ def AdmittanceController_(T):
                 "theta_d_x", "theta_d_y", "tau_prev_x", "tau_prev_y", "q0_prev_x", "q0_prev_y")
             if self._has_qhat:
                 self._state_names += ("qhat_prev_x", "qhat_prev_y")
+            self._has_qkin = self._form in ("measured_rate", "measured")
+            if self._has_qkin:
+                self._state_names += ("qkin_prev_x", "qkin_prev_y", "qdot_filt_x", "qdot_filt_y")
+            fc = float(getattr(p, "rate_filter_hz", 0.0))
+            self._rate_a = 1.0 - math.exp(-2.0 * math.pi * fc * period_s) if fc > 0 else 1.0
             self._state_names += ("initialised",)
             n = len(self._state_names)
             self._num_states = n
@@ -241,6 +260,10 @@ def AdmittanceController_(T):
             self._wrench_r = self.DeclareVectorInputPort("wrench_r", 6)
             self._sensor_position_l = self.DeclareVectorInputPort("sensor_position_l", 3)
             self._sensor_position_r = self.DeclareVectorInputPort("sensor_position_r", 3)
+            if self._has_qkin:
+                # discretization="measured_rate" only: the COM measured by the kinematics
+                # (IMU + link-side encoders), in Σ_B, m.
+                self._com_measured = self.DeclareVectorInputPort("com_measured", 3)
 
             self._state_index = self.DeclareDiscreteState(n)
             # Tick vector: [new state (n), com_position (3)].
@@ -289,15 +312,25 @@ def AdmittanceController_(T):
             sin = self._sin
             theta = [q0[0], q0[1]]  # enabled=False: θ_d = q0
             qhat = [None, None]
+            qkin = [None, None]
+            qdot_f = [0.0, 0.0]
+            if self._has_qkin:
+                c = ReadInput(self._com_measured, context).tolist()
+                atan2 = math.atan2 if T is float else np.arctan2
+                qkin = [atan2(-c[1], c[2]), atan2(c[0], c[2])]  # eq. 25 inverted
             for k in range(2):
                 if form == "disabled":
                     continue
                 if initialised:
                     theta_prev, tau_prev, q0_prev = x[k], x[2 + k], x[4 + k]
                     qhat_prev = x[6 + k] if self._has_qhat else None
+                    qkin_prev = x[6 + k] if self._has_qkin else None
+                    qdot_prev = x[8 + k] if self._has_qkin else None
                 else:  # first tick: the memories take the current inputs (no start-up kick)
                     theta_prev, tau_prev, q0_prev = q0[k], tau[k], q0[k]
                     qhat_prev = q0[k] - tau[k] / self._Ks[k]
+                    qkin_prev = qkin[k]
+                    qdot_prev = 0.0
                 q0_dot = (q0[k] - q0_prev) * inv_T  # backward difference
                 if form == "consistent":
                     c_q0, c_q, c_v, inv_Ks = self._coefficients[k]
@@ -306,6 +339,17 @@ def AdmittanceController_(T):
                     tau_g = mgl * sin(qh + alpha[k])  # eq. 13
                     # eq. 5: (K_d/K_s) q0 + ((K_s − K_d)/K_s) q̂ + ((B_d − B)/K_s)(q̇0 − q̂̇) − τ_g/K_s
                     theta[k] = c_q0 * q0[k] + c_q * qh + c_v * (q0_dot - qhat_dot) - tau_g * inv_Ks
+                elif form in ("measured_rate", "measured"):
+                    c_q0, c_q, c_v, inv_Ks = self._coefficients[k]
+                    if form == "measured":
+                        qh = qkin[k]  # q measured by the kinematics
+                    else:
+                        qh = theta_prev - tau[k] * inv_Ks  # eq. 7 (position), applied reference
+                    q_dot = qdot_prev + self._rate_a * ((qkin[k] - qkin_prev) * inv_T - qdot_prev)
+                    qdot_f[k] = q_dot
+                    tau_g = mgl * sin(qh + alpha[k])  # eq. 13
+                    # eq. 5 with q̂ from eq. 7 and q̇ measured
+                    theta[k] = c_q0 * q0[k] + c_q * qh + c_v * (q0_dot - q_dot) - tau_g * inv_Ks
                 else:
                     c_A, c_theta, Kd, dB, c_tau, c_taud, inv_Ks = self._coefficients[k]
                     if form == "paper":
@@ -328,6 +372,8 @@ def AdmittanceController_(T):
             new_state = theta + tau + q0
             if self._has_qhat:
                 new_state += qhat
+            if self._has_qkin:
+                new_state += qkin + qdot_f
             new_state.append(1.0)
             if T is float:
                 return np.array(new_state + com)

@@ -2,6 +2,7 @@
 
     coman-drake sysid --out DIR      identify stiffness and damping as in the paper's Fig. 3
     coman-drake stand --out DIR      stand with fixed references (optionally on a scenario)
+    coman-drake run exp4 --out DIR   run a paper experiment in closed loop, with its baseline
 
 Run ``coman-drake COMMAND --help`` for the options of each command.
 """
@@ -86,6 +87,65 @@ def cmd_stand(args):
     return 0
 
 
+def cmd_run(args):
+    """Runs an experiment (exp1..exp4) or a YAML scenario in closed loop, with its baseline."""
+    from coman_drake.experiments import (
+        EXPERIMENTS,
+        ApplyBaseline,
+        LoadExperiment,
+        RunExperiment,
+    )
+    from coman_drake.plotting import PlotExperiment
+    from coman_drake.scenario import DumpScenario, LoadScenario
+
+    if args.experiment in EXPERIMENTS:
+        scenario = LoadExperiment(args.experiment)
+        baseline = EXPERIMENTS[args.experiment][1]
+    elif args.experiment.endswith((".yaml", ".yml")):
+        scenario = LoadScenario(args.experiment)
+        baseline = None
+    else:
+        raise ValueError(f"experiment {args.experiment!r}: accepted {sorted(EXPERIMENTS)} or a "
+                         "path to a .yaml scenario")
+    if args.duration is not None:
+        scenario.duration_s = args.duration
+    for flag in ("no_stabilizer", "no_contact_logic", "no_adaptation"):
+        if getattr(args, flag):
+            scenario = ApplyBaseline(scenario, flag)
+            baseline = None  # the user asked for one configuration
+    scenario.validate()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    meshcat = None
+    if args.meshcat:
+        from pydrake.geometry import Meshcat, MeshcatParams
+        meshcat = Meshcat(MeshcatParams(host="localhost"))
+    progress = None if args.quiet else _progress
+    metrics, log = RunExperiment(scenario, meshcat=meshcat, progress=progress)
+    runs = [(scenario.name, log, metrics)]
+    result = dict(metrics)
+    if baseline and not args.no_baseline:
+        base = ApplyBaseline(scenario, baseline)
+        base_metrics, base_log = RunExperiment(base, progress=progress)
+        runs.append((base.name, base_log, base_metrics))
+        result["baseline"] = base_metrics
+        np.savez_compressed(out / "log_baseline.npz", **base_log)
+    (out / "metrics.json").write_text(json.dumps(result, indent=2, default=_json_default))
+    np.savez_compressed(out / "log.npz", **log)
+    (out / "scenario.yaml").write_text(DumpScenario(scenario))
+    PlotExperiment(runs, out / f"{scenario.name}.png",
+                   title=f"{scenario.name}: {scenario.description}")
+    if meshcat is not None:
+        (out / "replay.html").write_text(meshcat.StaticHtml())
+    for label, _, m in runs:
+        print(f"{label}: fell={m['fell']} {m['fall_reason']}  torso tilt max "
+              f"{m['torso_tilt_max_deg']:.2f} deg, estimate RMS error "
+              f"{m['estimate_error_rms_deg']:.2f} deg, settle {m['settle_time_s']}, support "
+              f"margin min {m['support_margin_min_m']}, RTF {m['realtime_factor']:.2f}")
+    print(f"wrote {out}/metrics.json, log.npz, scenario.yaml, {scenario.name}.png")
+    return 0
+
+
 def main(argv=None) -> int:
     """Entry point of ``coman-drake``."""
     parser = argparse.ArgumentParser(
@@ -114,6 +174,26 @@ def main(argv=None) -> int:
     p.add_argument("--duration", type=float, help="override the scenario's duration, s")
     p.add_argument("--quiet", action="store_true", help="no progress messages")
     p.set_defaults(func=cmd_stand)
+
+    p = sub.add_parser("run", help="run an experiment (exp1..exp4) or a YAML scenario in closed "
+                       "loop", description=cmd_run.__doc__ + " Writes metrics.json, log.npz, "
+                       "the effective scenario and a paper-style figure; the experiment's paper "
+                       "baseline is run beside it unless a baseline flag or --no-baseline is "
+                       "given.")
+    p.add_argument("experiment", help="exp1, exp2, exp3, exp4 or FILE.yaml")
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--duration", type=float, help="override the scenario's duration, s")
+    p.add_argument("--no-stabilizer", action="store_true",
+                   help="baseline: admittance controller off (θ_d = q0)")
+    p.add_argument("--no-contact-logic", action="store_true",
+                   help="baseline: naive estimator (α_t = α_f, no X∩Y∩F logic)")
+    p.add_argument("--no-adaptation", action="store_true",
+                   help="baseline: equilibrium not steered by the estimate (q0 = 0)")
+    p.add_argument("--no-baseline", action="store_true", help="do not run the paper's baseline")
+    p.add_argument("--meshcat", action="store_true",
+                   help="visualise in Meshcat (localhost) and write replay.html")
+    p.add_argument("--quiet", action="store_true", help="no progress messages")
+    p.set_defaults(func=cmd_run)
 
     args = parser.parse_args(argv)
     if args.command is None:

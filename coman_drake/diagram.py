@@ -33,6 +33,7 @@ from pydrake.multibody.plant import (
 )
 from pydrake.multibody.tree import PdControllerGains
 from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import MatrixGain
 
 from coman_drake.disturbances import PushDisturbance
 from coman_drake.model import (
@@ -68,6 +69,7 @@ class ComanOnPlatformParts:
     pushes: object
     standing_q: np.ndarray
     visualizer: object = None
+    reference_q: np.ndarray = None
 
 
 def PlantConfig(scenario: Scenario, use_sampled_output_ports: bool = False):
@@ -81,6 +83,15 @@ def PlantConfig(scenario: Scenario, use_sampled_output_ports: bool = False):
     )
 
 
+def _material(contact, friction, stiffness_N_per_m):
+    """Proximity properties with the scenario's contact material."""
+    props = ProximityProperties()
+    AddContactMaterial(contact.hunt_crossley_dissipation_s_per_m, stiffness_N_per_m, friction,
+                       props)
+    props.AddProperty("material", "relaxation_time", contact.relaxation_time_s)
+    return props
+
+
 def _contact_properties(plant, scene_graph, robot, platform, contact):
     """Assigns contact properties to the soles and plate; sets up the hydroelastic sole box."""
     source = plant.get_source_id()
@@ -88,9 +99,7 @@ def _contact_properties(plant, scene_graph, robot, platform, contact):
     plate_body = plant.GetBodyByName("platform_plate", platform)
     plate_ids = plant.GetCollisionGeometriesForBody(plate_body)
     for gid in plate_ids:
-        props = ProximityProperties()
-        AddContactMaterial(contact.hunt_crossley_dissipation_s_per_m,
-                           contact.point_stiffness_N_per_m, friction, props)
+        props = _material(contact, friction, contact.point_stiffness_N_per_m)
         if contact.model == "hydroelastic":
             AddRigidHydroelasticProperties(0.05, props)
         scene_graph.AssignRole(source, gid, props, RoleAssign.kReplace)
@@ -98,9 +107,7 @@ def _contact_properties(plant, scene_graph, robot, platform, contact):
     for side in ("l", "r"):
         body = plant.GetBodyByName(f"{side}_foot_plate", robot)
         for gid in plant.GetCollisionGeometriesForBody(body):
-            props = ProximityProperties()
-            AddContactMaterial(contact.hunt_crossley_dissipation_s_per_m,
-                               contact.point_stiffness_N_per_m, friction, props)
+            props = _material(contact, friction, contact.point_stiffness_N_per_m)
             scene_graph.AssignRole(source, gid, props, RoleAssign.kReplace)
             sphere_ids.append(gid)
         if contact.model == "hydroelastic":
@@ -109,8 +116,7 @@ def _contact_properties(plant, scene_graph, robot, platform, contact):
             lx = SOLE_X_RANGE_M[1] - SOLE_X_RANGE_M[0]
             ly = SOLE_Y_RANGE_M[1] - SOLE_Y_RANGE_M[0]
             cx = 0.5 * (SOLE_X_RANGE_M[0] + SOLE_X_RANGE_M[1])
-            props = ProximityProperties()
-            AddContactMaterial(contact.hunt_crossley_dissipation_s_per_m, None, friction, props)
+            props = _material(contact, friction, None)
             AddCompliantHydroelasticProperties(0.02, contact.hydroelastic_modulus_Pa, props)
             sole = plant.GetFrameByName(f"{side}_sole", robot)
             X = sole.GetFixedPoseInBodyFrame() @ RigidTransform([cx, 0.0, 0.5 * t])
@@ -166,10 +172,21 @@ def AddComanOnPlatform(builder: DiagramBuilder, scenario: Scenario, meshcat=None
 
     waist = plant.GetBodyByName("waist", robot)
     com_in_waist = _standing_com_in_waist(standing_q)
-    pushes = builder.AddNamedSystem("pushes", PushDisturbance(waist.index(), scenario.pushes,
-                                                              com_in_waist))
+    X_WWaist0 = InitialRobotState(scenario, standing_q)[1]
+    initial_points = [X_WWaist0 @ (com_in_waist if p.at_com else np.asarray(p.point_in_waist_m))
+                      for p in scenario.pushes]
+    pushes = builder.AddNamedSystem("pushes", PushDisturbance(
+        waist.index(), scenario.pushes, com_in_waist, initial_points))
     builder.Connect(pushes.GetOutputPort("spatial_forces"),
                     plant.get_applied_spatial_force_input_port())
+    # The waist's pose and spatial velocity (floating-base state of the robot) for hand pushes.
+    nq, nv = plant.num_positions(robot), plant.num_velocities(robot)
+    select = np.zeros((13, nq + nv))
+    select[:7, :7] = np.eye(7)
+    select[7:, nq:nq + 6] = np.eye(6)
+    waist_state = builder.AddNamedSystem("waist_state", MatrixGain(select))
+    builder.Connect(plant.get_state_output_port(robot), waist_state.get_input_port())
+    builder.Connect(waist_state.get_output_port(), pushes.GetInputPort("body_state"))
 
     sensors = builder.AddNamedSystem("sensors", ComanSensors(plant, robot, platform, period))
     builder.Connect(plant.get_state_output_port(), sensors.GetInputPort("plant_state"))
@@ -223,6 +240,124 @@ def MakeComanOnPlatform(scenario: Scenario, meshcat=None, use_sampled_output_por
     return diagram
 
 
+@dataclasses.dataclass
+class StabilizerParts:
+    """Handles to the Fig. 7 blocks added by :func:`AddStabilizer`."""
+
+    terrain_estimator: object
+    admittance: object
+    attitude: object
+    com_ik: object
+    foot_poses: object
+
+
+def StandingFootPoses(standing_q) -> np.ndarray:
+    """The sole frames l_sole, r_sole in Σ_B for the standing joint angles, as two 7-vectors
+    [qw, qx, qy, qz, x, y, z] (the constant foot targets of the COM IK while standing).
+    """
+    plant = MakeComanPlant()
+    context = plant.CreateDefaultContext()
+    SetStandingState(plant, context, standing_q, RigidTransform())
+    poses = []
+    for name in ("l_sole", "r_sole"):
+        X = plant.GetFrameByName(name).CalcPoseInWorld(context)
+        q = X.rotation().ToQuaternion()
+        poses.append(np.concatenate([[q.w(), q.x(), q.y(), q.z()], X.translation()]))
+    return np.array(poses)
+
+
+def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
+                  scenario: Scenario) -> StabilizerParts:
+    """Adds the Fig. 7 controller between the sensors and the actuators of ``parts``.
+
+    Sensors → TerrainEstimator → (equilibrium, inclination) → AdmittanceController and
+    AttitudeCompensation → ComInverseKinematics (with the standing foot poses) → SEA references.
+    Every block runs at the scenario's control period.
+    """
+    from pydrake.systems.primitives import ConstantVectorSource
+
+    from coman_drake.admittance_controller import AdmittanceController
+    from coman_drake.attitude_compensation import AttitudeCompensation
+    from coman_drake.com_inverse_kinematics import ComInverseKinematics
+    from coman_drake.terrain_estimator import TerrainEstimator
+
+    period = scenario.control_period_s
+    ctrl = scenario.controller
+    sensors = parts.sensors
+    te = builder.AddNamedSystem("terrain_estimator", TerrainEstimator(ctrl.terrain, period))
+    for name in ("imu_rpy", "foot_orientation_l", "foot_orientation_r", "cop_l", "cop_r",
+                 "force_z_l", "force_z_r"):
+        builder.Connect(sensors.GetOutputPort(name), te.GetInputPort(name))
+    ad = builder.AddNamedSystem("admittance", AdmittanceController(ctrl.admittance, period))
+    builder.Connect(te.GetOutputPort("equilibrium"), ad.GetInputPort("equilibrium"))
+    builder.Connect(te.GetOutputPort("terrain_inclination"),
+                    ad.GetInputPort("terrain_inclination"))
+    for name in ("wrench_l", "wrench_r", "sensor_position_l", "sensor_position_r"):
+        builder.Connect(sensors.GetOutputPort(name), ad.GetInputPort(name))
+    if ad.HasInputPort("com_measured"):
+        builder.Connect(sensors.GetOutputPort("com_B"), ad.GetInputPort("com_measured"))
+    at = builder.AddNamedSystem("attitude", AttitudeCompensation(period))
+    builder.Connect(te.GetOutputPort("equilibrium"), at.GetInputPort("equilibrium"))
+    ik = builder.AddNamedSystem("com_ik", ComInverseKinematics(MakeComanPlant(), period,
+                                                              ctrl.ik))
+    builder.Connect(ad.GetOutputPort("com_position"), ik.GetInputPort("com_position"))
+    builder.Connect(at.GetOutputPort("torso_orientation"), ik.GetInputPort("torso_orientation"))
+    feet = StandingFootPoses(parts.standing_q)
+    foot_sources = []
+    for k, side in enumerate(("l", "r")):
+        src = builder.AddNamedSystem(f"foot_pose_{side}", ConstantVectorSource(feet[k]))
+        builder.Connect(src.get_output_port(), ik.GetInputPort(f"foot_pose_{side}"))
+        foot_sources.append(src)
+    offset = SagCompensation(parts.standing_q, scenario) if ctrl.sag_compensation else \
+        np.zeros(12)
+    from pydrake.systems.primitives import Adder
+    add = builder.AddNamedSystem("sag_compensation", Adder(2, 12))
+    off = builder.AddNamedSystem("sag_offset", ConstantVectorSource(offset))
+    builder.Connect(ik.GetOutputPort("joint_position_reference"), add.get_input_port(0))
+    builder.Connect(off.get_output_port(), add.get_input_port(1))
+    builder.Connect(add.get_output_port(), parts.actuators.GetInputPort("position_reference"))
+    parts.reference_q = parts.standing_q + offset
+    return StabilizerParts(te, ad, at, ik, foot_sources)
+
+
+def SagCompensation(standing_q, scenario: Scenario) -> np.ndarray:
+    """Joint-reference offset (12, rad) that cancels the static deflection of the joints under
+    the robot's weight in the standing pose on flat ground: references q_ref + Δ give the static
+    equilibrium q_ref (solved by fixed-point iteration on :func:`StaticStandingState`).
+    """
+    k = JointStiffness(scenario.robot.actuators)
+    offset = np.zeros(12)
+    for _ in range(20):
+        q, _, _ = StaticStandingState(standing_q + offset, k)
+        offset += standing_q - q
+    return offset
+
+
+def MakeStabilizationDiagram(scenario: Scenario, meshcat=None, use_sampled_output_ports=False):
+    """The closed loop of Fig. 7: plant on the tilting platform, sensors, terrain estimator →
+    equilibrium → admittance controller and attitude compensation → COM IK → SEA → plant.
+
+    Returns:
+        A Diagram named ``stabilization`` exporting every sensor output as ``coman.<name>`` and
+        the controller signals ``controller.<block>.<port>``. Call :func:`SetInitialState` on its
+        context before simulating.
+    """
+    builder = DiagramBuilder()
+    parts = AddComanOnPlatform(builder, scenario, meshcat, use_sampled_output_ports)
+    stab = AddStabilizer(builder, parts, scenario)
+    for name, _ in SENSOR_OUTPUTS:
+        builder.ExportOutput(parts.sensors.GetOutputPort(name), f"coman.{name}")
+    builder.ExportOutput(parts.actuators.GetOutputPort("joint_torque"), "coman.joint_torque")
+    builder.ExportOutput(parts.pushes.GetOutputPort("push_force"), "coman.push_force")
+    for block in (stab.terrain_estimator, stab.admittance, stab.attitude, stab.com_ik):
+        for i in range(block.num_output_ports()):
+            port = block.get_output_port(i)
+            builder.ExportOutput(port, f"controller.{block.get_name()}.{port.get_name()}")
+    diagram = builder.Build()
+    diagram.set_name("stabilization")
+    return diagram
+
+
 def PlatformPose(roll_rad: float, pitch_rad: float) -> RigidTransform:
     """Pose in W of the plate's top frame for the given joint angles (roll about x, then pitch)."""
     return RigidTransform(RotationMatrix.MakeXRotation(roll_rad)
@@ -248,24 +383,41 @@ def SetInitialState(diagram, context, scenario: Scenario, standing_q=None):
     platform = plant.GetModelInstanceByName("platform")
     if standing_q is None:
         standing_q = StandingJointPositions(MakeComanPlant(), scenario.robot.standing)
-    x0 = scenario.platform.evaluate(0.0)
+    q, X_WWaist, tau, x0 = InitialRobotState(scenario, standing_q)
     plant.GetJointByName("platform_roll", platform).set_angle(plant_context, x0[0])
     plant.GetJointByName("platform_pitch", platform).set_angle(plant_context, x0[1])
     plant.GetJointByName("platform_roll", platform).set_angular_rate(plant_context, x0[2])
     plant.GetJointByName("platform_pitch", platform).set_angular_rate(plant_context, x0[3])
-    X_WP = PlatformPose(x0[0], x0[1])
     sea = scenario.robot.actuators
-    g_B = X_WP.rotation().inverse() @ plant.gravity_field().gravity_vector()
-    q, X_BWaist, tau = StaticStandingState(standing_q, JointStiffness(sea), g_B)
     joints = LegJoints(plant, robot)
     for jnt, qi in zip(joints, q):
         jnt.set_angle(plant_context, qi)
-    plant.SetFreeBodyPose(plant_context, plant.GetBodyByName("waist", robot), X_WP @ X_BWaist)
+    plant.SetFreeBodyPose(plant_context, plant.GetBodyByName("waist", robot), X_WWaist)
     plant.SetVelocities(plant_context, robot, np.zeros(plant.num_velocities(robot)))
     # Compliant joints: spring preloaded with the static torque, θ_m = q + τ / k_s.
     q_motor = q + tau / sea.spring_stiffness_Nm_per_rad
     actuators.SetMotorState(actuators.GetMyMutableContextFromRoot(context), q_motor)
     return standing_q
+
+
+def InitialRobotState(scenario: Scenario, standing_q):
+    """The robot's initial state: static equilibrium on the plate at its t = 0 pose.
+
+    Returns:
+        (q, X_WWaist, tau, x0_platform): joint angles (12, rad), waist pose in W, static joint
+        torques (12, N·m) and the platform's initial state [roll, pitch, rates].
+    """
+    x0 = scenario.platform.evaluate(0.0)
+    X_WP = PlatformPose(x0[0], x0[1])
+    g_B = X_WP.rotation().inverse() @ np.array([0.0, 0.0, -9.81])
+    q, X_BWaist, tau = StaticStandingState(standing_q, JointStiffness(scenario.robot.actuators),
+                                           g_B)
+    if scenario.contact.model == "point":
+        # Start with the sole spheres compressed by their static share of the weight (8 spheres),
+        # so the first contact step already carries the robot.
+        depth_m = 15.95 * 9.81 / (8 * scenario.contact.point_stiffness_N_per_m)
+        X_BWaist = RigidTransform([0.0, 0.0, -depth_m]) @ X_BWaist
+    return q, X_WP @ X_BWaist, tau, x0
 
 
 def JointStiffness(params) -> np.ndarray:
@@ -278,5 +430,7 @@ def JointStiffness(params) -> np.ndarray:
     return k
 
 
-__all__ = ["AddComanOnPlatform", "ComanOnPlatformParts", "JointStiffness", "MakeComanOnPlatform", "PlantConfig",
-           "PlatformPose", "SetInitialState"]
+__all__ = ["AddComanOnPlatform", "AddStabilizer", "ComanOnPlatformParts", "InitialRobotState",
+           "JointStiffness", "MakeComanOnPlatform", "MakeStabilizationDiagram", "PlantConfig",
+           "PlatformPose", "SagCompensation", "SetInitialState", "StabilizerParts",
+           "StandingFootPoses"]

@@ -4,6 +4,7 @@ import dataclasses
 import typing
 
 import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.math import SpatialForce_
 from pydrake.multibody.plant import ExternallyAppliedSpatialForce_
@@ -29,6 +30,13 @@ class Push:
         at_com: apply the force at the robot's COM in the standing pose (a point fixed in the
             waist); otherwise at ``point_in_waist_m``.
         point_in_waist_m: application point in the waist frame (m), used when ``at_com`` is off.
+        hand_stiffness_N_per_m: 0 (default): a force push, ``force_N`` scaled by the shape.
+            > 0: a hand push, as a person pushes a robot: the hand moves the application point
+            by ``displacement_m`` (scaled by the shape) from where it was at t = 0 through a
+            spring of this stiffness and a damper ``hand_damping_Ns_per_m``; the hand only
+            pushes (the force along the displacement is never negative) and lets go at the end.
+        hand_damping_Ns_per_m: damping of the hand (N·s/m).
+        displacement_m: peak displacement of the hand [dx, dy, dz] in the world frame (m).
     """
 
     start_s: float = 1.0
@@ -38,6 +46,9 @@ class Push:
     rise_s: float = 0.0
     at_com: bool = True
     point_in_waist_m: typing.List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    hand_stiffness_N_per_m: float = 0.0
+    hand_damping_Ns_per_m: float = 0.0
+    displacement_m: typing.List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
 
     def validate(self, prefix: str = "Push"):
         """Raises ValueError naming the first field out of its accepted range."""
@@ -46,7 +57,10 @@ class Push:
         CheckNumber(prefix, "start_s", self.start_s, 0.0, unit="s")
         CheckNumber(prefix, "rise_s", self.rise_s, 0.0, unit="s")
         CheckNumber(prefix, "duration_s", self.duration_s, 0.0, lo_open=True, unit="s")
-        for name, size, bound in (("force_N", 3, 1000.0), ("point_in_waist_m", 3, 1.0)):
+        CheckNumber(prefix, "hand_stiffness_N_per_m", self.hand_stiffness_N_per_m, 0.0, 1e6)
+        CheckNumber(prefix, "hand_damping_Ns_per_m", self.hand_damping_Ns_per_m, 0.0, 1e4)
+        for name, size, bound in (("force_N", 3, 1000.0), ("point_in_waist_m", 3, 1.0),
+                                  ("displacement_m", 3, 0.5)):
             v = getattr(self, name)
             if len(v) != size or not all(np.isfinite(v)) or max(abs(x) for x in v) > bound:
                 raise ValueError(f"{prefix}.{name} = {v!r}: need {size} finite numbers within "
@@ -64,26 +78,38 @@ class Push:
         return float(np.sin(np.pi * tau / self.duration_s))
 
 
-@TemplateSystem.define("PushDisturbance_")
+def _quat_rotate(q, v):
+    w, x, y, z = q
+    R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                  [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                  [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    return R @ v
+
+
+@TemplateSystem.define("PushDisturbance_", T_list=[float, AutoDiffXd])
 def PushDisturbance_(T):
     """Scalar-templated PushDisturbance."""
 
     class Impl(LeafSystem_[T]):
         """Applies a sum of :class:`Push` forces to one body.
 
+        Input ``body_state`` (13: the body's pose [qw, qx, qy, qz, x, y, z] and spatial velocity
+        [ω, v] in W) is read only by hand pushes; it must be connected when there is one.
         Outputs ``spatial_forces`` (abstract list of ExternallyAppliedSpatialForce, for the
         plant's ``applied_spatial_force`` input) and ``push_force`` (3, N, world frame; summed).
-        Pushes acting at different points are applied separately.
         """
 
         def _construct(self, body_index, pushes=(), com_in_body_m=(0.0, 0.0, 0.0),
-                       converter=None):
+                       initial_point_W=None, converter=None):
             LeafSystem_[T].__init__(self, converter)
             self._body_index = body_index
             self._pushes = list(pushes)
             for i, p in enumerate(self._pushes):
                 p.validate(f"pushes[{i}]")
             self._com_in_body_m = np.asarray(com_in_body_m, dtype=float)
+            self._initial_point_W = initial_point_W
+            self._hand = any(p.hand_stiffness_N_per_m > 0 for p in self._pushes)
+            self._body_state = self.DeclareVectorInputPort("body_state", 13)
             self.DeclareAbstractOutputPort(
                 "spatial_forces",
                 lambda: AbstractValue.Make([ExternallyAppliedSpatialForce_[T]()]),
@@ -92,35 +118,62 @@ def PushDisturbance_(T):
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._body_index, other._pushes, other._com_in_body_m,
-                            converter=converter)
+                            other._initial_point_W, converter=converter)
 
         def _time(self, context):
             t = context.get_time()
             return float(t.value()) if hasattr(t, "value") else float(t)
 
-        def _calc_forces(self, context, output):
+        def _point(self, p):
+            return self._com_in_body_m if p.at_com else np.asarray(p.point_in_waist_m, float)
+
+        def _forces(self, context):
+            """Per push: (application point in the body frame, force in W as floats)."""
             t = self._time(context)
-            forces = []
-            for p in self._pushes:
+            state = None
+            out = []
+            for k, p in enumerate(self._pushes):
                 s = p.magnitude(t)
+                if p.hand_stiffness_N_per_m <= 0:
+                    out.append((self._point(p), s * np.asarray(p.force_N, dtype=float)))
+                    continue
+                if s == 0.0:
+                    out.append((self._point(p), np.zeros(3)))
+                    continue
+                if state is None:
+                    state = np.array([float(getattr(v, "value", lambda: v)())
+                                      for v in self._body_state.Eval(context)])
+                r_B = self._point(p)
+                q, pos, w, v = state[:4], state[4:7], state[7:10], state[10:13]
+                r_W = _quat_rotate(q, r_B)
+                point, vel = pos + r_W, v + np.cross(w, r_W)
+                d = np.asarray(p.displacement_m, dtype=float)
+                n = d / max(np.linalg.norm(d), 1e-12)
+                target = self._initial_point_W[k] + s * d
+                f = p.hand_stiffness_N_per_m * (target - point) - p.hand_damping_Ns_per_m * vel
+                out.append((r_B, max(0.0, float(f @ n)) * n))  # the hand only pushes
+            return out
+
+        def _calc_forces(self, context, output):
+            forces = []
+            for r_B, f_W in self._forces(context):
                 f = ExternallyAppliedSpatialForce_[T]()
                 f.body_index = self._body_index
-                f.p_BoBq_B = self._com_in_body_m if p.at_com else np.asarray(p.point_in_waist_m)
-                f.F_Bq_W = SpatialForce_[T](np.zeros(3), s * np.asarray(p.force_N, dtype=float))
+                f.p_BoBq_B = r_B
+                f.F_Bq_W = SpatialForce_[T](np.zeros(3), f_W)
                 forces.append(f)
             output.set_value(forces)
 
         def _calc_sum(self, context, output):
-            t = self._time(context)
             total = np.zeros(3)
-            for p in self._pushes:
-                total += p.magnitude(t) * np.asarray(p.force_N, dtype=float)
+            for _, f_W in self._forces(context):
+                total += f_W
             output.SetFromVector(total)
 
     return Impl
 
 
-#: Float instantiation: ``PushDisturbance(body_index, pushes, com_in_body_m)``.
+#: Float instantiation: ``PushDisturbance(body_index, pushes, com_in_body_m, initial_point_W)``.
 PushDisturbance = PushDisturbance_[None]
 
 __all__ = ["PUSH_SHAPES", "Push", "PushDisturbance", "PushDisturbance_"]

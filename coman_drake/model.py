@@ -219,6 +219,16 @@ def StaticStandingState(q_ref, joint_stiffness_Nm_per_rad, gravity_B_mps2=(0.0, 
         plant.mutable_gravity_field().set_gravity_vector(gravity_before)
 
 
+def MirrorSymmetric(q):
+    """The left–right symmetric part of 12 leg-joint values (actuator order): pitch joints equal
+    on both legs, roll and yaw joints opposite (the robot is mirror-symmetric about x–z).
+    """
+    q = np.asarray(q, dtype=float)
+    sign = np.array([1.0 if n.endswith("Sag") else -1.0 for n in LEG_JOINT_NAMES[:6]])
+    left = 0.5 * (q[:6] + sign * q[6:])
+    return np.concatenate([left, sign * left])
+
+
 def _static_standing_state(plant, q_ref, joint_stiffness_Nm_per_rad, iterations):
     from pydrake.multibody.tree import JacobianWrtVariable
 
@@ -241,6 +251,8 @@ def _static_standing_state(plant, q_ref, joint_stiffness_Nm_per_rad, iterations)
         base = np.arange(6)
         lam = -np.linalg.pinv(J[:, base].T) @ tau_g[base]
         tau = -(tau_g + J.T @ lam)[v_idx]
+        if np.allclose(q_ref, MirrorSymmetric(q_ref), atol=1e-12):
+            tau = MirrorSymmetric(tau)  # a symmetric robot under symmetric references
         q_new = q_ref - tau / k
         if np.max(np.abs(q_new - q)) < 1e-12:
             q = q_new

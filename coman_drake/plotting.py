@@ -57,4 +57,70 @@ def PlotSysId(result, path):
     return path
 
 
-__all__ = ["PlotSysId"]
+
+
+def _shade_underactuation(ax, t, valid):
+    """Shades the samples where a loaded foot fails the contact logic X∩Y∩F (under-actuation)."""
+    bad = valid.min(axis=1) < 0.5
+    if not bad.any():
+        return
+    edges = np.diff(np.concatenate([[0], bad.astype(int), [0]]))
+    for a, b in zip(np.nonzero(edges == 1)[0], np.nonzero(edges == -1)[0]):
+        ax.axvspan(t[a], t[min(b, len(t) - 1)], color="orange", alpha=0.15, lw=0)
+
+
+def PlotExperiment(runs, path, title=""):
+    """Paper-style figure of one experiment: estimate vs true platform angle, net COP, torso
+    orientation and COM, for each run in ``runs`` (list of (label, log, metrics)); the first run
+    is drawn solid, the others (baselines) dashed. Under-actuation of the first run is shaded.
+    """
+    from coman_drake.experiments import NetCop
+    fig, axes = plt.subplots(4, 2, figsize=(12, 11), sharex=True)
+    styles = ["-", "--", ":"]
+    for j, (label, log, metrics) in enumerate(runs):
+        t = log["t"]
+        ls = styles[j % len(styles)]
+        fell = f" (fell at {metrics['fall_time_s']:.1f} s)" if metrics.get("fell") else ""
+        for k, axis in enumerate(("x", "y")):
+            ax = axes[0, k]
+            ax.plot(t, np.degrees(log["terrain_inclination"][:, k]), ls, color="tab:blue",
+                    label=f"estimate α̂ filtered, {label}{fell}")
+            if j == 0:
+                ax.plot(t, np.degrees(log["true_platform_angles"][:, k]), color="k", lw=1,
+                        label="true platform angle")
+                ax.plot(t, np.degrees(log["foot_inclination_l"][:, k]), color="tab:green",
+                        lw=0.8, alpha=0.7, label="left foot inclination α_f")
+            ax.set_ylabel(f"about {axis} [deg]")
+            ax.set_title(f"terrain inclination about {axis}")
+            cop = NetCop(log)
+            ax = axes[1, k]
+            ax.plot(t, 100 * cop[:, k], ls, color="tab:red", label=label)
+            ax.set_ylabel(f"net COP {'xy'[k]} in Σ_B [cm]")
+            ax.set_title(f"centre of pressure along {'xy'[k]}")
+            rpy = np.degrees(log["imu_rpy"][:, k])
+            ax = axes[2, k]
+            ax.plot(t, rpy, ls, color="tab:purple", label=label)
+            ax.set_ylabel(f"torso {'roll' if k == 0 else 'pitch'} [deg]")
+            ax.set_title(f"torso orientation ({'roll' if k == 0 else 'pitch'}, IMU)")
+            ax = axes[3, k]
+            ax.plot(t, 100 * log["com_B"][:, k], ls, color="tab:brown", label=f"COM, {label}")
+            if j == 0:
+                ax.plot(t, 100 * log["com_position"][:, k], color="gray", lw=0.8,
+                        label="COM reference (eq. 25)")
+            ax.set_ylabel(f"COM {'xy'[k]} in Σ_B [cm]")
+            ax.set_title(f"COM along {'xy'[k]}")
+            ax.set_xlabel("time [s]")
+        if j == 0:
+            for ax in axes.ravel():
+                _shade_underactuation(ax, t, log["foot_valid"])
+    for ax in axes.ravel():
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7, loc="best")
+    fig.suptitle(title + "  (shaded: a foot fails the contact logic X∩Y∩F)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+__all__ = ["PlotExperiment", "PlotSysId"]

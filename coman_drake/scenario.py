@@ -14,10 +14,13 @@ import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from coman_drake._systems import CheckNumber
+from coman_drake.admittance_controller import AdmittanceParams
+from coman_drake.com_inverse_kinematics import ComInverseKinematicsParams
 from coman_drake.disturbances import Push
 from coman_drake.model import StandingPose
 from coman_drake.platform import PlatformParams
 from coman_drake.series_elastic_actuators import SeaParams
+from coman_drake.terrain_estimator import TerrainEstimatorParams
 
 CONTACT_MODELS = ("point", "hydroelastic")
 
@@ -35,7 +38,10 @@ class ContactParams:
             (a compliant hydroelastic sole box against the rigid plate).
         friction_coefficient: Coulomb friction, static = dynamic (assumption: rubber on wood).
         point_stiffness_N_per_m: point-contact stiffness of each corner sphere.
-        hunt_crossley_dissipation_s_per_m: Hunt–Crossley dissipation of the point contacts.
+        hunt_crossley_dissipation_s_per_m: Hunt–Crossley dissipation of the point contacts
+            (used by Drake's TAMSI/lagged/similar solvers; SAP uses ``relaxation_time_s``).
+        relaxation_time_s: SAP's linear dissipation time constant of every contact: the
+            contact damping is relaxation_time_s × stiffness (0.1 s: Drake's default).
         hydroelastic_modulus_Pa: modulus of the compliant sole box (hydroelastic only).
         sole_box_thickness_m: thickness of the compliant sole box (hydroelastic only).
     """
@@ -44,6 +50,7 @@ class ContactParams:
     friction_coefficient: float = 1.0
     point_stiffness_N_per_m: float = 1.0e6
     hunt_crossley_dissipation_s_per_m: float = 20.0
+    relaxation_time_s: float = 0.1
     hydroelastic_modulus_Pa: float = 5.0e6
     sole_box_thickness_m: float = 0.01
 
@@ -55,6 +62,7 @@ class ContactParams:
         _positive(prefix, "friction_coefficient", self.friction_coefficient, hi=3.0)
         _positive(prefix, "point_stiffness_N_per_m", self.point_stiffness_N_per_m)
         _positive(prefix, "hydroelastic_modulus_Pa", self.hydroelastic_modulus_Pa)
+        CheckNumber(prefix, "relaxation_time_s", self.relaxation_time_s, 0.0, 1.0, unit="s")
         _positive(prefix, "sole_box_thickness_m", self.sole_box_thickness_m, hi=0.025)
         CheckNumber(prefix, "hunt_crossley_dissipation_s_per_m",
                     self.hunt_crossley_dissipation_s_per_m, 0.0, unit="s/m")
@@ -79,6 +87,78 @@ class RobotParams:
 
 
 @dataclasses.dataclass
+class ControllerParams:
+    """The stabiliser of Fig. 7 (used by ``MakeStabilizationDiagram``).
+
+    Attributes:
+        terrain: terrain inclination estimator (eqs. 14-20); its flags give the paper's
+            baselines (``use_contact_logic``, ``adapt_equilibrium``).
+        admittance: admittance controller (eqs. 10-13, 24, 25); ``enabled: false`` is the
+            no-stabilisation baseline.
+        ik: COM inverse kinematics.
+        sag_compensation: add to the joint references the static deflection of the compliant
+            joints under the robot's weight in the standing pose (a fixed offset, computed once
+            on flat ground), so that quiet standing realises the IK's pose — torso upright, COM
+            over the ankles — rather than the pose sagged by the joint compliance.
+    """
+
+    terrain: TerrainEstimatorParams = dataclasses.field(default_factory=TerrainEstimatorParams)
+    admittance: AdmittanceParams = dataclasses.field(
+        default_factory=lambda: AdmittanceParams(discretization="measured",
+                                                 rate_filter_hz=5.0))
+    ik: ComInverseKinematicsParams = dataclasses.field(default_factory=ComInverseKinematicsParams)
+    sag_compensation: bool = True
+
+    def validate(self, prefix: str = "controller"):
+        """Raises ValueError naming the first field out of its accepted range."""
+        for name in ("terrain", "admittance", "ik"):
+            params = getattr(self, name)
+            try:
+                params.__post_init__()
+            except ValueError as e:
+                raise ValueError(f"{prefix}.{name}: {e}") from None
+
+
+@dataclasses.dataclass
+class AnalysisParams:
+    """How a run is logged, ended on a fall, and evaluated (DESIGN.md §5, §7).
+
+    Attributes:
+        log_period_s: logging period of every signal (s).
+        event_time_s: time of the release or impact from which ``settle_time_s`` counts (s);
+            negative: no event (settle time not computed).
+        estimate_start_s: the inclination estimate's error is evaluated after this time (s).
+        settle_tolerance_m: the COP has settled once it stays within this distance of its final
+            mean (m).
+        torso_tilt_fall_deg: waist tilt from vertical past which the run ends as a fall (deg).
+        com_outside_fall_s: the run ends as a fall once the COM's ground projection has been
+            outside the support polygon this long without a break (s).
+        contact_force_min_N: a sole counts as in contact above this normal force (N).
+    """
+
+    log_period_s: float = 0.005
+    event_time_s: float = -1.0
+    estimate_start_s: float = 1.0
+    settle_tolerance_m: float = 0.01
+    torso_tilt_fall_deg: float = 35.0
+    com_outside_fall_s: float = 1.0
+    contact_force_min_N: float = 10.0
+
+    def validate(self, prefix: str = "analysis"):
+        """Raises ValueError naming the first field out of its accepted range."""
+        CheckNumber(prefix, "log_period_s", self.log_period_s, 0.0, 0.1, lo_open=True, unit="s")
+        CheckNumber(prefix, "event_time_s", self.event_time_s, -1.0, unit="s")
+        CheckNumber(prefix, "estimate_start_s", self.estimate_start_s, 0.0, unit="s")
+        CheckNumber(prefix, "settle_tolerance_m", self.settle_tolerance_m, 0.0, 0.1,
+                    lo_open=True, unit="m")
+        CheckNumber(prefix, "torso_tilt_fall_deg", self.torso_tilt_fall_deg, 0.0, 90.0,
+                    lo_open=True, unit="deg")
+        CheckNumber(prefix, "com_outside_fall_s", self.com_outside_fall_s, 0.0, lo_open=True,
+                    unit="s")
+        CheckNumber(prefix, "contact_force_min_N", self.contact_force_min_N, 0.0, unit="N")
+
+
+@dataclasses.dataclass
 class Scenario:
     """One simulation: plant, platform motion, disturbances, duration.
 
@@ -91,6 +171,8 @@ class Scenario:
         platform: platform motion and actuator gains.
         robot: standing pose and actuators.
         pushes: external forces on the waist.
+        controller: the stabiliser's parameters (closed-loop runs only).
+        analysis: logging, fall detection and evaluation of the run.
     """
 
     name: str = "custom"
@@ -101,6 +183,8 @@ class Scenario:
     platform: PlatformParams = dataclasses.field(default_factory=PlatformParams)
     robot: RobotParams = dataclasses.field(default_factory=RobotParams)
     pushes: typing.List[Push] = dataclasses.field(default_factory=list)
+    controller: ControllerParams = dataclasses.field(default_factory=ControllerParams)
+    analysis: AnalysisParams = dataclasses.field(default_factory=AnalysisParams)
 
     def validate(self):
         """Raises ScenarioError naming the first field out of its accepted range."""
@@ -114,6 +198,8 @@ class Scenario:
             self.robot.validate("robot")
             for i, p in enumerate(self.pushes):
                 p.validate(f"pushes[{i}]")
+            self.controller.validate("controller")
+            self.analysis.validate("analysis")
         except ScenarioError:
             raise
         except ValueError as e:

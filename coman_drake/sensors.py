@@ -32,7 +32,7 @@ SENSOR_OUTPUTS = (
     ("foot_orientation_l", 4), ("foot_orientation_r", 4),
     ("cop_l", 2), ("cop_r", 2), ("force_z_l", 1), ("force_z_r", 1),
     ("wrench_l", 6), ("wrench_r", 6), ("sensor_position_l", 3), ("sensor_position_r", 3),
-    ("support_pose_in_waist", 7),
+    ("support_pose_in_waist", 7), ("com_B", 3),
     ("true_platform_angles", 2), ("true_com_W", 3), ("true_com_B", 3), ("true_torso_tilt", 1),
     ("true_sole_pose_l_W", 7), ("true_sole_pose_r_W", 7), ("true_foot_tilt", 2),
     ("true_platform_pose_W", 7),
@@ -117,6 +117,7 @@ def ComanSensors_(T):
                 measured at the F/T sensor, about the sensor origin, expressed in Σ_B.
             ``sensor_position_l``/``_r`` (3): F/T sensor origins in Σ_B.
             ``support_pose_in_waist`` (7): Σ_B in the waist frame [qw, qx, qy, qz, x, y, z].
+            ``com_B`` (3): the COM in Σ_B from the kinematics (IMU and link-side encoders).
             ``true_platform_angles`` (2): platform roll and pitch joint angles.
             ``true_com_W`` (3), ``true_com_B`` (3): the robot's COM in W and in Σ_B.
             ``true_torso_tilt`` (1): angle between the waist z axis and the world vertical.
@@ -233,9 +234,16 @@ def ComanSensors_(T):
             R_WaistB = R_WWaist.T @ R_WB
             p_WaistB = R_WWaist.T @ (p_WB - X_WWaist.translation())
             out.append(np.concatenate([_quat(R_WaistB, T), p_WaistB]))
+            # COM from the kinematics (IMU + link-side encoders; exact in simulation).
+            com = np.zeros(3) * x[0]
+            for b, m, c in zip(ix.bodies, ix.masses, ix.coms):
+                Xb = poses[b]
+                com = com + m * (Xb.translation() + _rot(Xb) @ c)
+            com = com / ix.total_mass
+            out.append(R_WB.T @ (com - p_WB))
             value.set_value({"vector": np.concatenate(out), "R_WB": R_WB, "R_ft": R_ft,
                              "p_WB": p_WB, "R_WWaist": R_WWaist, "p_sole": p_sole, "x": x,
-                             "poses": poses})
+                             "poses": poses, "com_W": com})
 
         def _calc_truth(self, context, value):
             ix = self._ix
@@ -244,11 +252,7 @@ def ComanSensors_(T):
             R_WWaist, R_ft, p_sole = kin["R_WWaist"], kin["R_ft"], kin["p_sole"]
             out = []
             out.append(x[ix.platform_q_idx])
-            com = np.zeros(3) * x[0]
-            for b, m, c in zip(ix.bodies, ix.masses, ix.coms):
-                Xb = poses[b]
-                com = com + m * (Xb.translation() + _rot(Xb) @ c)
-            com = com / ix.total_mass
+            com = kin["com_W"]
             out.append(com)
             out.append(R_WB.T @ (com - p_WB))
             cos_tilt = min(1.0, max(-1.0, R_WWaist[2, 2])) if T is float else R_WWaist[2, 2]

@@ -1,0 +1,289 @@
+"""The paper's experiments as scenarios, runs of the closed loop, and the metrics of DESIGN.md §5.
+
+``RunExperiment(scenario)`` builds :func:`MakeStabilizationDiagram`'s closed loop with loggers
+and a fall monitor, simulates it, and returns the metrics and the log. The experiments ship as
+YAML scenarios in ``coman_drake/scenarios/`` (``LoadExperiment("exp4")``); each has the paper's
+baseline (``BASELINES``) which ``coman-drake run`` runs beside it.
+"""
+
+import dataclasses
+import time
+from pathlib import Path
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LogVectorOutput
+
+from coman_drake.diagram import AddComanOnPlatform, AddStabilizer, SetInitialState
+from coman_drake.model import SOLE_X_RANGE_M, SOLE_Y_RANGE_M
+from coman_drake.monitor import FallCriteria, FallMonitor
+from coman_drake.scenario import LoadScenario, Scenario, ScenarioError
+
+SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
+#: Experiment name → (description, the paper's baseline flag).
+EXPERIMENTS = {
+    "exp1": ("estimation under pushes on flat ground (Figs. 8-9)", "no_contact_logic"),
+    "exp2": ("push the COM forward, release (Fig. 10)", "no_stabilizer"),
+    "exp3": ("pendulum impact (Figs. 11-12)", "no_contact_logic"),
+    "exp4": ("standing on the platform tilting 5° about x and 8° about y (Figs. 13-15)",
+             "no_adaptation"),
+}
+BASELINE_FLAGS = ("no_stabilizer", "no_contact_logic", "no_adaptation")
+
+#: Sensor and controller outputs logged in every run: (system name, port name).
+LOGGED = (
+    ("sensors", "imu_rpy"), ("sensors", "cop_l"), ("sensors", "cop_r"),
+    ("sensors", "force_z_l"), ("sensors", "force_z_r"), ("sensors", "sensor_position_l"),
+    ("sensors", "sensor_position_r"), ("sensors", "com_B"), ("sensors", "true_platform_angles"),
+    ("sensors", "true_com_W"), ("sensors", "true_torso_tilt"), ("sensors", "true_sole_pose_l_W"),
+    ("sensors", "true_sole_pose_r_W"), ("sensors", "true_foot_tilt"),
+    ("sensors", "true_platform_pose_W"), ("pushes", "push_force"),
+    ("terrain_estimator", "terrain_inclination"), ("terrain_estimator", "terrain_inclination_raw"),
+    ("terrain_estimator", "equilibrium"), ("terrain_estimator", "foot_inclination_l"),
+    ("terrain_estimator", "foot_inclination_r"), ("terrain_estimator", "foot_valid"),
+    ("admittance", "pendulum_angle"), ("admittance", "com_position"),
+    ("admittance", "resultant_torque"), ("com_ik", "ik_residual"), ("com_ik", "ik_status"),
+)
+
+
+def LoadExperiment(name: str) -> Scenario:
+    """The shipped scenario of experiment ``name`` (``exp1`` … ``exp4``)."""
+    if name not in EXPERIMENTS:
+        raise ScenarioError(f"unknown experiment {name!r}: accepted {sorted(EXPERIMENTS)} or a "
+                            "path to a YAML scenario")
+    return LoadScenario(SCENARIO_DIR / f"{name}.yaml")
+
+
+def ApplyBaseline(scenario: Scenario, flag: str) -> Scenario:
+    """A copy of ``scenario`` with one of the paper's baselines switched on."""
+    if flag not in BASELINE_FLAGS:
+        raise ValueError(f"baseline {flag!r}: accepted {list(BASELINE_FLAGS)}")
+    sc = dataclasses.replace(scenario)
+    ctrl = dataclasses.replace(sc.controller)
+    ctrl.terrain = dataclasses.replace(ctrl.terrain)
+    ctrl.admittance = dataclasses.replace(ctrl.admittance)
+    if flag == "no_stabilizer":
+        ctrl.admittance.enabled = False
+    elif flag == "no_contact_logic":
+        ctrl.terrain.use_contact_logic = False
+    else:
+        ctrl.terrain.adapt_equilibrium = False
+    sc.controller = ctrl
+    sc.name = f"{scenario.name}-{flag.replace('_', '-')}"
+    return sc.validate()
+
+
+def _quat_R(q):
+    w, x, y, z = q / np.linalg.norm(q)
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def _convex_hull(points):
+    """Monotone-chain convex hull of 2-D points, counter-clockwise."""
+    pts = sorted(map(tuple, points))
+    if len(pts) < 3:
+        return np.array(pts)
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    lower, upper = [], []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
+            lower.pop()
+        lower.append(p)
+    for p in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
+            upper.pop()
+        upper.append(p)
+    return np.array(lower[:-1] + upper[:-1])
+
+
+def SupportMargin(point, hull):
+    """Signed distance (m) from a 2-D point to the edge of a convex polygon: > 0 inside."""
+    n = len(hull)
+    if n < 3:
+        return -np.inf
+    dists = []
+    for i in range(n):
+        a, b = hull[i], hull[(i + 1) % n]
+        e = b - a
+        normal = np.array([e[1], -e[0]]) / np.linalg.norm(e)  # outward for a CCW polygon
+        dists.append(-(point - a) @ normal)
+    inside = min(dists)
+    if inside >= 0:
+        return inside
+    # Outside: distance to the polygon.
+    best = np.inf
+    for i in range(n):
+        a, b = hull[i], hull[(i + 1) % n]
+        t = np.clip((point - a) @ (b - a) / ((b - a) @ (b - a)), 0.0, 1.0)
+        best = min(best, np.linalg.norm(point - (a + t * (b - a))))
+    return -best
+
+
+def SupportMargins(log, force_min_N=10.0):
+    """Per logged sample: the COM ground projection's signed distance to the support polygon
+    (convex hull of the soles in contact, in the plate's plane), m.
+    """
+    corners = np.array([[x, y, 0.0] for x in SOLE_X_RANGE_M for y in SOLE_Y_RANGE_M])
+    out = np.empty(len(log["t"]))
+    for i in range(len(log["t"])):
+        P = log["true_platform_pose_W"][i]
+        R_WP, p_WP = _quat_R(P[:4]), P[4:]
+        pts = []
+        for side in ("l", "r"):
+            if log[f"force_z_{side}"][i, 0] <= force_min_N:
+                continue
+            S = log[f"true_sole_pose_{side}_W"][i]
+            R_WS = _quat_R(S[:4])
+            for c in corners:
+                pts.append((R_WP.T @ (S[4:] + R_WS @ c - p_WP))[:2])
+        com_P = R_WP.T @ (log["true_com_W"][i] - p_WP)
+        up_P = R_WP.T @ np.array([0.0, 0.0, 1.0])
+        proj = com_P - com_P[2] / up_P[2] * up_P  # along the world vertical onto the plate
+        out[i] = SupportMargin(proj[:2], _convex_hull(np.array(pts))) if pts else -np.inf
+    return out
+
+
+def NetCop(log):
+    """The net COP of both feet in Σ_B (x, y), m, from the F/T sensors (NaN when unloaded)."""
+    fl, fr = log["force_z_l"][:, 0], log["force_z_r"][:, 0]
+    pl = log["sensor_position_l"][:, :2] + log["cop_l"]
+    pr = log["sensor_position_r"][:, :2] + log["cop_r"]
+    total = fl + fr
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cop = (fl[:, None] * pl + fr[:, None] * pr) / total[:, None]
+    cop[total < 10.0] = np.nan
+    return cop
+
+
+def SettleTime(t, cop, event_time_s, tolerance_m):
+    """Time from the event until the COP stays within ``tolerance_m`` of its final mean (mean of
+    the last second) for good; NaN if it never settles within the run.
+    """
+    after = t >= event_time_s
+    final = np.nanmean(cop[t >= t[-1] - 1.0], axis=0)
+    err = np.linalg.norm(cop - final, axis=1)
+    bad = after & ~(err <= tolerance_m)
+    if not bad.any():
+        return 0.0
+    last_bad = t[np.nonzero(bad)[0][-1]]
+    if last_bad >= t[-1] - 1.0:
+        return float("nan")
+    return float(last_bad - event_time_s)
+
+
+def ComputeMetrics(log, scenario: Scenario, monitor, wall_s):
+    """The metrics of DESIGN.md §5 from a run's log."""
+    a = scenario.analysis
+    t = log["t"]
+    duration = float(t[-1]) if len(t) else 0.0
+    margins = SupportMargins(log, a.contact_force_min_N)
+    dt = np.diff(t, prepend=t[0])
+    est = log["terrain_inclination"]
+    true = log["true_platform_angles"]
+    late = t >= a.estimate_start_s
+    err = np.degrees(est[late] - true[late]) if late.any() else np.zeros((0, 2))
+    cop = NetCop(log)
+    settle = (SettleTime(t, cop, a.event_time_s, a.settle_tolerance_m)
+              if a.event_time_s >= 0 else None)
+    finite = np.isfinite(margins)
+    m = {
+        "name": scenario.name,
+        "fell": bool(monitor.fell), "fall_reason": monitor.reason, "fall_time_s": monitor.time_s,
+        "duration_s": duration,
+        "realtime_factor": duration / wall_s if wall_s > 0 else None,
+        "torso_tilt_max_deg": float(np.degrees(np.max(log["true_torso_tilt"]))),
+        "com_outside_support_s": float(np.sum(dt[~(margins > 0)])),
+        "settle_time_s": settle,
+        "estimate_error_rms_deg": float(np.sqrt(np.mean(err ** 2))) if err.size else None,
+        "estimate_error_max_deg": float(np.max(np.abs(err))) if err.size else None,
+        "foot_tilt_max_deg": float(np.degrees(np.max(log["true_foot_tilt"]))),
+        "support_margin_min_m": float(np.min(margins[finite])) if finite.any() else None,
+        "cop_range_m": [[float(np.nanmin(cop[:, k])), float(np.nanmax(cop[:, k]))]
+                        for k in range(2)],
+        "estimate_error_rms_xy_deg": [float(np.sqrt(np.mean(err[:, k] ** 2))) if err.size
+                                      else None for k in range(2)],
+        "platform_amplitude_deg": [float(np.degrees(np.max(np.abs(true[:, k]))))
+                                   for k in range(2)],
+        "ik_residual_max": float(np.max(log["ik_residual"])),
+    }
+    return m
+
+
+def RunExperiment(scenario: Scenario, meshcat=None, progress=None):
+    """Simulates the closed loop of ``scenario``; ends cleanly on a fall.
+
+    Returns:
+        (metrics, log): the metrics dict (DESIGN.md §5) and the log (every logged signal, with
+        ``t``; time series sampled every ``analysis.log_period_s``).
+    """
+    scenario.validate()
+    builder = DiagramBuilder()
+    parts = AddComanOnPlatform(builder, scenario, meshcat)
+    stab = AddStabilizer(builder, parts, scenario)
+    systems = {"sensors": parts.sensors, "pushes": parts.pushes,
+               "terrain_estimator": stab.terrain_estimator, "admittance": stab.admittance,
+               "com_ik": stab.com_ik}
+    period = scenario.analysis.log_period_s
+    loggers = {name: LogVectorOutput(systems[sys].GetOutputPort(name), builder, period)
+               for sys, name in LOGGED}
+    diagram = builder.Build()
+    diagram.set_name("stabilization")
+    context = diagram.CreateDefaultContext()
+    SetInitialState(diagram, context, scenario, parts.reference_q)
+    simulator = Simulator(diagram, context)
+    a = scenario.analysis
+    outside = {"since": None}
+    margin_log = {}
+
+    def com_outside(root_context):
+        # Cheap check on the COM against the soles in contact, at the monitor's rate.
+        sc = parts.sensors.GetMyContextFromRoot(root_context)
+        sample = {n: np.atleast_2d(parts.sensors.GetOutputPort(n).Eval(sc)) for n in (
+            "force_z_l", "force_z_r", "true_sole_pose_l_W", "true_sole_pose_r_W",
+            "true_platform_pose_W", "true_com_W")}
+        sample["t"] = np.array([root_context.get_time()])
+        margin = SupportMargins(sample, a.contact_force_min_N)[0]
+        margin_log["last"] = margin
+        t_now = root_context.get_time()
+        if margin > 0:
+            outside["since"] = None
+        elif outside["since"] is None:
+            outside["since"] = t_now
+        elif t_now - outside["since"] > a.com_outside_fall_s:
+            return f"COM outside the support polygon for {a.com_outside_fall_s} s"
+        return ""
+
+    monitor = FallMonitor(diagram, parts.sensors, FallCriteria(
+        torso_tilt_max_deg=a.torso_tilt_fall_deg), extra_check=com_outside)
+    simulator.set_monitor(monitor)
+    if parts.visualizer is not None:
+        parts.visualizer.StartRecording()
+    simulator.Initialize()
+    t0 = time.perf_counter()
+    chunk = 0.5
+    n = int(np.ceil(scenario.duration_s / chunk))
+    for k in range(1, n + 1):
+        simulator.AdvanceTo(min(scenario.duration_s, k * chunk))
+        if progress and (k % 4 == 0 or k == n or monitor.fell):
+            wall = time.perf_counter() - t0
+            progress(f"{scenario.name}: {context.get_time():6.1f} / {scenario.duration_s:.1f} s "
+                     f"simulated, {wall:6.1f} s wall")
+        if monitor.fell:
+            break
+    wall = time.perf_counter() - t0
+    if parts.visualizer is not None:
+        parts.visualizer.StopRecording()
+        parts.visualizer.PublishRecording()
+    log = {name: lg.FindLog(context).data().T.copy() for name, lg in loggers.items()}
+    log["t"] = loggers["imu_rpy"].FindLog(context).sample_times().copy()
+    metrics = ComputeMetrics(log, scenario, monitor, wall)
+    return metrics, log
+
+
+__all__ = ["ApplyBaseline", "BASELINE_FLAGS", "ComputeMetrics", "EXPERIMENTS", "LoadExperiment",
+           "NetCop", "RunExperiment", "SettleTime", "SupportMargin", "SupportMargins"]
