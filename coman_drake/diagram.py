@@ -136,8 +136,46 @@ def _contact_properties(plant, scene_graph, robot, platform, contact):
         scene_graph.collision_filter_manager().Apply(exclude)
 
 
+def PendulumPivot(scenario: Scenario) -> RigidTransform:
+    """Pose in W of the impact pendulum's pivot: placed so that the bob (radius 0.05 m, on a
+    0.75 m rod) touches the front face of the pelvis (``waist_front`` collision box) when the
+    pendulum is at ``impact_deg`` from the vertical, in the robot's initial pose.
+    """
+    from coman_drake.model import ModelFile as _mf  # noqa: F401 (the URDF numbers below)
+    length_m, radius_m = 0.75, 0.05  # urdf/impact_pendulum.urdf
+    front_x_m, front_z_m = 0.07, 0.05  # waist_front box face and centre height, waist frame
+    standing_q = StandingJointPositions(MakeComanPlant(), scenario.robot.standing)
+    X_WWaist = InitialRobotState(scenario, standing_q)[1]
+    p_face = X_WWaist @ np.array([front_x_m, 0.0, front_z_m])
+    a = np.radians(scenario.pendulum.impact_deg)
+    # θ < 0 puts the bob on the +x side: bob centre = pivot + (L sin|θ|, 0, −L cos θ).
+    pivot = p_face + np.array([radius_m - length_m * np.sin(a), 0.0, length_m * np.cos(a)])
+    return RigidTransform(pivot)
+
+
+def _add_pendulum(plant, scene_graph, robot, scenario):
+    """Adds the impact pendulum (welded pivot, catching actuator, contact materials)."""
+    parser = Parser(plant)
+    parser.SetStrictParsing()
+    (pendulum,) = parser.AddModels(ModelFile("impact_pendulum.urdf"))
+    plant.RenameModelInstance(pendulum, "pendulum")
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("pendulum_pivot", pendulum),
+                     PendulumPivot(scenario))
+    joint = plant.GetJointByName("pendulum_joint", pendulum)
+    plant.AddJointActuator("pendulum_catch", joint, 200.0)
+    friction = CoulombFriction(0.3, 0.3)
+    source = plant.get_source_id()
+    for body in (plant.GetBodyByName("pendulum_bob", pendulum),
+                 plant.GetBodyByName("waist", robot)):
+        for gid in plant.GetCollisionGeometriesForBody(body):
+            scene_graph.AssignRole(source, gid, _material(scenario.contact, friction, 1.0e5),
+                                   RoleAssign.kReplace)
+    return pendulum
+
+
 def AddComanOnPlatform(builder: DiagramBuilder, scenario: Scenario, meshcat=None,
-                       use_sampled_output_ports: bool = False) -> ComanOnPlatformParts:
+                       use_sampled_output_ports: bool = False,
+                       support_from_estimate: bool = False) -> ComanOnPlatformParts:
     """Adds plant + scene graph, platform source, pushes, sensors and SEA to ``builder``.
 
     Args:
@@ -147,6 +185,8 @@ def AddComanOnPlatform(builder: DiagramBuilder, scenario: Scenario, meshcat=None
         use_sampled_output_ports: the plant's sampled-output-port option (False: outputs are
             computed from the current state, so the first tick already reads real forces and the
             diagram can be linearised).
+        support_from_estimate: the sensors orient Σ_B by their ``support_inclination`` input
+            (connected by :func:`AddStabilizer` to the terrain estimate).
     """
     scenario.validate()
     plant, scene_graph = AddMultibodyPlant(PlantConfig(scenario, use_sampled_output_ports),
@@ -163,6 +203,9 @@ def AddComanOnPlatform(builder: DiagramBuilder, scenario: Scenario, meshcat=None
             PdControllerGains(p=scenario.platform.kp_Nm_per_rad,
                               d=scenario.platform.kd_Nms_per_rad))
     _contact_properties(plant, scene_graph, robot, platform, scenario.contact)
+    pendulum = None
+    if scenario.pendulum.enabled:
+        pendulum = _add_pendulum(plant, scene_graph, robot, scenario)
     plant.Finalize()
 
     standing_q = StandingJointPositions(MakeComanPlant(), scenario.robot.standing)
@@ -188,7 +231,8 @@ def AddComanOnPlatform(builder: DiagramBuilder, scenario: Scenario, meshcat=None
     builder.Connect(plant.get_state_output_port(robot), waist_state.get_input_port())
     builder.Connect(waist_state.get_output_port(), pushes.GetInputPort("body_state"))
 
-    sensors = builder.AddNamedSystem("sensors", ComanSensors(plant, robot, platform, period))
+    sensors = builder.AddNamedSystem("sensors", ComanSensors(plant, robot, platform, period,
+                                                             support_from_estimate))
     builder.Connect(plant.get_state_output_port(), sensors.GetInputPort("plant_state"))
     builder.Connect(plant.get_body_poses_output_port(), sensors.GetInputPort("body_poses"))
     builder.Connect(plant.get_body_spatial_velocities_output_port(),
@@ -202,6 +246,12 @@ def AddComanOnPlatform(builder: DiagramBuilder, scenario: Scenario, meshcat=None
     builder.Connect(actuators.GetOutputPort("joint_torque"),
                     plant.get_actuation_input_port(robot))
 
+    if pendulum is not None:
+        from coman_drake.disturbances import PendulumCatcher
+        catcher = builder.AddNamedSystem("pendulum_catcher", PendulumCatcher(scenario.pendulum))
+        builder.Connect(plant.get_state_output_port(pendulum),
+                        catcher.GetInputPort("pendulum_state"))
+        builder.Connect(catcher.GetOutputPort("torque"), plant.get_actuation_input_port(pendulum))
     visualizer = None
     if meshcat is not None:
         visualizer = MeshcatVisualizer.AddToBuilder(
@@ -285,6 +335,9 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
     ctrl = scenario.controller
     sensors = parts.sensors
     te = builder.AddNamedSystem("terrain_estimator", TerrainEstimator(ctrl.terrain, period))
+    if sensors.HasInputPort("support_inclination"):
+        builder.Connect(te.GetOutputPort("terrain_inclination"),
+                        sensors.GetInputPort("support_inclination"))
     for name in ("imu_rpy", "foot_orientation_l", "foot_orientation_r", "cop_l", "cop_r",
                  "force_z_l", "force_z_r"):
         builder.Connect(sensors.GetOutputPort(name), te.GetInputPort(name))
@@ -343,7 +396,8 @@ def MakeStabilizationDiagram(scenario: Scenario, meshcat=None, use_sampled_outpu
         context before simulating.
     """
     builder = DiagramBuilder()
-    parts = AddComanOnPlatform(builder, scenario, meshcat, use_sampled_output_ports)
+    parts = AddComanOnPlatform(builder, scenario, meshcat, use_sampled_output_ports,
+                               scenario.controller.support_frame == "estimate")
     stab = AddStabilizer(builder, parts, scenario)
     for name, _ in SENSOR_OUTPUTS:
         builder.ExportOutput(parts.sensors.GetOutputPort(name), f"coman.{name}")
@@ -388,6 +442,11 @@ def SetInitialState(diagram, context, scenario: Scenario, standing_q=None):
     plant.GetJointByName("platform_pitch", platform).set_angle(plant_context, x0[1])
     plant.GetJointByName("platform_roll", platform).set_angular_rate(plant_context, x0[2])
     plant.GetJointByName("platform_pitch", platform).set_angular_rate(plant_context, x0[3])
+    if scenario.pendulum.enabled:
+        inst = plant.GetModelInstanceByName("pendulum")
+        jp = plant.GetJointByName("pendulum_joint", inst)
+        jp.set_angle(plant_context, -np.radians(scenario.pendulum.release_deg))
+        jp.set_angular_rate(plant_context, 0.0)
     sea = scenario.robot.actuators
     joints = LegJoints(plant, robot)
     for jnt, qi in zip(joints, q):

@@ -36,6 +36,7 @@ class Push:
             spring of this stiffness and a damper ``hand_damping_Ns_per_m``; the hand only
             pushes (the force along the displacement is never negative) and lets go at the end.
         hand_damping_Ns_per_m: damping of the hand (N·s/m).
+        hand_grasp: the hand holds the robot (it may pull as well as push) until it lets go.
         displacement_m: peak displacement of the hand [dx, dy, dz] in the world frame (m).
     """
 
@@ -49,6 +50,7 @@ class Push:
     hand_stiffness_N_per_m: float = 0.0
     hand_damping_Ns_per_m: float = 0.0
     displacement_m: typing.List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    hand_grasp: bool = False
 
     def validate(self, prefix: str = "Push"):
         """Raises ValueError naming the first field out of its accepted range."""
@@ -151,7 +153,8 @@ def PushDisturbance_(T):
                 n = d / max(np.linalg.norm(d), 1e-12)
                 target = self._initial_point_W[k] + s * d
                 f = p.hand_stiffness_N_per_m * (target - point) - p.hand_damping_Ns_per_m * vel
-                out.append((r_B, max(0.0, float(f @ n)) * n))  # the hand only pushes
+                f_n = float(f @ n)
+                out.append((r_B, (f_n if p.hand_grasp else max(0.0, f_n)) * n))
             return out
 
         def _calc_forces(self, context, output):
@@ -177,3 +180,83 @@ def PushDisturbance_(T):
 PushDisturbance = PushDisturbance_[None]
 
 __all__ = ["PUSH_SHAPES", "Push", "PushDisturbance", "PushDisturbance_"]
+
+
+@dataclasses.dataclass
+class PendulumParams:
+    """The impact pendulum of Exp. III (paper §3.3): a 5 kg bob on a 0.75 m pendulum
+    (``urdf/impact_pendulum.urdf``) swinging in the sagittal plane, released at rest at
+    ``release_deg`` from the vertical in front of the robot; its pivot is placed so that the bob
+    strikes the front of the pelvis when it reaches ``impact_deg`` (1.15 m/s for 25° → 5°). A
+    person catches it at ``catch_s`` and draws it back to the release angle.
+
+    Attributes:
+        enabled: add the pendulum to the plant.
+        release_deg: release angle from the vertical (deg).
+        impact_deg: angle from the vertical at which the bob meets the pelvis (deg).
+        catch_s: time the pendulum is caught (s).
+        catch_stiffness_Nm_per_rad: stiffness of the catching hand (N·m/rad).
+        catch_damping_Nms_per_rad: damping of the catching hand (N·m·s/rad).
+    """
+
+    enabled: bool = False
+    release_deg: float = 25.0
+    impact_deg: float = 5.0
+    catch_s: float = 1.0
+    catch_stiffness_Nm_per_rad: float = 60.0
+    catch_damping_Nms_per_rad: float = 25.0
+
+    def validate(self, prefix: str = "pendulum"):
+        """Raises ValueError naming the first field out of its accepted range."""
+        CheckNumber(prefix, "release_deg", self.release_deg, 0.0, 80.0, lo_open=True, unit="deg")
+        CheckNumber(prefix, "impact_deg", self.impact_deg, 0.0, self.release_deg, hi_open=True,
+                    unit="deg")
+        CheckNumber(prefix, "catch_s", self.catch_s, 0.0, unit="s")
+        CheckNumber(prefix, "catch_stiffness_Nm_per_rad", self.catch_stiffness_Nm_per_rad, 0.0,
+                    1e4)
+        CheckNumber(prefix, "catch_damping_Nms_per_rad", self.catch_damping_Nms_per_rad, 0.0,
+                    1e3)
+
+    def impact_speed_mps(self, length_m: float = 0.75, g: float = 9.81) -> float:
+        """Speed of the bob at the impact angle, from energy conservation (m/s)."""
+        return float(np.sqrt(2 * g * length_m * (np.cos(np.radians(self.impact_deg))
+                                                 - np.cos(np.radians(self.release_deg)))))
+
+
+@TemplateSystem.define("PendulumCatcher_", T_list=[float, AutoDiffXd])
+def PendulumCatcher_(T):
+    """Scalar-templated PendulumCatcher."""
+
+    class Impl(LeafSystem_[T]):
+        """Input ``pendulum_state`` (2: angle, rate); output ``torque`` (1, N·m): zero before the
+        catch, then a spring-damper drawing the pendulum back to its release angle.
+        """
+
+        def _construct(self, params: PendulumParams = None, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            self._params = PendulumParams() if params is None else params
+            self._state = self.DeclareVectorInputPort("pendulum_state", 2)
+            self.DeclareVectorOutputPort("torque", 1, self._calc)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._params, converter=converter)
+
+        def _calc(self, context, output):
+            t = context.get_time()
+            t = float(t.value()) if hasattr(t, "value") else float(t)
+            p = self._params
+            x = self._state.Eval(context)
+            if t < p.catch_s:
+                output.SetFromVector(np.zeros(1) * x[0])
+                return
+            park = -np.radians(p.release_deg)  # the bob hangs in front of the robot (θ < 0)
+            output.SetFromVector(np.array([p.catch_stiffness_Nm_per_rad * (park - x[0])
+                                           - p.catch_damping_Nms_per_rad * x[1]]))
+
+    return Impl
+
+
+#: Float instantiation: ``PendulumCatcher(params)``.
+PendulumCatcher = PendulumCatcher_[None]
+
+__all__ += ["PendulumCatcher", "PendulumCatcher_", "PendulumParams"]

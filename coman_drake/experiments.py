@@ -177,7 +177,11 @@ def SettleTime(t, cop, event_time_s, tolerance_m):
 
 
 def ComputeMetrics(log, scenario: Scenario, monitor, wall_s):
-    """The metrics of DESIGN.md §5 from a run's log."""
+    """The metrics of DESIGN.md §5 from a run's log.
+
+    ``settle_time_s`` is None when the COP has not settled within the run (``settled`` false;
+    ``settle_window_s`` says how long after the event the run let it settle), or after a fall.
+    """
     a = scenario.analysis
     t = log["t"]
     duration = float(t[-1]) if len(t) else 0.0
@@ -189,7 +193,8 @@ def ComputeMetrics(log, scenario: Scenario, monitor, wall_s):
     err = np.degrees(est[late] - true[late]) if late.any() else np.zeros((0, 2))
     cop = NetCop(log)
     settle = (SettleTime(t, cop, a.event_time_s, a.settle_tolerance_m)
-              if a.event_time_s >= 0 else None)
+              if a.event_time_s >= 0 and not monitor.fell else float("nan"))
+    settled = bool(np.isfinite(settle))
     finite = np.isfinite(margins)
     m = {
         "name": scenario.name,
@@ -198,7 +203,9 @@ def ComputeMetrics(log, scenario: Scenario, monitor, wall_s):
         "realtime_factor": duration / wall_s if wall_s > 0 else None,
         "torso_tilt_max_deg": float(np.degrees(np.max(log["true_torso_tilt"]))),
         "com_outside_support_s": float(np.sum(dt[~(margins > 0)])),
-        "settle_time_s": settle,
+        "settle_time_s": float(settle) if settled else None,
+        "settled": settled if a.event_time_s >= 0 else None,
+        "settle_window_s": float(t[-1] - 1.0 - a.event_time_s) if a.event_time_s >= 0 else None,
         "estimate_error_rms_deg": float(np.sqrt(np.mean(err ** 2))) if err.size else None,
         "estimate_error_max_deg": float(np.max(np.abs(err))) if err.size else None,
         "foot_tilt_max_deg": float(np.degrees(np.max(log["true_foot_tilt"]))),
@@ -223,7 +230,8 @@ def RunExperiment(scenario: Scenario, meshcat=None, progress=None):
     """
     scenario.validate()
     builder = DiagramBuilder()
-    parts = AddComanOnPlatform(builder, scenario, meshcat)
+    parts = AddComanOnPlatform(builder, scenario, meshcat,
+                               support_from_estimate=scenario.controller.support_frame == "estimate")
     stab = AddStabilizer(builder, parts, scenario)
     systems = {"sensors": parts.sensors, "pushes": parts.pushes,
                "terrain_estimator": stab.terrain_estimator, "admittance": stab.admittance,

@@ -16,7 +16,7 @@ from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from coman_drake._systems import CheckNumber
 from coman_drake.admittance_controller import AdmittanceParams
 from coman_drake.com_inverse_kinematics import ComInverseKinematicsParams
-from coman_drake.disturbances import Push
+from coman_drake.disturbances import PendulumParams, Push
 from coman_drake.model import StandingPose
 from coman_drake.platform import PlatformParams
 from coman_drake.series_elastic_actuators import SeaParams
@@ -100,6 +100,9 @@ class ControllerParams:
             joints under the robot's weight in the standing pose (a fixed offset, computed once
             on flat ground), so that quiet standing realises the IK's pose — torso upright, COM
             over the ankles — rather than the pose sagged by the joint compliance.
+        support_frame: how the sensors orient Σ_B: ``estimate`` (z along the normal of the
+            estimated terrain α̂, so Σ_B stays on the terrain while the feet tilt about an edge
+            during under-actuation) or ``feet`` (z along the mean sole normal).
     """
 
     terrain: TerrainEstimatorParams = dataclasses.field(default_factory=TerrainEstimatorParams)
@@ -108,9 +111,13 @@ class ControllerParams:
                                                  rate_filter_hz=5.0))
     ik: ComInverseKinematicsParams = dataclasses.field(default_factory=ComInverseKinematicsParams)
     sag_compensation: bool = True
+    support_frame: str = "estimate"
 
     def validate(self, prefix: str = "controller"):
         """Raises ValueError naming the first field out of its accepted range."""
+        if self.support_frame not in ("estimate", "feet"):
+            raise ValueError(f"{prefix}.support_frame = {self.support_frame!r}: accepted values "
+                             "['estimate', 'feet']")
         for name in ("terrain", "admittance", "ik"):
             params = getattr(self, name)
             try:
@@ -173,6 +180,7 @@ class Scenario:
         pushes: external forces on the waist.
         controller: the stabiliser's parameters (closed-loop runs only).
         analysis: logging, fall detection and evaluation of the run.
+        pendulum: the impact pendulum of Exp. III (off by default).
     """
 
     name: str = "custom"
@@ -185,6 +193,7 @@ class Scenario:
     pushes: typing.List[Push] = dataclasses.field(default_factory=list)
     controller: ControllerParams = dataclasses.field(default_factory=ControllerParams)
     analysis: AnalysisParams = dataclasses.field(default_factory=AnalysisParams)
+    pendulum: PendulumParams = dataclasses.field(default_factory=PendulumParams)
 
     def validate(self):
         """Raises ScenarioError naming the first field out of its accepted range."""
@@ -200,6 +209,7 @@ class Scenario:
                 p.validate(f"pushes[{i}]")
             self.controller.validate("controller")
             self.analysis.validate("analysis")
+            self.pendulum.validate("pendulum")
         except ScenarioError:
             raise
         except ValueError as e:

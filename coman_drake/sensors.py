@@ -37,6 +37,8 @@ SENSOR_OUTPUTS = (
     ("true_sole_pose_l_W", 7), ("true_sole_pose_r_W", 7), ("true_foot_tilt", 2),
     ("true_platform_pose_W", 7),
 )
+#: Outputs expressed in Σ_B (they depend on how Σ_B is oriented, see ``support_from_estimate``).
+SUPPORT_OUTPUTS = ("sensor_position_l", "sensor_position_r", "support_pose_in_waist", "com_B")
 #: Outputs computed from the sampled F/T state (the rest come from the current kinematics).
 FORCE_OUTPUTS = ("cop_l", "cop_r", "force_z_l", "force_z_r", "wrench_l", "wrench_r")
 #: Ground-truth outputs, computed in their own cache entry (only when someone reads them).
@@ -127,9 +129,11 @@ def ComanSensors_(T):
         """
 
         def _construct(self, plant, robot_instance, platform_instance, period_s=0.001,
-                       converter=None):
+                       support_from_estimate=False, converter=None):
             LeafSystem_[T].__init__(self, converter)
-            self._plant_args = (plant, robot_instance, platform_instance, period_s)
+            self._plant_args = (plant, robot_instance, platform_instance, period_s,
+                                support_from_estimate)
+            self._support_from_estimate = support_from_estimate
             self._ix = _PlantIndices(plant, robot_instance, platform_instance)
             nx = plant.num_multibody_states()
             self._state = self.DeclareVectorInputPort("plant_state", nx)
@@ -150,27 +154,49 @@ def ComanSensors_(T):
                 "kinematics", ValueProducer(allocate=lambda: AbstractValue.Make(dict()),
                                             calc=self._calc_kinematics),
                 prerequisites_of_calc=kin_tickets)
+            support_tickets = {self._kin.ticket()}
+            if support_from_estimate:
+                # Σ_B tilted as the estimated terrain (TerrainEstimator.terrain_inclination).
+                self._inclination = self.DeclareVectorInputPort("support_inclination", 2)
+                support_tickets.add(self.input_port_ticket(self._inclination.get_index()))
+            self._support = self.DeclareCacheEntry(
+                "support", ValueProducer(allocate=lambda: AbstractValue.Make(dict()),
+                                         calc=self._calc_support),
+                prerequisites_of_calc=support_tickets)
             dtype = float if T is float else object
-            n_force = sum(s for name, s in SENSOR_OUTPUTS if name in FORCE_OUTPUTS)
-            self._force = self.DeclareCacheEntry(
-                "forces", ValueProducer(
-                    allocate=lambda: AbstractValue.Make(np.zeros(n_force, dtype=dtype)),
-                    calc=self._calc_forces),
-                prerequisites_of_calc={self._kin.ticket(), self.xd_ticket()})
+            self._sole_forces = self.DeclareCacheEntry(
+                "sole_forces", ValueProducer(
+                    allocate=lambda: AbstractValue.Make(np.zeros(6, dtype=dtype)),
+                    calc=self._calc_sole_forces),
+                prerequisites_of_calc={self.xd_ticket()})
+            self._wrenches = self.DeclareCacheEntry(
+                "wrenches", ValueProducer(
+                    allocate=lambda: AbstractValue.Make(np.zeros(12, dtype=dtype)),
+                    calc=self._calc_wrenches),
+                prerequisites_of_calc={self._support.ticket(), self._kin.ticket(),
+                                       self.xd_ticket()})
             self._truth = self.DeclareCacheEntry(
                 "truth", ValueProducer(
                     allocate=lambda: AbstractValue.Make(np.zeros(1, dtype=dtype)),
                     calc=self._calc_truth),
-                prerequisites_of_calc={self._kin.ticket()})
-            start_k, start_f, start_t = 0, 0, 0
+                prerequisites_of_calc={self._support.ticket()})
+            start_k, start_f, start_t, start_s, start_w = 0, 0, 0, 0, 0
             for name, n in SENSOR_OUTPUTS:
-                if name in TRUTH_OUTPUTS:
+                if name in SUPPORT_OUTPUTS:
+                    calc, ticket = self._make_calc(self._support, start_s, n, "vector"), \
+                        self._support.ticket()
+                    start_s += n
+                elif name in TRUTH_OUTPUTS:
                     calc, ticket = self._make_calc(self._truth, start_t, n, None), \
                         self._truth.ticket()
                     start_t += n
+                elif name in ("wrench_l", "wrench_r"):
+                    calc, ticket = self._make_calc(self._wrenches, start_w, n, None), \
+                        self._wrenches.ticket()
+                    start_w += n
                 elif name in FORCE_OUTPUTS:
-                    calc, ticket = self._make_calc(self._force, start_f, n, None), \
-                        self._force.ticket()
+                    calc, ticket = self._make_calc(self._sole_forces, start_f, n, None), \
+                        self._sole_forces.ticket()
                     start_f += n
                 else:
                     calc, ticket = self._make_calc(self._kin, start_k, n, "vector"), \
@@ -220,35 +246,53 @@ def ComanSensors_(T):
                 R_ft.append(R)
                 p_ft.append(X.translation())
                 p_sole.append(X.translation() - SENSOR_TO_SOLE_M * R[:, 2])
-            # Σ_B from kinematics (DESIGN.md §2).
-            z_B = _normalize(R_ft[0][:, 2] + R_ft[1][:, 2])
-            x_m = R_ft[0][:, 0] + R_ft[1][:, 0]
-            x_B = _normalize(x_m - z_B * (z_B @ x_m))
-            y_B = _cross(z_B, x_B)
-            R_WB = np.array([x_B, y_B, z_B]).T
-            p_WB = 0.5 * (p_sole[0] + p_sole[1])
             for R in R_ft:
                 out.append(_quat(R_WWaist.T @ R, T))
-            for k in range(2):
-                out.append(R_WB.T @ (p_ft[k] - p_WB))
-            R_WaistB = R_WWaist.T @ R_WB
-            p_WaistB = R_WWaist.T @ (p_WB - X_WWaist.translation())
-            out.append(np.concatenate([_quat(R_WaistB, T), p_WaistB]))
             # COM from the kinematics (IMU + link-side encoders; exact in simulation).
             com = np.zeros(3) * x[0]
             for b, m, c in zip(ix.bodies, ix.masses, ix.coms):
                 Xb = poses[b]
                 com = com + m * (Xb.translation() + _rot(Xb) @ c)
             com = com / ix.total_mass
+            value.set_value({"vector": np.concatenate(out), "R_ft": R_ft, "p_ft": p_ft,
+                             "R_WWaist": R_WWaist, "p_WWaist": X_WWaist.translation(),
+                             "p_sole": p_sole, "x": x, "poses": poses, "com_W": com,
+                             "rpy": rpy})
+
+        def _calc_support(self, context, value):
+            """Σ_B: origin at the midpoint of the sole origins; z along the mean sole normal, or
+            (support_from_estimate) along the estimated terrain normal; x along the feet.
+            """
+            kin = self._kin.Eval(context)
+            R_ft, p_ft, p_sole = kin["R_ft"], kin["p_ft"], kin["p_sole"]
+            R_WWaist, com = kin["R_WWaist"], kin["com_W"]
+            if self._support_from_estimate:
+                a = np.array(self._inclination.Eval(context), copy=True).reshape(-1)
+                # Normal of the estimated terrain in the yaw-free IMU frame (eq. 16 inverted):
+                # k_x/k_z = tan α_y, k_y/k_z = −tan α_x; then rotated by the waist yaw into W.
+                k = _normalize(np.array([np.tan(a[1]), -np.tan(a[0]), 1.0 + 0.0 * a[0]]))
+                yaw = kin["rpy"][2]
+                cy, sy = np.cos(yaw), np.sin(yaw)
+                z_B = np.array([cy * k[0] - sy * k[1], sy * k[0] + cy * k[1], k[2]])
+            else:
+                z_B = _normalize(R_ft[0][:, 2] + R_ft[1][:, 2])
+            x_m = R_ft[0][:, 0] + R_ft[1][:, 0]
+            x_B = _normalize(x_m - z_B * (z_B @ x_m))
+            y_B = _cross(z_B, x_B)
+            R_WB = np.array([x_B, y_B, z_B]).T
+            p_WB = 0.5 * (p_sole[0] + p_sole[1])
+            out = [R_WB.T @ (p_ft[k] - p_WB) for k in range(2)]
+            R_WaistB = R_WWaist.T @ R_WB
+            p_WaistB = R_WWaist.T @ (p_WB - kin["p_WWaist"])
+            out.append(np.concatenate([_quat(R_WaistB, T), p_WaistB]))
             out.append(R_WB.T @ (com - p_WB))
-            value.set_value({"vector": np.concatenate(out), "R_WB": R_WB, "R_ft": R_ft,
-                             "p_WB": p_WB, "R_WWaist": R_WWaist, "p_sole": p_sole, "x": x,
-                             "poses": poses, "com_W": com})
+            value.set_value({"vector": np.concatenate(out), "R_WB": R_WB, "p_WB": p_WB})
 
         def _calc_truth(self, context, value):
             ix = self._ix
             kin = self._kin.Eval(context)
-            x, poses, R_WB, p_WB = kin["x"], kin["poses"], kin["R_WB"], kin["p_WB"]
+            support = self._support.Eval(context)
+            x, poses, R_WB, p_WB = kin["x"], kin["poses"], support["R_WB"], support["p_WB"]
             R_WWaist, R_ft, p_sole = kin["R_WWaist"], kin["R_ft"], kin["p_sole"]
             out = []
             out.append(x[ix.platform_q_idx])
@@ -270,11 +314,9 @@ def ComanSensors_(T):
             out.append(np.concatenate([_quat(_rot(X_P), T), X_P.translation()]))
             value.set_value(np.concatenate(out))
 
-        def _calc_forces(self, context, value):
-            kin = self._kin.Eval(context)
+        def _calc_sole_forces(self, context, value):
             ft = context.get_discrete_state(self._ft).CopyToVector()
-            R_WB, R_ft = kin["R_WB"], kin["R_ft"]
-            cops, fzs, wrenches_B = [], [], []
+            cops, fzs = [], []
             d = SENSOR_TO_SOLE_M
             for k in range(2):
                 tau, f = ft[6 * k:6 * k + 3], ft[6 * k + 3:6 * k + 6]
@@ -287,9 +329,17 @@ def ComanSensors_(T):
                     cop = np.zeros(2) * fz  # undefined: reported as [0, 0]
                 cops.append(cop)
                 fzs.append(np.array([fz]))
+            value.set_value(np.concatenate(cops + fzs))
+
+        def _calc_wrenches(self, context, value):
+            ft = context.get_discrete_state(self._ft).CopyToVector()
+            R_WB, R_ft = self._support.Eval(context)["R_WB"], self._kin.Eval(context)["R_ft"]
+            wrenches_B = []
+            for k in range(2):
                 R_B_ft = R_WB.T @ R_ft[k]
-                wrenches_B.append(np.concatenate([R_B_ft @ tau, R_B_ft @ f]))
-            value.set_value(np.concatenate(cops + fzs + wrenches_B))
+                wrenches_B.append(np.concatenate([R_B_ft @ ft[6 * k:6 * k + 3],
+                                                  R_B_ft @ ft[6 * k + 3:6 * k + 6]]))
+            value.set_value(np.concatenate(wrenches_B))
 
     return Impl
 

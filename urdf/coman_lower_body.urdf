@@ -20,6 +20,10 @@
       <geometry><box size="0.08 0.12 0.08"/></geometry>
       <material name="orange"/>
     </visual>
+    <collision name="waist_front">
+      <origin xyz="0.05 0 0.05" rpy="0 0 0"/>
+      <geometry><box size="0.04 0.16 0.1"/></geometry>
+    </collision>
   </link>
   <frame name="imu" link="waist" xyz="-0.072 -0.0068 0.044" rpy="0 0 0"/>
   <link name="LHipMot">

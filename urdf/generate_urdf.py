@@ -68,6 +68,10 @@ SOLE_HALF_WIDTH_M = 0.05  # P16 10 cm wide foot
 SOLE_PLATE_MASS_KG = 0.05
 CONTACT_SPHERE_RADIUS_M = 0.004
 
+# Collision box on the front of the pelvis (for the impact pendulum); assumption, README.
+WAIST_FRONT_SIZE_M = (0.04, 0.16, 0.10)
+WAIST_FRONT_CENTER_M = (0.05, 0.0, 0.05)
+
 # IMU on the pelvis: URDF imu_link position; axes taken aligned with the waist (urdf/README.md).
 IMU_POSITION_M = (-0.072, -0.0068, 0.044)
 
@@ -149,6 +153,11 @@ def coman_lower_body_urdf() -> str:
     out.append('  <link name="waist">\n' + _inertial(m, c, inertia)
                + _visual_box((0.12, 0.2, 0.1), (-0.02, 0, 0.05), "orange")
                + _visual_box((0.08, 0.12, 0.08), (0.0, 0, 0.15), "orange")
+               # Front of the pelvis, where the impact pendulum of Exp. III strikes (assumption).
+               + '    <collision name="waist_front">\n'
+               f'      <origin xyz="{_fmt(WAIST_FRONT_CENTER_M)}" rpy="0 0 0"/>\n'
+               f'      <geometry><box size="{_fmt(WAIST_FRONT_SIZE_M)}"/></geometry>\n'
+               '    </collision>\n'
                + '  </link>\n')
     out.append(f'  <frame name="imu" link="waist" xyz="{_fmt(IMU_POSITION_M)}" rpy="0 0 0"/>\n')
     plate_thickness = ANKLE_TO_SOLE_M - ANKLE_TO_FT_M
