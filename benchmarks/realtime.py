@@ -9,6 +9,9 @@ so that the peak memory (max RSS) is measured per case:
   servos (no Python system in the loop).
 - ``loop``: the model of this package — plant, ComanSensors, SeriesElasticActuators, platform
   source and push source, fixed joint references.
+- ``closed`` (with ``--closed-loop``): Experiment IV, the full stabiliser of Fig. 7 in the loop
+  (``coman_drake.experiments.RunExperiment``), for the same duration, point contact; and with
+  ``--hydroelastic`` also the same with hydroelastic soles.
 
 Prints both real-time factors (simulated s per wall s), their ratio and the peak memory.
 """
@@ -91,20 +94,41 @@ def run_loop(duration_s):
     return metrics["realtime_factor"]
 
 
+def run_closed(duration_s, contact="point"):
+    """Experiment IV in closed loop."""
+    from coman_drake.experiments import LoadExperiment, RunExperiment
+    sc = LoadExperiment("exp4")
+    sc.duration_s = duration_s
+    sc.contact.model = contact
+    metrics, _ = RunExperiment(sc)
+    if metrics["fell"]:
+        raise RuntimeError(f"the robot fell: {metrics['fall_reason']}")
+    return metrics["realtime_factor"]
+
+
 def main():
     """Runs both cases in subprocesses and prints the comparison."""
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--duration", type=float, default=10.0, help="simulated time, s (default 10)")
-    ap.add_argument("--case", choices=("bare", "loop"), help=argparse.SUPPRESS)
+    ap.add_argument("--closed-loop", action="store_true",
+                    help="also Experiment IV with the whole stabiliser (point contact)")
+    ap.add_argument("--hydroelastic", action="store_true",
+                    help="with --closed-loop: also Experiment IV with hydroelastic soles")
+    ap.add_argument("--case", choices=("bare", "loop", "closed", "closed_hydro"),
+                    help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.case:
-        rtf = (run_bare if args.case == "bare" else run_loop)(args.duration)
+        runs = {"bare": run_bare, "loop": run_loop, "closed": run_closed,
+                "closed_hydro": lambda d: run_closed(d, "hydroelastic")}
+        rtf = runs[args.case](args.duration)
         peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
         print(json.dumps({"case": args.case, "realtime_factor": rtf, "peak_memory_MB": peak_mb}))
         return 0
     results = {}
-    for case in ("bare", "loop"):
+    cases = ["bare", "loop"] + (["closed"] if args.closed_loop else []) + \
+        (["closed_hydro"] if args.closed_loop and args.hydroelastic else [])
+    for case in cases:
         out = subprocess.run([sys.executable, __file__, "--case", case, "--duration",
                               str(args.duration)], capture_output=True, text=True, check=True)
         results[case] = json.loads(out.stdout.strip().splitlines()[-1])
@@ -116,6 +140,13 @@ def main():
     print(f"  plant + sensors + SEA (Python):   RTF {lp['realtime_factor']:6.2f}   peak "
           f"{lp['peak_memory_MB']:6.0f} MB")
     print(f"  ratio loop / bare:                {lp['realtime_factor'] / b['realtime_factor']:.2f}")
+    for case, label in (("closed", "Exp. IV closed loop, point contact"),
+                        ("closed_hydro", "Exp. IV closed loop, hydroelastic")):
+        if case in results:
+            c = results[case]
+            print(f"  {label + ':':33s} RTF {c['realtime_factor']:6.2f}   peak "
+                  f"{c['peak_memory_MB']:6.0f} MB   ratio to bare "
+                  f"{c['realtime_factor'] / b['realtime_factor']:.2f}")
     return 0
 
 

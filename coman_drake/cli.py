@@ -137,11 +137,17 @@ def cmd_run(args):
                    title=f"{scenario.name}: {scenario.description}")
     if meshcat is not None:
         (out / "replay.html").write_text(meshcat.StaticHtml())
+    def fmt(v, unit=""):
+        return "n/a" if v is None else f"{v:.3g}{unit}"
     for label, _, m in runs:
-        print(f"{label}: fell={m['fell']} {m['fall_reason']}  torso tilt max "
-              f"{m['torso_tilt_max_deg']:.2f} deg, estimate RMS error "
-              f"{m['estimate_error_rms_deg']:.2f} deg, settle {m['settle_time_s']}, support "
-              f"margin min {m['support_margin_min_m']}, RTF {m['realtime_factor']:.2f}")
+        fell = f"FELL at {m['fall_time_s']:.2f} s ({m['fall_reason']})" if m["fell"] else \
+            "no fall"
+        print(f"{label}: {fell}; torso tilt max {fmt(m['torso_tilt_max_deg'], '°')}, estimate "
+              f"error RMS/max {fmt(m['estimate_error_rms_deg'], '°')}/"
+              f"{fmt(m['estimate_error_max_deg'], '°')}, foot tilt max "
+              f"{fmt(m['foot_tilt_max_deg'], '°')}, settle {fmt(m['settle_time_s'], ' s')}, "
+              f"support margin min {fmt(m['support_margin_min_m'], ' m')}, RTF "
+              f"{fmt(m['realtime_factor'])}")
     print(f"wrote {out}/metrics.json, log.npz, scenario.yaml, {scenario.name}.png")
     return 0
 

@@ -104,6 +104,10 @@ def _convex_hull(points):
 def SupportMargin(point, hull):
     """Signed distance (m) from a 2-D point to the edge of a convex polygon: > 0 inside."""
     n = len(hull)
+    if n == 2:  # a line of support (a foot or both feet on an edge): distance to the segment
+        a, b = hull
+        t = np.clip((point - a) @ (b - a) / max((b - a) @ (b - a), 1e-12), 0.0, 1.0)
+        return -float(np.linalg.norm(point - (a + t * (b - a))))
     if n < 3:
         return -np.inf
     dists = []
@@ -124,9 +128,12 @@ def SupportMargin(point, hull):
     return -best
 
 
-def SupportMargins(log, force_min_N=10.0):
-    """Per logged sample: the COM ground projection's signed distance to the support polygon
-    (convex hull of the soles in contact, in the plate's plane), m.
+def SupportMargins(log, force_min_N=10.0, corner_height_max_m=0.005):
+    """Per logged sample: the COM ground projection's signed distance to the support polygon, m.
+
+    The polygon is the convex hull, in the plate's plane, of the sole corners of the loaded feet
+    (F_z > ``force_min_N``) that lie within ``corner_height_max_m`` of the plate — so a foot
+    tilted about an edge contributes only that edge. −inf when no corner touches.
     """
     corners = np.array([[x, y, 0.0] for x in SOLE_X_RANGE_M for y in SOLE_Y_RANGE_M])
     out = np.empty(len(log["t"]))
@@ -140,11 +147,14 @@ def SupportMargins(log, force_min_N=10.0):
             S = log[f"true_sole_pose_{side}_W"][i]
             R_WS = _quat_R(S[:4])
             for c in corners:
-                pts.append((R_WP.T @ (S[4:] + R_WS @ c - p_WP))[:2])
+                p_P = R_WP.T @ (S[4:] + R_WS @ c - p_WP)
+                if p_P[2] < corner_height_max_m:
+                    pts.append(p_P[:2])
         com_P = R_WP.T @ (log["true_com_W"][i] - p_WP)
         up_P = R_WP.T @ np.array([0.0, 0.0, 1.0])
         proj = com_P - com_P[2] / up_P[2] * up_P  # along the world vertical onto the plate
-        out[i] = SupportMargin(proj[:2], _convex_hull(np.array(pts))) if pts else -np.inf
+        hull = _convex_hull(np.array(pts)) if pts else np.zeros((0, 2))
+        out[i] = SupportMargin(proj[:2], hull) if len(hull) >= 2 else -np.inf
     return out
 
 

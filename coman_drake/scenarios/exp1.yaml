@@ -5,6 +5,8 @@
 name: exp1
 description: estimation under pushes on flat ground
 duration_s: 16.0
+# the hand holds the robot with its COM beyond the toes for a while: not a fall
+analysis: {com_outside_fall_s: 3.0}
 pushes:
 # sagittal: the hand moves the COM point forward and holds it there with the feet tilted
 - {start_s: 1.0, duration_s: 4.0, shape: ramp, rise_s: 2.0, hand_stiffness_N_per_m: 1500.0,
