@@ -32,7 +32,9 @@ class FallCriteria:
 class FallMonitor:
     """Callable for ``Simulator.set_monitor``: returns ``ReachedTermination`` on a fall or NaN.
 
-    After the run, ``fell`` (bool), ``reason`` (str) and ``time_s`` tell what happened.
+    NaN state, torso tilt and COM height are checked every 10th step; ``extra_check(root_context)``
+    (returning a reason, or "" when all is well) every 50th step. After the run, ``fell`` (bool),
+    ``reason`` (str) and ``time_s`` tell what happened.
     """
 
     def __init__(self, diagram, sensors, criteria: FallCriteria = FallCriteria(),
@@ -65,7 +67,7 @@ class FallMonitor:
         com = self._com.Eval(context)
         if com[2] < self._criteria.com_height_min_m:
             return self._stop(t, f"COM height {com[2]:.3f} m < {self._criteria.com_height_min_m} m")
-        if self._extra is not None:
+        if self._extra is not None and self._count % 50 == 0:  # every 50 ms: slower criteria
             reason = self._extra(root_context)
             if reason:
                 return self._stop(t, reason)
