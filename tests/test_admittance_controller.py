@@ -5,6 +5,23 @@ import math
 
 import numpy as np
 import pytest
+from admittance_helpers import (
+    I_PIVOT,
+    PORTS_IN,
+    PORTS_OUT,
+    Eq24,
+    Eq25Literal,
+    FixInputs,
+    Flatten,
+    G,
+    OperatingPoint,
+    Outputs,
+    RandomInputs,
+    ReducedPendulum,
+    Tick,
+    Unflatten,
+    WrenchesWithResultant,
+)
 from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue, InitializeAutoDiff
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
@@ -14,11 +31,6 @@ from coman_drake.admittance_controller import (
     AdmittanceController_,
     AdmittanceParams,
 )
-
-PORTS_IN = (("equilibrium", 2), ("terrain_inclination", 2), ("wrench_l", 6), ("wrench_r", 6),
-            ("sensor_position_l", 3), ("sensor_position_r", 3))
-PORTS_OUT = (("pendulum_angle", 2), ("com_position", 3), ("resultant_torque", 2))
-G = 9.81
 
 #: The four variants of the law, as AdmittanceParams keyword arguments.
 VARIANTS = {
@@ -32,20 +44,6 @@ VARIANTS = {
 def Make(variant="consistent", period_s=0.001, **kwargs):
     params = AdmittanceParams(**{**VARIANTS[variant], **kwargs})
     return AdmittanceController(params, period_s)
-
-
-def FixInputs(system, context, q0=(0.0, 0.0), alpha=(0.0, 0.0), w_l=(0.0,) * 6, w_r=(0.0,) * 6,
-              r_l=(0.0, 0.0725, -0.065), r_r=(0.0, -0.0725, -0.065)):
-    for (name, _), value in zip(PORTS_IN, (q0, alpha, w_l, w_r, r_l, r_r)):
-        system.GetInputPort(name).FixValue(context, np.asarray(value, dtype=float))
-
-
-def Tick(system, context):
-    """Reads this tick's outputs, then stores the update (one control period)."""
-    out = {name: system.GetOutputPort(name).Eval(context).copy() for name, _ in PORTS_OUT}
-    x = system.EvalUniquePeriodicDiscreteUpdate(context).get_vector().CopyToVector()
-    context.SetDiscreteState(x)
-    return out, x
 
 
 def TorqueWrench(tau_xy):
@@ -99,27 +97,6 @@ class ReferenceLaw:
                 - tau_g / Ks  # (5)
         self.memory = (theta, tau.copy(), q0.copy(), qhat)
         return theta
-
-
-def Eq24(w_l, w_r, r_l, r_r):
-    w_l, w_r = np.asarray(w_l), np.asarray(w_r)
-    return (w_l[:3] + w_r[:3] + np.cross(r_l, w_l[3:]) + np.cross(r_r, w_r[3:]))[:2]
-
-
-def Eq25Literal(theta, length_m):
-    tx, ty = math.tan(theta[0]), math.tan(theta[1])
-    z = length_m * math.cos(math.atan2(math.sqrt(tx ** 2 + ty ** 2), 1.0))
-    return np.array([z * ty, z * math.tan(-theta[0]), z])
-
-
-def RandomInputs(rng):
-    return dict(q0=rng.uniform(-0.1, 0.1, 2), alpha=rng.uniform(-0.15, 0.15, 2),
-                w_l=np.concatenate([rng.uniform(-3, 3, 3), rng.uniform(-10, 10, 2),
-                                    [rng.uniform(40, 110)]]),
-                w_r=np.concatenate([rng.uniform(-3, 3, 3), rng.uniform(-10, 10, 2),
-                                    [rng.uniform(40, 110)]]),
-                r_l=np.array([0.0, 0.0725, -0.065]) + rng.uniform(-0.01, 0.01, 3),
-                r_r=np.array([0.0, -0.0725, -0.065]) + rng.uniform(-0.01, 0.01, 3))
 
 
 # --- structure ---------------------------------------------------------------------------------
@@ -287,15 +264,6 @@ def test_com_position_follows_pendulum_angle(variant):
 
 # --- the law tick by tick ----------------------------------------------------------------------
 
-def WrenchesWithResultant(rng, tau_xy):
-    """Random feet wrenches and sensor positions whose eq. 24 resultant is ``tau_xy``."""
-    inputs = RandomInputs(rng)
-    w_l, w_r, r_l, r_r = (inputs[k] for k in ("w_l", "w_r", "r_l", "r_r"))
-    rest = w_r[:2] + (np.cross(r_l, w_l[3:]) + np.cross(r_r, w_r[3:]))[:2]
-    w_l[:2] = tau_xy - rest
-    return dict(w_l=w_l, w_r=w_r, r_l=r_l, r_r=r_r)
-
-
 @pytest.mark.parametrize("variant", list(VARIANTS) + ["rigid_paper"])
 def test_ticks_match_paper_equations(variant):
     """Seeded random sequences: each tick's outputs equal eqs. 5, 7, 10-13, 24, 25 by hand."""
@@ -457,46 +425,6 @@ def test_steady_state_satisfies_eq4(variant):
 
 # --- the reduced 1-DOF model of Fig. 2 -----------------------------------------------------------
 
-I_PIVOT, KS_Y, B_Y, MGL = 2.7, 217.0, 3.5, 15.95 * 9.81 * 0.35
-
-
-class ReducedPendulum:
-    """Sagittal pendulum of eq. 1 with θ_d held over each period (RK4 substeps).
-
-    I q̈ = τ_ext + m g l sin q + K_s(θ_m − q) − B q̇, where θ_m is the applied reference: θ_d
-    itself (an ideal position source), or θ_d through a first-order servo lag
-    θ̇_m = (θ_d − θ_m)/``servo_lag_s``. The F/T torque is the spring's τ = K_s(θ_m − q) (eq. 6),
-    optionally with the damper, − B q̇.
-    """
-
-    def __init__(self, q=0.0, v=0.0, theta=0.0, measure_damper=False, substeps=4,
-                 servo_lag_s=0.0):
-        self.q, self.v, self.theta = q, v, theta
-        self.measure_damper, self.substeps, self.lag = measure_damper, substeps, servo_lag_s
-
-    def Torque(self):
-        """The F/T torque about y, N·m."""
-        return KS_Y * (self.theta - self.q) - (B_Y * self.v if self.measure_damper else 0.0)
-
-    def Advance(self, theta_d, tau_ext, T):
-        """Holds θ_d over one period T under the external torque ``tau_ext``."""
-        h, lag = T / self.substeps, self.lag
-
-        def f(y):
-            q, v, th = y
-            return np.array([v, (tau_ext + MGL * math.sin(q) + KS_Y * (th - q) - B_Y * v)
-                             / I_PIVOT, (theta_d - th) / lag if lag > 0 else 0.0])
-
-        y = np.array([self.q, self.v, self.theta if lag > 0 else theta_d])
-        for _ in range(self.substeps):
-            k1 = f(y)
-            k2 = f(y + 0.5 * h * k1)
-            k3 = f(y + 0.5 * h * k2)
-            k4 = f(y + h * k3)
-            y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        self.q, self.v, self.theta = y
-
-
 def SimulateReduced(discretization, duration_s, q_init=0.0, tau_ext=0.0, T=0.001):
     """Closes the block around the reduced pendulum (y axis; x axis unloaded); returns q(t)."""
     system = Make(discretization, T)
@@ -597,41 +525,6 @@ def test_reduced_model_release_paper_diverges_consistent_settles():
 
 
 # --- AutoDiff ----------------------------------------------------------------------------------
-
-def OperatingPoint(system, seed, initialised=True):
-    """A float context at a fixed-seed operating point (random state and inputs)."""
-    rng = np.random.default_rng(seed)
-    context = system.CreateDefaultContext()
-    n = len(system.state_names())
-    x = np.concatenate([rng.uniform(-0.05, 0.05, 2), rng.uniform(-5, 5, 2),
-                        rng.uniform(-0.05, 0.05, n - 5), [1.0 if initialised else 0.0]])
-    context.SetDiscreteState(x)
-    FixInputs(system, context, **RandomInputs(rng))
-    return context
-
-
-def Flatten(system, context):
-    x = context.get_discrete_state_vector().CopyToVector()
-    u = [system.get_input_port(i).Eval(context) for i in range(system.num_input_ports())]
-    return np.concatenate([x] + u)
-
-
-def Unflatten(system, context, z):
-    n = context.get_discrete_state_vector().size()
-    context.SetDiscreteState(z[:n])
-    start = n
-    for i in range(system.num_input_ports()):
-        size = system.get_input_port(i).size()
-        system.get_input_port(i).FixValue(context, z[start:start + size])
-        start += size
-
-
-def Outputs(system, context):
-    """The discrete update followed by every output, as one vector."""
-    update = system.EvalUniquePeriodicDiscreteUpdate(context).get_vector().CopyToVector()
-    return np.concatenate([update] + [system.get_output_port(i).Eval(context)
-                                      for i in range(system.num_output_ports())])
-
 
 @pytest.mark.parametrize("initialised", [True, False])
 @pytest.mark.parametrize("variant", list(VARIANTS))

@@ -2,23 +2,39 @@
 
 Eq. 5 with q̂ from eq. 7 (torque and the reference applied over the last tick) and q̇ measured by
 the kinematics (input ``com_measured``), low-pass filtered at ``rate_filter_hz``. The helpers
-follow tests/test_admittance_controller.py; they are repeated here so this file stands alone.
+shared with tests/test_admittance_controller.py are in tests/admittance_helpers.py.
 """
 
 import math
 
 import numpy as np
 import pytest
+from admittance_helpers import (
+    B_Y,
+    I_PIVOT,
+    KS_Y,
+    L_COM,
+    MGL,
+    PORTS_IN,
+    PORTS_OUT,
+    ComFromAngles,
+    Eq24,
+    Eq25Literal,
+    FixInputs,
+    Flatten,
+    G,
+    OperatingPoint,
+    Outputs,
+    ReducedPendulum,
+    Tick,
+    Unflatten,
+    WrenchesWithResultant,
+)
 from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue, InitializeAutoDiff
 
 from coman_drake.admittance_controller import AdmittanceController, AdmittanceParams
 
-PORTS_IN = (("equilibrium", 2), ("terrain_inclination", 2), ("wrench_l", 6), ("wrench_r", 6),
-            ("sensor_position_l", 3), ("sensor_position_r", 3))
-PORTS_OUT = (("pendulum_angle", 2), ("com_position", 3), ("resultant_torque", 2))
 BASE_STATE = ("theta_d_x", "theta_d_y", "tau_prev_x", "tau_prev_y", "q0_prev_x", "q0_prev_y")
-G = 9.81
-L_COM = 0.35
 
 #: The other forms of the law, as AdmittanceParams keyword arguments.
 OTHER_FORMS = {
@@ -36,56 +52,6 @@ def Make(rate_filter_hz=0.0, period_s=0.001, **kwargs):
     params = AdmittanceParams(discretization="measured_rate", rate_filter_hz=rate_filter_hz,
                               **kwargs)
     return AdmittanceController(params, period_s)
-
-
-def FixInputs(system, context, q0=(0.0, 0.0), alpha=(0.0, 0.0), w_l=(0.0,) * 6, w_r=(0.0,) * 6,
-              r_l=(0.0, 0.0725, -0.065), r_r=(0.0, -0.0725, -0.065), com=(0.0, 0.0, L_COM)):
-    for (name, _), value in zip(PORTS_IN + (("com_measured", 3),),
-                                (q0, alpha, w_l, w_r, r_l, r_r, com)):
-        system.GetInputPort(name).FixValue(context, np.asarray(value, dtype=float))
-
-
-def Tick(system, context):
-    """Reads this tick's outputs, then stores the update (one control period)."""
-    out = {name: system.GetOutputPort(name).Eval(context).copy() for name, _ in PORTS_OUT}
-    x = system.EvalUniquePeriodicDiscreteUpdate(context).get_vector().CopyToVector()
-    context.SetDiscreteState(x)
-    return out, x
-
-
-def ComFromAngles(q, z):
-    """A COM at height z in Σ_B whose pendulum angles [about x, about y] are q (eq. 25's map)."""
-    return np.array([z * math.tan(q[1]), -z * math.tan(q[0]), z])
-
-
-def Eq24(w_l, w_r, r_l, r_r):
-    w_l, w_r = np.asarray(w_l), np.asarray(w_r)
-    return (w_l[:3] + w_r[:3] + np.cross(r_l, w_l[3:]) + np.cross(r_r, w_r[3:]))[:2]
-
-
-def Eq25Literal(theta, length_m=L_COM):
-    tx, ty = math.tan(theta[0]), math.tan(theta[1])
-    z = length_m * math.cos(math.atan2(math.sqrt(tx ** 2 + ty ** 2), 1.0))
-    return np.array([z * ty, z * math.tan(-theta[0]), z])
-
-
-def RandomInputs(rng):
-    return dict(q0=rng.uniform(-0.1, 0.1, 2), alpha=rng.uniform(-0.15, 0.15, 2),
-                w_l=np.concatenate([rng.uniform(-3, 3, 3), rng.uniform(-10, 10, 2),
-                                    [rng.uniform(40, 110)]]),
-                w_r=np.concatenate([rng.uniform(-3, 3, 3), rng.uniform(-10, 10, 2),
-                                    [rng.uniform(40, 110)]]),
-                r_l=np.array([0.0, 0.0725, -0.065]) + rng.uniform(-0.01, 0.01, 3),
-                r_r=np.array([0.0, -0.0725, -0.065]) + rng.uniform(-0.01, 0.01, 3))
-
-
-def WrenchesWithResultant(rng, tau_xy):
-    """Random feet wrenches and sensor positions whose eq. 24 resultant is ``tau_xy``."""
-    inputs = RandomInputs(rng)
-    w_l, w_r, r_l, r_r = (inputs[k] for k in ("w_l", "w_r", "r_l", "r_r"))
-    rest = w_r[:2] + (np.cross(r_l, w_l[3:]) + np.cross(r_r, w_r[3:]))[:2]
-    w_l[:2] = tau_xy - rest
-    return dict(w_l=w_l, w_r=w_r, r_l=r_l, r_r=r_r)
 
 
 class MeasuredRateLaw:
@@ -237,42 +203,6 @@ def test_steady_state_satisfies_eq4():
 
 # --- (5) AutoDiff --------------------------------------------------------------------------------
 
-def OperatingPoint(system, seed, initialised=True):
-    """A float context at a fixed-seed operating point (random state and inputs)."""
-    rng = np.random.default_rng(seed)
-    context = system.CreateDefaultContext()
-    x = np.concatenate([rng.uniform(-0.05, 0.05, 2), rng.uniform(-5, 5, 2),
-                        rng.uniform(-0.05, 0.05, 4), rng.uniform(-0.5, 0.5, 2),
-                        [1.0 if initialised else 0.0]])
-    context.SetDiscreteState(x)
-    FixInputs(system, context, com=ComFromAngles(rng.uniform(-0.1, 0.1, 2), 0.33),
-              **RandomInputs(rng))
-    return context
-
-
-def Flatten(system, context):
-    x = context.get_discrete_state_vector().CopyToVector()
-    u = [system.get_input_port(i).Eval(context) for i in range(system.num_input_ports())]
-    return np.concatenate([x] + u)
-
-
-def Unflatten(system, context, z):
-    n = context.get_discrete_state_vector().size()
-    context.SetDiscreteState(z[:n])
-    start = n
-    for i in range(system.num_input_ports()):
-        size = system.get_input_port(i).size()
-        system.get_input_port(i).FixValue(context, z[start:start + size])
-        start += size
-
-
-def Outputs(system, context):
-    """The discrete update followed by every output, as one vector."""
-    update = system.EvalUniquePeriodicDiscreteUpdate(context).get_vector().CopyToVector()
-    return np.concatenate([update] + [system.get_output_port(i).Eval(context)
-                                      for i in range(system.num_output_ports())])
-
-
 @pytest.mark.parametrize("initialised", [True, False])
 @pytest.mark.parametrize("rate_filter_hz", [0.0, 8.0])
 def test_autodiff_same_values(rate_filter_hz, initialised):
@@ -323,48 +253,6 @@ def test_jacobian_matches_finite_differences(rate_filter_hz, initialised):
 
 # --- (6) the reduced 1-DOF model of Fig. 2 with a servo lag ----------------------------------------
 
-I_PIVOT, KS_Y, B_Y, MGL = 2.7, 217.0, 3.5, 15.95 * 9.81 * 0.35
-
-
-class ReducedPendulum:
-    """Sagittal pendulum of eq. 1 with θ_d held over each period (RK4 substeps).
-
-    As in tests/test_admittance_controller.py: I q̈ = τ_ext + m g l sin q + K_s(θ_m − q) − B q̇,
-    with θ_m = θ_d (ideal position source) or θ̇_m = (θ_d − θ_m)/``servo_lag_s``; the F/T torque
-    is the spring's τ = K_s(θ_m − q) (eq. 6). The kinematics measure the COM l·(sin q, 0, cos q).
-    """
-
-    def __init__(self, q=0.0, v=0.0, theta=0.0, substeps=4, servo_lag_s=0.0):
-        self.q, self.v, self.theta = q, v, theta
-        self.substeps, self.lag = substeps, servo_lag_s
-
-    def Torque(self):
-        """The F/T torque about y, N·m."""
-        return KS_Y * (self.theta - self.q)
-
-    def Com(self):
-        """The COM in Σ_B, m."""
-        return L_COM * np.array([math.sin(self.q), 0.0, math.cos(self.q)])
-
-    def Advance(self, theta_d, tau_ext, T):
-        """Holds θ_d over one period T under the external torque ``tau_ext``."""
-        h, lag = T / self.substeps, self.lag
-
-        def f(y):
-            q, v, th = y
-            return np.array([v, (tau_ext + MGL * math.sin(q) + KS_Y * (th - q) - B_Y * v)
-                             / I_PIVOT, (theta_d - th) / lag if lag > 0 else 0.0])
-
-        y = np.array([self.q, self.v, self.theta if lag > 0 else theta_d])
-        for _ in range(self.substeps):
-            k1 = f(y)
-            k2 = f(y + 0.5 * h * k1)
-            k3 = f(y + 0.5 * h * k2)
-            k4 = f(y + h * k3)
-            y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        self.q, self.v, self.theta = y
-
-
 def MakeReducedModelBlock(rate_filter_hz, T):
     """The measured-rate block with the Fig. 2 parameters about y (the defaults) checked."""
     system = Make(rate_filter_hz, T)
@@ -410,7 +298,7 @@ def ClosedLoopSpectrum(rate_filter_hz, servo_lag_s, T=0.001, h=1e-7):
         x[idx], x[-1] = z[n_plant:], 1.0
         context.SetDiscreteState(x)
         theta_m = z[2] if servo_lag_s > 0 else x[1]
-        plant = ReducedPendulum(z[0], z[1], theta_m, 20, servo_lag_s)
+        plant = ReducedPendulum(z[0], z[1], theta_m, substeps=20, servo_lag_s=servo_lag_s)
         system.GetInputPort("wrench_l").FixValue(context, np.array([0, plant.Torque(), 0, 0, 0, 0]))
         system.GetInputPort("com_measured").FixValue(context, plant.Com())
         new = system.EvalUniquePeriodicDiscreteUpdate(context).get_vector().CopyToVector()
