@@ -220,8 +220,9 @@ def AddComanOnPlatform(builder: DiagramBuilder, scenario: Scenario, meshcat=None
                       for p in scenario.pushes]
     pushes = builder.AddNamedSystem("pushes", PushDisturbance(
         waist.index(), scenario.pushes, com_in_waist, initial_points))
-    builder.Connect(pushes.GetOutputPort("spatial_forces"),
-                    plant.get_applied_spatial_force_input_port())
+    if scenario.pushes:  # without pushes the plant's input is left at zero (no per-step cost)
+        builder.Connect(pushes.GetOutputPort("spatial_forces"),
+                        plant.get_applied_spatial_force_input_port())
     # The waist's pose and spatial velocity (floating-base state of the robot) for hand pushes.
     nq, nv = plant.num_positions(robot), plant.num_velocities(robot)
     select = np.zeros((13, nq + nv))

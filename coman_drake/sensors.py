@@ -69,6 +69,20 @@ class _PlantIndices:
         self.total_mass = float(self.masses.sum())
 
 
+class _RobotKinematics:
+    """A robot-only plant and context for the float sensor path (the platform pivots at the
+    world origin, so robot poses in this plant equal those in the full plant).
+    """
+
+    def __init__(self):
+        from coman_drake.model import MakeComanPlant
+        self.plant = MakeComanPlant()
+        self.context = self.plant.CreateDefaultContext()
+        self.waist = self.plant.GetBodyByName("waist")
+        self.plates = [self.plant.GetBodyByName("l_foot_plate"),
+                       self.plant.GetBodyByName("r_foot_plate")]
+
+
 def _rot(X):
     return X.rotation().matrix()
 
@@ -135,6 +149,8 @@ def ComanSensors_(T):
                                 support_from_estimate)
             self._support_from_estimate = support_from_estimate
             self._ix = _PlantIndices(plant, robot_instance, platform_instance)
+            if T is float:
+                self._fast = _RobotKinematics()
             nx = plant.num_multibody_states()
             self._state = self.DeclareVectorInputPort("plant_state", nx)
             self._poses = self.DeclareAbstractInputPort(
@@ -228,6 +244,8 @@ def ComanSensors_(T):
             discrete_state.get_mutable_vector(self._ft).SetFromVector(np.concatenate(values))
 
         def _calc_kinematics(self, context, value):
+            if T is float:
+                return self._calc_kinematics_fast(context, value)
             ix = self._ix
             x = np.array(self._state.Eval(context), copy=True).reshape(-1)
             poses = self._poses.Eval(context)
@@ -256,8 +274,42 @@ def ComanSensors_(T):
             com = com / ix.total_mass
             value.set_value({"vector": np.concatenate(out), "R_ft": R_ft, "p_ft": p_ft,
                              "R_WWaist": R_WWaist, "p_WWaist": X_WWaist.translation(),
-                             "p_sole": p_sole, "x": x, "poses": poses, "com_W": com,
-                             "rpy": rpy})
+                             "p_sole": p_sole, "x": x, "com_W": com, "rpy": rpy,
+                             "X_WP": poses[ix.platform_plate]})
+
+        def _calc_kinematics_fast(self, context, value):
+            """The same quantities for T = float from a robot-only plant (C++ kinematics, no
+            per-body Python objects): the robot's positions and velocities from the state.
+            """
+            ix, fk = self._ix, self._fast
+            x = np.array(self._state.Eval(context), copy=True).reshape(-1)
+            full = self._plant_args[0]
+            nq = full.num_positions()
+            q_robot = full.GetPositionsFromArray(self._plant_args[1], x[:nq])
+            v_robot = full.GetVelocitiesFromArray(self._plant_args[1], x[nq:])
+            fk.plant.SetPositions(fk.context, q_robot)
+            X_WWaist = fk.plant.EvalBodyPoseInWorld(fk.context, fk.waist)
+            R_WWaist = X_WWaist.rotation().matrix()
+            rpy = RollPitchYaw_[T](RotationMatrix_[T](R_WWaist)).vector()
+            w_Waist = R_WWaist.T @ v_robot[:3]  # floating base: ω_WB in W first
+            out = [rpy, w_Waist, np.concatenate([x[ix.q_idx], x[ix.v_idx]])]
+            R_ft, p_ft, p_sole = [], [], []
+            for plate in fk.plates:
+                X = fk.plant.EvalBodyPoseInWorld(fk.context, plate)
+                R = X.rotation().matrix()
+                p = X.translation()
+                R_ft.append(R)
+                p_ft.append(p)
+                p_sole.append(p - SENSOR_TO_SOLE_M * R[:, 2])
+            for R in R_ft:
+                out.append(_quat(R_WWaist.T @ R, T))
+            com = fk.plant.CalcCenterOfMassPositionInWorld(fk.context)
+            roll, pitch = x[ix.platform_q_idx]
+            X_WP = RigidTransform_[T](RotationMatrix_[T].MakeXRotation(roll)
+                                      @ RotationMatrix_[T].MakeYRotation(pitch))
+            value.set_value({"vector": np.concatenate(out), "R_ft": R_ft, "p_ft": p_ft,
+                             "R_WWaist": R_WWaist, "p_WWaist": X_WWaist.translation(),
+                             "p_sole": p_sole, "x": x, "com_W": com, "rpy": rpy, "X_WP": X_WP})
 
         def _calc_support(self, context, value):
             """Σ_B: origin at the midpoint of the sole origins; z along the mean sole normal, or
@@ -292,7 +344,7 @@ def ComanSensors_(T):
             ix = self._ix
             kin = self._kin.Eval(context)
             support = self._support.Eval(context)
-            x, poses, R_WB, p_WB = kin["x"], kin["poses"], support["R_WB"], support["p_WB"]
+            x, R_WB, p_WB = kin["x"], support["R_WB"], support["p_WB"]
             R_WWaist, R_ft, p_sole = kin["R_WWaist"], kin["R_ft"], kin["p_sole"]
             out = []
             out.append(x[ix.platform_q_idx])
@@ -303,7 +355,7 @@ def ComanSensors_(T):
             out.append(np.array([np.arccos(cos_tilt)]))
             for k in range(2):
                 out.append(np.concatenate([_quat(R_ft[k], T), p_sole[k]]))
-            X_P = poses[ix.platform_plate]
+            X_P = kin["X_WP"]
             n_P = _rot(X_P)[:, 2]
             tilts = []
             for R in R_ft:

@@ -115,3 +115,25 @@ def test_sigma_b_wrenches_give_gravity_moment(ankle_offset_rad, roll_deg, pitch_
     expected = -np.cross(p_com, _mass() * g_B)[:2]
     assert abs(p_com[0]) > 0.004  # the COM really is displaced
     np.testing.assert_allclose(tau, expected, atol=0.03 * np.linalg.norm(expected) + 0.05)
+
+
+def test_float_fast_path_equals_autodiff_path():
+    """The float sensor path (robot-only plant kinematics) gives the same outputs as the
+    scalar-generic path used under AutoDiffXd (body poses of the full plant).
+    """
+    from pydrake.autodiffutils import AutoDiffXd, ExtractValue
+    sc = Scenario(platform=PlatformParams(roll=AxisMotion(offset_deg=2.0),
+                                          pitch=AxisMotion(offset_deg=-3.0)))
+    d = MakeComanOnPlatform(sc)
+    ctx = d.CreateDefaultContext()
+    q = SetInitialState(d, ctx, sc)
+    d.GetInputPort("coman.position_reference").FixValue(ctx, q)
+    Simulator(d, ctx).Initialize()
+    ad = d.ToAutoDiffXd()
+    actx = ad.CreateDefaultContext()
+    actx.SetTimeStateAndParametersFrom(ctx)
+    ad.GetInputPort("coman.position_reference").FixValue(actx, q.astype(object) * AutoDiffXd(1))
+    for name, _ in SENSOR_OUTPUTS:
+        a = ExtractValue(ad.GetOutputPort("coman." + name).Eval(actx)).ravel()
+        f = d.GetOutputPort("coman." + name).Eval(ctx)
+        np.testing.assert_allclose(a, f, atol=1e-9, err_msg=name)
