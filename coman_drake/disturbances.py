@@ -27,6 +27,7 @@ class Push:
         shape: ``constant`` (step on, step off), ``ramp`` (rises linearly over rise_s, then held
             until released) or ``half_sine`` (an impulsive push: sin(π (t − start)/duration)).
         rise_s: rise time of a ``ramp`` push (s).
+        fall_s: a ``ramp`` push is let go gradually over its last ``fall_s`` (s; 0: at once).
         at_com: apply the force at the robot's COM in the standing pose (a point fixed in the
             waist); otherwise at ``point_in_waist_m``.
         point_in_waist_m: application point in the waist frame (m), used when ``at_com`` is off.
@@ -45,6 +46,7 @@ class Push:
     force_N: typing.List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
     shape: str = "constant"
     rise_s: float = 0.0
+    fall_s: float = 0.0
     at_com: bool = True
     point_in_waist_m: typing.List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
     hand_stiffness_N_per_m: float = 0.0
@@ -58,6 +60,7 @@ class Push:
             raise ValueError(f"{prefix}.shape = {self.shape!r}: accepted values {list(PUSH_SHAPES)}")
         CheckNumber(prefix, "start_s", self.start_s, 0.0, unit="s")
         CheckNumber(prefix, "rise_s", self.rise_s, 0.0, unit="s")
+        CheckNumber(prefix, "fall_s", self.fall_s, 0.0, unit="s")
         CheckNumber(prefix, "duration_s", self.duration_s, 0.0, lo_open=True, unit="s")
         CheckNumber(prefix, "hand_stiffness_N_per_m", self.hand_stiffness_N_per_m, 0.0, 1e6)
         CheckNumber(prefix, "hand_damping_Ns_per_m", self.hand_damping_Ns_per_m, 0.0, 1e4)
@@ -76,7 +79,9 @@ class Push:
         if self.shape == "constant":
             return 1.0
         if self.shape == "ramp":
-            return 1.0 if self.rise_s <= 0.0 else min(1.0, tau / self.rise_s)
+            up = 1.0 if self.rise_s <= 0.0 else min(1.0, tau / self.rise_s)
+            down = 1.0 if self.fall_s <= 0.0 else min(1.0, (self.duration_s - tau) / self.fall_s)
+            return min(up, down)
         return float(np.sin(np.pi * tau / self.duration_s))
 
 

@@ -67,6 +67,10 @@ def test_exp1_estimate_holds_while_feet_tilt(exp1):
     tilted = np.degrees(log["true_foot_tilt"].max(axis=1)) > 5.0
     assert tilted.sum() * 0.005 > 0.3  # the feet stay tilted for a while, not a glitch
     assert m["estimate_error_max_deg"] < 1.0
+    # Both the sagittal and the lateral push cause under-actuation (> 5°).
+    t = log["t"]
+    for phase in ((t > 1.0) & (t < 6.5), (t > 6.5) & (t < 12.0)):
+        assert np.degrees(log["true_foot_tilt"][phase].max()) > 5.0
 
 
 def test_exp1_naive_estimator_errs(exp1):
