@@ -134,6 +134,13 @@ def _contact_properties(plant, scene_graph, robot, platform, contact):
         spheres, plate = GeometrySet(sphere_ids), GeometrySet(plate_ids)
         exclude = CollisionFilterDeclaration().ExcludeBetween(spheres, plate)
         scene_graph.collision_filter_manager().Apply(exclude)
+    # The pelvis box (the pendulum's target) never touches the plate: filter the pair, which also
+    # keeps box–box queries (unsupported under AutoDiffXd) out of linearisations.
+    waist_ids = list(plant.GetCollisionGeometriesForBody(plant.GetBodyByName("waist", robot)))
+    plate_ids = list(plant.GetCollisionGeometriesForBody(plate_body))
+    waist_set, plate_set = GeometrySet(waist_ids), GeometrySet(plate_ids)
+    scene_graph.collision_filter_manager().Apply(
+        CollisionFilterDeclaration().ExcludeBetween(waist_set, plate_set))
 
 
 def PendulumPivot(scenario: Scenario) -> RigidTransform:
