@@ -12,7 +12,8 @@ NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("
 def test_there_are_notebooks():
     """The notebooks the README links exist."""
     names = {p.name for p in NOTEBOOKS}
-    assert {"01_build_and_simulate.ipynb", "02_linearized_stability.ipynb"} <= names
+    assert {"01_build_and_simulate.ipynb", "02_linearized_stability.ipynb",
+            "03_paper_experiments.ipynb"} <= names
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
