@@ -875,3 +875,83 @@ __all__ = [
     "SetDiscreteState", "STANDING_GAINS", "StabilityMap", "StateAxes", "StateLabels",
     "WALKING_GAINS", "WrongActionSpectralRadius",
 ]
+
+
+def _ModeTable(A, period_s, labels, count=8, neutral_tol=1e-6):
+    """The ``count`` eigenvalues of largest modulus that are not neutral (|λ − 1| > tol), as
+    frequency (Hz), damping ratio and the state entries with the largest eigenvector share.
+    """
+    evals, evecs = np.linalg.eig(A)
+    keep = np.nonzero(np.abs(evals - 1.0) > neutral_tol)[0]
+    order = keep[np.argsort(-np.abs(evals[keep]))]
+    modes, seen = [], set()
+    for i in order:
+        lam = evals[i]
+        key = (round(lam.real, 9), round(abs(lam.imag), 9))
+        if key in seen:
+            continue  # the conjugate of a listed pair
+        seen.add(key)
+        s = np.log(lam + 0j) / period_s
+        wn = abs(s)
+        share = np.abs(evecs[:, i])
+        share = share / max(share.sum(), 1e-300)
+        top = np.argsort(-share)[:3]
+        modes.append({"eigenvalue": [float(lam.real), float(lam.imag)],
+                      "modulus": float(abs(lam)),
+                      "frequency_hz": float(abs(s.imag) / (2 * np.pi)),
+                      "damping_ratio": float(-s.real / wn) if wn > 0 else None,
+                      "dofs": [[labels[j], float(share[j])] for j in top]})
+        if len(modes) == count:
+            break
+    return modes
+
+
+def LinearizeFullLoop(scenario=None, settle_s: float = 1.0, h: float = 1e-6):
+    """Linearises the whole closed loop (plant, sensors, SEA and every Fig. 7 block) about quiet
+    standing, by AutoDiff of its discrete update and by central finite differences.
+
+    Args:
+        scenario: the scenario (default: flat, still platform, the package defaults).
+        settle_s: simulated time before linearising (s), so the operating point is at rest.
+        h: finite-difference step (state units).
+
+    Returns:
+        dict with ``state_dim``, ``spectral_radius`` (finite differences) and
+        ``spectral_radius_autodiff``, ``autodiff_vs_fd_rel_err`` (whole matrix),
+        ``autodiff_vs_fd_rel_err_by_system`` (rows of each system, waist quaternion columns
+        excluded), ``dominant_modes`` (of the finite-difference matrix), ``labels`` and the two
+        matrices ``A_autodiff``, ``A_fd``. The finite differences are consistent for h from 1e-4
+        to 1e-7; the AutoDiff rows of the plant and of the sensors' sampled reaction forces (the
+        derivatives through the contact solver) do not yet agree with them (README).
+    """
+    from pydrake.systems.analysis import Simulator
+
+    from coman_drake.diagram import MakeStabilizationDiagram, SetInitialState
+    from coman_drake.scenario import Scenario
+
+    scenario = Scenario(duration_s=settle_s) if scenario is None else scenario
+    diagram = MakeStabilizationDiagram(scenario)
+    context = diagram.CreateDefaultContext()
+    SetInitialState(diagram, context, scenario)
+    simulator = Simulator(diagram, context)
+    simulator.Initialize()
+    simulator.AdvanceTo(settle_s)
+    A_ad, _ = LinearizeDiscrete(diagram, context)
+    A_fd, _ = LinearizeDiscreteFD(diagram, context, h)
+    labels = StateLabels(diagram)
+    cols = [j for j, name in enumerate(labels) if not name.startswith("plant/x") or
+            int(name.split("/x")[1]) >= 4]  # drop the waist quaternion (first four plant entries)
+    by_system = {}
+    for system in dict.fromkeys(name.split("/")[0] for name in labels):
+        rows = [i for i, name in enumerate(labels) if name.startswith(system + "/")]
+        ref = np.linalg.norm(A_fd[np.ix_(rows, cols)])
+        by_system[system] = float(np.linalg.norm((A_ad - A_fd)[np.ix_(rows, cols)]) / max(ref, 1e-12))
+    return {
+        "state_dim": int(A_fd.shape[0]),
+        "spectral_radius": float(np.max(np.abs(np.linalg.eigvals(A_fd)))),
+        "spectral_radius_autodiff": float(np.max(np.abs(np.linalg.eigvals(A_ad)))),
+        "autodiff_vs_fd_rel_err": float(np.linalg.norm(A_ad - A_fd) / np.linalg.norm(A_fd)),
+        "autodiff_vs_fd_rel_err_by_system": by_system,
+        "dominant_modes": _ModeTable(A_fd, scenario.control_period_s, labels),
+        "labels": labels, "A_autodiff": A_ad, "A_fd": A_fd,
+    }

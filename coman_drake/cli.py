@@ -152,6 +152,58 @@ def cmd_run(args):
     return 0
 
 
+def cmd_linearize(args):
+    """Linearises the reduced model of Fig. 2 and the whole closed loop; writes the results."""
+    from coman_drake import analysis
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    progress = None if args.quiet else _progress
+    result = {"reduced": {}, "discretization": args.discretization}
+    r = analysis.ReducedEigenvalues(*analysis.STANDING_GAINS, discretization=args.discretization)
+    for axis in ("x", "y"):
+        ev = np.asarray(r[axis]["eigenvalues"])
+        result["reduced"][axis] = {"eigenvalues": [[float(z.real), float(z.imag)] for z in ev],
+                                   "spectral_radius": float(r[axis]["spectral_radius"]),
+                                   "desired_poles_z": [[float(z.real), float(z.imag)]
+                                                       for z in np.asarray(r[axis]["desired_poles_z"])]}
+    w = analysis.WrongActionSpectralRadius(axis="y", discretization=args.discretization)
+    result["wrong_action_spectral_radius"] = float(w["wrong_action"])
+    result["held_estimate_spectral_radius"] = float(w["held_estimate"])
+    # The foot-tilt mode alone (the spectral radii above also contain a fast mode of the plant
+    # of eq. (1), see analysis.WrongActionSpectralRadius).
+    result["wrong_action_tilt_mode"] = w["wrong_action_tilt_mode"]
+    result["held_estimate_tilt_mode"] = w["held_estimate_tilt_mode"]
+    if progress:
+        progress("reduced model done; linearising the full closed loop")
+    full = analysis.LinearizeFullLoop()
+    result["full"] = {k: full[k] for k in ("state_dim", "spectral_radius", "spectral_radius_autodiff",
+                                           "autodiff_vs_fd_rel_err",
+                                           "autodiff_vs_fd_rel_err_by_system", "dominant_modes")}
+    np.savez_compressed(out / "full_loop_jacobians.npz", A_autodiff=full["A_autodiff"],
+                        A_fd=full["A_fd"], labels=np.array(full["labels"]))
+    n = args.map_grid
+    for axis in ("x", "y"):
+        if progress:
+            progress(f"stability maps about {axis}")
+        kd, bd = analysis.MAP_GRIDS[axis]
+        analysis.PlotStabilityMaps(out / f"stability_maps_{axis}.png", axis=axis,
+                                   discretization=args.discretization,
+                                   desired_stiffness_grid=np.linspace(kd[0], kd[-1], n),
+                                   desired_damping_grid=np.linspace(bd[0], bd[-1], n))
+    (out / "linearization.json").write_text(json.dumps(result, indent=2, default=_json_default))
+    print(f"reduced spectral radius x / y: {result['reduced']['x']['spectral_radius']:.5f} / "
+          f"{result['reduced']['y']['spectral_radius']:.5f}; wrong action "
+          f"{result['wrong_action_spectral_radius']:.5f} vs held estimate "
+          f"{result['held_estimate_spectral_radius']:.5f}")
+    print(f"full loop ({full['state_dim']} states): spectral radius {full['spectral_radius']:.7f} "
+          f"(finite differences), {full['spectral_radius_autodiff']:.5f} (AutoDiff); "
+          f"AutoDiff vs FD relative error {full['autodiff_vs_fd_rel_err']:.3g}")
+    print(f"wrote {out}/linearization.json, stability_maps_x.png, stability_maps_y.png, "
+          "full_loop_jacobians.npz")
+    return 0
+
+
 def main(argv=None) -> int:
     """Entry point of ``coman-drake``."""
     parser = argparse.ArgumentParser(
@@ -200,6 +252,22 @@ def main(argv=None) -> int:
                    help="visualise in Meshcat (localhost) and write replay.html")
     p.add_argument("--quiet", action="store_true", help="no progress messages")
     p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("linearize", help="linearised stability: reduced model and full loop",
+                       description=cmd_linearize.__doc__ + " The reduced model of Fig. 2 with the "
+                       "paper's standing gains (eigenvalues beside the desired spring-damper's, "
+                       "the wrong action of Fig. 5, stability maps over gains, periods and "
+                       "delays) and the whole closed loop about quiet standing (AutoDiff and "
+                       "finite differences).")
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--discretization", default="measured",
+                   choices=("consistent", "paper", "measured_rate", "measured"),
+                   help="admittance discretisation for the reduced model (default: measured, "
+                   "as in the closed loop)")
+    p.add_argument("--map-grid", type=int, default=8,
+                   help="grid points per gain axis of the stability maps (default 8)")
+    p.add_argument("--quiet", action="store_true", help="no progress messages")
+    p.set_defaults(func=cmd_linearize)
 
     args = parser.parse_args(argv)
     if args.command is None:

@@ -28,3 +28,19 @@ def test_stand_writes_metrics(tmp_path):
     m = json.loads((tmp_path / "metrics.json").read_text())
     assert m["fell"] is False and abs(m["duration_s"] - 0.5) < 1e-9
     assert (tmp_path / "log.npz").exists() and (tmp_path / "scenario.yaml").exists()
+
+
+def test_linearize_writes_json_and_maps(tmp_path):
+    """`coman-drake linearize` writes linearization.json with the issue's keys and both maps."""
+    assert cli.main(["linearize", "--out", str(tmp_path), "--map-grid", "3", "--quiet"]) == 0
+    d = json.loads((tmp_path / "linearization.json").read_text())
+    for axis in ("x", "y"):
+        r = d["reduced"][axis]
+        assert len(r["eigenvalues"]) > 0 and all(len(z) == 2 for z in r["eigenvalues"])
+        assert r["spectral_radius"] < 1.0  # the standing gains are stable on the reduced model
+    assert d["wrong_action_spectral_radius"] > 1.0
+    for key in ("state_dim", "spectral_radius", "dominant_modes", "autodiff_vs_fd_rel_err"):
+        assert key in d["full"]
+    assert d["full"]["state_dim"] > 90
+    for axis in ("x", "y"):
+        assert (tmp_path / f"stability_maps_{axis}.png").stat().st_size > 10_000

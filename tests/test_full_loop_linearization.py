@@ -1,8 +1,9 @@
 """The whole closed loop converts to AutoDiffXd and its discrete update can be differentiated.
 
 Issue 5 is not finished: here only what holds today is pinned — the conversion, the Jacobian's
-size, and that the rows of the Fig. 7 blocks and the sensors agree with central finite
-differences. (The plant's and the actuators' rows do not yet agree; see the closing note.)
+size, and that the rows of the SEA and of the Fig. 7 blocks agree with central finite
+differences. (The rows of the plant and of the sensors' sampled reaction forces — the
+derivatives through the contact solver — do not yet agree; see the README.)
 """
 
 import numpy as np
@@ -61,13 +62,13 @@ def test_full_loop_jacobian_shape(linearization):
 
 
 def test_block_rows_match_finite_differences(linearization):
-    """Rows of the sensors, estimator, admittance, attitude and COM IK states agree with central
+    """Rows of the SEA, estimator, admittance, attitude and COM IK states agree with central
     finite differences (the waist quaternion columns excluded: a quaternion is not a vector).
     """
     sizes, A, Afd = linearization
     start = np.cumsum([0] + sizes)
     cols = np.r_[4:A.shape[1]]
-    for group in range(2, len(sizes)):  # after the plant (0) and the SEA (1)
+    for group in range(2, len(sizes)):  # after the plant (0) and the sensors' F/T memory (1)
         rows = slice(start[group], start[group + 1])
         err = np.linalg.norm(A[rows][:, cols] - Afd[rows][:, cols])
         assert err <= 1e-6 * max(1.0, np.linalg.norm(Afd[rows][:, cols])), group
