@@ -36,6 +36,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import MatrixGain
 
 from coman_drake.disturbances import PushDisturbance
+from coman_drake.gait import WalkInPlacePattern
 from coman_drake.model import (
     AddComan,
     LegJoints,
@@ -46,6 +47,7 @@ from coman_drake.model import (
     StaticStandingState,
 )
 from coman_drake.platform import PlatformMotionSource
+from coman_drake.sag_compensation import SagCompensation, SagCompensationTable, SagCompensator
 from coman_drake.scenario import Scenario
 from coman_drake.sensors import SENSOR_OUTPUTS, ComanSensors
 from coman_drake.series_elastic_actuators import (
@@ -239,8 +241,10 @@ def AddComanOnPlatform(builder: DiagramBuilder, scenario: Scenario, meshcat=None
     builder.Connect(plant.get_state_output_port(robot), waist_state.get_input_port())
     builder.Connect(waist_state.get_output_port(), pushes.GetInputPort("body_state"))
 
+    walking_feet_B = StandingFootPoses(standing_q)[:, 4:] if scenario.walking.enabled else None
     sensors = builder.AddNamedSystem("sensors", ComanSensors(plant, robot, platform, period,
-                                                             support_from_estimate))
+                                                             support_from_estimate,
+                                                             walking_feet_B))
     builder.Connect(plant.get_state_output_port(), sensors.GetInputPort("plant_state"))
     builder.Connect(plant.get_body_poses_output_port(), sensors.GetInputPort("body_poses"))
     builder.Connect(plant.get_body_spatial_velocities_output_port(),
@@ -307,6 +311,7 @@ class StabilizerParts:
     attitude: object
     com_ik: object
     foot_poses: object
+    gait: object = None
 
 
 def StandingFootPoses(standing_q) -> np.ndarray:
@@ -332,7 +337,7 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
     AttitudeCompensation → ComInverseKinematics (with the standing foot poses) → SEA references.
     Every block runs at the scenario's control period.
     """
-    from pydrake.systems.primitives import ConstantVectorSource
+    from pydrake.systems.primitives import Adder, ConstantVectorSource
 
     from coman_drake.admittance_controller import AdmittanceController
     from coman_drake.attitude_compensation import AttitudeCompensation
@@ -350,7 +355,6 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
                  "force_z_l", "force_z_r"):
         builder.Connect(sensors.GetOutputPort(name), te.GetInputPort(name))
     ad = builder.AddNamedSystem("admittance", AdmittanceController(ctrl.admittance, period))
-    builder.Connect(te.GetOutputPort("equilibrium"), ad.GetInputPort("equilibrium"))
     builder.Connect(te.GetOutputPort("terrain_inclination"),
                     ad.GetInputPort("terrain_inclination"))
     for name in ("wrench_l", "wrench_r", "sensor_position_l", "sensor_position_r"):
@@ -361,37 +365,54 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
     builder.Connect(te.GetOutputPort("equilibrium"), at.GetInputPort("equilibrium"))
     ik = builder.AddNamedSystem("com_ik", ComInverseKinematics(MakeComanPlant(), period,
                                                               ctrl.ik))
-    builder.Connect(ad.GetOutputPort("com_position"), ik.GetInputPort("com_position"))
     builder.Connect(at.GetOutputPort("torso_orientation"), ik.GetInputPort("torso_orientation"))
+    builder.Connect(ad.GetOutputPort("com_position"), ik.GetInputPort("com_position"))
     feet = StandingFootPoses(parts.standing_q)
-    foot_sources = []
-    for k, side in enumerate(("l", "r")):
-        src = builder.AddNamedSystem(f"foot_pose_{side}", ConstantVectorSource(feet[k]))
-        builder.Connect(src.get_output_port(), ik.GetInputPort(f"foot_pose_{side}"))
-        foot_sources.append(src)
-    offset = SagCompensation(parts.standing_q, scenario) if ctrl.sag_compensation else \
-        np.zeros(12)
-    from pydrake.systems.primitives import Adder
+    foot_sources, gait = [], None
+    if scenario.walking.enabled:
+        # Walking in place (§3.5): the pattern's COM sway enters as an offset of the admittance
+        # controller's equilibrium (so its spring-damper acts about the pattern and its COM
+        # output is the pattern's COM with the admittance offset superimposed); the IK follows
+        # the pattern's sole poses; the planned support phase anchors Σ_B on the stance sole.
+        gait = builder.AddNamedSystem("gait", WalkInPlacePattern(
+            scenario.walking.pattern, period, feet, ctrl.admittance.length_m))
+        q0 = builder.AddNamedSystem("walking_equilibrium", Adder(2, 2))
+        builder.Connect(te.GetOutputPort("equilibrium"), q0.get_input_port(0))
+        builder.Connect(gait.GetOutputPort("equilibrium_offset"), q0.get_input_port(1))
+        builder.Connect(q0.get_output_port(), ad.GetInputPort("equilibrium"))
+        for side in ("l", "r"):
+            builder.Connect(gait.GetOutputPort(f"foot_pose_{side}"),
+                            ik.GetInputPort(f"foot_pose_{side}"))
+        builder.Connect(gait.GetOutputPort("support_phase"), sensors.GetInputPort("support_phase"))
+    else:
+        builder.Connect(te.GetOutputPort("equilibrium"), ad.GetInputPort("equilibrium"))
+        for k, side in enumerate(("l", "r")):
+            src = builder.AddNamedSystem(f"foot_pose_{side}", ConstantVectorSource(feet[k]))
+            builder.Connect(src.get_output_port(), ik.GetInputPort(f"foot_pose_{side}"))
+            foot_sources.append(src)
     add = builder.AddNamedSystem("sag_compensation", Adder(2, 12))
-    off = builder.AddNamedSystem("sag_offset", ConstantVectorSource(offset))
     builder.Connect(ik.GetOutputPort("joint_position_reference"), add.get_input_port(0))
-    builder.Connect(off.get_output_port(), add.get_input_port(1))
     builder.Connect(add.get_output_port(), parts.actuators.GetInputPort("position_reference"))
+    if ctrl.sag_compensation and ctrl.sag_slope_range_deg > 0:
+        grid, table = SagCompensationTable(parts.standing_q, scenario)
+        sag = builder.AddNamedSystem("sag_offset", SagCompensator(grid, table))
+        builder.Connect(te.GetOutputPort("equilibrium"), sag.GetInputPort("equilibrium"))
+        builder.Connect(sag.GetOutputPort("joint_offset"), add.get_input_port(1))
+        offset = np.array(sag.GetOutputPort("joint_offset").Eval(
+            _FixedInput(sag, "equilibrium", np.zeros(2))))
+    else:
+        offset = SagCompensation(parts.standing_q, scenario) if ctrl.sag_compensation else \
+            np.zeros(12)
+        off = builder.AddNamedSystem("sag_offset", ConstantVectorSource(offset))
+        builder.Connect(off.get_output_port(), add.get_input_port(1))
     parts.reference_q = parts.standing_q + offset
-    return StabilizerParts(te, ad, at, ik, foot_sources)
+    return StabilizerParts(te, ad, at, ik, foot_sources, gait)
 
 
-def SagCompensation(standing_q, scenario: Scenario) -> np.ndarray:
-    """Joint-reference offset (12, rad) that cancels the static deflection of the joints under
-    the robot's weight in the standing pose on flat ground: references q_ref + Δ give the static
-    equilibrium q_ref (solved by fixed-point iteration on :func:`StaticStandingState`).
-    """
-    k = JointStiffness(scenario.robot.actuators)
-    offset = np.zeros(12)
-    for _ in range(20):
-        q, _, _ = StaticStandingState(standing_q + offset, k)
-        offset += standing_q - q
-    return offset
+def _FixedInput(system, port, value):
+    context = system.CreateDefaultContext()
+    system.GetInputPort(port).FixValue(context, value)
+    return context
 
 
 def MakeStabilizationDiagram(scenario: Scenario, meshcat=None, use_sampled_output_ports=False):

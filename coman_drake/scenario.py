@@ -17,6 +17,7 @@ from coman_drake._systems import CheckNumber
 from coman_drake.admittance_controller import AdmittanceParams
 from coman_drake.com_inverse_kinematics import ComInverseKinematicsParams
 from coman_drake.disturbances import PendulumParams, Push
+from coman_drake.gait import WalkInPlaceParams
 from coman_drake.model import StandingPose
 from coman_drake.platform import PlatformParams
 from coman_drake.series_elastic_actuators import SeaParams
@@ -100,6 +101,10 @@ class ControllerParams:
             joints under the robot's weight in the standing pose (a fixed offset, computed once
             on flat ground), so that quiet standing realises the IK's pose — torso upright, COM
             over the ankles — rather than the pose sagged by the joint compliance.
+        sag_slope_range_deg: with ``sag_compensation``, the offset also follows the slope: it
+            is tabulated over equilibria |q0| ≤ this range per axis (deg, 0..30; 0 keeps the
+            fixed flat-ground offset) and read at the estimator's q0
+            (``coman_drake.sag_compensation``).
         support_frame: how the sensors orient Σ_B: ``estimate`` (z along the normal of the
             estimated terrain α̂, so Σ_B stays on the terrain while the feet tilt about an edge
             during under-actuation) or ``feet`` (z along the mean sole normal).
@@ -111,10 +116,14 @@ class ControllerParams:
                                                  rate_filter_hz=5.0))
     ik: ComInverseKinematicsParams = dataclasses.field(default_factory=ComInverseKinematicsParams)
     sag_compensation: bool = True
+    sag_slope_range_deg: float = 20.0
     support_frame: str = "estimate"
 
     def validate(self, prefix: str = "controller"):
         """Raises ValueError naming the first field out of its accepted range."""
+        if not 0.0 <= self.sag_slope_range_deg <= 30.0:
+            raise ValueError(f"{prefix}.sag_slope_range_deg = {self.sag_slope_range_deg}: "
+                             "accepted range [0, 30] deg")
         if self.support_frame not in ("estimate", "feet"):
             raise ValueError(f"{prefix}.support_frame = {self.support_frame!r}: accepted values "
                              "['estimate', 'feet']")
@@ -124,6 +133,27 @@ class ControllerParams:
                 params.__post_init__()
             except ValueError as e:
                 raise ValueError(f"{prefix}.{name}: {e}") from None
+
+
+@dataclasses.dataclass
+class WalkingParams:
+    """Walking in place (paper §3.5, Exp. V; ``coman_drake.gait``).
+
+    Attributes:
+        enabled: add the :class:`~coman_drake.gait.WalkInPlacePattern`: its COM offset is
+            superimposed on the admittance controller's COM, its sole poses are the COM IK's
+            foot targets, and its planned support phase anchors Σ_B on the stance sole.
+        pattern: step timing, lift height and sway of the pattern.
+    """
+
+    enabled: bool = False
+    pattern: WalkInPlaceParams = dataclasses.field(default_factory=WalkInPlaceParams)
+
+    def validate(self, prefix: str = "walking"):
+        """Raises ValueError naming the first field out of its accepted range."""
+        if not isinstance(self.enabled, bool):
+            raise ValueError(f"{prefix}.enabled = {self.enabled!r}: must be true or false")
+        self.pattern.Validate(f"{prefix}.pattern")
 
 
 @dataclasses.dataclass
@@ -181,6 +211,7 @@ class Scenario:
         controller: the stabiliser's parameters (closed-loop runs only).
         analysis: logging, fall detection and evaluation of the run.
         pendulum: the impact pendulum of Exp. III (off by default).
+        walking: walking in place, Exp. V (off by default).
     """
 
     name: str = "custom"
@@ -194,6 +225,7 @@ class Scenario:
     controller: ControllerParams = dataclasses.field(default_factory=ControllerParams)
     analysis: AnalysisParams = dataclasses.field(default_factory=AnalysisParams)
     pendulum: PendulumParams = dataclasses.field(default_factory=PendulumParams)
+    walking: WalkingParams = dataclasses.field(default_factory=WalkingParams)
 
     def validate(self):
         """Raises ScenarioError naming the first field out of its accepted range."""
@@ -210,6 +242,7 @@ class Scenario:
             self.controller.validate("controller")
             self.analysis.validate("analysis")
             self.pendulum.validate("pendulum")
+            self.walking.validate("walking")
         except ScenarioError:
             raise
         except ValueError as e:

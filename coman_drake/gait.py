@@ -1,0 +1,428 @@
+"""The walking-in-place pattern of Experiment V (paper Section 3.5, Figs. 16-18).
+
+In Experiment V COMAN walks on the spot: the feet only rise and fall and keep their horizontal
+positions, so Σ_B (the midpoint of the ankles' sole projections) stays a fixed inertial frame and
+the stabiliser of Fig. 7 runs unchanged. "The walking pattern generated desired COM and feet
+trajectories"; the admittance controller's COM "was superimposed with the original COM
+trajectory to form a new COM reference", and "the new COM reference and the original feet
+trajectory were the inputs for the inverse kinematics" (Section 3.5).
+
+The paper's pattern comes from its reference [10] (COM state regulation) and is not given. This
+module generates a plausible stand-in with the same structure: a lateral COM sway that puts the
+COM toward the stance foot, synchronised with vertical lifts of the other foot, with a smooth
+start and stop. Everything is a closed-form function of time (:func:`WalkInPlaceSample`); the
+:class:`WalkInPlacePattern` block samples it once per control tick.
+
+Timing (all times in s; T = ``step_time_s``, D = ``double_support_fraction``·T, N = ``num_steps``,
+t_w = ``start_time_s`` + ``start_ramp_s`` the start of walking)::
+
+    [0, start_time_s)             standing still
+    [start_time_s, t_w)           the sway amplitude ramps in; both feet down
+    step k = 0 .. N−1             [t_w + kT, t_w + (k+1)T): D/2 double support,
+                                  single support from lift-off t_w + kT + D/2
+                                  to touch-down t_w + (k+1)T − D/2, D/2 double support
+    [t_w + NT, + stop_ramp_s)     the sway amplitude ramps out; both feet down
+    afterwards                    standing still (total_duration_s())
+
+Step k swings ``first_swing`` for even k and the other foot for odd k. The COM sway is
+y(t) = σ·A·e(t)·sin(π (t − t_w)/T): a sinusoid with the period 2T of a step pair, zero at every
+step boundary (mid double support) and at its extreme ±A in the middle of each single support,
+where the lift peaks; σ = +1 when the right foot swings first (the COM goes first to the left
+foot, at +y in Σ_B). The envelope e(t) rises from 0 to 1 over the start ramp and falls back over
+the stop ramp by the quintic smoothstep, so the COM offset is C² everywhere. The swing foot rises
+by h·64 s³(1 − s)³, s ∈ [0, 1] the fraction of single support elapsed: zero height, velocity and
+acceleration at lift-off and touch-down, height h = ``lift_height_m`` at mid-swing.
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
+from pydrake.systems.framework import LeafSystem_
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from coman_drake._systems import (
+    CheckNumber,
+    CheckPeriod,
+    DeclareTickCache,
+    DeclareTickOutput,
+    DeclareTickUpdate,
+    ReadState,
+)
+
+#: ``support_phase`` encoding: both feet down (planned).
+DOUBLE_SUPPORT = 0.0
+#: ``support_phase`` encoding: standing on the left foot, the right foot swinging.
+LEFT_SUPPORT = 1.0
+#: ``support_phase`` encoding: standing on the right foot, the left foot swinging.
+RIGHT_SUPPORT = 2.0
+#: Accepted values of ``WalkInPlaceParams.first_swing``.
+SWING_SIDES = ("left", "right")
+
+#: A single support shorter than this many control ticks is refused (the lift would not be
+#: sampled).
+MIN_SINGLE_SUPPORT_TICKS = 4
+
+
+@dataclasses.dataclass
+class WalkInPlaceParams:
+    """Parameters of the walking-in-place pattern (Section 3.5; see the module docstring).
+
+    The defaults are not from the paper (its pattern, ref. [10], is not given): 0.8 s steps
+    (a 1.6 s step pair) with 30 % double support, 3 cm lifts, and a 5.8 cm sway. For the
+    linear inverted pendulum of the lower body (COM 0.35 m above Σ_B) the sway's ZMP swings by
+    ±0.090 m (:func:`LinearPendulumZmpAmplitude`): over the stance sole (ankle at ±0.0726 m, sole
+    ±0.05 m about it) throughout single support, comparable with the COP of Fig. 18(b), which
+    "varied between two feet approximately within ±0.1 m".
+
+    Attributes:
+        step_time_s: T, duration of one step = one single support + one double support, s
+            (0, 10].
+        double_support_fraction: D/T, the fraction of each step with both feet down, (0, 1).
+        lift_height_m: h, peak height of the swing foot above its standing pose, m [0, 0.1].
+        sway_amplitude_m: A, peak lateral COM offset (toward the stance foot), m [0, 0.15].
+        start_time_s: standing still until this time, s [0, inf).
+        start_ramp_s: duration over which the sway amplitude ramps in before the first lift
+            (default 2T: one sway cycle), s (0, 60].
+        stop_ramp_s: duration over which the sway ramps out after the last touch-down, s (0, 60].
+        num_steps: N, number of steps (lifts, alternating feet), an int [0, 100000].
+        first_swing: ``"right"`` or ``"left"``: the foot lifted first (step 0).
+    """
+
+    step_time_s: float = 0.8
+    double_support_fraction: float = 0.3
+    lift_height_m: float = 0.03
+    sway_amplitude_m: float = 0.058
+    start_time_s: float = 1.0
+    start_ramp_s: float = 1.6
+    stop_ramp_s: float = 1.6
+    num_steps: int = 20
+    first_swing: str = "right"
+
+    def __post_init__(self):
+        self.Validate()
+
+    def Validate(self, prefix: str = "WalkInPlaceParams"):
+        """Checks every field (raises ValueError naming the field, its value and the range).
+
+        Called by ``__post_init__`` and again by the block, since loaders such as
+        ``yaml_load_typed`` assign fields after construction.
+        """
+        self.step_time_s = CheckNumber(prefix, "step_time_s", self.step_time_s, 0.0, 10.0,
+                                       lo_open=True, unit="s")
+        self.double_support_fraction = CheckNumber(
+            prefix, "double_support_fraction", self.double_support_fraction, 0.0, 1.0,
+            lo_open=True, hi_open=True)
+        self.lift_height_m = CheckNumber(prefix, "lift_height_m", self.lift_height_m, 0.0, 0.1,
+                                         unit="m")
+        self.sway_amplitude_m = CheckNumber(prefix, "sway_amplitude_m", self.sway_amplitude_m,
+                                            0.0, 0.15, unit="m")
+        self.start_time_s = CheckNumber(prefix, "start_time_s", self.start_time_s, 0.0, unit="s")
+        for name in ("start_ramp_s", "stop_ramp_s"):
+            setattr(self, name, CheckNumber(prefix, name, getattr(self, name), 0.0, 60.0,
+                                            lo_open=True, unit="s"))
+        n = self.num_steps
+        if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)) \
+                or not 0 <= n <= 100000:
+            raise ValueError(f"{prefix}.num_steps = {n!r}: must be an integer in [0, 100000]")
+        self.num_steps = int(n)
+        if self.first_swing not in SWING_SIDES:
+            raise ValueError(f"{prefix}.first_swing = {self.first_swing!r}: accepted values "
+                             f"{list(SWING_SIDES)}")
+
+    def double_support_s(self) -> float:
+        """D, the double-support time of one step, s (half before, half after the lift)."""
+        return self.double_support_fraction * self.step_time_s
+
+    def single_support_s(self) -> float:
+        """T − D, the single-support (swing) time of one step, s."""
+        return self.step_time_s - self.double_support_s()
+
+    def walk_start_s(self) -> float:
+        """t_w: end of the start ramp, start of step 0, s."""
+        return self.start_time_s + self.start_ramp_s
+
+    def walk_end_s(self) -> float:
+        """End of step N − 1 and start of the stop ramp, s."""
+        return self.walk_start_s() + self.num_steps * self.step_time_s
+
+    def total_duration_s(self) -> float:
+        """Time at which the stop ramp is complete and the robot stands still again, s."""
+        return self.walk_end_s() + self.stop_ramp_s
+
+    def lift_off_s(self, k: int) -> float:
+        """Lift-off time of step k (0-based), s."""
+        return self.walk_start_s() + k * self.step_time_s + 0.5 * self.double_support_s()
+
+    def touch_down_s(self, k: int) -> float:
+        """Touch-down time of step k (0-based), s; step k counts as completed from then on."""
+        return self.walk_start_s() + (k + 1) * self.step_time_s - 0.5 * self.double_support_s()
+
+    def swing_side(self, k: int) -> str:
+        """``"left"`` or ``"right"``: the foot lifted in step k."""
+        other = SWING_SIDES[1 - SWING_SIDES.index(self.first_swing)]
+        return self.first_swing if k % 2 == 0 else other
+
+
+def LinearPendulumZmpAmplitude(params: WalkInPlaceParams, com_height_m: float = 0.35,
+                               gravity_mps2: float = 9.81) -> float:
+    """Lateral ZMP amplitude (m) of the steady sway for a linear inverted pendulum.
+
+    For y = A sin(Ωt), Ω = π/T, the pendulum's ZMP is y − ÿ/ω² = A (1 + Ω²/ω²) sin(Ωt) with
+    ω² = g/z_com: the COP the sway asks of the stance foot at mid single support.
+    """
+    omega_sq = gravity_mps2 / com_height_m
+    big_omega = math.pi / params.step_time_s
+    return params.sway_amplitude_m * (1.0 + big_omega * big_omega / omega_sq)
+
+
+def _SmoothStep(x: float) -> float:
+    """Quintic smoothstep on [0, 1]: 0 → 1 with zero first and second derivatives at both ends."""
+    if x <= 0.0:
+        return 0.0
+    if x >= 1.0:
+        return 1.0
+    return x * x * x * (10.0 + x * (-15.0 + 6.0 * x))
+
+
+def _SwingBump(s: float) -> float:
+    """64 s³(1 − s)³ on [0, 1]: 0 at the ends (with zero velocity and acceleration), 1 at 0.5."""
+    if s <= 0.0 or s >= 1.0:
+        return 0.0
+    u = s * (1.0 - s)
+    return 64.0 * u * u * u
+
+
+def _CheckFootPoses(standing_foot_poses) -> np.ndarray:
+    """Validates the (2, 7) standing sole poses [qw, qx, qy, qz, x, y, z] (l_sole, r_sole)."""
+    try:
+        poses = np.array(standing_foot_poses, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"standing_foot_poses = {standing_foot_poses!r}: must be a (2, 7) array "
+                         "of numbers") from None
+    if poses.shape != (2, 7) or not np.all(np.isfinite(poses)):
+        raise ValueError(f"standing_foot_poses of shape {poses.shape}: must be a finite (2, 7) "
+                         "array, rows l_sole and r_sole as [qw, qx, qy, qz, x, y, z] in Σ_B")
+    norms = np.linalg.norm(poses[:, :4], axis=1)
+    if np.any(np.abs(norms - 1.0) > 1e-6):
+        raise ValueError(f"standing_foot_poses: quaternion norms {norms}: must be unit "
+                         "quaternions [qw, qx, qy, qz]")
+    return poses
+
+
+def _Sample(p: WalkInPlaceParams, t: float):
+    """The pattern at time t (s), unchecked: (sway y, lift l, lift r, phase, step count)."""
+    t_walk = p.walk_start_s()
+    t_end = p.walk_end_s()
+    if t <= p.start_time_s or t >= p.total_duration_s():
+        envelope = 0.0
+    elif t < t_walk:
+        envelope = _SmoothStep((t - p.start_time_s) / p.start_ramp_s)
+    elif t <= t_end:
+        envelope = 1.0
+    else:
+        envelope = 1.0 - _SmoothStep((t - t_end) / p.stop_ramp_s)
+    sign = 1.0 if p.first_swing == "right" else -1.0  # COM toward the first stance foot
+    sway = sign * p.sway_amplitude_m * envelope * math.sin(math.pi * (t - t_walk)
+                                                           / p.step_time_s)
+    lift_l = lift_r = 0.0
+    phase = DOUBLE_SUPPORT
+    if t < t_walk:
+        count = 0
+    elif t >= t_end:
+        count = p.num_steps
+    else:
+        k = min(int(math.floor((t - t_walk) / p.step_time_s)), p.num_steps - 1)
+        since_off = t - p.lift_off_s(k)
+        count = k + 1 if t >= p.touch_down_s(k) else k
+        if since_off >= 0.0 and count == k:  # single support of step k
+            height = p.lift_height_m * _SwingBump(since_off / p.single_support_s())
+            if p.swing_side(k) == "right":
+                phase, lift_r = LEFT_SUPPORT, height
+            else:
+                phase, lift_l = RIGHT_SUPPORT, height
+    return sway, lift_l, lift_r, phase, count
+
+
+def WalkInPlaceSample(params: WalkInPlaceParams, standing_foot_poses, t_s: float) -> dict:
+    """The walking-in-place pattern at time ``t_s`` (s), without a diagram.
+
+    Args:
+        params: the pattern's parameters (validated here).
+        standing_foot_poses: (2, 7) standing poses of l_sole, r_sole in Σ_B,
+            [qw, qx, qy, qz, x, y, z] (as ``coman_drake.diagram.StandingFootPoses`` returns).
+        t_s: time, s (any finite value; before 0 and after the stop the robot stands).
+
+    Returns:
+        A dict with the block's output values: ``com_offset`` (3, m, Σ_B: [0, sway, 0]),
+        ``foot_pose_l`` and ``foot_pose_r`` (7: the standing pose with z raised during that
+        foot's swing), ``support_phase`` (float: DOUBLE_SUPPORT, LEFT_SUPPORT or RIGHT_SUPPORT)
+        and ``step_count`` (int: steps whose touch-down has passed).
+    """
+    params.Validate()
+    return _SampleDict(params, _CheckFootPoses(standing_foot_poses), t_s)
+
+
+def _SampleDict(p: WalkInPlaceParams, feet: np.ndarray, t_s) -> dict:
+    """:func:`WalkInPlaceSample` for checked parameters and foot poses."""
+    t = CheckNumber("", "t_s", t_s, unit="s")
+    sway, lift_l, lift_r, phase, count = _Sample(p, t)
+    foot_l, foot_r = feet[0].copy(), feet[1].copy()
+    foot_l[6] += lift_l
+    foot_r[6] += lift_r
+    return {"com_offset": np.array([0.0, sway, 0.0]), "foot_pose_l": foot_l,
+            "foot_pose_r": foot_r, "support_phase": phase, "step_count": count}
+
+
+def WalkInPlaceTrajectory(params: WalkInPlaceParams, standing_foot_poses, times_s) -> dict:
+    """:func:`WalkInPlaceSample` at every time of ``times_s`` (s), stacked for plotting.
+
+    Returns:
+        A dict with ``t_s`` (n,), ``com_offset`` (n, 3), ``foot_pose_l`` and ``foot_pose_r``
+        (n, 7), ``support_phase`` (n,) and ``step_count`` (n,) arrays.
+    """
+    params.Validate()
+    feet = _CheckFootPoses(standing_foot_poses)
+    samples = [_SampleDict(params, feet, t) for t in np.ravel(times_s)]
+    keys = ("com_offset", "foot_pose_l", "foot_pose_r", "support_phase", "step_count")
+    result = {key: np.array([s[key] for s in samples]) for key in keys}
+    result["t_s"] = np.array(np.ravel(times_s), dtype=float)
+    return result
+
+
+# Layout of the per-tick vector: the next tick index (the new state), then the outputs.
+_NEXT_TICK = 0  # n + 1 (1)
+_COM_OFFSET = 1  # (3), m
+_FOOT_POSE_L = 4  # (7)
+_FOOT_POSE_R = 11  # (7)
+_SUPPORT_PHASE = 18  # (1)
+_STEP_COUNT = 19  # (1)
+_EQUILIBRIUM_OFFSET = 20  # (2), rad
+_TICK_SIZE = 22
+
+
+@TemplateSystem.define("WalkInPlacePattern_", T_list=[float, AutoDiffXd])
+def WalkInPlacePattern_(T):
+    """The walking-in-place pattern, templated on the scalar type T (float, AutoDiffXd)."""
+
+    class Impl(LeafSystem_[T]):
+        """COM and feet references for walking in place (Section 3.5, Fig. 16).
+
+        A source: no input ports. Its clock is its own tick counter n (the discrete state), so
+        the block is a difference equation like the other blocks (DESIGN.md §3): the outputs of
+        tick n are :func:`WalkInPlaceSample` at t = n·``period_s`` — the context time itself is
+        never read, so a simulation starting at t = 0 sees the pattern at the simulator's time.
+
+        Output ports (values of the current tick):
+            com_offset (3): COM displacement from the standing COM in Σ_B, m: [0, sway, 0], to be
+                added to the admittance controller's ``com_position``.
+            foot_pose_l (7): l_sole pose in Σ_B, [qw, qx, qy, qz, x, y, z] (m): the standing pose
+                with z raised while the left foot swings; orientation and x, y unchanged.
+            foot_pose_r (7): the same for r_sole.
+            support_phase (1): the planned support: 0 = DOUBLE_SUPPORT, 1 = LEFT_SUPPORT (right
+                foot swinging), 2 = RIGHT_SUPPORT (left foot swinging).
+            step_count (1): steps completed (touch-down passed) so far, 0 … num_steps.
+            equilibrium_offset (2): the pendulum angles [about x, about y] (rad) that place the
+                COM of a pendulum of length ``pendulum_length_m`` at ``com_offset`` (eq. 25
+                inverted: tan θx = −y/z, tan θy = x/z, z = sqrt(l² − x² − y²)). The diagram
+                adds it to the admittance controller's equilibrium q0, so the controller's
+                spring–damper (eq. 5) acts about the pattern's COM and its COM output is the
+                pattern's trajectory with the admittance offset superimposed (§3.5).
+
+        Discrete state (one group of 1, updated every ``period_s``): n, the number of ticks
+        already taken (initially 0); each update stores n + 1. The outputs do not depend on
+        the state's derivatives (they are constants under AutoDiffXd), so a linearisation
+        sees the counter as one decoupled eigenvalue 1.
+
+        Args:
+            params: WalkInPlaceParams (validated again here).
+            period_s: the control period, s (the one periodic discrete update, offset 0).
+            standing_foot_poses: (2, 7) standing poses of l_sole, r_sole in Σ_B (as
+                ``coman_drake.diagram.StandingFootPoses`` returns).
+            pendulum_length_m: l of the admittance controller's pendulum, m (> the sway).
+        """
+
+        def _construct(self, params: WalkInPlaceParams, period_s: float, standing_foot_poses,
+                       pendulum_length_m: float = 0.35, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            if not isinstance(params, WalkInPlaceParams):
+                raise ValueError(f"WalkInPlacePattern: params = {params!r}: must be a "
+                                 "WalkInPlaceParams")
+            self._params = dataclasses.replace(params)  # a validated private copy
+            self._params.Validate()
+            self._period_s = CheckPeriod(period_s)
+            self._feet = _CheckFootPoses(standing_foot_poses)
+            self._length_m = CheckNumber("WalkInPlacePattern", "pendulum_length_m",
+                                         pendulum_length_m, 2.0 * self._params.sway_amplitude_m,
+                                         lo_open=True, unit="m")
+            single_support_s = self._params.single_support_s()
+            if single_support_s < MIN_SINGLE_SUPPORT_TICKS * self._period_s:
+                raise ValueError(
+                    f"WalkInPlaceParams: single support (1 − double_support_fraction)·step_time_s"
+                    f" = {single_support_s:g} s: must last at least {MIN_SINGLE_SUPPORT_TICKS} "
+                    f"control periods ({MIN_SINGLE_SUPPORT_TICKS * self._period_s:g} s)")
+            self._state_index = self.DeclareDiscreteState(1)
+            self._tick = DeclareTickCache(self, "tick", _TICK_SIZE, self._CalcTick, T)
+            self._com_offset = DeclareTickOutput(self, "com_offset", self._tick, _COM_OFFSET, 3)
+            self._foot_pose_l = DeclareTickOutput(self, "foot_pose_l", self._tick,
+                                                  _FOOT_POSE_L, 7)
+            self._foot_pose_r = DeclareTickOutput(self, "foot_pose_r", self._tick,
+                                                  _FOOT_POSE_R, 7)
+            self._support_phase = DeclareTickOutput(self, "support_phase", self._tick,
+                                                    _SUPPORT_PHASE, 1)
+            self._step_count = DeclareTickOutput(self, "step_count", self._tick, _STEP_COUNT, 1)
+            self._equilibrium_offset = DeclareTickOutput(self, "equilibrium_offset", self._tick,
+                                                         _EQUILIBRIUM_OFFSET, 2)
+            DeclareTickUpdate(self, self._period_s, self._tick, self._state_index, _NEXT_TICK, 1)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._params, other._period_s, other._feet,
+                            other._length_m, converter=converter)
+
+        def params(self) -> WalkInPlaceParams:
+            """A copy of the parameters."""
+            return dataclasses.replace(self._params)
+
+        def period_s(self) -> float:
+            """The control period, s."""
+            return self._period_s
+
+        def standing_foot_poses(self) -> np.ndarray:
+            """A copy of the (2, 7) standing sole poses in Σ_B."""
+            return self._feet.copy()
+
+        def total_duration_s(self) -> float:
+            """Time at which the pattern has stopped and the robot stands still again, s."""
+            return self._params.total_duration_s()
+
+        def Sample(self, t_s: float) -> dict:
+            """:func:`WalkInPlaceSample` with this block's parameters at ``t_s`` (s)."""
+            return WalkInPlaceSample(self._params, self._feet, t_s)
+
+        def _CalcTick(self, context):
+            n = ReadState(context, self._state_index)[0]
+            n_value = n if T is float else n.value()
+            if not math.isfinite(n_value):
+                n_value = 0.0  # a corrupted counter: stand (outputs stay finite, DESIGN.md §7)
+            t = round(n_value) * self._period_s
+            sway, lift_l, lift_r, phase, count = _Sample(self._params, t)
+            foot_l, foot_r = self._feet[0].tolist(), self._feet[1].tolist()
+            foot_l[6] += lift_l
+            foot_r[6] += lift_r
+            z = math.sqrt(self._length_m ** 2 - sway ** 2)
+            angles = [math.atan2(-sway, z), 0.0]  # eq. 25 inverted, with x = 0
+            outputs = [0.0, sway, 0.0] + foot_l + foot_r + [phase, float(count)] + angles
+            if T is float:
+                return np.array([n + 1.0] + outputs)
+            return np.array([n + 1.0] + [T(v) for v in outputs], dtype=object)
+
+    return Impl
+
+
+WalkInPlacePattern = WalkInPlacePattern_[None]
+
+__all__ = ["DOUBLE_SUPPORT", "LEFT_SUPPORT", "LinearPendulumZmpAmplitude",
+           "MIN_SINGLE_SUPPORT_TICKS", "RIGHT_SUPPORT", "SWING_SIDES", "WalkInPlacePattern",
+           "WalkInPlacePattern_", "WalkInPlaceParams", "WalkInPlaceSample",
+           "WalkInPlaceTrajectory"]

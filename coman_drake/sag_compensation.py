@@ -1,0 +1,225 @@
+"""Static sag compensation of the compliant joints: joint-reference offsets that cancel the
+deflection of the series-elastic joints under the robot's weight.
+
+The COM IK (Fig. 7) plans a rigid posture — torso upright, COM over the support — but the
+position-controlled SEA joints (servo in series with a spring, coman_facts §3) deflect under the
+static load by τ/K_j. On flat ground that load is constant and a fixed offset cancels it
+(:func:`SagCompensation`). On a slope it is not: with the torso upright and the COM over the
+support, the legs lean by the slope angle, the ankle and knee torques change, and the uncompensated
+deflections tilt the torso by about a quarter of the sagittal slope (2.2° on the −8° platform of
+Experiment IV). :class:`SagCompensator` therefore adds the offset of the current equilibrium
+q0 = −α̂ (eq. 20), read from a table computed here with the model's own statics
+(:func:`coman_drake.model.StaticStandingState`, gravity along the pendulum direction b of eq. 21).
+
+This is a model-based feed-forward of this package, not a block of the paper: it shifts the joint
+references by a slowly varying offset (q0 is filtered at the estimator's cut-off) and leaves the
+joints' dynamic compliance, which the admittance controller relies on, unchanged.
+"""
+
+import numpy as np
+from pydrake.autodiffutils import AutoDiffXd
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import BasicVector_, DiagramBuilder, LeafSystem_
+from pydrake.systems.primitives import ConstantVectorSource
+from pydrake.systems.scalar_conversion import TemplateSystem
+
+from coman_drake._systems import ReadInput
+from coman_drake.model import MakeComanPlant, StaticStandingState
+
+#: Relaxation of the fixed-point iteration on the offset. The undamped iteration diverges on a
+#: lateral slope (its error map has an eigenvalue near −1.35 there); 0.5 converges everywhere
+#: tabulated, to < 1e-9 rad within the iteration limit.
+_RELAXATION = 0.5
+_ITERATIONS = 60
+_TOLERANCE_RAD = 1e-9
+
+
+def PendulumGravity(equilibrium_rad, gravity_mps2: float = 9.81) -> np.ndarray:
+    """Gravity expressed in Σ_B (m/s²) when the pendulum's equilibrium q0 (2, rad) is vertical:
+    −g·b with b = [b_z tan q0_y, −b_z tan q0_x, b_z], b_z = 1/sqrt(1 + tan² q0_x + tan² q0_y)
+    (eq. 21; q0 = −α on a slope α, eq. 20).
+    """
+    tan_x, tan_y = np.tan(np.asarray(equilibrium_rad, dtype=float))
+    b_z = 1.0 / np.sqrt(1.0 + tan_x * tan_x + tan_y * tan_y)  # eq. 21
+    return -gravity_mps2 * np.array([b_z * tan_y, -b_z * tan_x, b_z])
+
+
+def SlopePosture(standing_q, scenario, equilibrium_rad, settle_ticks: int = 50) -> np.ndarray:
+    """The joint references (12, rad, actuator order) the stabiliser commands at rest on a slope
+    with equilibrium q0: COM at θ_d = q0 (eq. 25 with the admittance's pendulum length), torso
+    from the attitude compensation (eqs. 21-23), the standing foot poses; solved by the
+    package's ComInverseKinematics itself (so the offset matches what it will command).
+    None where the IK cannot reach that posture (residual > 1e-6).
+    """
+    from coman_drake.attitude_compensation import AttitudeCompensation
+    from coman_drake.com_inverse_kinematics import ComInverseKinematics
+    from coman_drake.diagram import StandingFootPoses
+
+    q0 = np.asarray(equilibrium_rad, dtype=float)
+    period = scenario.control_period_s
+    builder = DiagramBuilder()
+    attitude = builder.AddSystem(AttitudeCompensation(period))
+    ik = builder.AddSystem(ComInverseKinematics(MakeComanPlant(), period, scenario.controller.ik))
+    tan_x, tan_y = np.tan(q0)
+    z_d = scenario.controller.admittance.length_m / np.sqrt(1.0 + tan_x ** 2 + tan_y ** 2)
+    sources = {"equilibrium": (attitude, q0),
+               "com_position": (ik, [z_d * tan_y, -z_d * tan_x, z_d])}  # eq. 25
+    feet = StandingFootPoses(standing_q)
+    sources["foot_pose_l"], sources["foot_pose_r"] = (ik, feet[0]), (ik, feet[1])
+    for port, (system, value) in sources.items():
+        src = builder.AddSystem(ConstantVectorSource(np.asarray(value, dtype=float)))
+        builder.Connect(src.get_output_port(), system.GetInputPort(port))
+    builder.Connect(attitude.GetOutputPort("torso_orientation"),
+                    ik.GetInputPort("torso_orientation"))
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    ik_context = ik.GetMyContextFromRoot(context)
+    ik.SetWarmStart(ik_context, standing_q)
+    Simulator(diagram, context).AdvanceTo(settle_ticks * period)
+    if ik.GetOutputPort("ik_residual").Eval(ik_context)[0] > 1e-6:
+        return None
+    return np.array(ik.GetOutputPort("joint_position_reference").Eval(ik_context))
+
+
+def SagOffset(q_ref, joint_stiffness_Nm_per_rad, equilibrium_rad=(0.0, 0.0), plant=None):
+    """The offset Δ (12, rad) such that references q_ref + Δ hold the joints statically at q_ref
+    on a slope of equilibrium q0, solved by relaxed fixed-point iteration on
+    :func:`StaticStandingState` with gravity :func:`PendulumGravity` (q0).
+    """
+    plant = MakeComanPlant() if plant is None else plant
+    q_ref = np.asarray(q_ref, dtype=float)
+    gravity = PendulumGravity(equilibrium_rad)
+    offset = np.zeros(12)
+    for _ in range(_ITERATIONS):
+        q, _, _ = StaticStandingState(q_ref + offset, joint_stiffness_Nm_per_rad, gravity,
+                                      plant=plant)
+        error = q_ref - q
+        offset += _RELAXATION * error
+        if np.max(np.abs(error)) < _TOLERANCE_RAD:
+            return offset
+    raise RuntimeError(f"SagOffset: no static equilibrium found for q0 = {equilibrium_rad} rad "
+                       f"(residual {np.max(np.abs(error)):.2e} rad)")
+
+
+def SagCompensation(standing_q, scenario) -> np.ndarray:
+    """The fixed flat-ground offset (12, rad): references standing_q + Δ give the static
+    equilibrium standing_q under the robot's weight (``controller.sag_compensation``).
+    """
+    from coman_drake.diagram import JointStiffness
+
+    return SagOffset(standing_q, JointStiffness(scenario.robot.actuators))
+
+
+def SagCompensationTable(standing_q, scenario):
+    """Offsets (rad) tabulated over the equilibrium, one axis at a time.
+
+    Returns:
+        (grid_rad, offsets): ``grid_rad`` (n,) equilibria from −range to +range
+        (``controller.sag_slope_range_deg``, steps of at most 2.5°), ``offsets`` (2, n, 12): row
+        0 along q0_x (q0_y = 0), row 1 along q0_y (q0_x = 0). Beyond the postures the COM IK can
+        reach (or where no static equilibrium exists), the last reachable offset is held.
+        Cached per configuration.
+    """
+    from coman_drake.diagram import JointStiffness
+
+    ctrl = scenario.controller
+    key = (tuple(np.round(np.asarray(standing_q, dtype=float), 12)),
+           tuple(JointStiffness(scenario.robot.actuators)), float(ctrl.sag_slope_range_deg),
+           float(ctrl.admittance.length_m), float(scenario.control_period_s),
+           repr(ctrl.ik))
+    if key not in _TABLES:
+        _TABLES[key] = _Table(key, scenario)
+    return _TABLES[key]
+
+
+_TABLES = {}  # SagCompensationTable's cache: configuration key -> (grid_rad, offsets)
+
+
+def _Table(key, scenario):
+    standing_q, stiffness, range_deg = np.array(key[0]), np.array(key[1]), key[2]
+    n = 2 * int(np.ceil(range_deg / 2.5)) + 1
+    grid = np.radians(np.linspace(-range_deg, range_deg, n))
+    plant = MakeComanPlant()
+    offsets = np.zeros((2, n, 12))
+    centre = n // 2
+    for axis in range(2):
+        for direction in (1, -1):  # outward from q0 = 0; beyond the reachable postures, hold
+            held = None
+            for i in range(centre, n if direction > 0 else -1, direction):
+                if held is None:
+                    q0 = np.zeros(2)
+                    q0[axis] = grid[i]
+                    posture = SlopePosture(standing_q, scenario, q0)
+                    try:
+                        held = None if posture is None else \
+                            SagOffset(posture, stiffness, q0, plant)
+                    except RuntimeError:
+                        held = None
+                    if held is None:
+                        held = offsets[axis, i - direction]
+                    else:
+                        offsets[axis, i] = held
+                        held = None
+                        continue
+                offsets[axis, i] = held
+    grid.setflags(write=False)
+    offsets.setflags(write=False)
+    return grid, offsets
+
+
+@TemplateSystem.define("SagCompensator_", T_list=[float, AutoDiffXd])
+def SagCompensator_(T):
+
+    class Impl(LeafSystem_[T]):
+        """Joint-reference offset for the current equilibrium (no state, direct feedthrough).
+
+        Input port:
+            equilibrium (2): q0 [about x, about y] in Σ_B, rad (eq. 20).
+        Output port:
+            joint_offset (12): Δ(q0), rad, actuator order, added to the COM IK's references.
+            Δ(q0) = Δ_x(q0_x) + Δ_y(q0_y) − Δ(0): the per-axis tables interpolated linearly
+            (held at the ends of the tabulated range), the two axes superposed. The table
+            holds, per q0, :func:`SagOffset` of the posture the IK commands there
+            (:func:`SlopePosture`), so references IK + Δ hold that posture statically.
+        """
+
+        def _construct(self, grid_rad=None, offsets=None, converter=None):
+            LeafSystem_[T].__init__(self, converter)
+            grid = np.asarray(grid_rad, dtype=float).reshape(-1)
+            table = np.asarray(offsets, dtype=float)
+            if grid.size < 2 or np.any(np.diff(grid) <= 0):
+                raise ValueError("grid_rad: expected at least 2 strictly increasing angles")
+            if table.shape != (2, grid.size, 12) or not np.all(np.isfinite(table)):
+                raise ValueError(f"offsets: expected a finite (2, {grid.size}, 12) array, got "
+                                 f"shape {table.shape}")
+            self._grid, self._table = grid, table
+            self._zero = 0.5 * (self._Interpolate(0, 0.0) + self._Interpolate(1, 0.0))
+            self._equilibrium = self.DeclareVectorInputPort("equilibrium", 2)
+            self.DeclareVectorOutputPort("joint_offset", BasicVector_[T](12), self._Calc)
+
+        def _construct_copy(self, other, converter=None):
+            Impl._construct(self, other._grid, other._table, converter=converter)
+
+        def _Interpolate(self, axis, q):
+            value = float(q.value()) if hasattr(q, "value") else float(q)
+            grid, table = self._grid, self._table[axis]
+            if value <= grid[0]:
+                return table[0] + 0.0 * q
+            if value >= grid[-1]:
+                return table[-1] + 0.0 * q
+            i = min(int(np.searchsorted(grid, value, side="right")) - 1, grid.size - 2)
+            slope = (table[i + 1] - table[i]) / (grid[i + 1] - grid[i])
+            return table[i] + slope * (q - grid[i])
+
+        def _Calc(self, context, output):
+            q0 = ReadInput(self._equilibrium, context)
+            delta = self._Interpolate(0, q0[0]) + self._Interpolate(1, q0[1]) - self._zero
+            output.SetFromVector(delta)
+
+    return Impl
+
+
+SagCompensator = SagCompensator_[None]
+
+__all__ = ["PendulumGravity", "SagCompensation", "SagCompensationTable", "SagCompensator",
+           "SagOffset", "SlopePosture"]
