@@ -88,14 +88,14 @@ def cmd_stand(args):
 
 
 def cmd_run(args):
-    """Runs an experiment (exp1..exp4) or a YAML scenario in closed loop, with its baseline."""
+    """Runs an experiment (exp1..exp5) or a YAML scenario in closed loop, with its baseline."""
     from coman_drake.experiments import (
         EXPERIMENTS,
         ApplyBaseline,
         LoadExperiment,
         RunExperiment,
     )
-    from coman_drake.plotting import PlotExperiment
+    from coman_drake.plotting import PlotExperiment, PlotWalking
     from coman_drake.scenario import DumpScenario, LoadScenario
 
     if args.experiment in EXPERIMENTS:
@@ -133,8 +133,8 @@ def cmd_run(args):
     (out / "metrics.json").write_text(json.dumps(result, indent=2, default=_json_default))
     np.savez_compressed(out / "log.npz", **log)
     (out / "scenario.yaml").write_text(DumpScenario(scenario))
-    PlotExperiment(runs, out / f"{scenario.name}.png",
-                   title=f"{scenario.name}: {scenario.description}")
+    plot = PlotWalking if scenario.walking.enabled else PlotExperiment
+    plot(runs, out / f"{scenario.name}.png", title=f"{scenario.name}: {scenario.description}")
     if meshcat is not None:
         (out / "replay.html").write_text(meshcat.StaticHtml())
     def fmt(v, unit=""):
@@ -148,6 +148,11 @@ def cmd_run(args):
               f"{fmt(m['foot_tilt_max_deg'], '°')}, settle {fmt(m['settle_time_s'], ' s')}, "
               f"support margin min {fmt(m['support_margin_min_m'], ' m')}, RTF "
               f"{fmt(m['realtime_factor'])}")
+        if "steps" in m:
+            print(f"{label}: {m['steps']} steps, GRF z oscillation "
+                  f"{fmt(m['grf_z_oscillation_N'], ' N')}, torso roll range "
+                  f"{[round(v, 2) for v in m['torso_roll_range_deg']]}°, pitch range "
+                  f"{[round(v, 2) for v in m['torso_pitch_range_deg']]}°")
     print(f"wrote {out}/metrics.json, log.npz, scenario.yaml, {scenario.name}.png")
     return 0
 
@@ -233,12 +238,12 @@ def main(argv=None) -> int:
     p.add_argument("--quiet", action="store_true", help="no progress messages")
     p.set_defaults(func=cmd_stand)
 
-    p = sub.add_parser("run", help="run an experiment (exp1..exp4) or a YAML scenario in closed "
+    p = sub.add_parser("run", help="run an experiment (exp1..exp5) or a YAML scenario in closed "
                        "loop", description=cmd_run.__doc__ + " Writes metrics.json, log.npz, "
                        "the effective scenario and a paper-style figure; the experiment's paper "
                        "baseline is run beside it unless a baseline flag or --no-baseline is "
                        "given.")
-    p.add_argument("experiment", help="exp1, exp2, exp3, exp4 or FILE.yaml")
+    p.add_argument("experiment", help="exp1 .. exp4, exp5, exp5-sagittal, exp5-lateral or FILE.yaml")
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--duration", type=float, help="override the scenario's duration, s")
     p.add_argument("--no-stabilizer", action="store_true",

@@ -241,10 +241,8 @@ def AddComanOnPlatform(builder: DiagramBuilder, scenario: Scenario, meshcat=None
     builder.Connect(plant.get_state_output_port(robot), waist_state.get_input_port())
     builder.Connect(waist_state.get_output_port(), pushes.GetInputPort("body_state"))
 
-    walking_feet_B = StandingFootPoses(standing_q)[:, 4:] if scenario.walking.enabled else None
     sensors = builder.AddNamedSystem("sensors", ComanSensors(plant, robot, platform, period,
-                                                             support_from_estimate,
-                                                             walking_feet_B))
+                                                             support_from_estimate))
     builder.Connect(plant.get_state_output_port(), sensors.GetInputPort("plant_state"))
     builder.Connect(plant.get_body_poses_output_port(), sensors.GetInputPort("body_poses"))
     builder.Connect(plant.get_body_spatial_velocities_output_port(),
@@ -373,7 +371,9 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
         # Walking in place (§3.5): the pattern's COM sway enters as an offset of the admittance
         # controller's equilibrium (so its spring-damper acts about the pattern and its COM
         # output is the pattern's COM with the admittance offset superimposed); the IK follows
-        # the pattern's sole poses; the planned support phase anchors Σ_B on the stance sole.
+        # the pattern's sole poses. Σ_B stays the sensors' midpoint of the soles (anchoring it
+        # on the stance sole in single support made its origin jump at each lift-off by the
+        # joints' sag, which kicked the admittance loop: the robot fell after 3 steps).
         gait = builder.AddNamedSystem("gait", WalkInPlacePattern(
             scenario.walking.pattern, period, feet, ctrl.admittance.length_m))
         q0 = builder.AddNamedSystem("walking_equilibrium", Adder(2, 2))
@@ -383,7 +383,6 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
         for side in ("l", "r"):
             builder.Connect(gait.GetOutputPort(f"foot_pose_{side}"),
                             ik.GetInputPort(f"foot_pose_{side}"))
-        builder.Connect(gait.GetOutputPort("support_phase"), sensors.GetInputPort("support_phase"))
     else:
         builder.Connect(te.GetOutputPort("equilibrium"), ad.GetInputPort("equilibrium"))
         for k, side in enumerate(("l", "r")):

@@ -28,6 +28,11 @@ EXPERIMENTS = {
     "exp3": ("pendulum impact (Figs. 11-12)", "no_contact_logic"),
     "exp4": ("standing on the platform tilting 5° about x and 8° about y (Figs. 13-15)",
              "no_adaptation"),
+    "exp5": ("walking in place on the flat platform (Fig. 16)", "no_stabilizer"),
+    "exp5-sagittal": ("walking in place, platform pitching to −20° (Figs. 17a, 18a)",
+                      "no_stabilizer"),
+    "exp5-lateral": ("walking in place, platform rolling to −15° (Figs. 17b, 18b)",
+                     "no_stabilizer"),
 }
 BASELINE_FLAGS = ("no_stabilizer", "no_contact_logic", "no_adaptation")
 
@@ -45,6 +50,10 @@ LOGGED = (
     ("admittance", "pendulum_angle"), ("admittance", "com_position"),
     ("admittance", "resultant_torque"), ("com_ik", "ik_residual"), ("com_ik", "ik_status"),
 )
+
+#: Logged in walking runs as well (the pattern's plan).
+WALKING_LOGGED = (("gait", "com_offset"), ("gait", "support_phase"), ("gait", "step_count"),
+                  ("gait", "foot_pose_l"), ("gait", "foot_pose_r"))
 
 
 def LoadExperiment(name: str) -> Scenario:
@@ -228,7 +237,48 @@ def ComputeMetrics(log, scenario: Scenario, monitor, wall_s):
                                    for k in range(2)],
         "ik_residual_max": float(np.max(log["ik_residual"])),
     }
+    if "step_count" in log and scenario.walking.enabled:
+        m.update(WalkingMetrics(log, scenario))
     return m
+
+
+def WalkingMetrics(log, scenario: Scenario) -> dict:
+    """The walking metrics of Exp. V.
+
+    Returns:
+        ``steps`` (steps completed, from the pattern's count: touch-downs passed before the end
+        of the run or the fall), ``grf_z_oscillation_N`` (standard deviation, over both feet
+        and the walking phase, of the vertical GRF about its cycle average: the force folded on
+        the step-pair period 2T and averaged per phase bin of one logging period, over the
+        complete cycles walked; None if no full cycle ran),
+        ``torso_roll_range_deg`` and ``torso_pitch_range_deg`` ([min, max] of the IMU roll and
+        pitch, relative to upright, over the run).
+    """
+    p = scenario.walking.pattern
+    t = log["t"]
+    rpy = np.degrees(log["imu_rpy"])
+    period = 2.0 * p.step_time_s
+    walking = (t >= p.walk_start_s()) & (t < min(p.walk_end_s(), t[-1]))
+    walking &= t < p.walk_start_s() + period * np.floor((min(p.walk_end_s(), t[-1])
+                                                          - p.walk_start_s()) / period)
+    oscillation = None
+    if walking.any():
+        # One phase bin per logging period (the cycle is sampled at the same phases each time).
+        bins = max(8, int(round(period / np.median(np.diff(t)))))
+        phase = np.floor(((t[walking] - p.walk_start_s()) % period) / period * bins).astype(int)
+        residuals = []
+        for key in ("force_z_l", "force_z_r"):
+            f = log[key].reshape(-1)[walking]
+            mean = np.array([f[phase == b].mean() if np.any(phase == b) else np.nan
+                             for b in range(bins)])
+            residuals.append(f - mean[phase])
+        oscillation = float(np.nanstd(np.concatenate(residuals)))
+    return {
+        "steps": int(np.max(log["step_count"])) if len(t) else 0,
+        "grf_z_oscillation_N": oscillation,
+        "torso_roll_range_deg": [float(np.min(rpy[:, 0])), float(np.max(rpy[:, 0]))],
+        "torso_pitch_range_deg": [float(np.min(rpy[:, 1])), float(np.max(rpy[:, 1]))],
+    }
 
 
 def RunExperiment(scenario: Scenario, meshcat=None, progress=None):
@@ -246,9 +296,13 @@ def RunExperiment(scenario: Scenario, meshcat=None, progress=None):
     systems = {"sensors": parts.sensors, "pushes": parts.pushes,
                "terrain_estimator": stab.terrain_estimator, "admittance": stab.admittance,
                "com_ik": stab.com_ik}
+    logged = LOGGED
+    if stab.gait is not None:
+        systems["gait"] = stab.gait
+        logged = LOGGED + WALKING_LOGGED
     period = scenario.analysis.log_period_s
     loggers = {name: LogVectorOutput(systems[sys].GetOutputPort(name), builder, period)
-               for sys, name in LOGGED}
+               for sys, name in logged}
     diagram = builder.Build()
     diagram.set_name("stabilization")
     context = diagram.CreateDefaultContext()
@@ -303,5 +357,5 @@ def RunExperiment(scenario: Scenario, meshcat=None, progress=None):
     return metrics, log
 
 
-__all__ = ["ApplyBaseline", "BASELINE_FLAGS", "ComputeMetrics", "EXPERIMENTS", "LoadExperiment",
+__all__ = ["ApplyBaseline", "WalkingMetrics", "BASELINE_FLAGS", "ComputeMetrics", "EXPERIMENTS", "LoadExperiment",
            "NetCop", "RunExperiment", "SettleTime", "SupportMargin", "SupportMargins"]

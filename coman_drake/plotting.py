@@ -123,4 +123,63 @@ def PlotExperiment(runs, path, title=""):
     return path
 
 
-__all__ = ["PlotExperiment", "PlotSysId"]
+def PlotWalking(runs, path, title=""):
+    """Paper-style figure of walking in place (Figs. 16-18): vertical ground reaction forces of
+    both feet, torso roll and pitch, net COP and the inclination estimate against the platform,
+    for each run in ``runs`` (list of (label, log, metrics)); the first run solid, baselines
+    dashed. The first run's planned single-support phases are shaded.
+    """
+    from coman_drake.experiments import NetCop
+    fig, axes = plt.subplots(4, 2, figsize=(12, 11), sharex=True)
+    styles = ["-", "--", ":"]
+    colors = ["tab:blue", "tab:orange", "tab:green"]
+    for j, (label, log, metrics) in enumerate(runs):
+        t = log["t"]
+        ls, color = styles[j % len(styles)], colors[j % len(colors)]
+        fell = f" (fell at {metrics['fall_time_s']:.1f} s)" if metrics.get("fell") else ""
+        steps = f", {metrics['steps']} steps" if "steps" in metrics else ""
+        name = f"{label}{fell}{steps}"
+        cop = NetCop(log)
+        rpy = np.degrees(log["imu_rpy"])
+        for k, side in enumerate(("left", "right")):
+            axes[0, k].plot(t, log[f"force_z_{side[0]}"].reshape(-1), ls, color=color,
+                            lw=0.9, label=name)
+            axes[0, k].set_ylabel(f"{side} foot F_z [N]")
+            axes[0, k].set_title(f"vertical ground reaction force, {side} foot")
+        for k, (axis, angle) in enumerate((("x", "roll"), ("y", "pitch"))):
+            axes[1, k].plot(t, rpy[:, k], ls, color=color, label=name)
+            axes[1, k].set_ylabel(f"torso {angle} [deg]")
+            axes[1, k].set_title(f"torso orientation ({angle}, IMU)")
+            axes[2, k].plot(t, 100 * cop[:, k], ls, color=color, label=name)
+            axes[2, k].set_ylabel(f"net COP {axis} in Σ_B [cm]")
+            axes[2, k].set_title(f"centre of pressure along {axis}")
+            axes[3, k].plot(t, np.degrees(log["terrain_inclination"][:, k]), ls, color=color,
+                            label=f"estimate α̂ filtered, {label}")
+            if j == 0:
+                axes[3, k].plot(t, np.degrees(log["true_platform_angles"][:, k]), color="k",
+                                lw=1, label="true platform angle")
+            axes[3, k].set_ylabel(f"about {axis} [deg]")
+            axes[3, k].set_title(f"terrain inclination about {axis}")
+            axes[3, k].set_xlabel("time [s]")
+        if j == 0 and "support_phase" in log:
+            single = log["support_phase"].reshape(-1) > 0.5
+            for ax in axes.ravel():
+                _shade(ax, t, single, "tab:gray")
+    for ax in axes.ravel():
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7, loc="best")
+    fig.suptitle(title + "  (shaded: planned single support)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def _shade(ax, t, mask, color):
+    """Shades the spans of ``t`` where ``mask`` holds."""
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], mask.astype(int), [0]])))
+    for a, b in zip(edges[::2], edges[1::2]):
+        ax.axvspan(t[a], t[min(b, len(t) - 1)], color=color, alpha=0.12, lw=0)
+
+
+__all__ = ["PlotExperiment", "PlotSysId", "PlotWalking"]

@@ -141,8 +141,8 @@ class WalkingParams:
 
     Attributes:
         enabled: add the :class:`~coman_drake.gait.WalkInPlacePattern`: its COM offset is
-            superimposed on the admittance controller's COM, its sole poses are the COM IK's
-            foot targets, and its planned support phase anchors Σ_B on the stance sole.
+            superimposed on the admittance controller's COM (as an offset of its equilibrium),
+            and its sole poses are the COM IK's foot targets.
         pattern: step timing, lift height and sway of the pattern.
     """
 

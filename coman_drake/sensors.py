@@ -118,11 +118,7 @@ def ComanSensors_(T):
 
         Inputs (from the MultibodyPlant): ``plant_state`` (full plant state vector),
         ``body_poses`` and ``body_spatial_velocities`` (abstract, per body, in W),
-        ``reaction_forces`` (abstract, per joint). With ``support_from_estimate``:
-        ``support_inclination`` (2, rad, the estimate α̂ that orients Σ_B). With
-        ``walking_feet_B`` ((2, 3) standing sole origins l, r in Σ_B, m): ``support_phase`` (1,
-        the walking pattern's planned phase: 0 double, 1 left, 2 right support), which anchors
-        Σ_B's origin on the stance sole in single support.
+        ``reaction_forces`` (abstract, per joint).
 
         Outputs (angles rad, lengths m, forces N, torques N·m; wrenches [τx, τy, τz, fx, fy, fz]):
             ``imu_rpy`` (3): waist roll, pitch, yaw in W (the IMU's axes are the waist's).
@@ -147,13 +143,11 @@ def ComanSensors_(T):
         """
 
         def _construct(self, plant, robot_instance, platform_instance, period_s=0.001,
-                       support_from_estimate=False, walking_feet_B=None, converter=None):
+                       support_from_estimate=False, converter=None):
             LeafSystem_[T].__init__(self, converter)
             self._plant_args = (plant, robot_instance, platform_instance, period_s,
-                                support_from_estimate, walking_feet_B)
+                                support_from_estimate)
             self._support_from_estimate = support_from_estimate
-            self._walking_feet_B = None if walking_feet_B is None else \
-                np.array(walking_feet_B, dtype=float).reshape(2, 3)
             self._ix = _PlantIndices(plant, robot_instance, platform_instance)
             if T is float:
                 self._fast = _RobotKinematics()
@@ -181,11 +175,6 @@ def ComanSensors_(T):
                 # Σ_B tilted as the estimated terrain (TerrainEstimator.terrain_inclination).
                 self._inclination = self.DeclareVectorInputPort("support_inclination", 2)
                 support_tickets.add(self.input_port_ticket(self._inclination.get_index()))
-            if self._walking_feet_B is not None:
-                # Walking: the planned support phase (WalkInPlacePattern.support_phase) says
-                # which sole anchors Σ_B while the other one swings.
-                self._phase = self.DeclareVectorInputPort("support_phase", 1)
-                support_tickets.add(self.input_port_ticket(self._phase.get_index()))
             self._support = self.DeclareCacheEntry(
                 "support", ValueProducer(allocate=lambda: AbstractValue.Make(dict()),
                                          calc=self._calc_support),
@@ -325,9 +314,6 @@ def ComanSensors_(T):
         def _calc_support(self, context, value):
             """Σ_B: origin at the midpoint of the sole origins; z along the mean sole normal, or
             (support_from_estimate) along the estimated terrain normal; x along the feet.
-            Walking (``walking_feet_B``): in single support the origin is placed from the stance
-            sole alone, where the pattern's standing sole positions in Σ_B put it, so Σ_B does
-            not rise with the swing foot.
             """
             kin = self._kin.Eval(context)
             R_ft, p_ft, p_sole = kin["R_ft"], kin["p_ft"], kin["p_sole"]
@@ -347,12 +333,6 @@ def ComanSensors_(T):
             y_B = _cross(z_B, x_B)
             R_WB = np.array([x_B, y_B, z_B]).T
             p_WB = 0.5 * (p_sole[0] + p_sole[1])
-            if self._walking_feet_B is not None:
-                phase = self._phase.Eval(context)[0]
-                phase = int(round(float(phase.value() if hasattr(phase, "value") else phase)))
-                if phase in (1, 2):  # LEFT_SUPPORT, RIGHT_SUPPORT (coman_drake.gait)
-                    stance = phase - 1
-                    p_WB = p_sole[stance] - R_WB @ self._walking_feet_B[stance]
             out = [R_WB.T @ (p_ft[k] - p_WB) for k in range(2)]
             R_WaistB = R_WWaist.T @ R_WB
             p_WaistB = R_WWaist.T @ (p_WB - kin["p_WWaist"])

@@ -1,0 +1,23 @@
+# Experiment V (paper §3.5, Fig. 16): walking in place on the flat platform. The pattern
+# (coman_drake.gait; the paper's own, its ref. [10], is not given) sways the COM over the stance
+# foot and lifts the other one; the admittance COM is superimposed on the pattern's COM, with the
+# paper's walking gains (K_d 800 / 110 N·m/rad, B_d 400 / 80 N·m·s/rad about x / y) and a 2 Hz
+# lateral cut-off of the inclination filter (§3.5). Baseline: --no-stabilizer.
+name: exp5
+description: walking in place on the flat platform
+duration_s: 29.0
+# Pattern: 1 s steps, 40 % double support, 2 cm lifts, 4.5 cm sway (our choice; the faster
+# 0.8 s / 3 cm / 5.8 cm pattern tipped this compliant model over within two steps).
+walking:
+  enabled: true
+  pattern: {step_time_s: 1.0, double_support_fraction: 0.4, lift_height_m: 0.02,
+            sway_amplitude_m: 0.045, start_time_s: 1.0, start_ramp_s: 1.6, stop_ramp_s: 1.6,
+            num_steps: 24}
+# Knees bent to 0.8 rad (standing: 0.4): with the straighter legs the COM IK cannot shift the COM
+# more than ~4.5 cm sideways at its height with both soles flat; at 0.8 rad 9 cm is reachable.
+# The pendulum length is that pose's COM height above Σ_B (0.3355 m, MakeComanPlant).
+robot: {standing: {knee_rad: 0.8}}
+controller:
+  terrain: {cutoff_hz: [2.0, 5.0]}
+  admittance: {desired_stiffness: [800.0, 110.0], desired_damping: [400.0, 80.0],
+               length_m: 0.3355, discretization: measured, rate_filter_hz: 5.0}

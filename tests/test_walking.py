@@ -1,0 +1,96 @@
+"""Walking in place (Exp. V): scenarios, the closed loop with the pattern, and its metrics."""
+
+import numpy as np
+import pytest
+
+from coman_drake.experiments import (
+    EXPERIMENTS,
+    LoadExperiment,
+    RunExperiment,
+    WalkingMetrics,
+)
+from coman_drake.scenario import LoadScenario, Scenario, ScenarioError
+
+
+def test_exp5_scenarios_load_with_the_papers_walking_gains():
+    for name, platform_axis, extreme_deg in (("exp5", None, 0.0), ("exp5-sagittal", "pitch", -20.0),
+                                             ("exp5-lateral", "roll", -15.0)):
+        assert EXPERIMENTS[name][1] == "no_stabilizer"
+        sc = LoadExperiment(name)
+        assert sc.walking.enabled
+        assert sc.controller.admittance.desired_stiffness == [800.0, 110.0]  # §3.5
+        assert sc.controller.admittance.desired_damping == [400.0, 80.0]
+        assert sc.controller.terrain.cutoff_hz[0] == 2.0  # lateral cut-off, §3.5
+        assert sc.duration_s >= sc.walking.pattern.total_duration_s()
+        assert sc.walking.pattern.num_steps >= 20
+        if platform_axis is not None:
+            motion = getattr(sc.platform, platform_axis)
+            assert min(motion.angles_deg) == extreme_deg
+
+
+def test_walking_configuration_errors_name_the_field():
+    with pytest.raises(ScenarioError, match="walking.pattern.step_time_s"):
+        LoadScenario("walking: {enabled: true, pattern: {step_time_s: -1.0}}")
+    with pytest.raises(ScenarioError, match="walking.pattern.double_support_fraction"):
+        LoadScenario("walking: {pattern: {double_support_fraction: 1.5}}")
+    with pytest.raises(ScenarioError):
+        LoadScenario("walking: {enabled: true, stride_m: 0.1}")  # unknown key
+
+
+def test_walking_metrics_on_a_synthetic_log():
+    """grf_z_oscillation_N is the spread about the cycle average: a periodic force plus noise of
+    known standard deviation gives that deviation; a purely periodic force gives ~0.
+    """
+    sc = Scenario()
+    sc.walking.enabled = True
+    p = sc.walking.pattern
+    t = np.arange(0.0, p.total_duration_s(), 0.005)
+    cycle = 2.0 * p.step_time_s
+    periodic = 78.0 + 60.0 * np.sin(2 * np.pi * (t - p.walk_start_s()) / cycle)
+    rng = np.random.default_rng(3)
+    noise = rng.normal(0.0, 4.0, size=(2, t.size))
+    log = {"t": t, "imu_rpy": np.column_stack([0.01 * np.sin(t), -0.02 * np.cos(t), 0 * t]),
+           "step_count": np.minimum(np.floor(np.maximum(t - p.walk_start_s(), 0) /
+                                             p.step_time_s), p.num_steps)[:, None]}
+    log["force_z_l"], log["force_z_r"] = periodic[:, None], (156.0 - periodic)[:, None]
+    m = WalkingMetrics(log, sc)
+    assert m["grf_z_oscillation_N"] < 0.5
+    assert m["steps"] == p.num_steps
+    log["force_z_l"] = (periodic + noise[0])[:, None]
+    log["force_z_r"] = (156.0 - periodic + noise[1])[:, None]
+    assert WalkingMetrics(log, sc)["grf_z_oscillation_N"] == pytest.approx(4.0, rel=0.1)
+    np.testing.assert_allclose(m["torso_roll_range_deg"], np.degrees([np.min(0.01 * np.sin(t)),
+                                                                       np.max(0.01 * np.sin(t))]))
+
+
+@pytest.fixture(scope="module")
+def short_walk():
+    sc = LoadExperiment("exp5")
+    p = sc.walking.pattern
+    sc.duration_s = p.touch_down_s(2) + 0.3  # three steps
+    return sc, RunExperiment(sc)
+
+
+def test_exp5_short_run_takes_steps_without_falling(short_walk):
+    sc, (metrics, log) = short_walk
+    assert not metrics["fell"], metrics["fall_reason"]
+    assert metrics["steps"] == 3
+    for key in ("grf_z_oscillation_N", "torso_roll_range_deg", "torso_pitch_range_deg"):
+        assert metrics[key] is not None
+    # The weight shifts onto the stance sole and the swing sole rises. (It rises only a few mm
+    # of the planned 2 cm and still carries ~20 N at mid-swing: the stance leg's compliant
+    # joints sag under the full weight. Reported in the README.)
+    p = sc.walking.pattern
+    t = log["t"]
+    for k in range(3):
+        mid = 0.5 * (p.lift_off_s(k) + p.touch_down_s(k))
+        i = int(np.searchsorted(t, mid))
+        swing = "r" if p.swing_side(k) == "right" else "l"
+        stance = "l" if swing == "r" else "r"
+        assert log[f"force_z_{swing}"][i, 0] < 30.0
+        assert log[f"force_z_{stance}"][i, 0] > 120.0
+        assert log[f"true_sole_pose_{swing}_W"][i, 6] > 0.002
+    # The measured COM sways with the plan (toward the stance foot, most of the amplitude).
+    lateral = log["com_B"][:, 1]
+    assert np.max(lateral) > 0.6 * p.sway_amplitude_m
+    assert np.min(lateral) < -0.6 * p.sway_amplitude_m
