@@ -1,41 +1,37 @@
 #!/usr/bin/env python3
 """Wall time of linearising the whole closed loop about quiet standing (issue 5: under 5 s).
 
-Measures, in one run: building and settling the diagram (1 s simulated), the AutoDiff Jacobian of
-the unique periodic discrete update (``analysis.LinearizeDiscrete``) and the central
-finite-difference Jacobian (``analysis.LinearizeDiscreteFD``), and prints their ratio.
+One ``analysis.LinearizeFullLoop()`` with the package defaults: build the diagram and simulate 1 s
+of standing, refine to the fixed point of one tick (Newton, AutoDiff Jacobians), the AutoDiff
+Jacobian of the tick (the reported linearisation), and the finite-difference cross-check
+(``LinearizeFullLoopFD``: two steps per column, dead-zone columns retried). Prints each part, the
+"linearisation" (everything after the simulation) against the 5 s target, and the agreement.
 """
 
 import time
 
-from pydrake.systems.analysis import Simulator
-
 from coman_drake import analysis
-from coman_drake.diagram import MakeStabilizationDiagram, SetInitialState
-from coman_drake.scenario import Scenario
 
 
 def main():
-    """Prints the timings."""
+    """Prints the timings and the agreement; returns 0 when the linearisation is under 5 s."""
     t0 = time.perf_counter()
-    sc = Scenario(duration_s=1.0)
-    d = MakeStabilizationDiagram(sc)
-    ctx = d.CreateDefaultContext()
-    SetInitialState(d, ctx, sc)
-    sim = Simulator(d, ctx)
-    sim.Initialize()
-    sim.AdvanceTo(1.0)
-    t1 = time.perf_counter()
-    A, _ = analysis.LinearizeDiscrete(d, ctx)
-    t2 = time.perf_counter()
-    analysis.LinearizeDiscreteFD(d, ctx)
-    t3 = time.perf_counter()
-    print(f"closed loop, {A.shape[0]} discrete states")
-    print(f"  build + settle 1 s:           {t1 - t0:6.2f} s")
-    print(f"  AutoDiff Jacobian:            {t2 - t1:6.3f} s")
-    print(f"  finite-difference Jacobian:   {t3 - t2:6.3f} s   ({(t3 - t2) / (t2 - t1):.1f}x AutoDiff)")
-    print(f"  linearisation total:          {t3 - t1:6.3f} s   (target < 5 s)")
-    return 0
+    r = analysis.LinearizeFullLoop()
+    wall = time.perf_counter() - t0
+    t = r["timing_s"]
+    print(f"closed loop, {r['state_dim']} discrete states")
+    print(f"  build + simulate 1 s:          {t['build_and_simulate']:6.2f} s")
+    print(f"  fixed point ({r['operating_point']['steps']} Newton steps):    {t['fixed_point']:6.3f} s")
+    print(f"  AutoDiff Jacobian:             {t['autodiff']:6.3f} s")
+    print(f"  finite-difference Jacobian:    {t['finite_differences']:6.3f} s   "
+          f"({t['finite_differences'] / t['autodiff']:.0f}x AutoDiff)")
+    print(f"  linearisation (all but sim):   {t['linearisation']:6.3f} s   (target < 5 s)")
+    print(f"  LinearizeFullLoop total:       {wall:6.2f} s")
+    print(f"  AutoDiff vs FD: {r['autodiff_vs_fd_rel_err']:.2e} (whole); by system: "
+          + ", ".join(f"{k} {v:.1e}" for k, v in r["autodiff_vs_fd_rel_err_by_system"].items()))
+    print(f"  spectral radius {r['spectral_radius']:.10f} (4 neutral modes), "
+          f"{r['spectral_radius_excluding_neutral']:.8f} without them")
+    return 0 if t["linearisation"] < 5.0 else 1
 
 
 if __name__ == "__main__":

@@ -182,9 +182,16 @@ def cmd_linearize(args):
     if progress:
         progress("reduced model done; linearising the full closed loop")
     full = analysis.LinearizeFullLoop()
-    result["full"] = {k: full[k] for k in ("state_dim", "spectral_radius", "spectral_radius_autodiff",
-                                           "autodiff_vs_fd_rel_err",
-                                           "autodiff_vs_fd_rel_err_by_system", "dominant_modes")}
+    result["full"] = {k: full[k] for k in (
+        "state_dim", "spectral_radius", "spectral_radius_autodiff", "spectral_radius_fd",
+        "spectral_radius_excluding_neutral", "neutral_modes", "autodiff_vs_fd_rel_err",
+        "autodiff_vs_fd_rel_err_by_system", "jacobian_source", "autodiff_workarounds",
+        "dominant_modes", "sagittal_modes", "lateral_modes")}
+    if progress:
+        progress("full loop done; fitting a simulated release against the linearisation")
+    fit = analysis.FitReleaseDamping()
+    result["full"]["release_fit"] = {k: fit[k] for k in (
+        "damping_ratio", "damping_ratio_rel_err", "slow_pole_per_s")}
     np.savez_compressed(out / "full_loop_jacobians.npz", A_autodiff=full["A_autodiff"],
                         A_fd=full["A_fd"], labels=np.array(full["labels"]))
     n = args.map_grid
@@ -201,9 +208,10 @@ def cmd_linearize(args):
           f"{result['reduced']['y']['spectral_radius']:.5f}; wrong action "
           f"{result['wrong_action_spectral_radius']:.5f} vs held estimate "
           f"{result['held_estimate_spectral_radius']:.5f}")
-    print(f"full loop ({full['state_dim']} states): spectral radius {full['spectral_radius']:.7f} "
-          f"(finite differences), {full['spectral_radius_autodiff']:.5f} (AutoDiff); "
-          f"AutoDiff vs FD relative error {full['autodiff_vs_fd_rel_err']:.3g}")
+    print(f"full loop ({full['state_dim']} states): spectral radius "
+          f"{full['spectral_radius']:.10f} ({len(full['neutral_modes'])} neutral modes at 1), "
+          f"{full['spectral_radius_excluding_neutral']:.8f} without them; AutoDiff vs FD "
+          f"relative error {full['autodiff_vs_fd_rel_err']:.3g}")
     print(f"wrote {out}/linearization.json, stability_maps_x.png, stability_maps_y.png, "
           "full_loop_jacobians.npz")
     return 0

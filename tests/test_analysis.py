@@ -1,4 +1,11 @@
-"""Tests of coman_drake.analysis (the reduced loop of Fig. 2 linearised; Fig. 5; DESIGN.md §6)."""
+"""Tests of coman_drake.analysis.
+
+The reduced loop of Fig. 2 linearised; Fig. 5; DESIGN.md §6; the whole closed loop linearised at
+quiet standing and a release fitted beside it (issue 5).
+"""
+
+import json
+import math
 
 import numpy as np
 import pytest
@@ -11,12 +18,16 @@ from coman_drake.analysis import (
     WALKING_GAINS,
     AxisBlocks,
     ContinuousEquivalent,
+    CopyPdControllerGains,
     DelayLine,
     DesiredPoles,
     Equilibrium,
+    FitPolePair,
+    FitReleaseDamping,
     GetDiscreteState,
     LinearizeDiscrete,
     LinearizeDiscreteFD,
+    LinearizeFullLoop,
     MakeReducedLoop,
     PlotStabilityMaps,
     ReducedEigenvalues,
@@ -278,3 +289,111 @@ def test_unfiltered_wrong_action_grows_at_the_predicted_rate(pendulum, rel):
                                        pendulum_params=pendulum)
     assert result["wrong_action_growth_rate_1_per_s"] == pytest.approx(
         result["predicted_growth_rate_1_per_s"], rel=rel)
+
+
+# --- the whole closed loop (issue 5) ---------------------------------------------------------------
+
+def _one_joint_pd_plant(kp=2e5, kd=2e3):
+    """A discrete SAP plant: one 20 kg box on a revolute joint held by a PD-controlled actuator."""
+    from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+    from pydrake.multibody.tree import PdControllerGains, RevoluteJoint, SpatialInertia
+    from pydrake.systems.framework import DiagramBuilder
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.001,
+                                                      discrete_contact_approximation="sap",
+                                                      use_sampled_output_ports=False), builder)
+    body = plant.AddRigidBody("box", SpatialInertia.SolidBoxWithMass(20.0, 1.0, 1.0, 0.1))
+    joint = plant.AddJoint(RevoluteJoint("hinge", plant.world_frame(), body.body_frame(), [1, 0, 0]))
+    plant.AddJointActuator("motor", joint, 2000.0).set_controller_gains(PdControllerGains(p=kp, d=kd))
+    plant.Finalize()
+    builder.ExportInput(plant.get_desired_state_input_port(
+        plant.GetModelInstanceByName("DefaultModelInstance")), "desired_state")
+    builder.ExportInput(plant.get_actuation_input_port(), "actuation")
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    diagram.GetInputPort("desired_state").FixValue(context, [0.01, 0.0])
+    diagram.GetInputPort("actuation").FixValue(context, [0.0])
+    context.SetDiscreteState([0.02, 0.1])
+    return diagram, context
+
+
+def test_pd_gains_restored_on_the_autodiff_copy():
+    """Drake 1.51 drops PD gains in ToAutoDiffXd; restored, AutoDiff matches central differences."""
+    diagram, context = _one_joint_pd_plant()
+    converted = diagram.ToAutoDiffXd()
+    plant_ad = converted.GetSubsystemByName("plant")
+    lost = not plant_ad.get_joint_actuator(plant_ad.GetJointActuatorIndices()[0]).has_controller()
+    restored = CopyPdControllerGains(diagram, converted)
+    assert restored == (["plant/motor"] if lost else [])
+    assert plant_ad.get_joint_actuator(plant_ad.GetJointActuatorIndices()[0]).has_controller()
+    A, x0 = LinearizeDiscrete(diagram, context)  # goes through the workaround
+    A_fd, _ = LinearizeDiscreteFD(diagram, context, h=1e-6)
+    np.testing.assert_allclose(A, A_fd, rtol=1e-6, atol=1e-6)
+    # Implicit PD: ∂v'/∂q = −T kp / (I + T (T kp + kd)) ≈ −51.5 1/s (0 without the gains).
+    assert A[1, 0] == pytest.approx(-51.502, abs=0.01)
+
+
+@pytest.fixture(scope="module")
+def full_loop():
+    """LinearizeFullLoop with the package defaults (~2 s)."""
+    return LinearizeFullLoop()
+
+
+def test_full_loop_autodiff_matches_finite_differences_on_every_system(full_loop):
+    """Every system's rows (plant and F/T included) agree to 1e-4; the AutoDiff tick is the float one."""
+    r = full_loop
+    assert r["state_dim"] == 103
+    assert set(r["jacobian_source"].values()) == {"autodiff"}
+    assert r["autodiff_workarounds"]  # the platform's PD gains were restored
+    assert r["autodiff_value_err"] < 1e-8
+    assert r["autodiff_vs_fd_rel_err"] < 1e-4  # measured 5e-7
+    for system, err in r["autodiff_vs_fd_rel_err_by_system"].items():
+        assert err < 1e-4, system  # measured: plant 6e-7, sensors 5e-7, blocks <= 7e-8
+    # SAP's dead zone: the SEA motor velocities need a larger step than 1e-5 to move the solve.
+    assert "actuators/motor_w_LKneeSag" in r["fd_steps"]["escalated_columns"]
+    assert r["autodiff_in_unresolved_fd_columns_max"] < 2e-3
+
+
+def test_full_loop_fixed_point_and_spectrum(full_loop):
+    """Quiet standing is a fixed point; four neutral modes at 1; all other modes inside the circle."""
+    r = full_loop
+    assert r["operating_point"]["residual"] < 1e-7 and r["operating_point"]["steps"] <= 8
+    assert len(r["neutral_modes"]) == 4
+    assert all(abs(m["modulus"] - 1.0) < 1e-8 for m in r["neutral_modes"])
+    assert {d for m in r["neutral_modes"] for d in m["directions"]} == {
+        "waist:x", "waist:y", "waist:yaw", "waist:quaternion_norm"}
+    assert abs(r["spectral_radius"] - 1.0) < 1e-8 and abs(r["spectral_radius_autodiff"] - 1.0) < 1e-8
+    assert r["spectral_radius_excluding_neutral"] < 1.0  # measured 0.99999929 (friction creep)
+    assert r["spectral_radius_excluding_neutral"] == r["dominant_modes"][0]["modulus"]
+    # The slow COM modes: sagittal s = −2.03 1/s, lateral −1.67 1/s (real poles).
+    sagittal, lateral = r["sagittal_modes"][0], r["lateral_modes"][0]
+    assert sagittal["s"][0] == pytest.approx(-2.03, abs=0.1) and sagittal["frequency_hz"] == 0.0
+    assert lateral["s"][0] == pytest.approx(-1.67, abs=0.1) and lateral["frequency_hz"] == 0.0
+    assert r["timing_s"]["linearisation"] < 5.0  # fixed point + AutoDiff + FD; measured ~0.8 s
+    json.dumps({k: r[k] for k in ("state_dim", "spectral_radius", "dominant_modes",
+                                  "autodiff_vs_fd_rel_err", "autodiff_vs_fd_rel_err_by_system",
+                                  "spectral_radius_excluding_neutral", "neutral_modes")})
+
+
+@pytest.mark.parametrize("wn, zeta", [(5.0, 1.4), (6.0, 0.3)])
+def test_fit_pole_pair_recovers_over_and_under_damped_pairs(wn, zeta):
+    """FitPolePair finds ω_n and ζ of a noisy free response, over-damped or oscillating."""
+    t = np.arange(0.0, 2.0, 0.002)
+    s = np.roots([1.0, 2 * zeta * wn, wn * wn])
+    y = 0.01 + np.real(0.02 * np.exp(s[0] * t) - 0.005 * np.exp(s[1] * t))
+    y = y + 1e-5 * np.random.default_rng(0).standard_normal(t.size)
+    fit = FitPolePair(t, y)
+    assert fit["natural_frequency_radps"] == pytest.approx(wn, rel=0.01)
+    assert fit["damping_ratio"] == pytest.approx(zeta, rel=0.01)
+
+
+def test_release_damping_matches_the_linearisation():
+    """Sagittal release (short run): the linearisation predicts the response and its damping ratio."""
+    r = FitReleaseDamping(axis="y", settle_s=0.5, ramp_s=0.5, hold_s=0.2, free_s=1.5)
+    assert r["linear_prediction_error"] < 0.02  # measured 0.26 % of the deflection
+    assert abs(r["damping_ratio_rel_err"]["linearisation"]) < 0.2  # measured 0.4 %
+    assert r["damping_ratio"]["release"] > 1.0  # the standing gains over-damp the return
+    lead = r["dominant_modes"][0]
+    assert lead["axis"] == "sagittal" and lead["share"] > 0.5 and lead["frequency_hz"] == 0.0
+    assert lead["s"][0] == pytest.approx(r["slow_pole_per_s"]["release"], rel=0.2)
+    assert math.isfinite(r["damping_ratio"]["reduced"])

@@ -94,3 +94,11 @@ def test_exp5_short_run_takes_steps_without_falling(short_walk):
     lateral = log["com_B"][:, 1]
     assert np.max(lateral) > 0.6 * p.sway_amplitude_m
     assert np.min(lateral) < -0.6 * p.sway_amplitude_m
+
+
+def test_walking_figure_is_written(short_walk, tmp_path):
+    from coman_drake.plotting import PlotWalking
+
+    sc, (metrics, log) = short_walk
+    path = PlotWalking([(sc.name, log, metrics)], tmp_path / "exp5.png", title="exp5")
+    assert path.stat().st_size > 20000
