@@ -7,12 +7,15 @@
 name: exp5-sagittal
 description: walking in place while the platform pitches to -20 deg
 duration_s: 29.0
-# Pattern: 1 s steps, 40 % double support, 2 cm lifts, 4.5 cm sway (our choice; the faster
-# 0.8 s / 3 cm / 5.8 cm pattern tipped this compliant model over within two steps).
+# Pattern (ours; the paper does not give its own): 1 s steps, 30 % double support, 2 cm lifts,
+# 4 cm sway. Picked from a small sweep (knee bend 0.6/0.8 rad, lift 2/3 cm, step 1.0/1.2 s, double
+# support 30/40 %, sway 4/4.5 cm) as one on which the stabilised and the unstabilised robot both
+# walk on flat ground; the first guess (0.8 s, 3 cm, 5.8 cm) tipped the model over within two
+# steps, and 3 cm lifts fell with 1 s steps.
 walking:
   enabled: true
-  pattern: {step_time_s: 1.0, double_support_fraction: 0.4, lift_height_m: 0.02,
-            sway_amplitude_m: 0.045, start_time_s: 1.0, start_ramp_s: 1.6, stop_ramp_s: 1.6,
+  pattern: {step_time_s: 1.0, double_support_fraction: 0.3, lift_height_m: 0.02,
+            sway_amplitude_m: 0.04, start_time_s: 1.0, start_ramp_s: 1.6, stop_ramp_s: 1.6,
             num_steps: 24}
 # Knees bent to 0.8 rad (standing: 0.4): with the straighter legs the COM IK cannot shift the COM
 # more than ~4.5 cm sideways at its height with both soles flat; at 0.8 rad 9 cm is reachable.
