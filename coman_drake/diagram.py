@@ -36,6 +36,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import MatrixGain
 
 from coman_drake.disturbances import PushDisturbance
+from coman_drake.filters import LowPassFilter
 from coman_drake.gait import WalkInPlacePattern
 from coman_drake.model import (
     AddComan,
@@ -358,7 +359,13 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
     for name in ("wrench_l", "wrench_r", "sensor_position_l", "sensor_position_r"):
         builder.Connect(sensors.GetOutputPort(name), ad.GetInputPort(name))
     if ad.HasInputPort("com_measured"):
-        builder.Connect(sensors.GetOutputPort("com_B"), ad.GetInputPort("com_measured"))
+        com = sensors.GetOutputPort("com_B")
+        if ctrl.com_filter_hz > 0:
+            lp = builder.AddNamedSystem("com_filter", LowPassFilter(3, ctrl.com_filter_hz,
+                                                                    period))
+            builder.Connect(com, lp.get_input_port())
+            com = lp.get_output_port()
+        builder.Connect(com, ad.GetInputPort("com_measured"))
     at = builder.AddNamedSystem("attitude", AttitudeCompensation(period))
     builder.Connect(te.GetOutputPort("equilibrium"), at.GetInputPort("equilibrium"))
     ik = builder.AddNamedSystem("com_ik", ComInverseKinematics(MakeComanPlant(), period,

@@ -105,6 +105,11 @@ class ControllerParams:
             is tabulated over equilibria |q0| ≤ this range per axis (deg, 0..30; 0 keeps the
             fixed flat-ground offset) and read at the estimator's q0
             (``coman_drake.sag_compensation``).
+        com_filter_hz: cut-off (Hz) of a first-order low-pass on the measured COM that the
+            admittance law reads (its ``com_measured`` input, ``measured`` discretisations);
+            0: unfiltered (the default). The walking scenarios use 3 Hz: in single support the
+            stance foot rocks heel to toe, the measured q (COM in Σ_B, whose origin is on the
+            soles) moves with it and, unfiltered, θ_d pushes the rocking on (README).
         support_frame: how the sensors orient Σ_B: ``estimate`` (z along the normal of the
             estimated terrain α̂, so Σ_B stays on the terrain while the feet tilt about an edge
             during under-actuation) or ``feet`` (z along the mean sole normal).
@@ -117,6 +122,7 @@ class ControllerParams:
     ik: ComInverseKinematicsParams = dataclasses.field(default_factory=ComInverseKinematicsParams)
     sag_compensation: bool = True
     sag_slope_range_deg: float = 20.0
+    com_filter_hz: float = 0.0
     support_frame: str = "estimate"
 
     def validate(self, prefix: str = "controller"):
@@ -124,6 +130,9 @@ class ControllerParams:
         if not 0.0 <= self.sag_slope_range_deg <= 30.0:
             raise ValueError(f"{prefix}.sag_slope_range_deg = {self.sag_slope_range_deg}: "
                              "accepted range [0, 30] deg")
+        if not 0.0 <= self.com_filter_hz <= 100.0:
+            raise ValueError(f"{prefix}.com_filter_hz = {self.com_filter_hz}: accepted range "
+                             "[0, 100] Hz (0: off)")
         if self.support_frame not in ("estimate", "feet"):
             raise ValueError(f"{prefix}.support_frame = {self.support_frame!r}: accepted values "
                              "['estimate', 'feet']")

@@ -21,7 +21,11 @@ walking:
 # more than ~4.5 cm sideways at its height with both soles flat; at 0.8 rad 9 cm is reachable.
 # The pendulum length is that pose's COM height above Σ_B (0.3355 m, MakeComanPlant).
 robot: {standing: {knee_rad: 0.8}}
+# The COM measurement the admittance law reads is low-passed at 3 Hz (controller.com_filter_hz;
+# unfiltered, the stance foot's heel-to-toe rocking fed back through it: on a constant −12° slope
+# the robot fell within its first step, with 10 Hz within three; with 3 Hz it walks on −20°).
 controller:
+  com_filter_hz: 3.0
   terrain: {cutoff_hz: [2.0, 5.0]}
   admittance: {desired_stiffness: [800.0, 110.0], desired_damping: [400.0, 80.0],
                length_m: 0.3355, discretization: measured, rate_filter_hz: 5.0}
