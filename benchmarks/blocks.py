@@ -1,11 +1,18 @@
 #!/usr/bin/env python3
-"""Wall time per tick of each Fig. 7 block, and of the four chained in one diagram.
+"""Wall time per tick of each Python block of the loop, and of the four Fig. 7 blocks chained.
 
 Each block gets a context with fixed, realistic inputs (quiet standing); each tick changes an input
 slightly (so the caches recompute, as in a simulation), evaluates the periodic discrete update and
-reads every output port. The chain is the four blocks connected as in Fig. 7 (estimator →
-admittance + attitude → COM IK), ticked the same way. Prints median and maximum µs per tick.
-Target (issue 3): the four together under 150 µs per tick on this machine.
+reads every output port. The chain is the four Fig. 7 blocks connected as in Fig. 7 (estimator →
+admittance + attitude → COM IK), ticked the same way. The sensors (ComanSensors) and the actuators
+(SeriesElasticActuators) get their inputs from a standing robot on the platform (the plant's
+outputs, fixed); per tick the sensors read every output a controller block or a logger reads
+(not the two no controller block reads). Prints median and maximum µs per tick.
+
+``--cold`` evicts the CPU caches before every tick (outside the timed region), as the contact
+solver and the other blocks do in the closed loop: those timings are 2–3× the warm ones and are
+the ones that add up to the closed loop's tick. Target (issue 3): the four Fig. 7 blocks together
+under 150 µs per tick (warm) on this machine.
 """
 
 import argparse
@@ -41,16 +48,24 @@ INPUTS = {
     "foot_pose_l": np.array([1.0, 0, 0, 0, 0.0, 0.0726, 0.0]),
     "foot_pose_r": np.array([1.0, 0, 0, 0, 0.0, -0.0726, 0.0]),
 }
+#: Sensor outputs nothing in the closed loop reads (computed on demand).
+_UNREAD_SENSOR_OUTPUTS = ("imu_angular_velocity", "support_pose_in_waist")
+
+_EVICT = np.zeros(4 << 20)  # 32 MB
 
 
-def _time_ticks(system, context, ports, jitter_port, n):
+def _evict_caches():
+    _EVICT[::8] += 1.0  # touches every 64-byte line
+
+
+def _time_ticks(system, context, outputs, jitter_port, base, n, cold=False, jitter_index=0):
     """Ticks n times; returns per-tick wall times in µs."""
-    base = INPUTS[jitter_port.get_name()].copy()
     times = np.empty(n)
-    outputs = [system.get_output_port(i) for i in range(system.num_output_ports())]
     for k in range(n):
         v = base.copy()
-        v[0] += 1e-4 * np.sin(0.01 * k)
+        v[jitter_index] += 1e-4 * np.sin(0.01 * k)
+        if cold:
+            _evict_caches()
         t0 = time.perf_counter()
         jitter_port.FixValue(context, v)
         xd = system.EvalUniquePeriodicDiscreteUpdate(context)
@@ -61,17 +76,55 @@ def _time_ticks(system, context, ports, jitter_port, n):
     return times
 
 
-def _bench_block(system, n):
+def _all_outputs(system):
+    return [system.get_output_port(i) for i in range(system.num_output_ports())]
+
+
+def _bench_block(system, n, cold):
     context = system.CreateDefaultContext()
     ports = [system.get_input_port(i) for i in range(system.num_input_ports())]
     for p in ports:
         p.FixValue(context, INPUTS[p.get_name()])
     jitter = next(p for p in ports if p.get_name() in ("wrench_l", "com_position", "equilibrium",
                                                        "imu_rpy"))
-    return _time_ticks(system, context, ports, jitter, n)
+    return _time_ticks(system, context, _all_outputs(system), jitter,
+                       INPUTS[jitter.get_name()], n, cold)
 
 
-def _bench_chain(n):
+def _standing_robot():
+    """(sensors, actuators, their input values) of the robot standing on the still platform."""
+    from pydrake.systems.analysis import Simulator
+
+    from coman_drake.diagram import MakeComanOnPlatform, SetInitialState
+    from coman_drake.scenario import Scenario
+    scenario = Scenario()
+    diagram = MakeComanOnPlatform(scenario)
+    context = diagram.CreateDefaultContext()
+    q = SetInitialState(diagram, context, scenario)
+    diagram.GetInputPort("coman.position_reference").FixValue(context, q)
+    simulator = Simulator(diagram, context)
+    simulator.Initialize()
+    simulator.AdvanceTo(0.05)
+    blocks = {}
+    for name in ("sensors", "actuators"):
+        system = diagram.GetSubsystemByName(name)
+        sub = system.GetMyContextFromRoot(context)
+        values = [system.get_input_port(i).EvalAbstract(sub).Clone()
+                  for i in range(system.num_input_ports())]
+        blocks[name] = (system, values)
+    return blocks
+
+
+def _bench_fixed(system, values, jitter_name, outputs, n, cold, jitter_index):
+    context = system.CreateDefaultContext()
+    for i, value in enumerate(values):
+        system.get_input_port(i).FixValue(context, value)
+    jitter = system.GetInputPort(jitter_name)
+    base = np.array(jitter.Eval(context), copy=True)
+    return _time_ticks(system, context, outputs, jitter, base, n, cold, jitter_index)
+
+
+def _bench_chain(n, cold):
     b = DiagramBuilder()
     te = b.AddNamedSystem("terrain_estimator", TerrainEstimator(TerrainEstimatorParams(), PERIOD_S))
     ad = b.AddNamedSystem("admittance", AdmittanceController(AdmittanceParams(), PERIOD_S))
@@ -96,7 +149,8 @@ def _bench_chain(n):
     context = d.CreateDefaultContext()
     for name in exported:
         d.GetInputPort(name).FixValue(context, INPUTS[name])
-    return _time_ticks(d, context, None, d.GetInputPort("wrench_l"), n)
+    return _time_ticks(d, context, _all_outputs(d), d.GetInputPort("wrench_l"),
+                       INPUTS["wrench_l"], n, cold)
 
 
 def main():
@@ -104,24 +158,38 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--ticks", type=int, default=3000, help="ticks per block (default 3000)")
-    n = ap.parse_args().ticks
+    ap.add_argument("--cold", action="store_true",
+                    help="evict the CPU caches before every tick (as in the closed loop)")
+    args = ap.parse_args()
+    n, cold = args.ticks, args.cold
     blocks = {
         "TerrainEstimator": TerrainEstimator(TerrainEstimatorParams(), PERIOD_S),
         "AdmittanceController": AdmittanceController(AdmittanceParams(), PERIOD_S),
         "AttitudeCompensation": AttitudeCompensation(PERIOD_S),
         "ComInverseKinematics": ComInverseKinematics(MakeComanPlant(), PERIOD_S),
     }
-    print(f"wall time per tick (update + all outputs), {n} ticks, µs")
+    print(f"wall time per tick (update + all outputs), {n} ticks, µs"
+          + (", caches evicted before each tick" if cold else ""))
     print(f"{'block':28s} {'median':>8s} {'max':>9s}")
     total = 0.0
     for name, s in blocks.items():
-        t = _bench_block(s, n)[50:]
+        t = _bench_block(s, n, cold)[50:]
         total += np.median(t)
         print(f"{name:28s} {np.median(t):8.1f} {t.max():9.1f}")
     print(f"{'sum of the four medians':28s} {total:8.1f}")
-    t = _bench_chain(n)[50:]
+    t = _bench_chain(n, cold)[50:]
     print(f"{'four chained (one diagram)':28s} {np.median(t):8.1f} {t.max():9.1f}   "
           f"(target < 150)")
+    robot = _standing_robot()
+    sensors, values = robot["sensors"]
+    read = [p for p in _all_outputs(sensors) if p.get_name() not in _UNREAD_SENSOR_OUTPUTS]
+    # Jitter the waist height (plant state index 6: positions [robot quaternion, xyz, ...]).
+    t = _bench_fixed(sensors, values, "plant_state", read, n, cold, 6)[50:]
+    print(f"{'ComanSensors':28s} {np.median(t):8.1f} {t.max():9.1f}   "
+          "(outputs read in the loop; the F/T update's plant solve excluded)")
+    actuators, values = robot["actuators"]
+    t = _bench_fixed(actuators, values, "joint_state", _all_outputs(actuators), n, cold, 0)[50:]
+    print(f"{'SeriesElasticActuators':28s} {np.median(t):8.1f} {t.max():9.1f}")
     return 0
 
 

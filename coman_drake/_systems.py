@@ -18,8 +18,14 @@ def ReadState(context, index) -> np.ndarray:
 
 
 def ReadInput(port, context) -> np.ndarray:
-    """Copy of a vector input's value as a 1-D array (float or object dtype)."""
-    return np.array(port.Eval(context), copy=True).reshape(-1)
+    """Copy of a vector input's value as a 1-D array (float or object dtype).
+
+    pydrake's ``InputPort.Eval`` of a vector port already returns a fresh, writable 1-D array
+    (a copy, for float and AutoDiffXd alike), so no second copy is made (this runs ~20 times per
+    control tick).
+    """
+    value = port.Eval(context)
+    return value if value.ndim == 1 else np.array(value, copy=True).reshape(-1)
 
 
 def DeclareTickCache(system, name: str, size: int, calc, T=float):
@@ -41,7 +47,9 @@ def DeclareTickCache(system, name: str, size: int, calc, T=float):
         return AbstractValue.Make(np.zeros(size, dtype=dtype))
 
     def calc_value(context, value):
-        result = np.asarray(calc(context)).reshape(-1)
+        result = calc(context)
+        if type(result) is not np.ndarray or result.ndim != 1:  # (skipped for a 1-D array)
+            result = np.asarray(result).reshape(-1)
         if result.shape != (size,):
             raise RuntimeError(f"{system.get_name()}: tick vector of size {result.shape}, "
                                f"expected {size}")
@@ -69,8 +77,8 @@ def DeclareTickUpdate(system, period_s: float, tick, state_index, start: int, si
     stop = start + size
 
     def update(context, discrete_state):
-        discrete_state.get_mutable_vector(state_index).SetFromVector(
-            tick.Eval(context)[start:stop])
+        # DiscreteValues.set_value(index, vector): one binding call instead of two.
+        discrete_state.set_value(state_index, tick.Eval(context)[start:stop])
 
     system.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, update)
 

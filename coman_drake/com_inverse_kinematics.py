@@ -177,9 +177,11 @@ def _RotationLog(R, sqrt, atan2, value):
 
     Scalar-generic: ``sqrt``/``atan2`` are ``math``'s for floats and ``pydrake.math``'s for
     AutoDiffXd; ``value`` maps a scalar to its float value and is used for branch decisions only
-    (the AutoDiffXd derivative is that of the branch taken). Returns a tuple of 3 scalars.
+    (the AutoDiffXd derivative is that of the branch taken). ``R`` is a 3×3 array or its 3 rows
+    as lists. Returns a tuple of 3 scalars.
     """
-    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R.tolist()
+    rows = R.tolist() if isinstance(R, np.ndarray) else R
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rows
     wx, wy, wz = 0.5 * (r21 - r12), 0.5 * (r02 - r20), 0.5 * (r10 - r01)  # sinθ·axis
     c = 0.5 * (r00 + r11 + r22 - 1.0)  # cosθ
     s2 = wx * wx + wy * wy + wz * wz
@@ -189,7 +191,7 @@ def _RotationLog(R, sqrt, atan2, value):
     elif value(c) > 0.0:
         f = 1.0 + s2 / 6.0  # θ/sinθ = 1 + θ²/6 + O(θ⁴)
     else:  # θ ≈ π: the axis from the symmetric part, (R + I)/2 = a·aᵀ (values only)
-        B = np.array([[value(r) for r in row] for row in R.tolist()])
+        B = np.array([[value(r) for r in row] for row in rows])
         B = 0.25 * (B + B.T) + 0.5 * np.eye(3)
         i = int(np.argmax(np.diag(B)))
         axis = B[:, i] / np.sqrt(max(B[i, i], 1e-300))
@@ -202,6 +204,61 @@ def _RotationLog(R, sqrt, atan2, value):
 
 def _Norm2(v):
     return float(v @ v)
+
+
+def _QuaternionToRows(q):
+    """``_QuaternionToRotation`` as 3 rows of plain floats (the same expressions)."""
+    w, x, y, z = q
+    return ((1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)),
+            (2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)),
+            (2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)))
+
+
+def _RowsTimesRowsT(a, b):
+    """The product a bᵀ of 3×3 matrices given as rows of plain floats (b may carry a fourth
+    column, as ``GetAsMatrix34().tolist()``, which is ignored): unrolled, cheaper than numpy
+    on 3×3 (on cold caches, as in the closed loop, about half a numpy matmul).
+    """
+    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = a
+    (b00, b01, b02), (b10, b11, b12), (b20, b21, b22) = b[0][:3], b[1][:3], b[2][:3]
+    return ((a00 * b00 + a01 * b01 + a02 * b02, a00 * b10 + a01 * b11 + a02 * b12,
+             a00 * b20 + a01 * b21 + a02 * b22),
+            (a10 * b00 + a11 * b01 + a12 * b02, a10 * b10 + a11 * b11 + a12 * b12,
+             a10 * b20 + a11 * b21 + a12 * b22),
+            (a20 * b00 + a21 * b01 + a22 * b02, a20 * b10 + a21 * b11 + a22 * b12,
+             a20 * b20 + a21 * b21 + a22 * b22))
+
+
+try:  # the LAPACK gufunc behind np.linalg.solve (numpy 1.x and 2.x)
+    from numpy.linalg import _umath_linalg as _UMATH_LINALG
+    _SOLVE1 = _UMATH_LINALG.solve1
+except (ImportError, AttributeError):  # pragma: no cover - another numpy layout
+    _SOLVE1 = None
+
+
+def _SolveLinear(A, b):
+    """``np.linalg.solve(A, b)`` for a float square A and vector b, bit for bit, ~3× faster.
+
+    np.linalg.solve spends most of its ~6 µs on a 15×15 system in Python-level checks and an
+    ``errstate`` context; this calls the same LAPACK gufunc directly. A non-finite result (a
+    singular or non-finite A; never the case for the damped, positive definite A here) is
+    recomputed by np.linalg.solve itself, so errors and NaNs are exactly those of numpy.
+    """
+    if _SOLVE1 is not None:
+        x = _SOLVE1(A, b)
+        if math.isfinite(x @ x):  # every entry finite (an overflow only costs the fallback)
+            return x
+    return np.linalg.solve(A, b)
+
+
+def _AsSlice(indices):
+    """A slice equal to an increasing run of consecutive indices (faster to index with), else
+    the index array itself.
+    """
+    indices = np.asarray(indices, dtype=int)
+    if indices.size and np.array_equal(indices, np.arange(indices[0], indices[-1] + 1)):
+        return slice(int(indices[0]), int(indices[-1]) + 1)
+    return indices
 
 
 def _AutoDiffValue(x):
@@ -363,9 +420,21 @@ def ComInverseKinematics_(T):
             self._q_legs = np.array([j.position_start() for j in joints])
             v_columns = np.concatenate([np.arange(v0 + 3, v0 + 6),
                                         [j.velocity_start() for j in joints]]).astype(int)
-            contiguous = np.array_equal(v_columns, np.arange(v_columns[0], v_columns[-1] + 1))
-            self._v_columns = slice(v_columns[0], v_columns[-1] + 1) if contiguous else v_columns
-            self._q_x = np.concatenate([self._q_waist, self._q_legs])
+            self._v_columns = _AsSlice(v_columns)
+            # _StepFloat's Gram-matrix trick: a spare column just before the x columns.
+            self._e_column = self._gram_columns = None
+            if isinstance(self._v_columns, slice) and self._v_columns.start >= 1:
+                self._e_column = self._v_columns.start - 1
+                self._gram_columns = slice(self._e_column, self._v_columns.stop)
+            # Slices where the index runs are contiguous (they are for MakeComanPlant()).
+            self._q_x = _AsSlice(np.concatenate([self._q_waist, self._q_legs]))
+            self._q_quaternion = _AsSlice(self._q_quaternion)
+            # q = [quaternion, x] exactly: the float tick builds q with one concatenation.
+            self._q_is_quaternion_then_x = (
+                isinstance(self._q_quaternion, slice) and isinstance(self._q_x, slice)
+                and self._q_quaternion == slice(0, 4)
+                and self._q_x == slice(4, 4 + _NUM_UNKNOWNS)
+                and plant.num_positions() == 4 + _NUM_UNKNOWNS)
             self._q_template = np.zeros(plant.num_positions(), dtype=self._dtype)
 
             margin = self._params.joint_limit_margin_rad
@@ -379,15 +448,19 @@ def ComInverseKinematics_(T):
                                  f"and knee_min_rad = {self._params.knee_min_rad}: leave no "
                                  f"range for joint {name}")
             self._lower, self._upper = lower, upper
+            self._lower_list, self._upper_list = lower.tolist(), upper.tolist()
             self._lower_at, self._upper_at = lower + _AT_LIMIT_RAD, upper - _AT_LIMIT_RAD
-            self._eye = np.eye(_NUM_UNKNOWNS)
             self._tolerance2 = np.array([self._params.tolerance_m, self._params.tolerance_rad,
                                          self._params.tolerance_m, self._params.tolerance_rad,
                                          self._params.tolerance_m]) ** 2
-            self._block_sums = np.kron(np.eye(5), np.ones(3))  # 5×15: sums of the 3-blocks
+            self._tolerance_m2 = float(self._tolerance2[0])
+            self._tolerance_rad2 = float(self._tolerance2[1])
             self._kV = JacobianWrtVariable.kV
             self._weights = np.ones(_NUM_TASKS)
             self._weights[3:] = self._params.foot_weight
+            self._weights_column = self._weights[:, None].copy()  # W as a 15×1 column
+            # (sole quaternion targets [l; r], their rotation matrices) of the last float tick.
+            self._sole_rotations = (None, None)
 
             self._default_warm_start = self._StandingWarmStart(StandingJointPositions(plant))
             self._state_index = self.DeclareDiscreteState(self._default_warm_start.copy())
@@ -469,37 +542,60 @@ def ComInverseKinematics_(T):
                 tick[_RESIDUAL] = AutoDiffXd(float(residual))
                 tick[_STATUS] = AutoDiffXd(float(status))
                 return tick
-            tick = np.empty(_TICK_SIZE)
-            tick[:_NUM_UNKNOWNS] = x
-            tick[_RESIDUAL] = residual
-            tick[_STATUS] = status
-            return tick
+            return np.concatenate((x, (residual, status)))  # [x | residual | status]
 
         def _Targets(self, com, torso, pose_l, pose_r):
             """Normalised targets, or None when an input is non-finite or a quaternion is ~0.
 
-            Returns (p_BCom_B, unit torso quaternion, R_BLsole, p_BLsole_B, R_BRsole, p_BRsole_B).
+            Returns (p_BCom_B, unit torso quaternion, R_BLsole, p_BLsole_B, R_BRsole, p_BRsole_B);
+            for T = float the positions are lists and the rotations rows of plain floats
+            (``_TaskErrorFloat``).
             """
             value = self._value
-            raw = np.concatenate([com, torso, pose_l, pose_r])
             if self._is_autodiff:
-                raw = np.array([v.value() for v in raw])
-            if not np.all(np.isfinite(raw)):
-                return None
+                raw = np.concatenate([com, torso, pose_l, pose_r])
+                if not np.all(np.isfinite(np.array([v.value() for v in raw]))):
+                    return None
+                quaternions = (torso.tolist(), pose_l[:4].tolist(), pose_r[:4].tolist())
+            else:  # plain floats: the same test, without numpy's per-call overhead
+                com, torso = com.tolist(), torso.tolist()
+                raw_l, raw_r = pose_l.tolist(), pose_r.tolist()
+                if not all(map(math.isfinite, com + torso + raw_l + raw_r)):
+                    return None
+                if raw_l[:4] + raw_r[:4] == self._sole_rotations[0]:
+                    # The sole orientation targets of the last float tick (constant while
+                    # standing): their rotation matrices, a pure function of these 8 numbers.
+                    R_l, R_r = self._sole_rotations[1]
+                    w, x, y, z = torso
+                    norm2 = w * w + x * x + y * y + z * z
+                    if not norm2 > _MIN_QUATERNION_NORM ** 2:
+                        return None
+                    inverse = 1.0 / math.sqrt(norm2)
+                    return (com, [w * inverse, x * inverse, y * inverse, z * inverse],
+                            R_l, raw_l[4:], R_r, raw_r[4:])
+                quaternions = (torso, raw_l[:4], raw_r[:4])
+                pose_l, pose_r = raw_l, raw_r
             units = []
-            for q in (torso, pose_l[:4], pose_r[:4]):
-                w, x, y, z = q.tolist()
+            for q in quaternions:
+                w, x, y, z = q
                 norm2 = w * w + x * x + y * y + z * z
                 if not value(norm2) > _MIN_QUATERNION_NORM ** 2:
                     return None
                 inverse = 1.0 / self._sqrt(norm2)
                 units.append((w * inverse, x * inverse, y * inverse, z * inverse))
-            return (com, np.array(units[0], dtype=self._dtype),
-                    _QuaternionToRotation(units[1]), pose_l[4:],
-                    _QuaternionToRotation(units[2]), pose_r[4:])
+            if self._is_autodiff:
+                R_l, R_r = _QuaternionToRotation(units[1]), _QuaternionToRotation(units[2])
+                return (com, np.array(units[0], dtype=self._dtype), R_l, pose_l[4:], R_r,
+                        pose_r[4:])
+            # T = float: rows of plain floats (tuples: immutable, shared by later ticks).
+            R_l, R_r = _QuaternionToRows(units[1]), _QuaternionToRows(units[2])
+            self._sole_rotations = (pose_l[:4] + pose_r[:4], (R_l, R_r))
+            return (com, list(units[0]), R_l, pose_l[4:], R_r, pose_r[4:])
 
         def _Solve(self, x_prev, targets):
             """Damped Newton steps from ``x_prev``; returns (x, residual, status)."""
+            if not self._is_autodiff:
+                return self._SolveFloat(x_prev, targets)
             p = self._params
             q_full = self._q_template.copy()
             q_full[self._q_quaternion] = targets[1]
@@ -517,8 +613,8 @@ def ComInverseKinematics_(T):
                 converged = self._Converged(e_value)
             if x is x_prev:  # no step taken: a warm start set outside the limits is clamped
                 x = self._Clamp(x)
-            residual = float(np.sqrt(e_value @ e_value))
-            if not np.isfinite(residual):  # a numerical failure: hold the previous solution
+            residual = math.sqrt(float(e_value @ e_value))
+            if not math.isfinite(residual):  # a numerical failure: hold the previous solution
                 return self._Clamp(x_prev), np.inf, IK_STATUS_UNREACHABLE
             if converged:
                 return x, residual, IK_STATUS_CONVERGED
@@ -530,15 +626,68 @@ def ComInverseKinematics_(T):
             unreachable = at_limit or stalled
             return x, residual, IK_STATUS_UNREACHABLE if unreachable else IK_STATUS_NOT_CONVERGED
 
+        def _SolveFloat(self, x_prev, targets):
+            """``_Solve`` for T = float: the same steps and decisions, with the task errors as
+            lists of plain floats (``_TaskErrorFloat``, ``_ConvergedList``), which saves about
+            half of the numpy calls of a tick.
+            """
+            p = self._params
+            q_full = None if self._q_is_quaternion_then_x else self._q_template.copy()
+            if q_full is not None:
+                q_full[self._q_quaternion] = targets[1]
+            x = x_prev
+            e = self._TaskErrorFloat(q_full, x, targets)
+            e_before = None
+            converged, norm2 = self._ConvergedList(e)
+            converged = p.min_newton_steps == 0 and converged
+            for step in range(p.max_newton_steps):
+                if converged and step >= p.min_newton_steps:
+                    break
+                x = self._StepFloat(x, e)
+                e_before, e = e, self._TaskErrorFloat(q_full, x, targets)
+                converged, norm2 = self._ConvergedList(e)
+            if x is x_prev:  # no step taken: a warm start set outside the limits is clamped
+                x = self._Clamp(x)
+            residual = math.sqrt(norm2)
+            if not math.isfinite(residual):  # a numerical failure: hold the previous solution
+                return self._Clamp(x_prev), np.inf, IK_STATUS_UNREACHABLE
+            if converged:
+                return x, residual, IK_STATUS_CONVERGED
+            legs = x[3:]
+            at_limit = np.any(legs <= self._lower_at) or np.any(legs >= self._upper_at)
+            w = self._weights
+            stalled = e_before is not None and \
+                _Norm2(w * np.array(e)) >= _STALL_RATIO ** 2 * _Norm2(w * np.array(e_before))
+            unreachable = at_limit or stalled
+            return x, residual, IK_STATUS_UNREACHABLE if unreachable else IK_STATUS_NOT_CONVERGED
+
+        def _ConvergedList(self, e):
+            """(``_Converged``, ‖e‖²) for the errors as a list of plain floats."""
+            s = [v * v for v in e]
+            tol_m2, tol_rad2 = self._tolerance_m2, self._tolerance_rad2
+            blocks = (s[0] + s[1] + s[2], s[3] + s[4] + s[5], s[6] + s[7] + s[8],
+                      s[9] + s[10] + s[11], s[12] + s[13] + s[14])
+            converged = (blocks[0] <= tol_m2 and blocks[1] <= tol_rad2 and blocks[2] <= tol_m2
+                         and blocks[3] <= tol_rad2 and blocks[4] <= tol_m2)
+            return converged, blocks[0] + blocks[1] + blocks[2] + blocks[3] + blocks[4]
+
         def _Values(self, a):
             return np.array([v.value() for v in a]) if self._is_autodiff else a
 
         def _Converged(self, e):
-            # Squared norms of [COM, l rotation, l position, r rotation, r position] errors.
-            return bool((self._block_sums @ (e * e) <= self._tolerance2).all())
+            # Squared norms of [COM, l rotation, l position, r rotation, r position] errors
+            # against _tolerance2 (each 3-block summed on plain floats, in order).
+            s = (e * e).tolist()
+            tol_m2, tol_rad2 = self._tolerance_m2, self._tolerance_rad2
+            return (s[0] + s[1] + s[2] <= tol_m2 and s[3] + s[4] + s[5] <= tol_rad2
+                    and s[6] + s[7] + s[8] <= tol_m2 and s[9] + s[10] + s[11] <= tol_rad2
+                    and s[12] + s[13] + s[14] <= tol_m2)
 
         def _TaskError(self, q_full, x, targets):
             """Sets the plant positions to (torso, x); returns the 15 task errors."""
+            if not self._is_autodiff:
+                return np.array(self._TaskErrorFloat(None if self._q_is_quaternion_then_x
+                                                     else q_full, x, targets))
             com, _, R_l, p_l, R_r, p_r = targets
             plant, context = self._plant_T, self._context_T
             q_full[self._q_x] = x
@@ -554,9 +703,44 @@ def ComInverseKinematics_(T):
             e[12:15] = p_r - X_r[:, 3]
             return e
 
+        def _TaskErrorFloat(self, q_full, x, targets):
+            """``_TaskError`` for T = float, as a list of plain floats: each pose taken once as
+            rows [R | p] (``GetAsMatrix34().tolist()``), the rotation error R_target·Rᵀ unrolled
+            (``_RowsTimesRowsT``) and the position errors subtracted on floats.
+            """
+            com, torso, R_l, p_l, R_r, p_r = targets
+            plant, context = self._plant_T, self._context_T
+            if q_full is None:  # positions [torso quaternion, x] (MakeComanPlant's layout)
+                plant.SetPositions(context, np.concatenate((torso, x)))
+            else:
+                q_full[self._q_x] = x
+                plant.SetPositions(context, q_full)
+            c = plant.CalcCenterOfMassPositionInWorld(context).tolist()
+            X_l = self._sole_l_T.CalcPoseInWorld(context).GetAsMatrix34().tolist()
+            X_r = self._sole_r_T.CalcPoseInWorld(context).GetAsMatrix34().tolist()
+            r_l = _RotationLog(_RowsTimesRowsT(R_l, X_l), math.sqrt, math.atan2, _FloatValue)
+            r_r = _RotationLog(_RowsTimesRowsT(R_r, X_r), math.sqrt, math.atan2, _FloatValue)
+            return [com[0] - c[0], com[1] - c[1], com[2] - c[2],
+                    r_l[0], r_l[1], r_l[2],
+                    p_l[0] - X_l[0][3], p_l[1] - X_l[1][3], p_l[2] - X_l[2][3],
+                    r_r[0], r_r[1], r_r[2],
+                    p_r[0] - X_r[0][3], p_r[1] - X_r[1][3], p_r[2] - X_r[2][3]]
+
+        def _TaskJacobianFull(self):
+            """T = float: the 15 task rows × all velocities (one concatenation)."""
+            plant, context, world, kV = self._plant_T, self._context_T, self._world_T, self._kV
+            return np.concatenate((
+                plant.CalcJacobianCenterOfMassTranslationalVelocity(context, kV, world, world),
+                plant.CalcJacobianSpatialVelocity(context, kV, self._sole_l_T, self._p_zero,
+                                                  world, world),
+                plant.CalcJacobianSpatialVelocity(context, kV, self._sole_r_T, self._p_zero,
+                                                  world, world)))
+
         def _TaskJacobian(self):
             """15×15 ∂(task)/∂x at the positions set by the last ``_TaskError``."""
             plant, context, world, kV = self._plant_T, self._context_T, self._world_T, self._kV
+            if not self._is_autodiff:
+                return self._TaskJacobianFull()[:, self._v_columns]
             J = np.empty((_NUM_TASKS, self._plant_T.num_velocities()), dtype=self._dtype)
             J[0:3] = plant.CalcJacobianCenterOfMassTranslationalVelocity(context, kV, world,
                                                                          world)
@@ -581,13 +765,14 @@ def ComInverseKinematics_(T):
             unknowns (None when there are none).
             """
             p = self._params
-            damping_eye = self._Damping(ew)[0] * self._eye
-            A = Jw.T @ Jw + damping_eye
-            dx = np.linalg.solve(A, Jw.T @ ew)
+            damping = self._Damping(ew)[0]
+            A = Jw.T @ Jw
+            A.flat[::_NUM_UNKNOWNS + 1] += damping  # + λI (the same sums as adding λ·eye)
+            dx = _SolveLinear(A, Jw.T @ ew)
             Jf, r, fixed, d_F = Jw, ew, None, None
             new = x0[3:] + dx[3:]
             crossing = (new < self._lower) | (new > self._upper)
-            if crossing.any():
+            if np.count_nonzero(crossing):  # (cheaper than crossing.any())
                 fixed = np.zeros(_NUM_UNKNOWNS, dtype=bool)
                 d_F = np.zeros(_NUM_UNKNOWNS)
                 for _ in range(NUM_LEG_JOINTS):
@@ -598,14 +783,15 @@ def ComInverseKinematics_(T):
                     d_F[3 + legs] = bound - x0[3 + legs]
                     Jf = Jw * (~fixed)
                     r = ew - Jw @ d_F
-                    A = Jf.T @ Jf + damping_eye
-                    dx = np.linalg.solve(A, Jf.T @ r) + d_F
+                    A = Jf.T @ Jf
+                    A.flat[::_NUM_UNKNOWNS + 1] += damping
+                    dx = _SolveLinear(A, Jf.T @ r) + d_F
                     new = x0[3:] + dx[3:]
                     crossing = ~fixed[3:] & ((new < self._lower) | (new > self._upper))
-                    if not crossing.any():
+                    if not np.count_nonzero(crossing):
                         break
             largest_joint = float(np.abs(dx[3:]).max())
-            waist_step = float(np.sqrt(dx[:3] @ dx[:3]))
+            waist_step = math.sqrt(float(dx[:3] @ dx[:3]))
             scale, binding = 1.0, None
             if largest_joint > p.max_joint_step_rad:
                 scale, binding = p.max_joint_step_rad / largest_joint, "joint"
@@ -613,10 +799,61 @@ def ComInverseKinematics_(T):
                 scale, binding = p.max_waist_step_m / waist_step, "waist"
             return dx, scale, binding, Jf, A, r, fixed, d_F
 
+        def _StepFloat(self, x0, e):
+            """``_Step`` for T = float at the positions set by the last ``_TaskErrorFloat``, with
+            the errors ``e`` as a list: ``_Direction``'s unconstrained step, then its joint-limit
+            and step-length logic and the clamp on plain floats (the same comparisons and
+            arithmetic). A step that would cross a joint limit, or a non-finite one, goes
+            through ``_Direction`` itself (which repeats the solve, the general case).
+
+            Gram-matrix trick (numpy calls run on cold caches in the closed loop, ~4 µs each):
+            with M = W [e | J] (15×16), MᵀM holds ‖W e‖², (W J)ᵀ W e and (W J)ᵀ W J, so one
+            product gives what ``_Damping`` and ``_Direction`` need. e is written into the
+            Jacobian array's unused column just before the 15 columns of x (a floating-base
+            angular velocity column) when there is one.
+            """
+            p = self._params
+            J = self._TaskJacobianFull()
+            if self._e_column is None:  # no spare column: the plain products
+                Jw = self._weights_column * J[:, self._v_columns]
+                ew = self._weights * np.array(e)
+                A = Jw.T @ Jw
+                b = Jw.T @ ew
+                ew2 = float(ew @ ew)
+            else:
+                J[:, self._e_column] = e
+                M = self._weights_column * J[:, self._gram_columns]  # W [e | J_x]
+                G = M.T @ M
+                Jw, ew = M[:, 1:], M[:, 0]
+                A, b, ew2 = G[1:, 1:], G[1:, 0], float(G[0, 0])
+            A.flat[::_NUM_UNKNOWNS + 1] += self._DampingFromNorm(math.sqrt(ew2))[0]
+            dx_list = _SOLVE1(A, b).tolist() if _SOLVE1 is not None else [math.nan]
+            x_list = x0.tolist()
+            lower, upper = self._lower_list, self._upper_list
+            new = [q + d for q, d in zip(x_list[3:], dx_list[3:])]
+            if not math.isfinite(sum(dx_list)) or any(
+                    v < lo or v > hi for v, lo, hi in zip(new, lower, upper)):
+                dx, scale = self._Direction(x0, Jw, ew)[:2]
+                return self._Clamp(x0 + scale * dx, copy=False)
+            largest_joint = max(map(abs, dx_list[3:]))
+            waist_step = math.sqrt(dx_list[0] * dx_list[0] + dx_list[1] * dx_list[1]
+                                   + dx_list[2] * dx_list[2])
+            scale = 1.0
+            if largest_joint > p.max_joint_step_rad:
+                scale = p.max_joint_step_rad / largest_joint
+            if waist_step * scale > p.max_waist_step_m:
+                scale = p.max_waist_step_m / waist_step
+            x = [q + scale * d for q, d in zip(x_list, dx_list)]
+            x[3:] = [min(max(v, lo), hi) for v, lo, hi in zip(x[3:], lower, upper)]  # _Clamp
+            return np.array(x)
+
         def _Damping(self, ew):
             """λ = damping + μ·max(0, ‖W e‖ − r0)² and the factor g with dλ = g·(ew·d(ew))."""
+            return self._DampingFromNorm(math.sqrt(float(ew @ ew)))
+
+        def _DampingFromNorm(self, norm):
+            """``_Damping`` given ‖W e‖."""
             p = self._params
-            norm = float(np.sqrt(ew @ ew))
             excess = norm - p.error_damping_threshold
             if excess <= 0.0:
                 return p.damping, 0.0
@@ -627,8 +864,8 @@ def ComInverseKinematics_(T):
             """One damped Newton step from x within the joint limits (see ``_Direction``)."""
             w = self._weights
             if not self._is_autodiff:
-                dx, scale = self._Direction(x, w[:, None] * J, w * e)[:2]
-                return self._Clamp(x + scale * dx)
+                dx, scale = self._Direction(x, self._weights_column * J, w * np.asarray(e))[:2]
+                return self._Clamp(x + scale * dx, copy=False)
             (J0, dJ), (e0, de), (x0, dx0) = _SplitAutoDiff(J), _SplitAutoDiff(e), \
                 _SplitAutoDiff(x)
             k = max(dJ.shape[-1], de.shape[-1], dx0.shape[-1])
@@ -666,11 +903,17 @@ def ComInverseKinematics_(T):
             step = InitializeAutoDiff(scale * dx, scale * d_dx + np.outer(dx, d_scale))
             return self._Clamp(x + step.reshape(-1))
 
-        def _Clamp(self, x):
-            """Returns x with the joints clamped to the limits (after a step: round-off only)."""
+        def _Clamp(self, x, copy=True):
+            """Returns x with the joints clamped to the limits (after a step: round-off only).
+
+            ``copy=False`` (float only) clamps a freshly computed x in place.
+            """
             if not self._is_autodiff:
-                x = x.copy()
-                x[3:] = np.minimum(np.maximum(x[3:], self._lower), self._upper)
+                if copy:
+                    x = x.copy()
+                legs = x[3:]
+                np.maximum(legs, self._lower, out=legs)
+                np.minimum(legs, self._upper, out=legs)
                 return x
             x = x.copy()
             for i in range(3, _NUM_UNKNOWNS):

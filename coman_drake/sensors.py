@@ -12,10 +12,18 @@ mean sole normal, x along the mean forward direction of the feet.
 Ground-truth outputs (``true_*``) are for evaluation only; no controller block may read them.
 """
 
+import math
+
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
 from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform_, RollPitchYaw_, RotationMatrix_
+from pydrake.math import (
+    RigidTransform_,
+    RollPitchYaw,
+    RollPitchYaw_,
+    RotationMatrix,
+    RotationMatrix_,
+)
 from pydrake.multibody.math import SpatialForce_, SpatialVelocity_
 from pydrake.systems.framework import LeafSystem_, ValueProducer
 from pydrake.systems.scalar_conversion import TemplateSystem
@@ -41,6 +49,9 @@ SENSOR_OUTPUTS = (
 SUPPORT_OUTPUTS = ("sensor_position_l", "sensor_position_r", "support_pose_in_waist", "com_B")
 #: Outputs computed from the sampled F/T state (the rest come from the current kinematics).
 FORCE_OUTPUTS = ("cop_l", "cop_r", "force_z_l", "force_z_r", "wrench_l", "wrench_r")
+#: Outputs the float path computes in their own port calc, only when read (the closed loop
+#: reads neither).
+_ON_DEMAND_OUTPUTS = ("imu_angular_velocity", "support_pose_in_waist")
 #: Ground-truth outputs, computed in their own cache entry (only when someone reads them).
 TRUTH_OUTPUTS = ("true_platform_angles", "true_com_W", "true_com_B", "true_torso_tilt",
                  "true_sole_pose_l_W", "true_sole_pose_r_W", "true_foot_tilt",
@@ -74,13 +85,26 @@ class _RobotKinematics:
     world origin, so robot poses in this plant equal those in the full plant).
     """
 
-    def __init__(self):
+    def __init__(self, full_plant, robot_instance, ix):
         from coman_drake.model import MakeComanPlant
         self.plant = MakeComanPlant()
         self.context = self.plant.CreateDefaultContext()
         self.waist = self.plant.GetBodyByName("waist")
         self.plates = [self.plant.GetBodyByName("l_foot_plate"),
                        self.plant.GetBodyByName("r_foot_plate")]
+        # Index maps into the full plant's state x = [q, v], computed once: the robot's
+        # positions (in this plant's order, as GetPositionsFromArray gives them), the waist's
+        # angular velocity ω_WB in W (its floating-base velocities start with it) and the
+        # encoder readings [q_legs, v_legs].
+        nq, nv = full_plant.num_positions(), full_plant.num_velocities()
+        q_robot = full_plant.GetPositionsFromArray(
+            robot_instance, np.arange(nq, dtype=float)).astype(int)
+        contiguous = np.array_equal(q_robot, np.arange(q_robot[0], q_robot[0] + q_robot.size))
+        self.q_robot = slice(int(q_robot[0]), int(q_robot[-1]) + 1) if contiguous else q_robot
+        v_robot = full_plant.GetVelocitiesFromArray(
+            robot_instance, np.arange(nv, dtype=float)).astype(int) + nq
+        self.w_waist = v_robot[:3]
+        self.joint_state = np.concatenate([ix.q_idx, ix.v_idx])
 
 
 def _rot(X):
@@ -90,14 +114,63 @@ def _rot(X):
 def _quat(R_matrix, T):
     """Quaternion [w, x, y, z] (w >= 0) of a rotation matrix."""
     if T is float:
-        R = R_matrix
-        tr = R[0, 0] + R[1, 1] + R[2, 2]
-        if tr > 0.0:
-            s = 2.0 * np.sqrt(tr + 1.0)
-            return np.array([0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s,
-                             (R[1, 0] - R[0, 1]) / s])
+        return np.array(_quat_float(R_matrix.tolist()))
     q = RotationMatrix_[T](R_matrix).ToQuaternion()
     return np.array([q.w(), q.x(), q.y(), q.z()])
+
+
+def _quat_float(rows):
+    """``_quat`` of a float matrix given as 3 rows of plain floats (``R.tolist()``; a fourth
+    column, as in ``GetAsMatrix34().tolist()``, is ignored), as a list: the same formula on
+    plain floats (the same IEEE results), without numpy's per-element overhead.
+    """
+    r0, r1, r2 = rows
+    tr = r0[0] + r1[1] + r2[2]
+    if tr > 0.0:
+        s = 2.0 * math.sqrt(tr + 1.0)
+        return [0.25 * s, (r2[1] - r1[2]) / s, (r0[2] - r2[0]) / s, (r1[0] - r0[1]) / s]
+    q = RotationMatrix(np.array([r[:3] for r in rows])).ToQuaternion()
+    return [q.w(), q.x(), q.y(), q.z()]
+
+
+# 3×3 products on matrices given as 3 rows of plain floats (a fourth column is ignored). On
+# cold caches, as in the closed loop, these unrolled products cost about half a numpy matmul.
+def _rows_t_mul(a, b):
+    """The product aᵀ b."""
+    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = a[0][:3], a[1][:3], a[2][:3]
+    (b00, b01, b02), (b10, b11, b12), (b20, b21, b22) = b[0][:3], b[1][:3], b[2][:3]
+    return ((a00 * b00 + a10 * b10 + a20 * b20, a00 * b01 + a10 * b11 + a20 * b21,
+             a00 * b02 + a10 * b12 + a20 * b22),
+            (a01 * b00 + a11 * b10 + a21 * b20, a01 * b01 + a11 * b11 + a21 * b21,
+             a01 * b02 + a11 * b12 + a21 * b22),
+            (a02 * b00 + a12 * b10 + a22 * b20, a02 * b01 + a12 * b11 + a22 * b21,
+             a02 * b02 + a12 * b12 + a22 * b22))
+
+
+def _rows_mul(a, b):
+    """The product a b."""
+    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = a[0][:3], a[1][:3], a[2][:3]
+    (b00, b01, b02), (b10, b11, b12), (b20, b21, b22) = b[0][:3], b[1][:3], b[2][:3]
+    return ((a00 * b00 + a01 * b10 + a02 * b20, a00 * b01 + a01 * b11 + a02 * b21,
+             a00 * b02 + a01 * b12 + a02 * b22),
+            (a10 * b00 + a11 * b10 + a12 * b20, a10 * b01 + a11 * b11 + a12 * b21,
+             a10 * b02 + a11 * b12 + a12 * b22),
+            (a20 * b00 + a21 * b10 + a22 * b20, a20 * b01 + a21 * b11 + a22 * b21,
+             a20 * b02 + a21 * b12 + a22 * b22))
+
+
+def _rows_mul_vec(a, v):
+    """The product a v (a list)."""
+    x, y, z = v
+    return [a[0][0] * x + a[0][1] * y + a[0][2] * z, a[1][0] * x + a[1][1] * y + a[1][2] * z,
+            a[2][0] * x + a[2][1] * y + a[2][2] * z]
+
+
+def _rows_t_mul_vec(a, v):
+    """The product aᵀ v (a list)."""
+    x, y, z = v
+    return [a[0][0] * x + a[1][0] * y + a[2][0] * z, a[0][1] * x + a[1][1] * y + a[2][1] * z,
+            a[0][2] * x + a[1][2] * y + a[2][2] * z]
 
 
 def _cross(a, b):
@@ -140,6 +213,18 @@ def ComanSensors_(T):
             ``true_sole_pose_l_W``/``_r_W`` (7): sole frames in W.
             ``true_foot_tilt`` (2): angle between each sole normal and the plate normal.
             ``true_platform_pose_W`` (7): platform top frame in W.
+
+        Caches (AutoDiffXd): ``kinematics`` (from the plant state), ``support`` (Σ_B, from the
+        kinematics and, with ``support_from_estimate``, the estimated inclination),
+        ``sole_forces`` (COP and normal forces, from the sampled F/T state), ``wrenches`` (F/T
+        wrenches in Σ_B) and ``truth``. For T = float, fewer entries to evaluate per tick:
+        ``measurements`` holds the kinematics and the COP/normal forces (plant state and F/T
+        state change together, once per tick, so nothing is computed more often) and also Σ_B
+        and the wrenches unless ``support_from_estimate``, where those stay in ``support`` (they
+        depend on the estimator, which reads the COP: one entry would be an algebraic loop).
+        Each output port copies its slice of an entry; for T = float ``imu_angular_velocity``
+        and ``support_pose_in_waist`` (read by no controller block) are computed by their ports,
+        only when read.
         """
 
         def _construct(self, plant, robot_instance, platform_instance, period_s=0.001,
@@ -150,7 +235,7 @@ def ComanSensors_(T):
             self._support_from_estimate = support_from_estimate
             self._ix = _PlantIndices(plant, robot_instance, platform_instance)
             if T is float:
-                self._fast = _RobotKinematics()
+                self._fast = _RobotKinematics(plant, robot_instance, self._ix)
             nx = plant.num_multibody_states()
             self._state = self.DeclareVectorInputPort("plant_state", nx)
             self._poses = self.DeclareAbstractInputPort(
@@ -166,59 +251,82 @@ def ComanSensors_(T):
             self.DeclareInitializationDiscreteUpdateEvent(self._sample_ft)
             kin_tickets = {self.input_port_ticket(p.get_index())
                            for p in (self._state, self._poses, self._velocities)}
-            self._kin = self.DeclareCacheEntry(
-                "kinematics", ValueProducer(allocate=lambda: AbstractValue.Make(dict()),
-                                            calc=self._calc_kinematics),
-                prerequisites_of_calc=kin_tickets)
-            support_tickets = {self._kin.ticket()}
             if support_from_estimate:
                 # Σ_B tilted as the estimated terrain (TerrainEstimator.terrain_inclination).
                 self._inclination = self.DeclareVectorInputPort("support_inclination", 2)
-                support_tickets.add(self.input_port_ticket(self._inclination.get_index()))
-            self._support = self.DeclareCacheEntry(
-                "support", ValueProducer(allocate=lambda: AbstractValue.Make(dict()),
-                                         calc=self._calc_support),
-                prerequisites_of_calc=support_tickets)
             dtype = float if T is float else object
-            self._sole_forces = self.DeclareCacheEntry(
-                "sole_forces", ValueProducer(
-                    allocate=lambda: AbstractValue.Make(np.zeros(6, dtype=dtype)),
-                    calc=self._calc_sole_forces),
-                prerequisites_of_calc={self.xd_ticket()})
-            self._wrenches = self.DeclareCacheEntry(
-                "wrenches", ValueProducer(
-                    allocate=lambda: AbstractValue.Make(np.zeros(12, dtype=dtype)),
-                    calc=self._calc_wrenches),
-                prerequisites_of_calc={self._support.ticket(), self._kin.ticket(),
-                                       self.xd_ticket()})
+            if T is float:
+                # Kinematics and the COP/normal forces: from the plant state and the F/T state.
+                merged = self.DeclareCacheEntry(
+                    "measurements", ValueProducer(allocate=lambda: AbstractValue.Make(dict()),
+                                                  calc=self._calc_measurements),
+                    prerequisites_of_calc=kin_tickets | {self.xd_ticket()})
+                self._kin = self._sole_forces = merged
+                if support_from_estimate:  # Σ_B and the wrenches also need the estimate
+                    self._support = self._wrenches = self.DeclareCacheEntry(
+                        "support", ValueProducer(allocate=lambda: AbstractValue.Make(dict()),
+                                                 calc=self._calc_support),
+                        prerequisites_of_calc={merged.ticket(), self.input_port_ticket(
+                            self._inclination.get_index())})
+                else:
+                    self._support = self._wrenches = merged
+                # (entry, key of the entry's dict or None for a plain vector) per output group
+                layout = {"kin": (merged, "vector"), "support": (self._support, "support_vector"),
+                          "forces": (merged, "forces"), "wrenches": (self._wrenches, "wrenches")}
+            else:
+                self._kin = self.DeclareCacheEntry(
+                    "kinematics", ValueProducer(allocate=lambda: AbstractValue.Make(dict()),
+                                                calc=self._calc_kinematics),
+                    prerequisites_of_calc=kin_tickets)
+                support_tickets = {self._kin.ticket()}
+                if support_from_estimate:
+                    support_tickets.add(self.input_port_ticket(self._inclination.get_index()))
+                self._support = self.DeclareCacheEntry(
+                    "support", ValueProducer(allocate=lambda: AbstractValue.Make(dict()),
+                                             calc=self._calc_support),
+                    prerequisites_of_calc=support_tickets)
+                self._sole_forces = self.DeclareCacheEntry(
+                    "sole_forces", ValueProducer(
+                        allocate=lambda: AbstractValue.Make(np.zeros(6, dtype=dtype)),
+                        calc=self._calc_sole_forces),
+                    prerequisites_of_calc={self.xd_ticket()})
+                self._wrenches = self.DeclareCacheEntry(
+                    "wrenches", ValueProducer(
+                        allocate=lambda: AbstractValue.Make(np.zeros(12, dtype=dtype)),
+                        calc=self._calc_wrenches),
+                    prerequisites_of_calc={self._support.ticket(), self._kin.ticket(),
+                                           self.xd_ticket()})
+                layout = {"kin": (self._kin, "vector"),
+                          "support": (self._support, "support_vector"),
+                          "forces": (self._sole_forces, None),
+                          "wrenches": (self._wrenches, None)}
             self._truth = self.DeclareCacheEntry(
                 "truth", ValueProducer(
                     allocate=lambda: AbstractValue.Make(np.zeros(1, dtype=dtype)),
                     calc=self._calc_truth),
                 prerequisites_of_calc={self._support.ticket()})
-            start_k, start_f, start_t, start_s, start_w = 0, 0, 0, 0, 0
+            layout["truth"] = (self._truth, None)
+            start = dict.fromkeys(layout, 0)
             for name, n in SENSOR_OUTPUTS:
                 if name in SUPPORT_OUTPUTS:
-                    calc, ticket = self._make_calc(self._support, start_s, n, "vector"), \
-                        self._support.ticket()
-                    start_s += n
+                    group = "support"
                 elif name in TRUTH_OUTPUTS:
-                    calc, ticket = self._make_calc(self._truth, start_t, n, None), \
-                        self._truth.ticket()
-                    start_t += n
+                    group = "truth"
                 elif name in ("wrench_l", "wrench_r"):
-                    calc, ticket = self._make_calc(self._wrenches, start_w, n, None), \
-                        self._wrenches.ticket()
-                    start_w += n
+                    group = "wrenches"
                 elif name in FORCE_OUTPUTS:
-                    calc, ticket = self._make_calc(self._sole_forces, start_f, n, None), \
-                        self._sole_forces.ticket()
-                    start_f += n
+                    group = "forces"
                 else:
-                    calc, ticket = self._make_calc(self._kin, start_k, n, "vector"), \
-                        self._kin.ticket()
-                    start_k += n
-                self.DeclareVectorOutputPort(name, n, calc, prerequisites_of_calc={ticket})
+                    group = "kin"
+                cache, key = layout[group]
+                if T is float and name in _ON_DEMAND_OUTPUTS:
+                    # Not in the entry's vector: computed by the port itself, only when read.
+                    calc = getattr(self, "_calc_" + name)
+                else:
+                    calc = self._make_calc(cache, start[group], n, key)
+                    start[group] += n
+                self.DeclareVectorOutputPort(name, n, calc,
+                                             prerequisites_of_calc={cache.ticket()})
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, *other._plant_args, converter=converter)
@@ -236,16 +344,16 @@ def ComanSensors_(T):
         def _sample_ft(self, context, discrete_state):
             ix = self._ix
             reactions = self._reactions.Eval(context)
-            values = []
-            for weld in (ix.weld_l, ix.weld_r):
-                F = reactions[weld]  # on the sole plate (child) from the ankle link, at *_ft
-                values.append(-F.rotational())  # the plate pushes on the robot: −F
-                values.append(-F.translational())
-            discrete_state.get_mutable_vector(self._ft).SetFromVector(np.concatenate(values))
+            # On each sole plate (child) from the ankle link, at *_ft; the plate pushes on the
+            # robot with −F. A SpatialForce's coefficients are [τ, f], the layout of the state.
+            F_l, F_r = reactions[ix.weld_l], reactions[ix.weld_r]
+            discrete_state.set_value(self._ft, -np.concatenate([F_l.get_coeffs(),
+                                                                 F_r.get_coeffs()]))
 
+        # ---- scalar-generic path (AutoDiffXd; the float path below gives the same values) -----
+        # (For T = float only ``_calc_support``, with ``support_from_estimate``, and
+        # ``_calc_truth`` are used, and they dispatch to the float functions.)
         def _calc_kinematics(self, context, value):
-            if T is float:
-                return self._calc_kinematics_fast(context, value)
             ix = self._ix
             x = np.array(self._state.Eval(context), copy=True).reshape(-1)
             poses = self._poses.Eval(context)
@@ -277,47 +385,10 @@ def ComanSensors_(T):
                              "p_sole": p_sole, "x": x, "com_W": com, "rpy": rpy,
                              "X_WP": poses[ix.platform_plate]})
 
-        def _calc_kinematics_fast(self, context, value):
-            """The same quantities for T = float from a robot-only plant (C++ kinematics, no
-            per-body Python objects): the robot's positions and velocities from the state.
+        def _support_z(self, context, kin):
+            """Σ_B's z axis in W: the estimated terrain normal (support_from_estimate) or the
+            mean sole normal.
             """
-            ix, fk = self._ix, self._fast
-            x = np.array(self._state.Eval(context), copy=True).reshape(-1)
-            full = self._plant_args[0]
-            nq = full.num_positions()
-            q_robot = full.GetPositionsFromArray(self._plant_args[1], x[:nq])
-            v_robot = full.GetVelocitiesFromArray(self._plant_args[1], x[nq:])
-            fk.plant.SetPositions(fk.context, q_robot)
-            X_WWaist = fk.plant.EvalBodyPoseInWorld(fk.context, fk.waist)
-            R_WWaist = X_WWaist.rotation().matrix()
-            rpy = RollPitchYaw_[T](RotationMatrix_[T](R_WWaist)).vector()
-            w_Waist = R_WWaist.T @ v_robot[:3]  # floating base: ω_WB in W first
-            out = [rpy, w_Waist, np.concatenate([x[ix.q_idx], x[ix.v_idx]])]
-            R_ft, p_ft, p_sole = [], [], []
-            for plate in fk.plates:
-                X = fk.plant.EvalBodyPoseInWorld(fk.context, plate)
-                R = X.rotation().matrix()
-                p = X.translation()
-                R_ft.append(R)
-                p_ft.append(p)
-                p_sole.append(p - SENSOR_TO_SOLE_M * R[:, 2])
-            for R in R_ft:
-                out.append(_quat(R_WWaist.T @ R, T))
-            com = fk.plant.CalcCenterOfMassPositionInWorld(fk.context)
-            roll, pitch = x[ix.platform_q_idx]
-            X_WP = RigidTransform_[T](RotationMatrix_[T].MakeXRotation(roll)
-                                      @ RotationMatrix_[T].MakeYRotation(pitch))
-            value.set_value({"vector": np.concatenate(out), "R_ft": R_ft, "p_ft": p_ft,
-                             "R_WWaist": R_WWaist, "p_WWaist": X_WWaist.translation(),
-                             "p_sole": p_sole, "x": x, "com_W": com, "rpy": rpy, "X_WP": X_WP})
-
-        def _calc_support(self, context, value):
-            """Σ_B: origin at the midpoint of the sole origins; z along the mean sole normal, or
-            (support_from_estimate) along the estimated terrain normal; x along the feet.
-            """
-            kin = self._kin.Eval(context)
-            R_ft, p_ft, p_sole = kin["R_ft"], kin["p_ft"], kin["p_sole"]
-            R_WWaist, com = kin["R_WWaist"], kin["com_W"]
             if self._support_from_estimate:
                 a = np.array(self._inclination.Eval(context), copy=True).reshape(-1)
                 # Normal of the estimated terrain in the yaw-free IMU frame (eq. 16 inverted):
@@ -325,9 +396,24 @@ def ComanSensors_(T):
                 k = _normalize(np.array([np.tan(a[1]), -np.tan(a[0]), 1.0 + 0.0 * a[0]]))
                 yaw = kin["rpy"][2]
                 cy, sy = np.cos(yaw), np.sin(yaw)
-                z_B = np.array([cy * k[0] - sy * k[1], sy * k[0] + cy * k[1], k[2]])
-            else:
-                z_B = _normalize(R_ft[0][:, 2] + R_ft[1][:, 2])
+                return np.array([cy * k[0] - sy * k[1], sy * k[0] + cy * k[1], k[2]])
+            R_ft = kin["R_ft"]
+            return _normalize(R_ft[0][:, 2] + R_ft[1][:, 2])
+
+        def _calc_support(self, context, value):
+            """Σ_B: origin at the midpoint of the sole origins; z along the mean sole normal, or
+            (support_from_estimate) along the estimated terrain normal; x along the feet.
+            """
+            kin = self._kin.Eval(context)
+            if T is float:  # with support_from_estimate: Σ_B and the wrenches
+                support = self._support_float(context, kin)
+                support["wrenches"] = self._wrenches_float(kin["ft"], support["R_BW"],
+                                                           kin["M_WFt"])
+                value.set_value(support)
+                return
+            R_ft, p_ft, p_sole = kin["R_ft"], kin["p_ft"], kin["p_sole"]
+            R_WWaist, com = kin["R_WWaist"], kin["com_W"]
+            z_B = self._support_z(context, kin)
             x_m = R_ft[0][:, 0] + R_ft[1][:, 0]
             x_B = _normalize(x_m - z_B * (z_B @ x_m))
             y_B = _cross(z_B, x_B)
@@ -338,12 +424,15 @@ def ComanSensors_(T):
             p_WaistB = R_WWaist.T @ (p_WB - kin["p_WWaist"])
             out.append(np.concatenate([_quat(R_WaistB, T), p_WaistB]))
             out.append(R_WB.T @ (com - p_WB))
-            value.set_value({"vector": np.concatenate(out), "R_WB": R_WB, "p_WB": p_WB})
+            value.set_value({"support_vector": np.concatenate(out), "R_WB": R_WB, "p_WB": p_WB})
 
         def _calc_truth(self, context, value):
             ix = self._ix
             kin = self._kin.Eval(context)
             support = self._support.Eval(context)
+            if T is float:
+                value.set_value(self._truth_float(kin, support))
+                return
             x, R_WB, p_WB = kin["x"], support["R_WB"], support["p_WB"]
             R_WWaist, R_ft, p_sole = kin["R_WWaist"], kin["R_ft"], kin["p_sole"]
             out = []
@@ -351,17 +440,12 @@ def ComanSensors_(T):
             com = kin["com_W"]
             out.append(com)
             out.append(R_WB.T @ (com - p_WB))
-            cos_tilt = min(1.0, max(-1.0, R_WWaist[2, 2])) if T is float else R_WWaist[2, 2]
-            out.append(np.array([np.arccos(cos_tilt)]))
+            out.append(np.array([np.arccos(R_WWaist[2, 2])]))
             for k in range(2):
                 out.append(np.concatenate([_quat(R_ft[k], T), p_sole[k]]))
             X_P = kin["X_WP"]
             n_P = _rot(X_P)[:, 2]
-            tilts = []
-            for R in R_ft:
-                c = R[:, 2] @ n_P
-                c = min(1.0, max(-1.0, c)) if T is float else c
-                tilts.append(np.arccos(c))
+            tilts = [np.arccos(R[:, 2] @ n_P) for R in R_ft]
             out.append(np.array(tilts))
             out.append(np.concatenate([_quat(_rot(X_P), T), X_P.translation()]))
             value.set_value(np.concatenate(out))
@@ -385,13 +469,160 @@ def ComanSensors_(T):
 
         def _calc_wrenches(self, context, value):
             ft = context.get_discrete_state(self._ft).CopyToVector()
-            R_WB, R_ft = self._support.Eval(context)["R_WB"], self._kin.Eval(context)["R_ft"]
+            support = self._support.Eval(context)
+            R_WB, R_ft = support["R_WB"], self._kin.Eval(context)["R_ft"]
             wrenches_B = []
             for k in range(2):
                 R_B_ft = R_WB.T @ R_ft[k]
                 wrenches_B.append(np.concatenate([R_B_ft @ ft[6 * k:6 * k + 3],
                                                   R_B_ft @ ft[6 * k + 3:6 * k + 6]]))
             value.set_value(np.concatenate(wrenches_B))
+
+        # ---- float path ------------------------------------------------------------------------
+        # The same quantities as above with far fewer Python→C++ calls per tick (this block runs
+        # every control tick, and in the closed loop each numpy call runs on cold caches, ~2 µs):
+        # a robot-only plant for the kinematics instead of per-body Python objects, each pose
+        # taken once as nested lists [R | p] (``GetAsMatrix34().tolist()``) and the 3×3 algebra
+        # unrolled on plain floats (``_rows_*``), the outputs nobody reads per tick left to their
+        # ports. Values agree with the generic path to round-off (tests/test_sensors.py).
+
+        def _calc_measurements(self, context, value):
+            """The "measurements" entry (T = float): kinematics, COP and normal forces and, with
+            Σ_B from the soles, Σ_B and the wrenches (else those are the "support" entry's).
+            """
+            values = self._kinematics_float(context)
+            ft = context.get_discrete_state(self._ft).CopyToVector().tolist()
+            values["ft"] = ft
+            values["forces"] = self._sole_forces_float(ft)
+            if not self._support_from_estimate:
+                values.update(self._support_float(context, values))
+                values["wrenches"] = self._wrenches_float(ft, values["R_BW"], values["M_WFt"])
+            value.set_value(values)
+
+        def _kinematics_float(self, context):
+            """Kinematics from a robot-only plant (C++ forward kinematics; the platform pivots at
+            the world origin, so the robot's poses equal those in the full plant): "vector" is
+            [imu_rpy (3), joint_state (24), foot_orientation_l (4), _r (4)]; "M_WWaist" and
+            "M_WFt" (both plates) are poses as 3 rows [R | p].
+            """
+            fk = self._fast
+            x = self._state.Eval(context)  # pydrake returns a fresh copy of a vector input
+            plant, plant_context = fk.plant, fk.context
+            plant.SetPositions(plant_context, x[fk.q_robot])
+            X_WWaist = plant.EvalBodyPoseInWorld(plant_context, fk.waist)
+            rpy = RollPitchYaw(X_WWaist.rotation()).vector()
+            M_WWaist = X_WWaist.GetAsMatrix34().tolist()
+            # The plate body frame is the F/T sensor frame; the sole frame is 0.025 m below it.
+            M_WFt = [plant.EvalBodyPoseInWorld(plant_context, plate).GetAsMatrix34().tolist()
+                     for plate in fk.plates]
+            d = SENSOR_TO_SOLE_M
+            p_ft = [[M[0][3], M[1][3], M[2][3]] for M in M_WFt]
+            p_sole = [[M[0][3] - d * M[0][2], M[1][3] - d * M[1][2], M[2][3] - d * M[2][2]]
+                      for M in M_WFt]
+            vector = np.concatenate((
+                rpy, x[fk.joint_state], _quat_float(_rows_t_mul(M_WWaist, M_WFt[0])),
+                _quat_float(_rows_t_mul(M_WWaist, M_WFt[1]))))
+            com = plant.CalcCenterOfMassPositionInWorld(plant_context).tolist()
+            return {"vector": vector, "M_WWaist": M_WWaist, "M_WFt": M_WFt, "p_ft": p_ft,
+                    "p_sole": p_sole, "x": x, "com_W": com, "rpy": rpy}
+
+        def _support_float(self, context, kin):
+            """Σ_B on plain floats: "R_BW" (rows: its axes in W), "p_WB", "com_B" and
+            "support_vector" = [sensor_position_l (3), sensor_position_r (3), com_B (3)]
+            (``support_pose_in_waist`` is its port's).
+            """
+            L, R = kin["M_WFt"]
+            a_x, a_y = self._inclination.Eval(context).tolist() if \
+                self._support_from_estimate else (0.0, 0.0)
+            if self._support_from_estimate and not (math.isfinite(a_x) and math.isfinite(a_y)):
+                zx, zy, zz = self._support_z(context, kin).tolist()  # numpy's NaN semantics
+            elif self._support_from_estimate:  # ``_support_z`` on plain floats
+                kx, ky, kz = math.tan(a_y), -math.tan(a_x), 1.0
+                n = math.sqrt(kx * kx + ky * ky + kz * kz)
+                kx, ky, kz = kx / n, ky / n, kz / n
+                yaw = float(kin["rpy"][2])
+                cy, sy = math.cos(yaw), math.sin(yaw)
+                zx, zy, zz = cy * kx - sy * ky, sy * kx + cy * ky, kz
+            else:  # the normalised sum of the sole normals (column 2 of R_WFt_l + R_WFt_r)
+                zx, zy, zz = L[0][2] + R[0][2], L[1][2] + R[1][2], L[2][2] + R[2][2]
+                n = math.sqrt(zx * zx + zy * zy + zz * zz)
+                zx, zy, zz = zx / n, zy / n, zz / n
+            mx, my, mz = L[0][0] + R[0][0], L[1][0] + R[1][0], L[2][0] + R[2][0]
+            d = zx * mx + zy * my + zz * mz
+            xx, xy, xz = mx - zx * d, my - zy * d, mz - zz * d
+            n = math.sqrt(xx * xx + xy * xy + xz * xz)
+            xx, xy, xz = xx / n, xy / n, xz / n
+            yx, yy, yz = zy * xz - zz * xy, zz * xx - zx * xz, zx * xy - zy * xx  # y = z × x
+            (slx, sly, slz), (srx, sry, srz) = kin["p_sole"]
+            ox, oy, oz = 0.5 * (slx + srx), 0.5 * (sly + sry), 0.5 * (slz + srz)
+            out = []
+            for px, py, pz in kin["p_ft"] + [kin["com_W"]]:  # sensors, COM → Σ_B
+                px, py, pz = px - ox, py - oy, pz - oz
+                out += [xx * px + xy * py + xz * pz, yx * px + yy * py + yz * pz,
+                        zx * px + zy * py + zz * pz]
+            return {"support_vector": np.array(out), "R_BW": ((xx, xy, xz), (yx, yy, yz),
+                                                               (zx, zy, zz)),
+                    "p_WB": (ox, oy, oz), "com_B": out[6:9]}
+
+        def _sole_forces_float(self, ft):
+            """[cop_l (2), cop_r (2), force_z_l, force_z_r] from the F/T state (a list; the
+            generic path's expressions on plain floats).
+            """
+            d = SENSOR_TO_SOLE_M
+            values = []
+            for k in (0, 6):
+                tau_x, tau_y, _, f_x, f_y, fz = ft[k:k + 6]
+                if fz > COP_FORCE_MIN_N:
+                    # Ground force at the sole point (x, y, −d) of the sensor frame: τ = p × f.
+                    values += [(-tau_y - d * f_x) / fz, (tau_x - d * f_y) / fz]
+                else:
+                    values += [0.0 * fz, 0.0 * fz]  # undefined: [0, 0] (as np.zeros(2) * fz)
+            return np.array(values + [ft[5], ft[11]])
+
+        def _wrenches_float(self, ft, R_BW, M_WFt):
+            """[wrench_l (6), wrench_r (6)] in Σ_B from the F/T state (a list): per foot,
+            R_B_ft = R_WBᵀ R_WFt, then R_B_ft τ and R_B_ft f.
+            """
+            out = []
+            for k, M in enumerate(M_WFt):
+                R_B_ft = _rows_mul(R_BW, M)
+                out += _rows_mul_vec(R_B_ft, ft[6 * k:6 * k + 3])
+                out += _rows_mul_vec(R_B_ft, ft[6 * k + 3:6 * k + 6])
+            return np.array(out)
+
+        def _truth_float(self, kin, support):
+            """The truth vector (true_com_B is the com_B output)."""
+            M_WWaist, M_WFt, p_sole = kin["M_WWaist"], kin["M_WFt"], kin["p_sole"]
+            angles = kin["x"][self._ix.platform_q_idx]
+            roll, pitch = angles.tolist()
+            # X_WP = [R_x(roll) R_y(pitch) | 0] (the plate pivots at the world origin), the
+            # product written out (its structural zeros and ones are exact).
+            cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
+            R_WP = ((cp, 0.0, sp), (sr * sp, cr, -sr * cp), (-cr * sp, sr, cr * cp))
+            n_P = (sp, -sr * cp, cr * cp)
+            cos_tilts = [M_WWaist[2][2]] + [M[0][2] * n_P[0] + M[1][2] * n_P[1] + M[2][2] * n_P[2]
+                                            for M in M_WFt]
+            tilts = [math.acos(min(1.0, max(-1.0, c))) for c in cos_tilts]
+            return np.concatenate((
+                angles, kin["com_W"], support["com_B"], tilts[:1], _quat_float(M_WFt[0]),
+                p_sole[0], _quat_float(M_WFt[1]), p_sole[1], tilts[1:], _quat_float(R_WP),
+                (0.0, 0.0, 0.0)))
+
+        def _calc_imu_angular_velocity(self, context, output):
+            """Output ``imu_angular_velocity`` (T = float, on demand)."""
+            kin = self._kin.Eval(context)
+            # The waist is the floating base: its velocities start with ω_WB in W.
+            omega = kin["x"][self._fast.w_waist].tolist()
+            output.SetFromVector(np.array(_rows_t_mul_vec(kin["M_WWaist"], omega)))
+
+        def _calc_support_pose_in_waist(self, context, output):
+            """Output ``support_pose_in_waist`` (T = float, on demand)."""
+            kin, support = self._kin.Eval(context), self._support.Eval(context)
+            M_WWaist, R_BW = kin["M_WWaist"], support["R_BW"]
+            R_WaistB = _rows_t_mul(M_WWaist, list(zip(*R_BW)))  # R_WWaistᵀ R_WB
+            p = [a - M_WWaist[i][3] for i, a in enumerate(support["p_WB"])]
+            output.SetFromVector(np.array(_quat_float(R_WaistB)
+                                          + _rows_t_mul_vec(M_WWaist, p)))
 
     return Impl
 

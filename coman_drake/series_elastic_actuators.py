@@ -167,6 +167,13 @@ def SeriesElasticActuators_(T):
             self._period_s = CheckPeriod(period_s)
             Ad, Bd, Cm, Dm = MotorDiscretization(params, self._period_s)
             self._Ad, self._Bd, self._Cm, self._Dm = Ad, Bd, Cm, Dm
+            # The same coefficients as Python floats for the float tick (_calc_tick_float).
+            self._Ad_f, self._Bd_f = Ad.tolist(), Bd.tolist()
+            self._Cm_f, self._Dm_f = Cm.tolist(), Dm.tolist()
+            self._gains_f = (float(params.spring_stiffness_Nm_per_rad),
+                             float(params.spring_damping_Nms_per_rad),
+                             float(params.stiff_kp_Nm_per_rad),
+                             float(params.stiff_kd_Nms_per_rad), float(params.torque_limit_Nm))
             self._ci = np.array(COMPLIANT_INDICES)
             self._si = np.array(STIFF_INDICES)
             n = NUM_LEG_JOINTS
@@ -197,6 +204,8 @@ def SeriesElasticActuators_(T):
             context.get_mutable_discrete_state(self._state).SetFromVector(x)
 
         def _calc_tick(self, context):
+            if T is float:
+                return self._calc_tick_float(context)
             p = self._params
             x = ReadState(context, self._state)
             ref = ReadInput(self._reference, context)
@@ -223,6 +232,37 @@ def SeriesElasticActuators_(T):
             motor = np.array(ref, copy=True)
             motor[ci] = th
             return np.concatenate([th_new, om_new, tau, motor])
+
+        def _calc_tick_float(self, context):
+            """``_calc_tick`` for T = float on plain Python floats.
+
+            The same expressions, term for term and in the same order, as the numpy version
+            above (so the same IEEE results), without its ~40 small-array operations (each a
+            few µs on the closed loop's cold caches).
+            """
+            (a00, a01), (a10, a11) = self._Ad_f
+            (b00, b01), (b10, b11) = self._Bd_f
+            c0, c1 = self._Cm_f
+            d0, d1 = self._Dm_f
+            ks, bs, kp, kd, limit = self._gains_f
+            x = ReadState(context, self._state).tolist()
+            ref = ReadInput(self._reference, context).tolist()
+            js = ReadInput(self._joint_state, context).tolist()
+            n = NUM_LEG_JOINTS
+            th_new, om_new, tau, motor = [], [], [0.0] * n, list(ref)
+            for k, i in enumerate(COMPLIANT_INDICES):
+                th, om, u_ref, u_q = x[k], x[6 + k], ref[i], js[i]
+                # Exact ZOH step of the motor dynamics (see MotorDiscretization).
+                th_new.append(a00 * th + a01 * om + b00 * u_ref + b01 * u_q)
+                om_new.append(a10 * th + a11 * om + b10 * u_ref + b11 * u_q)
+                th_mean = c0 * th + c1 * om + d0 * u_ref + d1 * u_q
+                tau[i] = ks * (th_mean - u_q) - bs * js[n + i]
+                motor[i] = th
+            for i in STIFF_INDICES:
+                tau[i] = kp * (ref[i] - js[i]) - kd * js[n + i]
+            # np.clip(tau, -limit, limit) (NaN passes through, as there).
+            tau = [min(max(t, -limit), limit) for t in tau]
+            return np.array(th_new + om_new + tau + motor)
 
     return Impl
 
