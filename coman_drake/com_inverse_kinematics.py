@@ -27,6 +27,7 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from coman_drake import _rows
 from coman_drake._systems import (
     CheckPeriod,
     DeclareTickCache,
@@ -212,21 +213,6 @@ def _QuaternionToRows(q):
     return ((1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)),
             (2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)),
             (2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)))
-
-
-def _RowsTimesRowsT(a, b):
-    """The product a bᵀ of 3×3 matrices given as rows of plain floats (b may carry a fourth
-    column, as ``GetAsMatrix34().tolist()``, which is ignored): unrolled, cheaper than numpy
-    on 3×3 (on cold caches, as in the closed loop, about half a numpy matmul).
-    """
-    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = a
-    (b00, b01, b02), (b10, b11, b12), (b20, b21, b22) = b[0][:3], b[1][:3], b[2][:3]
-    return ((a00 * b00 + a01 * b01 + a02 * b02, a00 * b10 + a01 * b11 + a02 * b12,
-             a00 * b20 + a01 * b21 + a02 * b22),
-            (a10 * b00 + a11 * b01 + a12 * b02, a10 * b10 + a11 * b11 + a12 * b12,
-             a10 * b20 + a11 * b21 + a12 * b22),
-            (a20 * b00 + a21 * b01 + a22 * b02, a20 * b10 + a21 * b11 + a22 * b12,
-             a20 * b20 + a21 * b21 + a22 * b22))
 
 
 try:  # the LAPACK gufunc behind np.linalg.solve (numpy 1.x and 2.x)
@@ -706,7 +692,7 @@ def ComInverseKinematics_(T):
         def _TaskErrorFloat(self, q_full, x, targets):
             """``_TaskError`` for T = float, as a list of plain floats: each pose taken once as
             rows [R | p] (``GetAsMatrix34().tolist()``), the rotation error R_target·Rᵀ unrolled
-            (``_RowsTimesRowsT``) and the position errors subtracted on floats.
+            (``_rows.MulT``) and the position errors subtracted on floats.
             """
             com, torso, R_l, p_l, R_r, p_r = targets
             plant, context = self._plant_T, self._context_T
@@ -718,8 +704,8 @@ def ComInverseKinematics_(T):
             c = plant.CalcCenterOfMassPositionInWorld(context).tolist()
             X_l = self._sole_l_T.CalcPoseInWorld(context).GetAsMatrix34().tolist()
             X_r = self._sole_r_T.CalcPoseInWorld(context).GetAsMatrix34().tolist()
-            r_l = _RotationLog(_RowsTimesRowsT(R_l, X_l), math.sqrt, math.atan2, _FloatValue)
-            r_r = _RotationLog(_RowsTimesRowsT(R_r, X_r), math.sqrt, math.atan2, _FloatValue)
+            r_l = _RotationLog(_rows.MulT(R_l, X_l), math.sqrt, math.atan2, _FloatValue)
+            r_r = _RotationLog(_rows.MulT(R_r, X_r), math.sqrt, math.atan2, _FloatValue)
             return [com[0] - c[0], com[1] - c[1], com[2] - c[2],
                     r_l[0], r_l[1], r_l[2],
                     p_l[0] - X_l[0][3], p_l[1] - X_l[1][3], p_l[2] - X_l[2][3],

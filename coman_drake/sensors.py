@@ -28,6 +28,7 @@ from pydrake.multibody.math import SpatialForce_, SpatialVelocity_
 from pydrake.systems.framework import LeafSystem_, ValueProducer
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from coman_drake import _rows
 from coman_drake.model import ANKLE_TO_FT_M, ANKLE_TO_SOLE_M, LEG_JOINT_NAMES
 
 SENSOR_TO_SOLE_M = ANKLE_TO_SOLE_M - ANKLE_TO_FT_M  # 0.025 m (coman_facts.md §1, §4)
@@ -131,46 +132,6 @@ def _quat_float(rows):
         return [0.25 * s, (r2[1] - r1[2]) / s, (r0[2] - r2[0]) / s, (r1[0] - r0[1]) / s]
     q = RotationMatrix(np.array([r[:3] for r in rows])).ToQuaternion()
     return [q.w(), q.x(), q.y(), q.z()]
-
-
-# 3×3 products on matrices given as 3 rows of plain floats (a fourth column is ignored). On
-# cold caches, as in the closed loop, these unrolled products cost about half a numpy matmul.
-def _rows_t_mul(a, b):
-    """The product aᵀ b."""
-    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = a[0][:3], a[1][:3], a[2][:3]
-    (b00, b01, b02), (b10, b11, b12), (b20, b21, b22) = b[0][:3], b[1][:3], b[2][:3]
-    return ((a00 * b00 + a10 * b10 + a20 * b20, a00 * b01 + a10 * b11 + a20 * b21,
-             a00 * b02 + a10 * b12 + a20 * b22),
-            (a01 * b00 + a11 * b10 + a21 * b20, a01 * b01 + a11 * b11 + a21 * b21,
-             a01 * b02 + a11 * b12 + a21 * b22),
-            (a02 * b00 + a12 * b10 + a22 * b20, a02 * b01 + a12 * b11 + a22 * b21,
-             a02 * b02 + a12 * b12 + a22 * b22))
-
-
-def _rows_mul(a, b):
-    """The product a b."""
-    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = a[0][:3], a[1][:3], a[2][:3]
-    (b00, b01, b02), (b10, b11, b12), (b20, b21, b22) = b[0][:3], b[1][:3], b[2][:3]
-    return ((a00 * b00 + a01 * b10 + a02 * b20, a00 * b01 + a01 * b11 + a02 * b21,
-             a00 * b02 + a01 * b12 + a02 * b22),
-            (a10 * b00 + a11 * b10 + a12 * b20, a10 * b01 + a11 * b11 + a12 * b21,
-             a10 * b02 + a11 * b12 + a12 * b22),
-            (a20 * b00 + a21 * b10 + a22 * b20, a20 * b01 + a21 * b11 + a22 * b21,
-             a20 * b02 + a21 * b12 + a22 * b22))
-
-
-def _rows_mul_vec(a, v):
-    """The product a v (a list)."""
-    x, y, z = v
-    return [a[0][0] * x + a[0][1] * y + a[0][2] * z, a[1][0] * x + a[1][1] * y + a[1][2] * z,
-            a[2][0] * x + a[2][1] * y + a[2][2] * z]
-
-
-def _rows_t_mul_vec(a, v):
-    """The product aᵀ v (a list)."""
-    x, y, z = v
-    return [a[0][0] * x + a[1][0] * y + a[2][0] * z, a[0][1] * x + a[1][1] * y + a[2][1] * z,
-            a[0][2] * x + a[1][2] * y + a[2][2] * z]
 
 
 def _cross(a, b):
@@ -483,8 +444,8 @@ def ComanSensors_(T):
         # every control tick, and in the closed loop each numpy call runs on cold caches, ~2 µs):
         # a robot-only plant for the kinematics instead of per-body Python objects, each pose
         # taken once as nested lists [R | p] (``GetAsMatrix34().tolist()``) and the 3×3 algebra
-        # unrolled on plain floats (``_rows_*``), the outputs nobody reads per tick left to their
-        # ports. Values agree with the generic path to round-off (tests/test_sensors.py).
+        # unrolled on plain floats (``coman_drake._rows``), the outputs nobody reads per tick
+        # left to their ports. Values agree with the generic path to round-off (tests/test_sensors.py).
 
         def _calc_measurements(self, context, value):
             """The "measurements" entry (T = float): kinematics, COP and normal forces and, with
@@ -520,8 +481,8 @@ def ComanSensors_(T):
             p_sole = [[M[0][3] - d * M[0][2], M[1][3] - d * M[1][2], M[2][3] - d * M[2][2]]
                       for M in M_WFt]
             vector = np.concatenate((
-                rpy, x[fk.joint_state], _quat_float(_rows_t_mul(M_WWaist, M_WFt[0])),
-                _quat_float(_rows_t_mul(M_WWaist, M_WFt[1]))))
+                rpy, x[fk.joint_state], _quat_float(_rows.TMul(M_WWaist, M_WFt[0])),
+                _quat_float(_rows.TMul(M_WWaist, M_WFt[1]))))
             com = plant.CalcCenterOfMassPositionInWorld(plant_context).tolist()
             return {"vector": vector, "M_WWaist": M_WWaist, "M_WFt": M_WFt, "p_ft": p_ft,
                     "p_sole": p_sole, "x": x, "com_W": com, "rpy": rpy}
@@ -585,9 +546,9 @@ def ComanSensors_(T):
             """
             out = []
             for k, M in enumerate(M_WFt):
-                R_B_ft = _rows_mul(R_BW, M)
-                out += _rows_mul_vec(R_B_ft, ft[6 * k:6 * k + 3])
-                out += _rows_mul_vec(R_B_ft, ft[6 * k + 3:6 * k + 6])
+                R_B_ft = _rows.Mul(R_BW, M)
+                out += _rows.MulVec(R_B_ft, ft[6 * k:6 * k + 3])
+                out += _rows.MulVec(R_B_ft, ft[6 * k + 3:6 * k + 6])
             return np.array(out)
 
         def _truth_float(self, kin, support):
@@ -613,16 +574,16 @@ def ComanSensors_(T):
             kin = self._kin.Eval(context)
             # The waist is the floating base: its velocities start with ω_WB in W.
             omega = kin["x"][self._fast.w_waist].tolist()
-            output.SetFromVector(np.array(_rows_t_mul_vec(kin["M_WWaist"], omega)))
+            output.SetFromVector(np.array(_rows.TMulVec(kin["M_WWaist"], omega)))
 
         def _calc_support_pose_in_waist(self, context, output):
             """Output ``support_pose_in_waist`` (T = float, on demand)."""
             kin, support = self._kin.Eval(context), self._support.Eval(context)
             M_WWaist, R_BW = kin["M_WWaist"], support["R_BW"]
-            R_WaistB = _rows_t_mul(M_WWaist, list(zip(*R_BW)))  # R_WWaistᵀ R_WB
+            R_WaistB = _rows.TMul(M_WWaist, list(zip(*R_BW)))  # R_WWaistᵀ R_WB
             p = [a - M_WWaist[i][3] for i, a in enumerate(support["p_WB"])]
             output.SetFromVector(np.array(_quat_float(R_WaistB)
-                                          + _rows_t_mul_vec(M_WWaist, p)))
+                                          + _rows.TMulVec(M_WWaist, p)))
 
     return Impl
 
