@@ -7,9 +7,25 @@ delay and the closed loop stays a difference equation.
 """
 
 
+import copy
+
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import ValueProducer
+
+
+class BlockAccessors:
+    """Accessors every block shares; mixed into a block's ``Impl(BlockAccessors, LeafSystem_[T])``
+    that stores ``self._period_s`` (and ``self._params`` where it has parameters).
+    """
+
+    def params(self):
+        """A copy of the parameters (changing it does not change the block)."""
+        return copy.deepcopy(self._params)
+
+    def period_s(self) -> float:
+        """The control period, s."""
+        return self._period_s
 
 
 def ReadState(context, index) -> np.ndarray:

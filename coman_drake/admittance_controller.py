@@ -27,6 +27,7 @@ from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from coman_drake._systems import (
+    BlockAccessors,
     CheckNumber,
     CheckPair,
     CheckPeriod,
@@ -136,7 +137,7 @@ class AdmittanceParams:
 def AdmittanceController_(T):
     """The admittance controller, templated on the scalar type T (float, AutoDiffXd)."""
 
-    class Impl(LeafSystem_[T]):
+    class Impl(BlockAccessors, LeafSystem_[T]):
         """Admittance control about x and y of Σ_B (paper eqs. 5, 7, 10-13, 24, 25).
 
         Input ports:
@@ -277,14 +278,6 @@ def AdmittanceController_(T):
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._params, other._period_s, converter=converter)
-
-        def params(self) -> AdmittanceParams:
-            """A copy of the parameters."""
-            return copy.deepcopy(self._params)
-
-        def period_s(self) -> float:
-            """The control period, s."""
-            return self._period_s
 
         def state_names(self) -> tuple:
             """Names of the discrete state entries, in order."""

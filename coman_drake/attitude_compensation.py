@@ -14,6 +14,7 @@ from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from coman_drake._systems import (
+    BlockAccessors,
     CheckPeriod,
     DeclareTickCache,
     DeclareTickOutput,
@@ -26,7 +27,7 @@ from coman_drake._systems import (
 def AttitudeCompensation_(T):
     """The attitude compensation, templated on the scalar type T (float, AutoDiffXd)."""
 
-    class Impl(LeafSystem_[T]):
+    class Impl(BlockAccessors, LeafSystem_[T]):
         """Torso orientation that keeps the upper body upright (paper eqs. 21-23).
 
         Input ports:
@@ -68,10 +69,6 @@ def AttitudeCompensation_(T):
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._period_s, converter=converter)
-
-        def period_s(self) -> float:
-            """The control period, s."""
-            return self._period_s
 
         def _CalcTick(self, context):
             q0 = ReadInput(self._equilibrium, context).tolist()

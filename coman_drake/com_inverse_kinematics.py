@@ -29,6 +29,7 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 
 from coman_drake import _rows
 from coman_drake._systems import (
+    BlockAccessors,
     CheckPeriod,
     DeclareTickCache,
     DeclareTickOutput,
@@ -298,7 +299,7 @@ def _CheckPlant(plant):
 def ComInverseKinematics_(T):
     """Scalar-type template of :class:`ComInverseKinematics` (float and AutoDiffXd)."""
 
-    class Impl(LeafSystem_[T]):
+    class Impl(BlockAccessors, LeafSystem_[T]):
         """COM-based inverse kinematics: COM, torso and sole targets in Σ_B → 12 joint references.
 
         Every tick starts from the stored solution (the warm start), takes damped Newton steps
@@ -470,17 +471,9 @@ def ComInverseKinematics_(T):
                             converter=converter)
 
         # ---- public helpers -------------------------------------------------------------------
-        def params(self) -> ComInverseKinematicsParams:
-            """A copy of the parameters."""
-            return dataclasses.replace(self._params)
-
         def plant(self) -> MultibodyPlant:
             """The float robot-only plant the block solves on (its world frame is Σ_B)."""
             return self._plant
-
-        def period_s(self) -> float:
-            """The control period, s."""
-            return self._period_s
 
         def DefaultWarmStart(self) -> np.ndarray:
             """The default state: [p_BWaist_B (3, m), q_legs (12, rad)] of the standing pose."""

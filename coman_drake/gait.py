@@ -43,6 +43,7 @@ from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from coman_drake._systems import (
+    BlockAccessors,
     CheckNumber,
     CheckPeriod,
     DeclareTickCache,
@@ -306,7 +307,7 @@ _TICK_SIZE = 22
 def WalkInPlacePattern_(T):
     """The walking-in-place pattern, templated on the scalar type T (float, AutoDiffXd)."""
 
-    class Impl(LeafSystem_[T]):
+    class Impl(BlockAccessors, LeafSystem_[T]):
         """COM and feet references for walking in place (Section 3.5, Fig. 16).
 
         A source: no input ports. Its clock is its own tick counter n (the discrete state), so
@@ -379,14 +380,6 @@ def WalkInPlacePattern_(T):
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._params, other._period_s, other._feet,
                             other._length_m, converter=converter)
-
-        def params(self) -> WalkInPlaceParams:
-            """A copy of the parameters."""
-            return dataclasses.replace(self._params)
-
-        def period_s(self) -> float:
-            """The control period, s."""
-            return self._period_s
 
         def standing_foot_poses(self) -> np.ndarray:
             """A copy of the (2, 7) standing sole poses in Σ_B."""

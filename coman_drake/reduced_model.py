@@ -26,6 +26,7 @@ from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from coman_drake._systems import (
+    BlockAccessors,
     CheckNumber,
     CheckPair,
     CheckPeriod,
@@ -122,7 +123,7 @@ class ReducedPendulumParams:
 def ReducedPendulum_(T):
     """The reduced pendulum, templated on the scalar type T (float, AutoDiffXd)."""
 
-    class Impl(LeafSystem_[T]):
+    class Impl(BlockAccessors, LeafSystem_[T]):
         """Two independent compliant inverted pendulums (paper eqs. 1, 2, 9), discretised at the period.
 
         Per axis k ∈ {x, y} (eq. 1 with eq. 2):
@@ -208,14 +209,6 @@ def ReducedPendulum_(T):
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._params, other._period_s, converter=converter)
-
-        def params(self) -> ReducedPendulumParams:
-            """A copy of the parameters."""
-            return copy.deepcopy(self._params)
-
-        def period_s(self) -> float:
-            """The control period, s."""
-            return self._period_s
 
         def state_names(self) -> tuple:
             """Names of the discrete state entries, in order."""

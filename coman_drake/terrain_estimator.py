@@ -15,6 +15,7 @@ from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from coman_drake._systems import (
+    BlockAccessors,
     CheckPair,
     CheckPeriod,
     DeclareTickCache,
@@ -162,7 +163,7 @@ def _FootInclination(c_r, s_r, c_p, s_p, q, ops):
 def TerrainEstimator_(T):
     """The terrain estimator, templated on the scalar type (float, AutoDiffXd)."""
 
-    class Impl(LeafSystem_[T]):
+    class Impl(BlockAccessors, LeafSystem_[T]):
         """Estimates the terrain inclination under the feet (Li et al. 2016, eqs. 14-20).
 
         Every 2-vector of angles is ``[about x (lateral plane), about y (sagittal plane)]`` in
@@ -251,14 +252,6 @@ def TerrainEstimator_(T):
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._params, other._period_s, converter=converter)
-
-        def params(self) -> TerrainEstimatorParams:
-            """A copy of the parameters."""
-            return dataclasses.replace(self._params)
-
-        def period_s(self) -> float:
-            """The control period, s."""
-            return self._period_s
 
         def _Contact(self, cop, force, value_of):
             """(loaded, valid): F of eq. (18) and X∩Y∩F; non-finite F/T or COP fails F."""

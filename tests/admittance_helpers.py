@@ -126,6 +126,30 @@ def Outputs(system, context):
                                       for i in range(system.num_output_ports())])
 
 
+def AutoDiffAndCentralJacobians(system, context, h=1e-6):
+    """(J, J_fd): the Jacobian of :func:`Outputs` w.r.t. [state, inputs] by AutoDiff of the
+    system's AutoDiffXd copy, and by central differences with steps h·max(1, |z_j|).
+    """
+    from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, InitializeAutoDiff
+
+    z = Flatten(system, context)
+    ad = system.ToScalarType[AutoDiffXd]()
+    ad_context = ad.CreateDefaultContext()
+    Unflatten(ad, ad_context, InitializeAutoDiff(z).ravel())
+    J = ExtractGradient(Outputs(ad, ad_context))
+    J_fd = np.empty_like(J)
+    for j in range(z.size):
+        dz = np.zeros(z.size)
+        dz[j] = h * max(1.0, abs(z[j]))
+        Unflatten(system, context, z + dz)
+        plus = Outputs(system, context)
+        Unflatten(system, context, z - dz)
+        minus = Outputs(system, context)
+        J_fd[:, j] = (plus - minus) / (2 * dz[j])
+    Unflatten(system, context, z)
+    return J, J_fd
+
+
 # --- the reduced 1-DOF model of Fig. 2 -------------------------------------------------------------
 
 I_PIVOT, KS_Y, B_Y, MGL = 2.7, 217.0, 3.5, 15.95 * 9.81 * 0.35

@@ -9,17 +9,16 @@ from admittance_helpers import (
     I_PIVOT,
     PORTS_IN,
     PORTS_OUT,
+    AutoDiffAndCentralJacobians,
     Eq24,
     Eq25Literal,
     FixInputs,
-    Flatten,
     G,
     OperatingPoint,
     Outputs,
     RandomInputs,
     ReducedPendulum,
     Tick,
-    Unflatten,
     WrenchesWithResultant,
 )
 from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue, InitializeAutoDiff
@@ -547,21 +546,7 @@ def test_jacobian_matches_finite_differences(variant, initialised):
     """AutoDiff Jacobian of the update and outputs w.r.t. state and inputs = central FD."""
     system = Make(variant)
     context = OperatingPoint(system, 11, initialised)
-    z = Flatten(system, context)
-    ad = system.ToScalarType[AutoDiffXd]()
-    ad_context = ad.CreateDefaultContext()
-    Unflatten(ad, ad_context, InitializeAutoDiff(z).ravel())
-    J = ExtractGradient(Outputs(ad, ad_context))
-    h = 1e-6
-    J_fd = np.empty_like(J)
-    for j in range(z.size):
-        dz = np.zeros(z.size)
-        dz[j] = h * max(1.0, abs(z[j]))
-        Unflatten(system, context, z + dz)
-        plus = Outputs(system, context)
-        Unflatten(system, context, z - dz)
-        minus = Outputs(system, context)
-        J_fd[:, j] = (plus - minus) / (2 * dz[j])
+    J, J_fd = AutoDiffAndCentralJacobians(system, context)
     np.testing.assert_allclose(J, J_fd, rtol=1e-6, atol=1e-6 * np.max(np.abs(J)))
 
 

@@ -17,6 +17,7 @@ from admittance_helpers import (
     MGL,
     PORTS_IN,
     PORTS_OUT,
+    AutoDiffAndCentralJacobians,
     ComFromAngles,
     Eq24,
     Eq25Literal,
@@ -27,10 +28,9 @@ from admittance_helpers import (
     Outputs,
     ReducedPendulum,
     Tick,
-    Unflatten,
     WrenchesWithResultant,
 )
-from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue, InitializeAutoDiff
+from pydrake.autodiffutils import AutoDiffXd, ExtractValue
 
 from coman_drake.admittance_controller import AdmittanceController, AdmittanceParams
 
@@ -224,26 +224,12 @@ def test_jacobian_matches_finite_differences(rate_filter_hz, initialised):
     """AutoDiff Jacobian of the update and outputs w.r.t. state and all inputs = central FD."""
     system = Make(rate_filter_hz)
     context = OperatingPoint(system, 11, initialised)
-    z = Flatten(system, context)
-    ad = system.ToScalarType[AutoDiffXd]()
-    ad_context = ad.CreateDefaultContext()
-    Unflatten(ad, ad_context, InitializeAutoDiff(z).ravel())
-    J = ExtractGradient(Outputs(ad, ad_context))
-    h = 1e-6
-    J_fd = np.empty_like(J)
-    for j in range(z.size):
-        dz = np.zeros(z.size)
-        dz[j] = h * max(1.0, abs(z[j]))
-        Unflatten(system, context, z + dz)
-        plus = Outputs(system, context)
-        Unflatten(system, context, z - dz)
-        minus = Outputs(system, context)
-        J_fd[:, j] = (plus - minus) / (2 * dz[j])
+    J, J_fd = AutoDiffAndCentralJacobians(system, context)
     np.testing.assert_allclose(J, J_fd, rtol=1e-6, atol=1e-6 * np.max(np.abs(J)))
     # com_measured (the last 3 inputs) reaches θ_d: ∂θ_d,y/∂c_x = −(B_d − B)/K_s · a/(T c_z)
     a = 1.0 - math.exp(-2.0 * math.pi * rate_filter_hz * 0.001) if rate_filter_hz > 0 else 1.0
     if initialised:
-        c = z[-3:]
+        c = Flatten(system, context)[-3:]
         dqkin_dcx = c[2] / (c[0] ** 2 + c[2] ** 2)
         assert J[1, -3] == pytest.approx(-(50.0 - 3.5) / 217.0 * a / 0.001 * dqkin_dcx,
                                          rel=1e-12)
