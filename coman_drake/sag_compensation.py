@@ -26,13 +26,6 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 from coman_drake._systems import ReadInput
 from coman_drake.model import MakeComanPlant, StaticStandingState
 
-#: Relaxation of the fixed-point iteration on the offset. The undamped iteration diverges on a
-#: lateral slope (its error map has an eigenvalue near −1.35 there); 0.5 converges everywhere
-#: tabulated, to < 1e-9 rad within the iteration limit.
-_RELAXATION = 0.5
-_ITERATIONS = 60
-_TOLERANCE_RAD = 1e-9
-
 
 def PendulumGravity(equilibrium_rad, gravity_mps2: float = 9.81) -> np.ndarray:
     """Gravity expressed in Σ_B (m/s²) when the pendulum's equilibrium q0 (2, rad) is vertical:
@@ -83,22 +76,19 @@ def SlopePosture(standing_q, scenario, equilibrium_rad, settle_ticks: int = 50) 
 
 def SagOffset(q_ref, joint_stiffness_Nm_per_rad, equilibrium_rad=(0.0, 0.0), plant=None):
     """The offset Δ (12, rad) such that references q_ref + Δ hold the joints statically at q_ref
-    on a slope of equilibrium q0, solved by relaxed fixed-point iteration on
-    :func:`StaticStandingState` with gravity :func:`PendulumGravity` (q0).
+    on a slope of equilibrium q0 (gravity :func:`PendulumGravity` (q0)).
+
+    At the static equilibrium K_j (q_ref + Δ − q) = τ_j(q) (:func:`StaticStandingState`); for it
+    to lie at q = q_ref, Δ = τ_j(q_ref) / K_j: the joint torques that hold the posture q_ref,
+    divided by the joints' stiffness — one evaluation, no iteration.
     """
     plant = MakeComanPlant() if plant is None else plant
     q_ref = np.asarray(q_ref, dtype=float)
-    gravity = PendulumGravity(equilibrium_rad)
-    offset = np.zeros(12)
-    for _ in range(_ITERATIONS):
-        q, _, _ = StaticStandingState(q_ref + offset, joint_stiffness_Nm_per_rad, gravity,
-                                      plant=plant)
-        error = q_ref - q
-        offset += _RELAXATION * error
-        if np.max(np.abs(error)) < _TOLERANCE_RAD:
-            return offset
-    raise RuntimeError(f"SagOffset: no static equilibrium found for q0 = {equilibrium_rad} rad "
-                       f"(residual {np.max(np.abs(error)):.2e} rad)")
+    k = np.asarray(joint_stiffness_Nm_per_rad, dtype=float)
+    # One step of StaticStandingState evaluates τ_j at its starting point, q = q_ref.
+    _, _, tau = StaticStandingState(q_ref, k, PendulumGravity(equilibrium_rad), iterations=1,
+                                    plant=plant)
+    return tau / k
 
 
 def SagCompensation(standing_q, scenario) -> np.ndarray:
@@ -144,24 +134,19 @@ def _Table(key, scenario):
     centre = n // 2
     for axis in range(2):
         for direction in (1, -1):  # outward from q0 = 0; beyond the reachable postures, hold
-            held = None
+            reachable, last = True, None
             for i in range(centre, n if direction > 0 else -1, direction):
-                if held is None:
+                if reachable:
                     q0 = np.zeros(2)
                     q0[axis] = grid[i]
                     posture = SlopePosture(standing_q, scenario, q0)
-                    try:
-                        held = None if posture is None else \
-                            SagOffset(posture, stiffness, q0, plant)
-                    except RuntimeError:
-                        held = None
-                    if held is None:
-                        held = offsets[axis, i - direction]
-                    else:
-                        offsets[axis, i] = held
-                        held = None
-                        continue
-                offsets[axis, i] = held
+                    reachable = posture is not None
+                    if reachable:
+                        last = SagOffset(posture, stiffness, q0, plant)
+                if last is None:
+                    raise RuntimeError("SagCompensationTable: the COM IK cannot reach the flat "
+                                       "standing posture")
+                offsets[axis, i] = last
     grid.setflags(write=False)
     offsets.setflags(write=False)
     return grid, offsets
