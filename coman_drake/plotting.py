@@ -113,14 +113,7 @@ def PlotExperiment(runs, path, title=""):
         if j == 0:
             for ax in axes.ravel():
                 _shade_underactuation(ax, t, log["foot_valid"])
-    for ax in axes.ravel():
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7, loc="best")
-    fig.suptitle(title + "  (shaded: a foot fails the contact logic X∩Y∩F)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return _Finish(fig, axes, path, title + "  (shaded: a foot fails the contact logic X∩Y∩F)")
 
 
 def PlotWalking(runs, path, title=""):
@@ -165,10 +158,15 @@ def PlotWalking(runs, path, title=""):
             single = log["support_phase"].reshape(-1) > 0.5
             for ax in axes.ravel():
                 _shade(ax, t, single, "tab:gray")
+    return _Finish(fig, axes, path, title + "  (shaded: planned single support)")
+
+
+def _Finish(fig, axes, path, title):
+    """Grid and legend on every axis, the title, then the PNG at ``path``; returns ``path``."""
     for ax in axes.ravel():
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7, loc="best")
-    fig.suptitle(title + "  (shaded: planned single support)")
+    fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)

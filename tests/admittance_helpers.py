@@ -194,3 +194,37 @@ class ReducedPendulum:
             k4 = f(y + h * k3)
             y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
         self.q, self.v, self.theta = y
+
+
+def ReducedLoopSpectrum(system, state_keys, servo_lag_s=0.0, T=0.001, h=1e-7,
+                        measure_damper=False):
+    """Eigenvalues of the linearised one-tick map of the reduced loop (``ReducedPendulum`` about
+    y closed with the admittance ``system``), by central differences.
+
+    The map's state is [q, q̇, (θ_m with a servo lag), the block's ``state_keys`` entries]; the
+    block's other states are zero and its ``initialised`` flag 1. The pendulum's torque feeds
+    ``wrench_l``; its COM feeds ``com_measured`` when the block has that input.
+    """
+    names = system.state_names()
+    idx = [names.index(k) for k in state_keys]
+    context = system.CreateDefaultContext()
+    FixInputs(system, context, r_l=(0, 0, 0), r_r=(0, 0, 0))
+    n_plant = 3 if servo_lag_s > 0 else 2
+    has_com = system.HasInputPort("com_measured")
+
+    def step(z):
+        x = np.zeros(len(names))
+        x[idx], x[-1] = z[n_plant:], 1.0
+        context.SetDiscreteState(x)
+        theta_m = z[2] if servo_lag_s > 0 else x[names.index("theta_d_y")]
+        plant = ReducedPendulum(z[0], z[1], theta_m, measure_damper, 20, servo_lag_s)
+        system.GetInputPort("wrench_l").FixValue(context, np.array([0, plant.Torque(), 0, 0, 0, 0]))
+        if has_com:
+            system.GetInputPort("com_measured").FixValue(context, plant.Com())
+        new = system.EvalUniquePeriodicDiscreteUpdate(context).get_vector().CopyToVector()
+        plant.Advance(new[names.index("theta_d_y")], 0.0, T)
+        return np.concatenate([[plant.q, plant.v, plant.theta][:n_plant], new[idx]])
+
+    n = n_plant + len(idx)
+    J = np.column_stack([(step(h * e) - step(-h * e)) / (2 * h) for e in np.eye(n)])
+    return np.linalg.eigvals(J)

@@ -17,6 +17,7 @@ from admittance_helpers import (
     OperatingPoint,
     Outputs,
     RandomInputs,
+    ReducedLoopSpectrum,
     ReducedPendulum,
     Tick,
     WrenchesWithResultant,
@@ -462,27 +463,9 @@ def ClosedLoopSpectrum(discretization, measure_damper=False, servo_lag_s=0.0, T=
                        h=1e-7):
     """Eigenvalues of the linearised one-tick map (pendulum + block, y axis), by central FD."""
     system = Make(discretization, T)
-    names = system.state_names()
-    keys = ["theta_d_y", "tau_prev_y"] + (["qhat_prev_y"] if "qhat_prev_y" in names else [])
-    idx = [names.index(k) for k in keys]
-    context = system.CreateDefaultContext()
-    FixInputs(system, context, r_l=(0, 0, 0), r_r=(0, 0, 0))
-    n_plant = 3 if servo_lag_s > 0 else 2
-
-    def step(z):  # z = [q, q̇, (θ_m), controller y-state]
-        x = np.zeros(len(names))
-        x[idx], x[-1] = z[n_plant:], 1.0
-        context.SetDiscreteState(x)
-        theta_m = z[2] if servo_lag_s > 0 else x[1]
-        plant = ReducedPendulum(z[0], z[1], theta_m, measure_damper, 20, servo_lag_s)
-        system.GetInputPort("wrench_l").FixValue(context, np.array([0, plant.Torque(), 0, 0, 0, 0]))
-        new = system.EvalUniquePeriodicDiscreteUpdate(context).get_vector().CopyToVector()
-        plant.Advance(new[1], 0.0, T)
-        return np.concatenate([[plant.q, plant.v, plant.theta][:n_plant], new[idx]])
-
-    n = n_plant + len(idx)
-    J = np.column_stack([(step(h * e) - step(-h * e)) / (2 * h) for e in np.eye(n)])
-    return np.linalg.eigvals(J)
+    keys = ["theta_d_y", "tau_prev_y"] + (["qhat_prev_y"] if "qhat_prev_y" in
+                                          system.state_names() else [])
+    return ReducedLoopSpectrum(system, keys, servo_lag_s, T, h, measure_damper)
 
 
 @pytest.mark.parametrize("measure_damper, rho_paper, hz_paper, rho_consistent", [

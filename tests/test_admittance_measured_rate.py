@@ -26,6 +26,7 @@ from admittance_helpers import (
     G,
     OperatingPoint,
     Outputs,
+    ReducedLoopSpectrum,
     ReducedPendulum,
     Tick,
     WrenchesWithResultant,
@@ -272,28 +273,8 @@ def SimulateReduced(rate_filter_hz, servo_lag_s, duration_s, q_init, T=0.001):
 
 def ClosedLoopSpectrum(rate_filter_hz, servo_lag_s, T=0.001, h=1e-7):
     """Eigenvalues of the linearised one-tick map (pendulum + block, y axis), by central FD."""
-    system = MakeReducedModelBlock(rate_filter_hz, T)
-    names = system.state_names()
-    idx = [names.index(k) for k in ("theta_d_y", "qkin_prev_y", "qdot_filt_y")]
-    context = system.CreateDefaultContext()
-    FixInputs(system, context, r_l=(0, 0, 0), r_r=(0, 0, 0))
-    n_plant = 3 if servo_lag_s > 0 else 2
-
-    def step(z):  # z = [q, q̇, (θ_m), θ_d,y, q_kin,y(i−1), q̇_f,y(i−1)]
-        x = np.zeros(len(names))
-        x[idx], x[-1] = z[n_plant:], 1.0
-        context.SetDiscreteState(x)
-        theta_m = z[2] if servo_lag_s > 0 else x[1]
-        plant = ReducedPendulum(z[0], z[1], theta_m, substeps=20, servo_lag_s=servo_lag_s)
-        system.GetInputPort("wrench_l").FixValue(context, np.array([0, plant.Torque(), 0, 0, 0, 0]))
-        system.GetInputPort("com_measured").FixValue(context, plant.Com())
-        new = system.EvalUniquePeriodicDiscreteUpdate(context).get_vector().CopyToVector()
-        plant.Advance(new[1], 0.0, T)
-        return np.concatenate([[plant.q, plant.v, plant.theta][:n_plant], new[idx]])
-
-    n = n_plant + len(idx)
-    J = np.column_stack([(step(h * e) - step(-h * e)) / (2 * h) for e in np.eye(n)])
-    return np.linalg.eigvals(J)
+    return ReducedLoopSpectrum(MakeReducedModelBlock(rate_filter_hz, T),
+                               ("theta_d_y", "qkin_prev_y", "qdot_filt_y"), servo_lag_s, T, h)
 
 
 # Measured spectral radii (T = 1 ms): 0.99746 / 0.99747 / 0.99751 for lags 0 / 1 / 5 ms without the
