@@ -77,6 +77,21 @@ class AdmittanceParams:
         rate_filter_hz: first-order low-pass cut-off on the measured q̇ (``measured_rate`` and
             ``measured``), Hz; 0 = no filter. Not from the paper (engineering choice, 5 Hz in the
             closed loop, documented in the README).
+        filter_equilibrium_rate: ``measured_rate`` and ``measured`` only: pass q̇0 (the backward
+            difference of the equilibrium) through the same low-pass as q̇, so the law's
+            (q̇0 − q̇) is one filtered rate. Off by default (the standing experiments). The
+            walking scenarios turn it on: there the estimate α̂ steps when the support foot
+            changes, and the raw q̇0 of a step through its first-order filter, a·Δ/T, kicked θ_d
+            by (B_d − B)/K_s · a·Δ/T ≈ 11° per 1° step about y (README).
+        single_support_authority: g_ss in [0, 1], ``measured_rate`` and ``measured`` only. 1
+            (default, the paper): the law acts the same in every support phase. Below 1 the
+            block takes the walking pattern's planned weight share w on the left sole (input
+            ``support_weight_l``) and scales its action about the equilibrium,
+            θ_d = q0 + g (θ_d − q0), g = g_ss + (1 − g_ss)(1 − |2w − 1|): full in double
+            support, g_ss on one foot. Not from the paper: the identified K_s of eq. 5 is the
+            stiffness of the robot on both feet; on one foot the lateral stiffness is an order
+            of magnitude lower and the sagittal about half, and with the full law the walking
+            scenarios fell on the changing slopes (README, "Walking in place").
     """
 
     desired_stiffness: list[float] = dataclasses.field(default_factory=lambda: [225.0, 110.0])
@@ -90,6 +105,8 @@ class AdmittanceParams:
     enabled: bool = True
     discretization: str = "consistent"
     rate_filter_hz: float = 0.0
+    filter_equilibrium_rate: bool = False
+    single_support_authority: float = 1.0
 
     def __post_init__(self):
         self.Validate()
@@ -121,13 +138,15 @@ class AdmittanceParams:
                     lower_open and number == 0.0):
                 raise ValueError(f"{name}.{field} = {value!r}: accepted range {bound}")
             setattr(self, field, number)
-        for field in ("elastic", "enabled"):
+        for field in ("elastic", "enabled", "filter_equilibrium_rate"):
             value = getattr(self, field)
             if not isinstance(value, (bool, np.bool_)):
                 raise ValueError(f"{name}.{field} = {value!r}: must be True or False")
             setattr(self, field, bool(value))
         self.rate_filter_hz = CheckNumber(name, "rate_filter_hz", self.rate_filter_hz, 0.0,
                                           unit="Hz")
+        self.single_support_authority = CheckNumber(
+            name, "single_support_authority", self.single_support_authority, 0.0, 1.0)
         if self.discretization not in DISCRETIZATIONS:
             raise ValueError(f"{name}.discretization = {self.discretization!r}: accepted values "
                              f"{', '.join(repr(d) for d in DISCRETIZATIONS)}")
@@ -244,6 +263,9 @@ def AdmittanceController_(T):
             self._has_qkin = self._form in ("measured_rate", "measured")
             if self._has_qkin:
                 self._state_names += ("qkin_prev_x", "qkin_prev_y", "qdot_filt_x", "qdot_filt_y")
+            self._filter_q0_dot = self._has_qkin and bool(p.filter_equilibrium_rate)
+            if self._filter_q0_dot:
+                self._state_names += ("q0dot_filt_x", "q0dot_filt_y")
             fc = float(getattr(p, "rate_filter_hz", 0.0))
             self._rate_a = 1.0 - math.exp(-2.0 * math.pi * fc * period_s) if fc > 0 else 1.0
             self._state_names += ("initialised",)
@@ -266,6 +288,15 @@ def AdmittanceController_(T):
                 # (IMU + link-side encoders), in Σ_B, m.
                 self._com_measured = self.DeclareVectorInputPort("com_measured", 3)
 
+            self._ss_authority = float(p.single_support_authority)
+            if self._ss_authority < 1.0 and self._form in ("consistent", "paper", "rigid"):
+                raise ValueError(
+                    f"AdmittanceParams.single_support_authority = {self._ss_authority}: below 1 "
+                    "only with discretization 'measured' or 'measured_rate' (elastic, enabled)")
+            self._support_weight = None
+            if self._ss_authority < 1.0 and self._form != "disabled":
+                # The planned share of the weight on the left sole, [0, 1] (walking pattern).
+                self._support_weight = self.DeclareVectorInputPort("support_weight_l", 1)
             self._state_index = self.DeclareDiscreteState(n)
             # Tick vector: [new state (n), com_position (3)].
             self._tick = DeclareTickCache(self, "tick", n + 3, self._CalcTick, T)
@@ -307,6 +338,7 @@ def AdmittanceController_(T):
             qhat = [None, None]
             qkin = [None, None]
             qdot_f = [0.0, 0.0]
+            q0dot_f = [0.0, 0.0]
             if self._has_qkin:
                 c = ReadInput(self._com_measured, context).tolist()
                 atan2 = math.atan2 if T is float else np.arctan2
@@ -319,12 +351,17 @@ def AdmittanceController_(T):
                     qhat_prev = x[6 + k] if self._has_qhat else None
                     qkin_prev = x[6 + k] if self._has_qkin else None
                     qdot_prev = x[8 + k] if self._has_qkin else None
+                    q0dot_prev = x[10 + k] if self._filter_q0_dot else None
                 else:  # first tick: the memories take the current inputs (no start-up kick)
                     theta_prev, tau_prev, q0_prev = q0[k], tau[k], q0[k]
                     qhat_prev = q0[k] - tau[k] / self._Ks[k]
                     qkin_prev = qkin[k]
                     qdot_prev = 0.0
+                    q0dot_prev = 0.0
                 q0_dot = (q0[k] - q0_prev) * inv_T  # backward difference
+                if self._filter_q0_dot:  # the same low-pass as the measured q̇ (q̇0 − q̇ alike)
+                    q0_dot = q0dot_prev + self._rate_a * (q0_dot - q0dot_prev)
+                    q0dot_f[k] = q0_dot
                 if form == "consistent":
                     c_q0, c_q, c_v, inv_Ks = self._coefficients[k]
                     qhat[k] = qh = theta_prev - tau[k] * inv_Ks  # eq. 7, applied reference
@@ -355,6 +392,22 @@ def AdmittanceController_(T):
                         A = Kd * q0[k] + dB * q0_dot - tau[k] - tau_g  # eq. 12
                     theta[k] = c_A * A + c_theta * theta_prev  # eq. 10
 
+            if self._support_weight is not None:
+                # Authority over the support (README, "Walking in place"): θ_d = q0 + g (θ_d − q0),
+                # g = g_ss + (1 − g_ss)(1 − |2w − 1|): 1 in double support (w = ½), g_ss on one
+                # foot (w = 0 or 1), where the identified K_s of eq. 5 no longer holds.
+                w = ReadInput(self._support_weight, context)[0]
+                w_value = float(w.value()) if hasattr(w, "value") else float(w)
+                if not math.isfinite(w_value):
+                    w = w_value = 0.5  # no usable support schedule: full authority
+                if w_value < 0.0:
+                    w = 0.0 * w
+                elif w_value > 1.0:
+                    w = 0.0 * w + 1.0
+                g_ss = self._ss_authority
+                share = 2.0 * w - 1.0 if w_value >= 0.5 else 1.0 - 2.0 * w  # |2w − 1|
+                g = g_ss + (1.0 - g_ss) * (1.0 - share)
+                theta = [q0[k] + g * (theta[k] - q0[k]) for k in range(2)]
             # Eq. 25: z_d = l·cos(atan2(sqrt(tan²θx + tan²θy), 1)) written as
             # l / sqrt(1 + tan²θx + tan²θy) (cos(atan2(r, 1)) = 1/sqrt(1 + r²)), which is smooth
             # at θ_d = 0 (sqrt(r²) has an infinite derivative there under AutoDiff).
@@ -367,6 +420,8 @@ def AdmittanceController_(T):
                 new_state += qhat
             if self._has_qkin:
                 new_state += qkin + qdot_f
+            if self._filter_q0_dot:
+                new_state += q0dot_f
             new_state.append(1.0)
             if T is float:
                 return np.array(new_state + com)

@@ -1260,7 +1260,9 @@ def LinearizeFullLoopFD(diagram, context, h: float = FULL_LOOP_FD_STEP, h_blocks
       exactly zero there: SAP accepts its warm start when the momentum residual is already below
       its tolerance (relative 1e-6, ``SapSolverParameters``, not settable from pydrake), so ±h give
       bit-identical velocities (the SEA motor velocities at 1e-5 rad/s, for instance). Such a
-      column is retried at 10 h, 100 h ... (at most ``max_h``) until the plant's velocities change;
+      column is retried at 10 h, 100 h ... (at most ``max_h``) until the plant's velocities change
+      on both sides (with one side still in the dead zone the difference reads half the slope:
+      the admittance's COM memory at 3e-6, with the servo gains of the walking calibration);
       there it matches AutoDiff to 1e-10. With the retries the plant rows agree with AutoDiff to
       6e-7 at h = 3e-6 (9e-6 at 1e-5, 2e-6 at 1e-6); a plain central difference at 1e-5 is 7e-5
       off (the dead-zone columns) and at 3e-4 60 % off (the positional columns leave the sole
@@ -1291,6 +1293,7 @@ def LinearizeFullLoopFD(diagram, context, h: float = FULL_LOOP_FD_STEP, h_blocks
     others = np.setdiff1d(np.arange(x0.size), contact)
     A = np.zeros((x0.size, x0.size))
     escalated, unresolved = {}, []
+    base = step(x0)
     for j in range(x0.size):
         e = np.zeros(x0.size)
         e[j] = 1.0
@@ -1299,7 +1302,10 @@ def LinearizeFullLoopFD(diagram, context, h: float = FULL_LOOP_FD_STEP, h_blocks
         hj = h
         while True:
             plus, minus = step(x0 + hj * e), step(x0 - hj * e)
-            moved = np.any(plus[velocity] != minus[velocity])
+            # Both sides must move off the unperturbed solve: with one side inside SAP's dead
+            # zone the central difference reads half the slope.
+            moved = np.any(plus[velocity] != base[velocity]) and \
+                np.any(minus[velocity] != base[velocity])
             if moved or hj >= max_h or not velocity:
                 break
             hj = min(10.0 * hj, max_h)

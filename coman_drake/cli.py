@@ -153,6 +153,10 @@ def cmd_run(args):
                   f"{fmt(m['grf_z_oscillation_N'], ' N')}, torso roll range "
                   f"{[round(v, 2) for v in m['torso_roll_range_deg']]}°, pitch range "
                   f"{[round(v, 2) for v in m['torso_pitch_range_deg']]}°")
+            cop_x = m.get("cop_x_range_m")
+            print(f"{label}: net COP x range "
+                  f"{'n/a' if cop_x is None else [round(v, 3) for v in cop_x]} m, COP at a "
+                  f"sole edge {fmt(m.get('cop_at_sole_edge_fraction'))} of the loaded samples")
     print(f"wrote {out}/metrics.json, log.npz, scenario.yaml, {scenario.name}.png")
     return 0
 

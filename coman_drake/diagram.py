@@ -36,7 +36,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import MatrixGain
 
 from coman_drake.disturbances import PushDisturbance
-from coman_drake.filters import LowPassFilter
+from coman_drake.filters import LowPassFilter, StanceAnchor
 from coman_drake.gait import WalkInPlacePattern
 from coman_drake.model import (
     AddComan,
@@ -48,12 +48,18 @@ from coman_drake.model import (
     StaticStandingState,
 )
 from coman_drake.platform import PlatformMotionSource
-from coman_drake.sag_compensation import SagCompensation, SagCompensationTable, SagCompensator
+from coman_drake.sag_compensation import (
+    SagCompensation,
+    SagCompensationTable,
+    SagCompensator,
+    SupportSagTables,
+)
 from coman_drake.scenario import Scenario
 from coman_drake.sensors import SENSOR_OUTPUTS, ComanSensors
 from coman_drake.series_elastic_actuators import (
     COMPLIANT_INDICES,
     ApplyActuatorModelToPlant,
+    MotorGains,
     SeriesElasticActuators,
 )
 
@@ -356,10 +362,33 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
     ad = builder.AddNamedSystem("admittance", AdmittanceController(ctrl.admittance, period))
     builder.Connect(te.GetOutputPort("terrain_inclination"),
                     ad.GetInputPort("terrain_inclination"))
-    for name in ("wrench_l", "wrench_r", "sensor_position_l", "sensor_position_r"):
+    feet = StandingFootPoses(parts.standing_q)
+    gait = None
+    positions = {name: sensors.GetOutputPort(name)
+                 for name in ("com_B", "sensor_position_l", "sensor_position_r")}
+    if scenario.walking.enabled:
+        gait = builder.AddNamedSystem("gait", WalkInPlacePattern(
+            scenario.walking.pattern, period, feet, ctrl.admittance.length_m))
+        if ctrl.stance_anchor:
+            anchor = builder.AddNamedSystem("stance_anchor", StanceAnchor(period))
+            builder.Connect(gait.GetOutputPort("support_phase"),
+                            anchor.GetInputPort("support_phase"))
+            for name, port in positions.items():
+                builder.Connect(port, anchor.GetInputPort(name))
+            positions = {name: anchor.GetOutputPort(name) for name in positions}
+    if ad.HasInputPort("support_weight_l"):
+        if gait is None:
+            raise ValueError("controller.admittance.single_support_authority = "
+                             f"{ctrl.admittance.single_support_authority}: below 1 it needs a "
+                             "support schedule (walking.enabled: true)")
+        builder.Connect(gait.GetOutputPort("support_weight_l"),
+                        ad.GetInputPort("support_weight_l"))
+    for name in ("wrench_l", "wrench_r"):
         builder.Connect(sensors.GetOutputPort(name), ad.GetInputPort(name))
+    for name in ("sensor_position_l", "sensor_position_r"):
+        builder.Connect(positions[name], ad.GetInputPort(name))
     if ad.HasInputPort("com_measured"):
-        com = sensors.GetOutputPort("com_B")
+        com = positions["com_B"]
         if ctrl.com_filter_hz > 0:
             lp = builder.AddNamedSystem("com_filter", LowPassFilter(3, ctrl.com_filter_hz,
                                                                     period))
@@ -372,17 +401,14 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
                                                               ctrl.ik))
     builder.Connect(at.GetOutputPort("torso_orientation"), ik.GetInputPort("torso_orientation"))
     builder.Connect(ad.GetOutputPort("com_position"), ik.GetInputPort("com_position"))
-    feet = StandingFootPoses(parts.standing_q)
-    foot_sources, gait = [], None
-    if scenario.walking.enabled:
+    foot_sources = []
+    if gait is not None:
         # Walking in place (§3.5): the pattern's COM sway enters as an offset of the admittance
         # controller's equilibrium (so its spring-damper acts about the pattern and its COM
         # output is the pattern's COM with the admittance offset superimposed); the IK follows
         # the pattern's sole poses. Σ_B stays the sensors' midpoint of the soles (anchoring it
         # on the stance sole in single support made its origin jump at each lift-off by the
         # joints' sag, which kicked the admittance loop: the robot fell after 3 steps).
-        gait = builder.AddNamedSystem("gait", WalkInPlacePattern(
-            scenario.walking.pattern, period, feet, ctrl.admittance.length_m))
         q0 = builder.AddNamedSystem("walking_equilibrium", Adder(2, 2))
         builder.Connect(te.GetOutputPort("equilibrium"), q0.get_input_port(0))
         builder.Connect(gait.GetOutputPort("equilibrium_offset"), q0.get_input_port(1))
@@ -401,11 +427,19 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
     builder.Connect(add.get_output_port(), parts.actuators.GetInputPort("position_reference"))
     if ctrl.sag_compensation and ctrl.sag_slope_range_deg > 0:
         grid, table = SagCompensationTable(parts.standing_q, scenario)
-        sag = builder.AddNamedSystem("sag_offset", SagCompensator(grid, table))
+        support = None
+        if gait is not None and ctrl.sag_single_support:
+            support = SupportSagTables(parts.standing_q, scenario)[1]
+        sag = builder.AddNamedSystem("sag_offset", SagCompensator(grid, table, support))
         builder.Connect(te.GetOutputPort("equilibrium"), sag.GetInputPort("equilibrium"))
+        if support is not None:
+            builder.Connect(gait.GetOutputPort("support_weight_l"),
+                            sag.GetInputPort("support_weight_l"))
         builder.Connect(sag.GetOutputPort("joint_offset"), add.get_input_port(1))
-        offset = np.array(sag.GetOutputPort("joint_offset").Eval(
-            _FixedInput(sag, "equilibrium", np.zeros(2))))
+        context = _FixedInput(sag, "equilibrium", np.zeros(2))
+        if support is not None:
+            sag.GetInputPort("support_weight_l").FixValue(context, [0.5])
+        offset = np.array(sag.GetOutputPort("joint_offset").Eval(context))
     else:
         offset = SagCompensation(parts.standing_q, scenario) if ctrl.sag_compensation else \
             np.zeros(12)
@@ -519,8 +553,10 @@ def JointStiffness(params) -> np.ndarray:
     compliant joints (servo in series with the spring), k_p for the stiff ones.
     """
     k = np.full(12, params.stiff_kp_Nm_per_rad, dtype=float)
-    kp, ks = params.compliant_kp_Nm_per_rad, params.spring_stiffness_Nm_per_rad
-    k[list(COMPLIANT_INDICES)] = kp * ks / (kp + ks) if kp > 0 else 1e-9
+    ks = params.spring_stiffness_Nm_per_rad
+    for i in COMPLIANT_INDICES:
+        kp = MotorGains(params, i)[0]
+        k[i] = kp * ks / (kp + ks) if kp > 0 else 1e-9
     return k
 
 

@@ -252,7 +252,12 @@ def WalkingMetrics(log, scenario: Scenario) -> dict:
         the step-pair period 2T and averaged per phase bin of one logging period, over the
         complete cycles walked; None if no full cycle ran),
         ``torso_roll_range_deg`` and ``torso_pitch_range_deg`` ([min, max] of the IMU roll and
-        pitch, relative to upright, over the run).
+        pitch, relative to upright, over the run), ``cop_x_range_m`` / ``cop_y_range_m``
+        ([min, max] of the net COP of both feet in Σ_B while walking, m; the paper's Fig. 18
+        quantity) and ``cop_at_sole_edge_fraction`` (the share of loaded-foot samples, F_z >
+        ``analysis.contact_force_min_N``, while walking whose COP in its sole frame lies within
+        5 mm of the sole's edge, ``SOLE_X_RANGE_M`` × ``SOLE_Y_RANGE_M``: the foot rolling on
+        an edge; None without walking samples).
     """
     p = scenario.walking.pattern
     t = log["t"]
@@ -273,8 +278,30 @@ def WalkingMetrics(log, scenario: Scenario) -> dict:
                              for b in range(bins)])
             residuals.append(f - mean[phase])
         oscillation = float(np.nanstd(np.concatenate(residuals)))
+    cop_x = cop_y = edge = None
+    during = (t >= p.walk_start_s()) & (t < p.walk_end_s())
+    if during.any():
+        net = NetCop(log)[during]
+        net = net[np.all(np.isfinite(net), axis=1)]
+        if len(net):
+            cop_x = [float(np.min(net[:, 0])), float(np.max(net[:, 0]))]
+            cop_y = [float(np.min(net[:, 1])), float(np.max(net[:, 1]))]
+        margin, f_min = 0.005, scenario.analysis.contact_force_min_N
+        at_edge = loaded = 0
+        for side in ("l", "r"):
+            fz = log[f"force_z_{side}"].reshape(-1)[during]
+            cop = log[f"cop_{side}"][during][fz > f_min]
+            loaded += len(cop)
+            at_edge += int(np.sum((cop[:, 0] <= SOLE_X_RANGE_M[0] + margin)
+                                  | (cop[:, 0] >= SOLE_X_RANGE_M[1] - margin)
+                                  | (cop[:, 1] <= SOLE_Y_RANGE_M[0] + margin)
+                                  | (cop[:, 1] >= SOLE_Y_RANGE_M[1] - margin)))
+        edge = at_edge / loaded if loaded else None
     return {
         "steps": int(np.max(log["step_count"])) if len(t) else 0,
+        "cop_x_range_m": cop_x,
+        "cop_y_range_m": cop_y,
+        "cop_at_sole_edge_fraction": edge,
         "grf_z_oscillation_N": oscillation,
         "torso_roll_range_deg": [float(np.min(rpy[:, 0])), float(np.max(rpy[:, 0]))],
         "torso_pitch_range_deg": [float(np.min(rpy[:, 1])), float(np.max(rpy[:, 1]))],

@@ -246,6 +246,40 @@ def _Sample(p: WalkInPlaceParams, t: float):
     return sway, lift_l, lift_r, phase, count
 
 
+def PlannedLeftSupportWeight(p: WalkInPlaceParams, t: float) -> float:
+    """The planned share of the robot's weight on the left sole at time t (s), in [0, 1].
+
+    0.5 while standing (before walking and after the stop); 1 (left stance) or 0 (right stance)
+    through each single support; between, the weight moves by the quintic smoothstep: over each
+    double support from one stance foot to the next, over the first half double support from 0.5
+    to the first stance foot, and over the last from the last stance foot back to 0.5. It is a
+    feed-forward schedule of the pattern (not measured): the support-aware sag compensation
+    (``coman_drake.sag_compensation.SagCompensator``) blends its static offsets by it.
+    """
+    n = p.num_steps
+    t_walk = p.walk_start_s()
+    if n == 0 or t < t_walk or t >= p.walk_end_s():
+        return 0.5
+
+    def stance(k):  # the left sole's weight share while step k swings
+        return 1.0 if p.swing_side(k) == "right" else 0.0
+
+    k = min(int(math.floor((t - t_walk) / p.step_time_s)), n - 1)
+    if t < p.lift_off_s(k):  # the double support before step k's lift-off
+        if k == 0:
+            start, end, t0, span = 0.5, stance(0), t_walk, 0.5 * p.double_support_s()
+        else:
+            start, end = stance(k - 1), stance(k)
+            t0, span = p.touch_down_s(k - 1), p.double_support_s()
+    elif t < p.touch_down_s(k):
+        return stance(k)
+    elif k == n - 1:  # after the last touch-down
+        start, end, t0, span = stance(k), 0.5, p.touch_down_s(k), 0.5 * p.double_support_s()
+    else:
+        start, end, t0, span = stance(k), stance(k + 1), p.touch_down_s(k), p.double_support_s()
+    return start + (end - start) * _SmoothStep((t - t0) / span)
+
+
 def WalkInPlaceSample(params: WalkInPlaceParams, standing_foot_poses, t_s: float) -> dict:
     """The walking-in-place pattern at time ``t_s`` (s), without a diagram.
 
@@ -258,8 +292,9 @@ def WalkInPlaceSample(params: WalkInPlaceParams, standing_foot_poses, t_s: float
     Returns:
         A dict with the block's output values: ``com_offset`` (3, m, Σ_B: [0, sway, 0]),
         ``foot_pose_l`` and ``foot_pose_r`` (7: the standing pose with z raised during that
-        foot's swing), ``support_phase`` (float: DOUBLE_SUPPORT, LEFT_SUPPORT or RIGHT_SUPPORT)
-        and ``step_count`` (int: steps whose touch-down has passed).
+        foot's swing), ``support_phase`` (float: DOUBLE_SUPPORT, LEFT_SUPPORT or RIGHT_SUPPORT),
+        ``step_count`` (int: steps whose touch-down has passed) and ``support_weight_l``
+        (float: :func:`PlannedLeftSupportWeight`).
     """
     params.Validate()
     return _SampleDict(params, _CheckFootPoses(standing_foot_poses), t_s)
@@ -273,7 +308,8 @@ def _SampleDict(p: WalkInPlaceParams, feet: np.ndarray, t_s) -> dict:
     foot_l[6] += lift_l
     foot_r[6] += lift_r
     return {"com_offset": np.array([0.0, sway, 0.0]), "foot_pose_l": foot_l,
-            "foot_pose_r": foot_r, "support_phase": phase, "step_count": count}
+            "foot_pose_r": foot_r, "support_phase": phase, "step_count": count,
+            "support_weight_l": PlannedLeftSupportWeight(p, t)}
 
 
 def WalkInPlaceTrajectory(params: WalkInPlaceParams, standing_foot_poses, times_s) -> dict:
@@ -281,12 +317,13 @@ def WalkInPlaceTrajectory(params: WalkInPlaceParams, standing_foot_poses, times_
 
     Returns:
         A dict with ``t_s`` (n,), ``com_offset`` (n, 3), ``foot_pose_l`` and ``foot_pose_r``
-        (n, 7), ``support_phase`` (n,) and ``step_count`` (n,) arrays.
+        (n, 7), ``support_phase``, ``step_count`` and ``support_weight_l`` (n,) arrays.
     """
     params.Validate()
     feet = _CheckFootPoses(standing_foot_poses)
     samples = [_SampleDict(params, feet, t) for t in np.ravel(times_s)]
-    keys = ("com_offset", "foot_pose_l", "foot_pose_r", "support_phase", "step_count")
+    keys = ("com_offset", "foot_pose_l", "foot_pose_r", "support_phase", "step_count",
+            "support_weight_l")
     result = {key: np.array([s[key] for s in samples]) for key in keys}
     result["t_s"] = np.array(np.ravel(times_s), dtype=float)
     return result
@@ -300,7 +337,8 @@ _FOOT_POSE_R = 11  # (7)
 _SUPPORT_PHASE = 18  # (1)
 _STEP_COUNT = 19  # (1)
 _EQUILIBRIUM_OFFSET = 20  # (2), rad
-_TICK_SIZE = 22
+_SUPPORT_WEIGHT_L = 22  # (1)
+_TICK_SIZE = 23
 
 
 @TemplateSystem.define("WalkInPlacePattern_", T_list=[float, AutoDiffXd])
@@ -330,6 +368,8 @@ def WalkInPlacePattern_(T):
                 adds it to the admittance controller's equilibrium q0, so the controller's
                 spring–damper (eq. 5) acts about the pattern's COM and its COM output is the
                 pattern's trajectory with the admittance offset superimposed (§3.5).
+            support_weight_l (1): the planned share of the weight on the left sole, [0, 1]
+                (:func:`PlannedLeftSupportWeight`).
 
         Discrete state (one group of 1, updated every ``period_s``): n, the number of ticks
         already taken (initially 0); each update stores n + 1. The outputs do not depend on
@@ -375,6 +415,8 @@ def WalkInPlacePattern_(T):
             self._step_count = DeclareTickOutput(self, "step_count", self._tick, _STEP_COUNT, 1)
             self._equilibrium_offset = DeclareTickOutput(self, "equilibrium_offset", self._tick,
                                                          _EQUILIBRIUM_OFFSET, 2)
+            self._support_weight_l = DeclareTickOutput(self, "support_weight_l", self._tick,
+                                                       _SUPPORT_WEIGHT_L, 1)
             DeclareTickUpdate(self, self._period_s, self._tick, self._state_index, _NEXT_TICK, 1)
 
         def _construct_copy(self, other, converter=None):
@@ -405,7 +447,8 @@ def WalkInPlacePattern_(T):
             foot_r[6] += lift_r
             z = math.sqrt(self._length_m ** 2 - sway ** 2)
             angles = [math.atan2(-sway, z), 0.0]  # eq. 25 inverted, with x = 0
-            outputs = [0.0, sway, 0.0] + foot_l + foot_r + [phase, float(count)] + angles
+            outputs = [0.0, sway, 0.0] + foot_l + foot_r + [phase, float(count)] + angles + [
+                PlannedLeftSupportWeight(self._params, t)]
             if T is float:
                 return np.array([n + 1.0] + outputs)
             return np.array([n + 1.0] + [T(v) for v in outputs], dtype=object)
@@ -415,7 +458,7 @@ def WalkInPlacePattern_(T):
 
 WalkInPlacePattern = WalkInPlacePattern_[None]
 
-__all__ = ["DOUBLE_SUPPORT", "LEFT_SUPPORT", "LinearPendulumZmpAmplitude",
+__all__ = ["DOUBLE_SUPPORT", "LEFT_SUPPORT", "LinearPendulumZmpAmplitude", "PlannedLeftSupportWeight",
            "MIN_SINGLE_SUPPORT_TICKS", "RIGHT_SUPPORT", "SWING_SIDES", "WalkInPlacePattern",
            "WalkInPlacePattern_", "WalkInPlaceParams", "WalkInPlaceSample",
            "WalkInPlaceTrajectory"]

@@ -24,7 +24,8 @@ from pydrake.systems.primitives import ConstantVectorSource
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from coman_drake._systems import ReadInput
-from coman_drake.model import MakeComanPlant, StaticStandingState
+from coman_drake.model import LegJoints, MakeComanPlant, StaticStandingState
+from coman_drake.model import _waist_pose_for_flat_soles
 
 
 def PendulumGravity(equilibrium_rad, gravity_mps2: float = 9.81) -> np.ndarray:
@@ -37,11 +38,13 @@ def PendulumGravity(equilibrium_rad, gravity_mps2: float = 9.81) -> np.ndarray:
     return -gravity_mps2 * np.array([b_z * tan_y, -b_z * tan_x, b_z])
 
 
-def SlopePosture(standing_q, scenario, equilibrium_rad, settle_ticks: int = 50) -> np.ndarray:
+def SlopePosture(standing_q, scenario, equilibrium_rad, settle_ticks: int = 50,
+                 com_shift_m=(0.0, 0.0, 0.0)) -> np.ndarray:
     """The joint references (12, rad, actuator order) the stabiliser commands at rest on a slope
     with equilibrium q0: COM at θ_d = q0 (eq. 25 with the admittance's pendulum length), torso
     from the attitude compensation (eqs. 21-23), the standing foot poses; solved by the
     package's ComInverseKinematics itself (so the offset matches what it will command).
+    ``com_shift_m`` (3, m, Σ_B) is added to the COM target (the walking pattern's sway).
     None where the IK cannot reach that posture (residual > 1e-6).
     """
     from coman_drake.attitude_compensation import AttitudeCompensation
@@ -56,7 +59,8 @@ def SlopePosture(standing_q, scenario, equilibrium_rad, settle_ticks: int = 50) 
     tan_x, tan_y = np.tan(q0)
     z_d = scenario.controller.admittance.length_m / np.sqrt(1.0 + tan_x ** 2 + tan_y ** 2)
     sources = {"equilibrium": (attitude, q0),
-               "com_position": (ik, [z_d * tan_y, -z_d * tan_x, z_d])}  # eq. 25
+               "com_position": (ik, np.array([z_d * tan_y, -z_d * tan_x, z_d])  # eq. 25
+                                + np.asarray(com_shift_m, dtype=float))}
     feet = StandingFootPoses(standing_q)
     sources["foot_pose_l"], sources["foot_pose_r"] = (ik, feet[0]), (ik, feet[1])
     for port, (system, value) in sources.items():
@@ -74,21 +78,61 @@ def SlopePosture(standing_q, scenario, equilibrium_rad, settle_ticks: int = 50) 
     return np.array(ik.GetOutputPort("joint_position_reference").Eval(ik_context))
 
 
-def SagOffset(q_ref, joint_stiffness_Nm_per_rad, equilibrium_rad=(0.0, 0.0), plant=None):
+#: Accepted ``support`` of :func:`SagOffset`: both soles (wrenches split at minimum norm), or
+#: the whole robot on one sole (the other foot in the air).
+SUPPORTS = ("double", "left", "right")
+
+
+def SagOffset(q_ref, joint_stiffness_Nm_per_rad, equilibrium_rad=(0.0, 0.0), plant=None,
+              support: str = "double"):
     """The offset Δ (12, rad) such that references q_ref + Δ hold the joints statically at q_ref
     on a slope of equilibrium q0 (gravity :func:`PendulumGravity` (q0)).
 
     At the static equilibrium K_j (q_ref + Δ − q) = τ_j(q) (:func:`StaticStandingState`); for it
     to lie at q = q_ref, Δ = τ_j(q_ref) / K_j: the joint torques that hold the posture q_ref,
-    divided by the joints' stiffness — one evaluation, no iteration.
+    divided by the joints' stiffness — one evaluation, no iteration. ``support`` (one of
+    :data:`SUPPORTS`) says which soles carry the robot: ``"double"`` splits the ground wrenches
+    between both at minimum norm (:func:`StaticStandingState`); ``"left"`` / ``"right"`` put the
+    whole weight on that sole, so the other leg carries only itself (single support).
     """
+    if support not in SUPPORTS:
+        raise ValueError(f"SagOffset: support = {support!r}: accepted values {list(SUPPORTS)}")
     plant = MakeComanPlant() if plant is None else plant
     q_ref = np.asarray(q_ref, dtype=float)
     k = np.asarray(joint_stiffness_Nm_per_rad, dtype=float)
-    # One step of StaticStandingState evaluates τ_j at its starting point, q = q_ref.
-    _, _, tau = StaticStandingState(q_ref, k, PendulumGravity(equilibrium_rad), iterations=1,
-                                    plant=plant)
+    if support == "double":
+        # One step of StaticStandingState evaluates τ_j at its starting point, q = q_ref.
+        _, _, tau = StaticStandingState(q_ref, k, PendulumGravity(equilibrium_rad),
+                                        iterations=1, plant=plant)
+    else:
+        tau = _SingleSupportTorques(plant, q_ref, PendulumGravity(equilibrium_rad),
+                                    0 if support == "left" else 1)
     return tau / k
+
+
+def _SingleSupportTorques(plant, q, gravity_B_mps2, stance: int) -> np.ndarray:
+    """Joint torques (12, N·m) holding posture q statically with the robot on one sole only
+    (``stance`` 0 = l_sole, 1 = r_sole; soles parallel to Σ_B, gravity ``gravity_B_mps2``)."""
+    from pydrake.multibody.tree import JacobianWrtVariable
+
+    gravity_before = plant.gravity_field().gravity_vector().copy()
+    try:
+        plant.mutable_gravity_field().set_gravity_vector(np.asarray(gravity_B_mps2, dtype=float))
+        context = plant.CreateDefaultContext()
+        joints = LegJoints(plant)
+        soles = [plant.GetFrameByName("l_sole"), plant.GetFrameByName("r_sole")]
+        waist = plant.GetBodyByName("waist")
+        plant.SetFreeBodyPose(context, waist,
+                              _waist_pose_for_flat_soles(plant, context, q, waist, joints, soles))
+        tau_g = plant.CalcGravityGeneralizedForces(context)
+        J = plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, soles[stance],
+                                              np.zeros(3), plant.world_frame(),
+                                              plant.world_frame())  # 6 × nv, at the sole origin
+        # The floating base's 6 equations fix the stance sole's wrench uniquely.
+        wrench = -np.linalg.solve(J[:, :6].T, tau_g[:6])
+        return -(tau_g + J.T @ wrench)[[j.velocity_start() for j in joints]]
+    finally:
+        plant.mutable_gravity_field().set_gravity_vector(gravity_before)
 
 
 def SagCompensation(standing_q, scenario) -> np.ndarray:
@@ -122,10 +166,44 @@ def SagCompensationTable(standing_q, scenario):
     return _TABLES[key]
 
 
+def SupportSagTables(standing_q, scenario):
+    """Single-support offsets (rad) for walking, tabulated over the equilibrium like
+    :func:`SagCompensationTable`.
+
+    In single support the stance leg carries the whole robot — about twice its double-support
+    knee torque — while the swing leg carries only itself: the double-support offset, kept on
+    the swing leg, would press the lifted foot back onto the plate (on the 0.8 rad knee posture
+    of Experiment V by 3.7° at the swing knee), and the stance leg would sag by as much.
+
+    Returns:
+        (grid_rad, offsets): the grid of :func:`SagCompensationTable` and ``offsets``
+        (2, 2, n, 12): [stance l_sole, stance r_sole] × [along q0_x, along q0_y]. Each entry is
+        :func:`SagOffset` with that ``support`` for the posture the COM IK commands with the COM
+        shifted over the stance foot by the pattern's sway amplitude (``walking.pattern.
+        sway_amplitude_m``, +y for the left foot). Held beyond the reachable postures; cached.
+    """
+    from coman_drake.diagram import JointStiffness
+
+    ctrl = scenario.controller
+    sway_m = float(scenario.walking.pattern.sway_amplitude_m)
+    key = (tuple(np.round(np.asarray(standing_q, dtype=float), 12)),
+           tuple(JointStiffness(scenario.robot.actuators)), float(ctrl.sag_slope_range_deg),
+           float(ctrl.admittance.length_m), float(scenario.control_period_s),
+           repr(ctrl.ik), sway_m)
+    if key not in _SUPPORT_TABLES:
+        tables = [_Table(key, scenario, support, (0.0, sign * sway_m, 0.0))
+                  for support, sign in (("left", 1.0), ("right", -1.0))]
+        offsets = np.stack([table for _, table in tables])
+        offsets.setflags(write=False)
+        _SUPPORT_TABLES[key] = (tables[0][0], offsets)
+    return _SUPPORT_TABLES[key]
+
+
 _TABLES = {}  # SagCompensationTable's cache: configuration key -> (grid_rad, offsets)
+_SUPPORT_TABLES = {}  # SupportSagTables' cache
 
 
-def _Table(key, scenario):
+def _Table(key, scenario, support="double", com_shift_m=(0.0, 0.0, 0.0)):
     standing_q, stiffness, range_deg = np.array(key[0]), np.array(key[1]), key[2]
     n = 2 * int(np.ceil(range_deg / 2.5)) + 1
     grid = np.radians(np.linspace(-range_deg, range_deg, n))
@@ -139,13 +217,13 @@ def _Table(key, scenario):
                 if reachable:
                     q0 = np.zeros(2)
                     q0[axis] = grid[i]
-                    posture = SlopePosture(standing_q, scenario, q0)
+                    posture = SlopePosture(standing_q, scenario, q0, com_shift_m=com_shift_m)
                     reachable = posture is not None
                     if reachable:
-                        last = SagOffset(posture, stiffness, q0, plant)
+                        last = SagOffset(posture, stiffness, q0, plant, support)
                 if last is None:
-                    raise RuntimeError("SagCompensationTable: the COM IK cannot reach the flat "
-                                       "standing posture")
+                    raise RuntimeError("SagCompensationTable: the COM IK cannot reach the "
+                                       f"standing posture (COM shifted by {com_shift_m} m)")
                 offsets[axis, i] = last
     grid.setflags(write=False)
     offsets.setflags(write=False)
@@ -158,17 +236,30 @@ def SagCompensator_(T):
     class Impl(LeafSystem_[T]):
         """Joint-reference offset for the current equilibrium (no state, direct feedthrough).
 
-        Input port:
+        Input ports:
             equilibrium (2): q0 [about x, about y] in Σ_B, rad (eq. 20).
+            support_weight_l (1), only with ``support_offsets``: the planned share w of the
+                weight on the left sole, [0, 1] (``WalkInPlacePattern.support_weight_l``).
         Output port:
             joint_offset (12): Δ(q0), rad, actuator order, added to the COM IK's references.
             Δ(q0) = Δ_x(q0_x) + Δ_y(q0_y) − Δ(0): the per-axis tables interpolated linearly
             (held at the ends of the tabulated range), the two axes superposed. The table
             holds, per q0, :func:`SagOffset` of the posture the IK commands there
             (:func:`SlopePosture`), so references IK + Δ hold that posture statically.
+            With ``support_offsets`` (walking), Δ = Δ_D + a_l (Δ_L − Δ_D) + a_r (Δ_R − Δ_D),
+            a_l = max(0, 2w − 1), a_r = max(0, 1 − 2w): double support at w = ½, single
+            support on the left / right sole at w = 1 / 0. Each blend is the offset of a
+            statically admissible split of the ground wrenches (a convex combination of two).
+
+        Args:
+            grid_rad: (n,) strictly increasing equilibria of the tables, rad.
+            offsets: (2, n, 12) double-support offsets (:func:`SagCompensationTable`), rad.
+            support_offsets: None, or (2, 2, n, 12) single-support offsets on the left and the
+                right sole (:func:`SupportSagTables`), rad.
         """
 
-        def _construct(self, grid_rad=None, offsets=None, converter=None):
+        def _construct(self, grid_rad=None, offsets=None, support_offsets=None,
+                       converter=None):
             LeafSystem_[T].__init__(self, converter)
             grid = np.asarray(grid_rad, dtype=float).reshape(-1)
             table = np.asarray(offsets, dtype=float)
@@ -177,17 +268,28 @@ def SagCompensator_(T):
             if table.shape != (2, grid.size, 12) or not np.all(np.isfinite(table)):
                 raise ValueError(f"offsets: expected a finite (2, {grid.size}, 12) array, got "
                                  f"shape {table.shape}")
-            self._grid, self._table = grid, table
-            self._zero = 0.5 * (self._Interpolate(0, 0.0) + self._Interpolate(1, 0.0))
+            tables = [table]
+            if support_offsets is not None:
+                support = np.asarray(support_offsets, dtype=float)
+                if support.shape != (2, 2, grid.size, 12) or not np.all(np.isfinite(support)):
+                    raise ValueError(f"support_offsets: expected a finite (2, 2, {grid.size}, "
+                                     f"12) array, got shape {support.shape}")
+                tables += [support[0], support[1]]
+            self._grid, self._tables = grid, tables
+            self._zero = [0.5 * (self._Interpolate(t, 0, 0.0) + self._Interpolate(t, 1, 0.0))
+                          for t in tables]
             self._equilibrium = self.DeclareVectorInputPort("equilibrium", 2)
+            self._weight = None if support_offsets is None else \
+                self.DeclareVectorInputPort("support_weight_l", 1)
             self.DeclareVectorOutputPort("joint_offset", BasicVector_[T](12), self._Calc)
 
         def _construct_copy(self, other, converter=None):
-            Impl._construct(self, other._grid, other._table, converter=converter)
+            support = None if len(other._tables) == 1 else np.stack(other._tables[1:])
+            Impl._construct(self, other._grid, other._tables[0], support, converter=converter)
 
-        def _Interpolate(self, axis, q):
+        def _Interpolate(self, table, axis, q):
             value = float(q.value()) if hasattr(q, "value") else float(q)
-            grid, table = self._grid, self._table[axis]
+            grid, table = self._grid, table[axis]
             if value <= grid[0]:
                 return table[0] + 0.0 * q
             if value >= grid[-1]:
@@ -196,9 +298,23 @@ def SagCompensator_(T):
             slope = (table[i + 1] - table[i]) / (grid[i + 1] - grid[i])
             return table[i] + slope * (q - grid[i])
 
+        def _Offset(self, k, q0):
+            table = self._tables[k]
+            return self._Interpolate(table, 0, q0[0]) + self._Interpolate(table, 1, q0[1]) \
+                - self._zero[k]
+
         def _Calc(self, context, output):
             q0 = ReadInput(self._equilibrium, context)
-            delta = self._Interpolate(0, q0[0]) + self._Interpolate(1, q0[1]) - self._zero
+            delta = self._Offset(0, q0)
+            if self._weight is not None:
+                w = ReadInput(self._weight, context)[0]
+                w_value = float(w.value()) if hasattr(w, "value") else float(w)
+                if not np.isfinite(w_value):
+                    w, w_value = 0.5 + 0.0 * w, 0.5  # a corrupt weight: double support
+                if w_value > 0.5:
+                    delta = delta + min(2.0 * w - 1.0, 1.0) * (self._Offset(1, q0) - delta)
+                elif w_value < 0.5:
+                    delta = delta + min(1.0 - 2.0 * w, 1.0) * (self._Offset(2, q0) - delta)
             output.SetFromVector(delta)
 
     return Impl
@@ -206,5 +322,5 @@ def SagCompensator_(T):
 
 SagCompensator = SagCompensator_[None]
 
-__all__ = ["PendulumGravity", "SagCompensation", "SagCompensationTable", "SagCompensator",
-           "SagOffset", "SlopePosture"]
+__all__ = ["PendulumGravity", "SUPPORTS", "SagCompensation", "SagCompensationTable",
+           "SagCompensator", "SagOffset", "SlopePosture", "SupportSagTables"]

@@ -105,6 +105,14 @@ class ControllerParams:
             is tabulated over equilibria |q0| ≤ this range per axis (deg, 0..30; 0 keeps the
             fixed flat-ground offset) and read at the estimator's q0
             (``coman_drake.sag_compensation``).
+        sag_single_support: while walking (``walking.enabled``, with ``sag_compensation`` and
+            a slope range > 0), the offset also follows the pattern's planned support: the
+            stance leg's for the whole weight, the swing leg's for itself
+            (``sag_compensation.SupportSagTables``), blended by the planned weight share.
+        stance_anchor: while walking, re-anchor the Σ_B positions the admittance law reads on
+            the stance sole in single support (``coman_drake.filters.StanceAnchor``): the
+            sensors' Σ_B origin, the midpoint of both soles, otherwise moves with the swing
+            foot.
         com_filter_hz: cut-off (Hz) of a first-order low-pass on the measured COM that the
             admittance law reads (its ``com_measured`` input, ``measured`` discretisations);
             0: unfiltered (the default). The walking scenarios use 3 Hz: in single support the
@@ -122,6 +130,8 @@ class ControllerParams:
     ik: ComInverseKinematicsParams = dataclasses.field(default_factory=ComInverseKinematicsParams)
     sag_compensation: bool = True
     sag_slope_range_deg: float = 20.0
+    sag_single_support: bool = True
+    stance_anchor: bool = True
     com_filter_hz: float = 0.0
     support_frame: str = "estimate"
 

@@ -28,6 +28,8 @@ from coman_drake.model import LEG_JOINT_NAMES, NUM_LEG_JOINTS
 #: Indices (actuator order) of the compliant pitch joints and of the stiff roll/yaw joints.
 COMPLIANT_INDICES = tuple(i for i, n in enumerate(LEG_JOINT_NAMES) if n.endswith("Sag"))
 STIFF_INDICES = tuple(i for i, n in enumerate(LEG_JOINT_NAMES) if not n.endswith("Sag"))
+#: Indices (actuator order) of the ankle pitch joints (compliant, with their own motor gains).
+ANKLE_PITCH_INDICES = tuple(i for i, n in enumerate(LEG_JOINT_NAMES) if n.endswith("AnkSag"))
 
 
 @dataclasses.dataclass
@@ -36,7 +38,13 @@ class SeaParams:
 
     The defaults are the calibrated set: with them the whole robot, identified as in the paper's
     Fig. 3 (``coman-drake sysid``), shows K_x / K_y ≈ 2822 / 217 N·m/rad and ζ_x / ζ_y ≈ 0.27 /
-    0.072 (see README for the measured figures).
+    0.072 (see README for the measured figures). The identification fixes the servo gains'
+    totals, not their split between joints: K_y is set by the ankles (stiffening the hip and
+    knee servos ~20× moves it by 10 %). The hip and knee servos are the stiffer and better
+    damped ones (k_p 200, k_d 5), the ankles the compliant ones (88, 1.0): in single support the
+    waist and the swing leg hang on the stance hip alone, and with one gain set for all pitch
+    joints (91 / 1.1, the first calibration) that mode rocked the torso by ±10° while walking
+    (README, "Walking in place").
 
     Attributes:
         spring_stiffness_Nm_per_rad: series spring of each compliant joint (coman_facts.md §3, RBT
@@ -46,8 +54,12 @@ class SeaParams:
         motor_inertia_kgm2: reflected rotor + gear inertia, (5.4e-6 + 8.47e-6)·100² (RBT).
         motor_damping_Nms_per_rad: reflected viscous friction 1.9958e-5·100² (RBT). The back-EMF
             term (25.3 N·m·s/rad under voltage drive) is taken as cancelled by the current loop.
-        compliant_kp_Nm_per_rad: motor position gain of the compliant joints (calibrated).
-        compliant_kd_Nms_per_rad: motor velocity gain of the compliant joints (calibrated).
+        compliant_kp_Nm_per_rad: motor position gain of the compliant hip and knee pitch joints
+            (calibrated).
+        compliant_kd_Nms_per_rad: motor velocity gain of the compliant hip and knee pitch
+            joints (calibrated).
+        ankle_kp_Nm_per_rad: motor position gain of the ankle pitch joints (calibrated).
+        ankle_kd_Nms_per_rad: motor velocity gain of the ankle pitch joints (calibrated).
         stiff_kp_Nm_per_rad: position gain of the stiff joints (calibrated).
         stiff_kd_Nms_per_rad: velocity gain of the stiff joints (calibrated).
         torque_limit_Nm: peak link torque of every joint (coman_facts.md §1: URDF 50 N·m, "fake").
@@ -57,10 +69,12 @@ class SeaParams:
     spring_damping_Nms_per_rad: float = 0.0015
     motor_inertia_kgm2: float = 0.1387
     motor_damping_Nms_per_rad: float = 0.20
-    compliant_kp_Nm_per_rad: float = 91.0
-    compliant_kd_Nms_per_rad: float = 1.1
-    stiff_kp_Nm_per_rad: float = 530.0
-    stiff_kd_Nms_per_rad: float = 8.5
+    compliant_kp_Nm_per_rad: float = 200.0
+    compliant_kd_Nms_per_rad: float = 5.0
+    ankle_kp_Nm_per_rad: float = 88.0
+    ankle_kd_Nms_per_rad: float = 1.0
+    stiff_kp_Nm_per_rad: float = 470.0
+    stiff_kd_Nms_per_rad: float = 4.5
     torque_limit_Nm: float = 50.0
 
     def __post_init__(self):
@@ -71,6 +85,7 @@ class SeaParams:
         positive = ("spring_stiffness_Nm_per_rad", "motor_inertia_kgm2", "torque_limit_Nm")
         nonnegative = ("spring_damping_Nms_per_rad", "motor_damping_Nms_per_rad",
                        "compliant_kp_Nm_per_rad", "compliant_kd_Nms_per_rad",
+                       "ankle_kp_Nm_per_rad", "ankle_kd_Nms_per_rad",
                        "stiff_kp_Nm_per_rad", "stiff_kd_Nms_per_rad")
         for name in positive + nonnegative:
             CheckNumber(prefix, name, getattr(self, name), 0.0, lo_open=name in positive)
@@ -91,8 +106,17 @@ def _expm(M: np.ndarray) -> np.ndarray:
     return E
 
 
-def MotorDiscretization(params: SeaParams, period_s: float):
-    """Exact zero-order-hold discretisation of one compliant joint's motor.
+def MotorGains(params: SeaParams, joint_index: int):
+    """(k_p, k_d) of the motor of compliant joint ``joint_index`` (actuator order): the ankle
+    pitch gains for an ankle, the hip/knee (``compliant_*``) gains otherwise."""
+    if joint_index in ANKLE_PITCH_INDICES:
+        return params.ankle_kp_Nm_per_rad, params.ankle_kd_Nms_per_rad
+    return params.compliant_kp_Nm_per_rad, params.compliant_kd_Nms_per_rad
+
+
+def MotorDiscretization(params: SeaParams, period_s: float, joint_index: int = 0):
+    """Exact zero-order-hold discretisation of one compliant joint's motor (``joint_index``,
+    actuator order, picks the motor gains: :func:`MotorGains`).
 
     Continuous motor dynamics (link-side units), with reference θ_r and link angle q held over the
     period: J θ̈ = k_p(θ_r − θ) − (k_d + b) θ̇ − k_s(θ − q) [− b_s(θ̇ − q̇), q̇ = 0 in the hold].
@@ -102,9 +126,9 @@ def MotorDiscretization(params: SeaParams, period_s: float):
         angle over the period θ̄ = Cm x + Dm u (used for the spring torque the link receives).
     """
     J = params.motor_inertia_kgm2
-    kp, ks = params.compliant_kp_Nm_per_rad, params.spring_stiffness_Nm_per_rad
-    d = params.compliant_kd_Nms_per_rad + params.motor_damping_Nms_per_rad \
-        + params.spring_damping_Nms_per_rad
+    kp, kd = MotorGains(params, joint_index)
+    ks = params.spring_stiffness_Nm_per_rad
+    d = kd + params.motor_damping_Nms_per_rad + params.spring_damping_Nms_per_rad
     A = np.array([[0.0, 1.0], [-(kp + ks) / J, -d / J]])
     B = np.array([[0.0, 0.0], [kp / J, ks / J]])
     # Augment with ∫θ dt and the held inputs: z = [θ, θ̇, ∫θ, θ_r, q].
@@ -165,11 +189,16 @@ def SeriesElasticActuators_(T):
             params.validate()
             self._params = params
             self._period_s = CheckPeriod(period_s)
-            Ad, Bd, Cm, Dm = MotorDiscretization(params, self._period_s)
+            # Per compliant joint (COMPLIANT_INDICES order): Ad (6, 2, 2), Bd (6, 2, 2), Cm (6,
+            # 2), Dm (6, 2); the ankles have their own motor gains.
+            steps = [MotorDiscretization(params, self._period_s, i) for i in COMPLIANT_INDICES]
+            Ad, Bd, Cm, Dm = (np.array([step[k] for step in steps]) for k in range(4))
             self._Ad, self._Bd, self._Cm, self._Dm = Ad, Bd, Cm, Dm
             # The same coefficients as Python floats for the float tick (_calc_tick_float).
-            self._Ad_f, self._Bd_f = Ad.tolist(), Bd.tolist()
-            self._Cm_f, self._Dm_f = Cm.tolist(), Dm.tolist()
+            self._coeffs_f = [
+                (a[0][0], a[0][1], a[1][0], a[1][1], b[0][0], b[0][1], b[1][0], b[1][1],
+                 c[0], c[1], d[0], d[1])
+                for a, b, c, d in zip(Ad.tolist(), Bd.tolist(), Cm.tolist(), Dm.tolist())]
             self._gains_f = (float(params.spring_stiffness_Nm_per_rad),
                              float(params.spring_damping_Nms_per_rad),
                              float(params.stiff_kp_Nm_per_rad),
@@ -216,12 +245,12 @@ def SeriesElasticActuators_(T):
             ci, si = self._ci, self._si
             u_ref, u_q = ref[ci], q[ci]
             # Exact ZOH step of the motor dynamics (see MotorDiscretization).
-            th_new = self._Ad[0, 0] * th + self._Ad[0, 1] * om \
-                + self._Bd[0, 0] * u_ref + self._Bd[0, 1] * u_q
-            om_new = self._Ad[1, 0] * th + self._Ad[1, 1] * om \
-                + self._Bd[1, 0] * u_ref + self._Bd[1, 1] * u_q
-            th_mean = self._Cm[0] * th + self._Cm[1] * om + self._Dm[0] * u_ref \
-                + self._Dm[1] * u_q
+            Ad, Bd, Cm, Dm = self._Ad, self._Bd, self._Cm, self._Dm
+            th_new = Ad[:, 0, 0] * th + Ad[:, 0, 1] * om + Bd[:, 0, 0] * u_ref \
+                + Bd[:, 0, 1] * u_q
+            om_new = Ad[:, 1, 0] * th + Ad[:, 1, 1] * om + Bd[:, 1, 0] * u_ref \
+                + Bd[:, 1, 1] * u_q
+            th_mean = Cm[:, 0] * th + Cm[:, 1] * om + Dm[:, 0] * u_ref + Dm[:, 1] * u_q
             tau = np.zeros(n, dtype=js.dtype) if T is float else np.array(
                 [AutoDiffXd(0.0)] * n, dtype=object)
             tau[ci] = p.spring_stiffness_Nm_per_rad * (th_mean - u_q) \
@@ -240,11 +269,8 @@ def SeriesElasticActuators_(T):
             above (so the same IEEE results), without its ~40 small-array operations (each a
             few µs on the closed loop's cold caches).
             """
-            (a00, a01), (a10, a11) = self._Ad_f
-            (b00, b01), (b10, b11) = self._Bd_f
-            c0, c1 = self._Cm_f
-            d0, d1 = self._Dm_f
             ks, bs, kp, kd, limit = self._gains_f
+            coeffs = self._coeffs_f
             x = ReadState(context, self._state).tolist()
             ref = ReadInput(self._reference, context).tolist()
             js = ReadInput(self._joint_state, context).tolist()
@@ -252,6 +278,7 @@ def SeriesElasticActuators_(T):
             th_new, om_new, tau, motor = [], [], [0.0] * n, list(ref)
             for k, i in enumerate(COMPLIANT_INDICES):
                 th, om, u_ref, u_q = x[k], x[6 + k], ref[i], js[i]
+                a00, a01, a10, a11, b00, b01, b10, b11, c0, c1, d0, d1 = coeffs[k]
                 # Exact ZOH step of the motor dynamics (see MotorDiscretization).
                 th_new.append(a00 * th + a01 * om + b00 * u_ref + b01 * u_q)
                 om_new.append(a10 * th + a11 * om + b10 * u_ref + b11 * u_q)
@@ -286,5 +313,6 @@ def ApplyActuatorModelToPlant(plant, params: SeaParams, instance=None):
         act.set_default_gear_ratio(1.0)
 
 
-__all__ = ["ApplyActuatorModelToPlant", "COMPLIANT_INDICES", "MotorDiscretization", "STIFF_INDICES",
-           "SeaParams", "SeriesElasticActuators", "SeriesElasticActuators_"]
+__all__ = ["ANKLE_PITCH_INDICES", "ApplyActuatorModelToPlant", "COMPLIANT_INDICES",
+           "MotorDiscretization", "MotorGains", "STIFF_INDICES", "SeaParams",
+           "SeriesElasticActuators", "SeriesElasticActuators_"]

@@ -61,6 +61,11 @@ class TerrainEstimatorParams:
             eq. 17; eq. 19 still selects feet by their normal force).
         adapt_equilibrium: ``False`` outputs a zero equilibrium instead of eq. (20) (the
             inclination is still estimated).
+        fresh_feet_only: ``True`` (ours, for walking; default ``False``, the paper): eq. 19
+            combines only the loaded feet whose α_t has been refreshed (X∩Y∩F held) since they
+            last touched down. A swing foot lands with the α_t it had when it lifted off, one
+            step earlier; on a slope changing at 3.3°/s that value is ~3° stale, and averaging it
+            in at heel strike stepped α̂ by ~1.6° (README, "Walking in place").
     """
 
     cop_x_range_m: list[float] = dataclasses.field(default_factory=lambda: [-0.03, 0.10])
@@ -69,6 +74,7 @@ class TerrainEstimatorParams:
     cutoff_hz: list[float] = dataclasses.field(default_factory=lambda: [5.0, 5.0])
     use_contact_logic: bool = True
     adapt_equilibrium: bool = True
+    fresh_feet_only: bool = False
 
     def __post_init__(self):
         prefix = "TerrainEstimatorParams."
@@ -91,6 +97,7 @@ class TerrainEstimatorParams:
                                             self.use_contact_logic)
         self.adapt_equilibrium = _CheckFlag(prefix + "adapt_equilibrium",
                                             self.adapt_equilibrium)
+        self.fresh_feet_only = _CheckFlag(prefix + "fresh_feet_only", self.fresh_feet_only)
 
 
 def _val(x):
@@ -108,12 +115,15 @@ def _identity(x):
 _FLOAT_OPS = (math.sin, math.cos, math.atan2, math.sqrt, _identity)
 _GENERIC_OPS = (np.sin, np.cos, np.arctan2, np.sqrt, _val)
 
-# Layout of the discrete state (one group of 8) and of the per-tick vector (state then outputs).
+# Layout of the discrete state (one group of 8, or 10 with ``fresh_feet_only``) and of the
+# per-tick vector (state then outputs; the outputs' offsets below follow the 8-entry state and
+# shift by 2 with the freshness flags).
 _ALPHA_T_L = 0  # α_t^l (2), rad
 _ALPHA_T_R = 2  # α_t^r (2), rad
 _ALPHA_HAT = 4  # α̂_t (2), rad
 _FILTERED = 6  # α̂_t^filter (2), rad
 _NUM_STATES = 8
+_FRESH = 8  # with fresh_feet_only: α_t^l, α_t^r refreshed since touch-down, 0/1 (2)
 _EQUILIBRIUM = 8  # q0 (2), rad
 _ALPHA_F_L = 10  # α_f^l (2), rad
 _ALPHA_F_R = 12  # α_f^r (2), rad
@@ -233,22 +243,25 @@ def TerrainEstimator_(T):
             self._force_z_l = self.DeclareVectorInputPort("force_z_l", 1)
             self._force_z_r = self.DeclareVectorInputPort("force_z_r", 1)
 
-            self._state_index = self.DeclareDiscreteState(_NUM_STATES)
-            self._tick = DeclareTickCache(self, "tick", _TICK_SIZE, self._CalcTick, T)
+            self._fresh = p.fresh_feet_only
+            shift = 2 if self._fresh else 0  # the freshness flags extend the state
+            n_states = _NUM_STATES + shift
+            self._state_index = self.DeclareDiscreteState(n_states)
+            self._tick = DeclareTickCache(self, "tick", _TICK_SIZE + shift, self._CalcTick, T)
 
             self._terrain_inclination = DeclareTickOutput(
                 self, "terrain_inclination", self._tick, _FILTERED, 2)
             self._equilibrium = DeclareTickOutput(
-                self, "equilibrium", self._tick, _EQUILIBRIUM, 2)
+                self, "equilibrium", self._tick, _EQUILIBRIUM + shift, 2)
             self._terrain_inclination_raw = DeclareTickOutput(
                 self, "terrain_inclination_raw", self._tick, _ALPHA_HAT, 2)
             self._foot_inclination_l = DeclareTickOutput(
-                self, "foot_inclination_l", self._tick, _ALPHA_F_L, 2)
+                self, "foot_inclination_l", self._tick, _ALPHA_F_L + shift, 2)
             self._foot_inclination_r = DeclareTickOutput(
-                self, "foot_inclination_r", self._tick, _ALPHA_F_R, 2)
-            self._foot_valid = DeclareTickOutput(self, "foot_valid", self._tick, _VALID, 2)
-            DeclareTickUpdate(self, self._period_s, self._tick, self._state_index, 0,
-                              _NUM_STATES)
+                self, "foot_inclination_r", self._tick, _ALPHA_F_R + shift, 2)
+            self._foot_valid = DeclareTickOutput(self, "foot_valid", self._tick,
+                                                 _VALID + shift, 2)
+            DeclareTickUpdate(self, self._period_s, self._tick, self._state_index, 0, n_states)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._params, other._period_s, converter=converter)
@@ -301,6 +314,14 @@ def TerrainEstimator_(T):
             if alpha_f_r is not None and (valid_r or not logic):
                 alpha_t_r = alpha_f_r
 
+            fresh = []
+            if self._fresh:  # a loaded foot counts in eq. 19 once α_t was refreshed
+                fresh_l = loaded_l and (value_of(s[_FRESH]) > 0.5 or valid_l)
+                fresh_r = loaded_r and (value_of(s[_FRESH + 1]) > 0.5 or valid_r)
+                loaded_l, loaded_r = fresh_l, fresh_r
+                one, zero = self._one, self._zero
+                fresh = [one if fresh_l else zero, one if fresh_r else zero]
+
             # α̂ by support phase (eq. 19); neither foot loaded: hold.
             if loaded_l and loaded_r:
                 alpha_hat = [0.5 * (alpha_t_l[0] + alpha_t_r[0]),
@@ -323,7 +344,7 @@ def TerrainEstimator_(T):
             if alpha_f_r is None:
                 alpha_f_r = alpha_t_r
             one, zero = self._one, self._zero
-            return (alpha_t_l + alpha_t_r + alpha_hat + filtered + equilibrium
+            return (alpha_t_l + alpha_t_r + alpha_hat + filtered + fresh + equilibrium
                     + alpha_f_l + alpha_f_r
                     + [one if valid_l else zero, one if valid_r else zero])
 

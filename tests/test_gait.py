@@ -23,8 +23,8 @@ from coman_drake.gait import (
 )
 
 OUTPUTS = (("com_offset", 3), ("foot_pose_l", 7), ("foot_pose_r", 7), ("support_phase", 1),
-           ("step_count", 1), ("equilibrium_offset", 2))
-SAMPLED = OUTPUTS[:5]  # the outputs WalkInPlaceSample also returns
+           ("step_count", 1), ("equilibrium_offset", 2), ("support_weight_l", 1))
+SAMPLED = OUTPUTS[:5] + OUTPUTS[6:]  # the outputs WalkInPlaceSample also returns
 
 
 @pytest.fixture(scope="module")

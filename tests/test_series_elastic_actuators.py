@@ -8,6 +8,7 @@ from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue, Ini
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
+from coman_drake.diagram import JointStiffness
 from coman_drake.model import LEG_JOINT_NAMES
 from coman_drake.series_elastic_actuators import (
     COMPLIANT_INDICES,
@@ -27,15 +28,25 @@ SI = list(STIFF_INDICES)
 # ---------------------------------------------------------------------------------------------
 # Helpers: the continuous motor ODE integrated independently, and block evaluation.
 
-def motor_rk4(params, x0, theta_r, q, duration_s, h=1e-6):
-    """Integrates J θ̈ = k_p(θ_r − θ) − (k_d + b + b_s) θ̇ − k_s(θ − q) with θ_r, q held.
+def motor_gains(params, joint):
+    """(k_p, k_d) of compliant joint ``joint`` (actuator order): the ankle fields for an ankle
+    pitch joint, the hip/knee (``compliant_*``) fields otherwise (written out here, not taken
+    from the module)."""
+    if LEG_JOINT_NAMES[joint].endswith("AnkSag"):
+        return params.ankle_kp_Nm_per_rad, params.ankle_kd_Nms_per_rad
+    return params.compliant_kp_Nm_per_rad, params.compliant_kd_Nms_per_rad
+
+
+def motor_rk4(params, x0, theta_r, q, duration_s, h=1e-6, joint=0):
+    """Integrates J θ̈ = k_p(θ_r − θ) − (k_d + b + b_s) θ̇ − k_s(θ − q) with θ_r, q held, with
+    the motor gains of compliant joint ``joint``.
 
     Returns the final [θ, θ̇] and ∫θ dt over the interval (classic RK4 on [θ, θ̇, ∫θ]).
     """
     J = params.motor_inertia_kgm2
-    kp, ks = params.compliant_kp_Nm_per_rad, params.spring_stiffness_Nm_per_rad
-    d = (params.compliant_kd_Nms_per_rad + params.motor_damping_Nms_per_rad
-         + params.spring_damping_Nms_per_rad)
+    kp, kd = motor_gains(params, joint)
+    ks = params.spring_stiffness_Nm_per_rad
+    d = kd + params.motor_damping_Nms_per_rad + params.spring_damping_Nms_per_rad
 
     def f(th, om):
         return om, (kp * (theta_r - th) - d * om - ks * (th - q)) / J
@@ -168,7 +179,7 @@ def test_compliant_and_stiff_torques_by_hand():
     q, v = js[:N], js[N:]
     ks, bs = params.spring_stiffness_Nm_per_rad, params.spring_damping_Nms_per_rad
     for k, j in enumerate(CI):
-        x_end, integral = motor_rk4(params, [x[k], x[6 + k]], ref[j], q[j], PERIOD_S)
+        x_end, integral = motor_rk4(params, [x[k], x[6 + k]], ref[j], q[j], PERIOD_S, joint=j)
         mean = integral / PERIOD_S
         assert tau[j] == pytest.approx(ks * (mean - q[j]) - bs * v[j], rel=1e-6, abs=1e-7), \
             LEG_JOINT_NAMES[j]
@@ -190,11 +201,41 @@ def test_compliant_and_stiff_index_sets():
                                                 "RHipLat", "RHipYaw", "RAnkLat"]
 
 
+def test_ankles_have_their_own_motor_gains():
+    """The ankle pitch motors use ankle_kp/kd, the hip and knee motors compliant_kp/kd: with
+    different values, each joint's update and torque match the RK4 of its own gains."""
+    params = SeaParams(compliant_kp_Nm_per_rad=200.0, compliant_kd_Nms_per_rad=3.0,
+                       ankle_kp_Nm_per_rad=60.0, ankle_kd_Nms_per_rad=0.2)
+    system, context = make(params)
+    ref, js, x = operating_point(2)
+    context.SetDiscreteState(x)
+    tau, _, update = evaluate(system, context, ref, js)
+    q = js[:N]
+    ankles = [j for j in CI if LEG_JOINT_NAMES[j].endswith("AnkSag")]
+    assert len(ankles) == 2
+    for k, j in enumerate(CI):
+        x_end, integral = motor_rk4(params, [x[k], x[6 + k]], ref[j], q[j], PERIOD_S, joint=j)
+        assert update[k] == pytest.approx(x_end[0], rel=1e-8, abs=1e-10), LEG_JOINT_NAMES[j]
+        assert update[6 + k] == pytest.approx(x_end[1], rel=1e-6, abs=1e-9), LEG_JOINT_NAMES[j]
+    # The gains matter: the ankle's step differs from the one the hip/knee gains would give.
+    hip_knee = SeaParams(compliant_kp_Nm_per_rad=200.0, compliant_kd_Nms_per_rad=3.0,
+                         ankle_kp_Nm_per_rad=200.0, ankle_kd_Nms_per_rad=3.0)
+    other, other_context = make(hip_knee)
+    other_context.SetDiscreteState(x)
+    _, _, other_update = evaluate(other, other_context, ref, js)
+    k_ankle = list(CI).index(ankles[0])
+    assert abs(other_update[6 + k_ankle] - update[6 + k_ankle]) > 1e-3
+    # The effective static stiffness k_p k_s/(k_p + k_s) the statics use, per joint.
+    assert JointStiffness(params)[ankles[0]] == pytest.approx(60.0 * 415.0 / 475.0)
+    assert JointStiffness(params)[CI[0]] == pytest.approx(200.0 * 415.0 / 615.0)
+
+
 def test_static_balance_gives_the_series_stiffness_torque():
     """A motor at its static balance stays and gives τ = k_s k_p/(k_p + k_s)(θ_r − q)."""
-    params = SeaParams()
+    params = SeaParams(ankle_kp_Nm_per_rad=150.0)
     system, context = make(params)
-    kp, ks = params.compliant_kp_Nm_per_rad, params.spring_stiffness_Nm_per_rad
+    kp = np.array([motor_gains(params, j)[0] for j in CI])
+    ks = params.spring_stiffness_Nm_per_rad
     ref = np.full(N, 0.1)
     q = np.zeros(N)
     theta = (kp * ref[CI] + ks * q[CI]) / (kp + ks)
@@ -281,6 +322,8 @@ def test_closed_loop_with_rigid_links_converges_to_the_reference():
     ("torque_limit_Nm", 0.0),
     ("compliant_kp_Nm_per_rad", -1.0),
     ("compliant_kd_Nms_per_rad", -0.1),
+    ("ankle_kp_Nm_per_rad", -1.0),
+    ("ankle_kd_Nms_per_rad", -0.1),
     ("stiff_kp_Nm_per_rad", -5.0),
     ("stiff_kd_Nms_per_rad", -1.0),
     ("motor_damping_Nms_per_rad", -1.0),

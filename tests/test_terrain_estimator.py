@@ -594,4 +594,4 @@ def test_params_are_plain_yaml_friendly_dataclass():
     """The params dataclass has only the contract's fields, in order, each with a default."""
     fields = [f.name for f in dataclasses.fields(TerrainEstimatorParams)]
     assert fields == ["cop_x_range_m", "cop_y_range_m", "force_z_min_N", "cutoff_hz",
-                      "use_contact_logic", "adapt_equilibrium"]
+                      "use_contact_logic", "adapt_equilibrium", "fresh_feet_only"]

@@ -53,7 +53,21 @@ def test_walking_metrics_on_a_synthetic_log():
            "step_count": np.minimum(np.floor(np.maximum(t - p.walk_start_s(), 0) /
                                              p.step_time_s), p.num_steps)[:, None]}
     log["force_z_l"], log["force_z_r"] = periodic[:, None], (156.0 - periodic)[:, None]
+    # COPs: the left sole's at its centre, the right one's at x = 2 cm, except one sample in
+    # ten of the walking phase on its toe edge (x = 12.8 cm, within 5 mm of SOLE_X_RANGE_M).
+    walking = (t >= p.walk_start_s()) & (t < p.walk_end_s())
+    cop_r = np.tile([0.02, 0.0], (t.size, 1))
+    toe = walking & (np.arange(t.size) % 10 == 0)
+    cop_r[toe, 0] = 0.128
+    log["cop_l"], log["cop_r"] = np.zeros((t.size, 2)), cop_r
+    log["sensor_position_l"] = np.tile([0.0, 0.07, -0.065], (t.size, 1))
+    log["sensor_position_r"] = np.tile([0.0, -0.07, -0.065], (t.size, 1))
     m = WalkingMetrics(log, sc)
+    loaded = [log[f"force_z_{s}"][walking, 0] > 10.0 for s in "lr"]
+    assert m["cop_at_sole_edge_fraction"] == pytest.approx(
+        np.sum(toe[walking] & loaded[1]) / (np.sum(loaded[0]) + np.sum(loaded[1])))
+    net_x = (156.0 - periodic) * cop_r[:, 0] / 156.0  # Σ f_k x_k / Σ f_k, left at x = 0
+    assert m["cop_x_range_m"] == pytest.approx([net_x[walking].min(), net_x[walking].max()])
     assert m["grf_z_oscillation_N"] < 0.5
     assert m["steps"] == p.num_steps
     log["force_z_l"] = (periodic + noise[0])[:, None]

@@ -20,11 +20,20 @@ walking:
 # more than ~4.5 cm sideways at its height with both soles flat; at 0.8 rad 9 cm is reachable.
 # The pendulum length is that pose's COM height above Σ_B (0.3355 m, MakeComanPlant).
 robot: {standing: {knee_rad: 0.8}}
+# Walking-only settings of ours (README, "Walking in place"), not the paper's: the law's q̇0 goes
+# through the same 5 Hz low-pass as its measured q̇ (the estimate steps when the support foot
+# changes, and a raw q̇0 kicked θ_d by ~11° per 1°); the law acts fully in double support and with
+# 50 % authority on one foot (single_support_authority; the identified K_s of eq. 5 is that of
+# both feet; README has the sweep); eq. 19 averages only the feet whose α_t was refreshed since
+# they touched down (controller.terrain.fresh_feet_only: a landing foot's α_t is one step old).
+# The joint references follow the planned support (controller.sag_single_support) and Σ_B stays
+# on the stance sole in single support (controller.stance_anchor), both on by default.
 # The COM measurement the admittance law reads is low-passed at 3 Hz (controller.com_filter_hz;
 # unfiltered, the stance foot's heel-to-toe rocking fed back through it: on a constant −12° slope
 # the robot fell within its first step, with 10 Hz within three; with 3 Hz it walks on −20°).
 controller:
   com_filter_hz: 3.0
-  terrain: {cutoff_hz: [2.0, 5.0]}
+  terrain: {cutoff_hz: [2.0, 5.0], fresh_feet_only: true}
   admittance: {desired_stiffness: [800.0, 110.0], desired_damping: [400.0, 80.0],
-               length_m: 0.3355, discretization: measured, rate_filter_hz: 5.0}
+               length_m: 0.3355, discretization: measured, rate_filter_hz: 5.0,
+               filter_equilibrium_rate: true, single_support_authority: 0.5}
