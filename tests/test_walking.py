@@ -91,9 +91,9 @@ def test_exp5_short_run_takes_steps_without_falling(short_walk):
     assert metrics["steps"] == 3
     for key in ("grf_z_oscillation_N", "torso_roll_range_deg", "torso_pitch_range_deg"):
         assert metrics[key] is not None
-    # The weight shifts onto the stance sole and the swing sole rises. (It rises only a few mm
-    # of the planned 2 cm and still carries ~20 N at mid-swing: the stance leg's compliant
-    # joints sag under the full weight. Reported in the README.)
+    # The weight shifts onto the stance sole and the swing sole rises: unloaded, at least 1 cm
+    # (measured ~18 mm of the planned 2 cm; with the double-support sag offset on the swing leg
+    # it rose 3-4 mm and still carried ~20 N, README).
     p = sc.walking.pattern
     t = log["t"]
     for k in range(3):
@@ -101,9 +101,9 @@ def test_exp5_short_run_takes_steps_without_falling(short_walk):
         i = int(np.searchsorted(t, mid))
         swing = "r" if p.swing_side(k) == "right" else "l"
         stance = "l" if swing == "r" else "r"
-        assert log[f"force_z_{swing}"][i, 0] < 30.0
-        assert log[f"force_z_{stance}"][i, 0] > 120.0
-        assert log[f"true_sole_pose_{swing}_W"][i, 6] > 0.002
+        assert log[f"force_z_{swing}"][i, 0] < 2.0
+        assert log[f"force_z_{stance}"][i, 0] > 140.0
+        assert log[f"true_sole_pose_{swing}_W"][i, 6] > 0.010
     # The measured COM sways with the plan (toward the stance foot, most of the amplitude).
     lateral = log["com_B"][:, 1]
     assert np.max(lateral) > 0.6 * p.sway_amplitude_m
