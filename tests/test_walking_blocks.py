@@ -389,3 +389,12 @@ def test_a_landing_foot_counts_once_refreshed(fresh):
         assert raw == pytest.approx(0.5 * (new + old))  # the paper's average, stale α_t^r
     # Once the right foot is flat (valid), it counts again in both variants.
     assert _Estimate(block, context, new, new, 80.0, 80.0) == pytest.approx(new)
+
+
+def test_scheduled_authority_without_walking_is_refused_before_simulation():
+    from coman_drake.diagram import MakeStabilizationDiagram
+
+    scenario = LoadExperiment("exp4")
+    scenario.controller.admittance.single_support_authority = 0.5
+    with pytest.raises(ValueError, match="single_support_authority.*walking.enabled"):
+        MakeStabilizationDiagram(scenario)
