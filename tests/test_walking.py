@@ -116,3 +116,22 @@ def test_walking_figure_is_written(short_walk, tmp_path):
     sc, (metrics, log) = short_walk
     path = PlotWalking([(sc.name, log, metrics)], tmp_path / "exp5.png", title="exp5")
     assert path.stat().st_size > 20000
+
+
+@pytest.mark.parametrize("name, axis", [("exp5-sagittal", 1), ("exp5-lateral", 0)])
+def test_exp5_slope_runs_shortened(name, axis):
+    """The first 9 s of the slope runs (the platform at −16.7° about y / −12.5° about x): the
+    stabilised robot walks on without falling, the torso stays upright within the acceptance
+    (pitch ±5° / roll ±10°, here well inside) and the estimate follows the platform."""
+    sc = LoadExperiment(name)
+    sc.duration_s = 9.0
+    metrics, log = RunExperiment(sc)
+    assert not metrics["fell"], metrics["fall_reason"]
+    walking = WalkingMetrics(log, sc)
+    assert walking["steps"] >= 6
+    key = "torso_pitch_range_deg" if axis == 1 else "torso_roll_range_deg"
+    assert max(abs(v) for v in walking[key]) < 5.0
+    platform = log["true_platform_angles"][:, axis]
+    assert np.min(platform) < np.radians(-12.0)  # the slope really changed
+    lag = np.abs(log["terrain_inclination"][:, axis] - platform)
+    assert np.degrees(np.max(lag[log["t"] > 2.0])) < 2.0
