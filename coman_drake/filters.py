@@ -124,8 +124,9 @@ def StanceAnchor_(T):
         the ground projection it left. In double support s* follows s and δ decays to 0 as
         δ ← δ·exp(−T/τ) (τ = ``release_s``): where the foot lands a few mm from where it left,
         the frame moves over to the new midpoint smoothly instead of stepping (a step in com_B
-        would kick θ_d through the admittance law's rate term). (The frame's orientation is not re-anchored: z comes from the terrain
-        estimate, x from the feet's mean heading, which the swing foot's wobble hardly turns.)
+        would kick θ_d through the admittance law's rate term). (The frame's orientation is not
+        re-anchored: z comes from the terrain estimate, x from the feet's mean heading, which
+        the swing foot's wobble hardly turns.)
 
         Input ports:
             com_B (3), sensor_position_l (3), sensor_position_r (3): in the sensors' Σ_B, m.
@@ -165,8 +166,8 @@ def StanceAnchor_(T):
         def _CalcTick(self, context):
             x = ReadState(context, self._state_index)
             com, s_l, s_r = (ReadInput(port, context) for port in self._inputs)
-            phase = round(_Value(ReadInput(self._phase, context)[0])) \
-                if math.isfinite(_Value(ReadInput(self._phase, context)[0])) else _DOUBLE
+            phase_value = _Value(ReadInput(self._phase, context)[0])
+            phase = round(phase_value) if math.isfinite(phase_value) else _DOUBLE
             latched = [x[0:3], x[3:6]]
             started = _Value(x[9]) > 0.5
             if phase in (_LEFT, _RIGHT) and started:

@@ -11,6 +11,10 @@ Experiment IV). :class:`SagCompensator` therefore adds the offset of the current
 q0 = −α̂ (eq. 20), read from a table computed here with the model's own statics
 (:func:`coman_drake.model.StaticStandingState`, gravity along the pendulum direction b of eq. 21).
 
+While walking the load also moves between the legs: :func:`SupportSagTables` holds the offsets of
+the robot on one sole (the stance leg carrying everything, the swing leg only itself), and the
+block blends them with the double-support offset by the walking pattern's planned weight share.
+
 This is a model-based feed-forward of this package, not a block of the paper: it shifts the joint
 references by a slowly varying offset (q0 is filtered at the estimator's cut-off) and leaves the
 joints' dynamic compliance, which the admittance controller relies on, unchanged.
@@ -24,8 +28,7 @@ from pydrake.systems.primitives import ConstantVectorSource
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from coman_drake._systems import ReadInput
-from coman_drake.model import LegJoints, MakeComanPlant, StaticStandingState
-from coman_drake.model import _waist_pose_for_flat_soles
+from coman_drake.model import LegJoints, MakeComanPlant, StaticStandingState, _waist_pose_for_flat_soles
 
 
 def PendulumGravity(equilibrium_rad, gravity_mps2: float = 9.81) -> np.ndarray:
@@ -112,7 +115,8 @@ def SagOffset(q_ref, joint_stiffness_Nm_per_rad, equilibrium_rad=(0.0, 0.0), pla
 
 def _SingleSupportTorques(plant, q, gravity_B_mps2, stance: int) -> np.ndarray:
     """Joint torques (12, N·m) holding posture q statically with the robot on one sole only
-    (``stance`` 0 = l_sole, 1 = r_sole; soles parallel to Σ_B, gravity ``gravity_B_mps2``)."""
+    (``stance`` 0 = l_sole, 1 = r_sole; soles parallel to Σ_B, gravity ``gravity_B_mps2``).
+    """
     from pydrake.multibody.tree import JacobianWrtVariable
 
     gravity_before = plant.gravity_field().gravity_vector().copy()

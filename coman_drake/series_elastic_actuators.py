@@ -108,7 +108,8 @@ def _expm(M: np.ndarray) -> np.ndarray:
 
 def MotorGains(params: SeaParams, joint_index: int):
     """(k_p, k_d) of the motor of compliant joint ``joint_index`` (actuator order): the ankle
-    pitch gains for an ankle, the hip/knee (``compliant_*``) gains otherwise."""
+    pitch gains for an ankle, the hip/knee (``compliant_*``) gains otherwise.
+    """
     if joint_index in ANKLE_PITCH_INDICES:
         return params.ankle_kp_Nm_per_rad, params.ankle_kd_Nms_per_rad
     return params.compliant_kp_Nm_per_rad, params.compliant_kd_Nms_per_rad

@@ -31,7 +31,8 @@ SI = list(STIFF_INDICES)
 def motor_gains(params, joint):
     """(k_p, k_d) of compliant joint ``joint`` (actuator order): the ankle fields for an ankle
     pitch joint, the hip/knee (``compliant_*``) fields otherwise (written out here, not taken
-    from the module)."""
+    from the module).
+    """
     if LEG_JOINT_NAMES[joint].endswith("AnkSag"):
         return params.ankle_kp_Nm_per_rad, params.ankle_kd_Nms_per_rad
     return params.compliant_kp_Nm_per_rad, params.compliant_kd_Nms_per_rad
@@ -203,7 +204,8 @@ def test_compliant_and_stiff_index_sets():
 
 def test_ankles_have_their_own_motor_gains():
     """The ankle pitch motors use ankle_kp/kd, the hip and knee motors compliant_kp/kd: with
-    different values, each joint's update and torque match the RK4 of its own gains."""
+    different values, each joint's update and torque match the RK4 of its own gains.
+    """
     params = SeaParams(compliant_kp_Nm_per_rad=200.0, compliant_kd_Nms_per_rad=3.0,
                        ankle_kp_Nm_per_rad=60.0, ankle_kd_Nms_per_rad=0.2)
     system, context = make(params)

@@ -122,7 +122,8 @@ def test_walking_figure_is_written(short_walk, tmp_path):
 def test_exp5_slope_runs_shortened(name, axis):
     """The first 9 s of the slope runs (the platform at −16.7° about y / −12.5° about x): the
     stabilised robot walks on without falling, the torso stays upright within the acceptance
-    (pitch ±5° / roll ±10°, here well inside) and the estimate follows the platform."""
+    (pitch ±5° / roll ±10°, here well inside) and the estimate follows the platform.
+    """
     sc = LoadExperiment(name)
     sc.duration_s = 9.0
     metrics, log = RunExperiment(sc)

@@ -21,13 +21,12 @@ from coman_drake.diagram import JointStiffness, StandingFootPoses
 from coman_drake.experiments import LoadExperiment
 from coman_drake.filters import StanceAnchor
 from coman_drake.gait import (
-    WalkInPlacePattern,
-    WalkInPlaceParams,
-    WalkInPlaceSample,
     PlannedLeftSupportWeight,
+    WalkInPlaceParams,
+    WalkInPlacePattern,
+    WalkInPlaceSample,
 )
-from coman_drake.model import LEG_JOINT_NAMES, LegJoints, MakeComanPlant, StandingJointPositions, \
-    StandingPose
+from coman_drake.model import LEG_JOINT_NAMES, LegJoints, MakeComanPlant, StandingJointPositions, StandingPose
 from coman_drake.sag_compensation import SagCompensator, SagOffset, SupportSagTables
 from coman_drake.series_elastic_actuators import SeaParams
 from coman_drake.terrain_estimator import TerrainEstimator, TerrainEstimatorParams
@@ -96,7 +95,8 @@ def walking_setup():
 
 def _BelowKneeGravityTorque(plant, q, side):
     """The gravity torque (N·m) of shank + foot of ``side`` about its knee axis, soles flat:
-    Σ m_i g · (moment arm of body i's COM about the knee axis), written out from the bodies."""
+    Σ m_i g · (moment arm of body i's COM about the knee axis), written out from the bodies.
+    """
     context = plant.CreateDefaultContext()
     for joint, value in zip(LegJoints(plant), q):
         joint.set_angle(context, value)
@@ -152,12 +152,13 @@ def test_single_support_stance_leg_carries_the_robot(walking_setup):
 
 def test_single_support_statics_balance_the_robot(walking_setup):
     """With the stance sole's wrench, the joint torques of SagOffset balance gravity: the
-    generalized force balance τ_g + Jᵀλ + [0; τ] = 0 holds on every coordinate."""
+    generalized force balance τ_g + Jᵀλ + [0; τ] = 0 holds on every coordinate.
+    """
     plant, q, k = walking_setup
     offset = SagOffset(q, k, (0.0, 0.1), plant, support="right")
     tau = offset * k
-    from coman_drake.sag_compensation import PendulumGravity
     from coman_drake.model import _waist_pose_for_flat_soles
+    from coman_drake.sag_compensation import PendulumGravity
 
     plant.mutable_gravity_field().set_gravity_vector(PendulumGravity((0.0, 0.1)))
     try:
