@@ -29,7 +29,7 @@ from coman_drake import (
     TerrainEstimator,
     TerrainEstimatorParams,
 )
-from coman_drake.model import MakeComanPlant
+from coman_drake.robot.model import MakeComanPlant
 
 PERIOD_S = 0.001
 IDENT = np.array([1.0, 0.0, 0.0, 0.0])

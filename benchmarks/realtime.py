@@ -10,7 +10,7 @@ so that the peak memory (max RSS) is measured per case:
 - ``loop``: the model of this package — plant, ComanSensors, SeriesElasticActuators, platform
   source and push source, fixed joint references.
 - ``closed`` (with ``--closed-loop``): Experiment IV, the full stabiliser of Fig. 7 in the loop
-  (``coman_drake.experiments.RunExperiment``), for the same duration, point contact; and with
+  (``coman_drake.runs.experiments.RunExperiment``), for the same duration, point contact; and with
   ``--hydroelastic`` also the same with hydroelastic soles.
 
 Prints both real-time factors (simulated s per wall s), their ratio and the peak memory.
@@ -25,7 +25,7 @@ import time
 
 
 def _scenario(duration_s):
-    from coman_drake.platform import AxisMotion, PlatformParams
+    from coman_drake.robot.platform import AxisMotion, PlatformParams
     from coman_drake.scenario import Scenario
     motion = AxisMotion(type="sinusoid", amplitude_deg=3.0, frequency_hz=0.2)
     return Scenario(duration_s=duration_s, platform=PlatformParams(roll=motion, pitch=motion))
@@ -47,7 +47,7 @@ def run_bare(duration_s):
         PlatformPose,
         _contact_properties,
     )
-    from coman_drake.model import (
+    from coman_drake.robot.model import (
         LEG_JOINT_NAMES,
         AddComan,
         MakeComanPlant,
@@ -87,7 +87,7 @@ def run_bare(duration_s):
 
 def run_loop(duration_s):
     """The package's model: plant + sensors + SEA, fixed references."""
-    from coman_drake.standing import RunStanding
+    from coman_drake.runs.standing import RunStanding
     metrics, _ = RunStanding(_scenario(duration_s))
     if metrics["fell"]:
         raise RuntimeError(f"the robot fell: {metrics['fall_reason']}")
@@ -96,7 +96,7 @@ def run_loop(duration_s):
 
 def run_closed(duration_s, contact="point"):
     """Experiment IV in closed loop."""
-    from coman_drake.experiments import LoadExperiment, RunExperiment
+    from coman_drake.runs.experiments import LoadExperiment, RunExperiment
     sc = LoadExperiment("exp4")
     sc.duration_s = duration_s
     sc.contact.model = contact

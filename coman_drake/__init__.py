@@ -1,26 +1,20 @@
-"""coman_drake: the COMAN slope-balance controller of Li et al. (Auton. Robots 2016) in Drake."""
+"""coman_drake: the COMAN slope-balance controller of Li et al. (Auton. Robots 2016) in Drake.
 
-from coman_drake.admittance_controller import (  # noqa: F401
-    AdmittanceController,
-    AdmittanceController_,
-    AdmittanceParams,
-)
-from coman_drake.attitude_compensation import (  # noqa: F401
-    AttitudeCompensation,
-    AttitudeCompensation_,
-)
-from coman_drake.com_inverse_kinematics import (  # noqa: F401
-    ComInverseKinematics,
-    ComInverseKinematics_,
-    ComInverseKinematicsParams,
-)
+The public API, re-exported from the packages that hold it (DESIGN.md §1): the plant side
+(:mod:`coman_drake.robot`), the controller of Fig. 7 (:mod:`coman_drake.stabilizer`), the scenario,
+the builders (:mod:`coman_drake.diagram`) and the runs (:mod:`coman_drake.runs`). The analysis and
+the figures are :mod:`coman_drake.analysis` and :mod:`coman_drake.plotting`.
+"""
+
 from coman_drake.diagram import (  # noqa: F401
     AddComanOnPlatform,
+    AddStabilizer,
     MakeComanOnPlatform,
+    MakeStabilizationDiagram,
     SetInitialState,
 )
-from coman_drake.disturbances import Push, PushDisturbance  # noqa: F401
-from coman_drake.model import (  # noqa: F401
+from coman_drake.robot.disturbances import Push, PushDisturbance  # noqa: F401
+from coman_drake.robot.model import (  # noqa: F401
     COMPLIANT_JOINT_NAMES,
     LEG_JOINT_NAMES,
     PLATFORM_JOINT_NAMES,
@@ -30,7 +24,19 @@ from coman_drake.model import (  # noqa: F401
     StandingPose,
     StaticStandingState,
 )
-from coman_drake.platform import AxisMotion, PlatformMotionSource, PlatformParams  # noqa: F401
+from coman_drake.robot.platform import AxisMotion, PlatformMotionSource, PlatformParams  # noqa: F401
+from coman_drake.robot.sensors import ComanSensors, ComanSensors_  # noqa: F401
+from coman_drake.robot.series_elastic_actuators import (  # noqa: F401
+    SeaParams,
+    SeriesElasticActuators,
+    SeriesElasticActuators_,
+)
+from coman_drake.runs.experiments import (  # noqa: F401
+    EXPERIMENTS,
+    ApplyBaseline,
+    LoadExperiment,
+    RunExperiment,
+)
 from coman_drake.scenario import (  # noqa: F401
     ContactParams,
     DumpScenario,
@@ -38,20 +44,30 @@ from coman_drake.scenario import (  # noqa: F401
     Scenario,
     ScenarioError,
 )
-from coman_drake.sensors import ComanSensors, ComanSensors_  # noqa: F401
-from coman_drake.series_elastic_actuators import (  # noqa: F401
-    SeaParams,
-    SeriesElasticActuators,
-    SeriesElasticActuators_,
+from coman_drake.stabilizer.admittance_controller import (  # noqa: F401
+    AdmittanceController,
+    AdmittanceController_,
+    AdmittanceParams,
 )
-from coman_drake.terrain_estimator import (  # noqa: F401
+from coman_drake.stabilizer.attitude_compensation import (  # noqa: F401
+    AttitudeCompensation,
+    AttitudeCompensation_,
+)
+from coman_drake.stabilizer.com_inverse_kinematics import (  # noqa: F401
+    ComInverseKinematics,
+    ComInverseKinematics_,
+    ComInverseKinematicsParams,
+)
+from coman_drake.stabilizer.terrain_estimator import (  # noqa: F401
     TerrainEstimator,
     TerrainEstimator_,
     TerrainEstimatorParams,
 )
 
 __all__ = [
-    "AddComanOnPlatform", "AdmittanceController", "AdmittanceController_", "AdmittanceParams",
+    "AddComanOnPlatform", "AddStabilizer", "ApplyBaseline", "EXPERIMENTS", "LoadExperiment",
+    "MakeStabilizationDiagram", "RunExperiment", "AdmittanceController", "AdmittanceController_",
+    "AdmittanceParams",
     "AttitudeCompensation", "AttitudeCompensation_", "AxisMotion", "COMPLIANT_JOINT_NAMES",
     "ComInverseKinematics", "ComInverseKinematics_", "ComInverseKinematicsParams",
     "ComanSensors", "ComanSensors_", "ContactParams", "DumpScenario", "LEG_JOINT_NAMES",

@@ -14,6 +14,14 @@ import time
 from pathlib import Path
 
 import numpy as np
+from pydrake.geometry import Meshcat, MeshcatParams
+
+from coman_drake import analysis
+from coman_drake.plotting import PlotExperiment, PlotStabilityMaps, PlotSysId, PlotWalking
+from coman_drake.runs.experiments import EXPERIMENTS, ApplyBaseline, LoadExperiment, RunExperiment
+from coman_drake.runs.standing import RunStanding
+from coman_drake.runs.sysid import RunIdentification, SysIdParams
+from coman_drake.scenario import DumpScenario, LoadScenario, Scenario
 
 
 def _progress(msg):
@@ -31,15 +39,11 @@ def _json_default(o):
 
 
 def _load_scenario(args):
-    from coman_drake.scenario import LoadScenario, Scenario
     return LoadScenario(args.scenario) if getattr(args, "scenario", None) else Scenario()
 
 
 def cmd_sysid(args):
     """Runs the identification and writes metrics.json, log.npz and sysid.png."""
-    from coman_drake.plotting import PlotSysId
-    from coman_drake.sysid import RunIdentification, SysIdParams
-
     scenario = _load_scenario(args)
     params = SysIdParams(force_x_axis_N=args.force_x_axis, force_y_axis_N=args.force_y_axis)
     params.validate()
@@ -55,7 +59,6 @@ def cmd_sysid(args):
         for k, v in r.items():
             arrays[f"{axis}/{k}"] = np.asarray(v)
     np.savez_compressed(out / "log.npz", **arrays)
-    from coman_drake.scenario import DumpScenario
     (out / "scenario.yaml").write_text(DumpScenario(scenario))
     PlotSysId(result, out / "sysid.png")
     print(f"stiffness x / y: {m['stiffness_x_Nm_per_rad']:.0f} / {m['stiffness_y_Nm_per_rad']:.0f}"
@@ -70,8 +73,6 @@ def cmd_sysid(args):
 
 def cmd_stand(args):
     """Stands with fixed references on the scenario's platform; reports falls and slip."""
-    from coman_drake.standing import RunStanding
-
     scenario = _load_scenario(args)
     if args.duration is not None:
         scenario.duration_s = args.duration
@@ -81,7 +82,6 @@ def cmd_stand(args):
     metrics, log = RunStanding(scenario, progress=None if args.quiet else _progress)
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=_json_default))
     np.savez_compressed(out / "log.npz", **log)
-    from coman_drake.scenario import DumpScenario
     (out / "scenario.yaml").write_text(DumpScenario(scenario))
     print(json.dumps(metrics, indent=2, default=_json_default))
     return 0
@@ -89,15 +89,6 @@ def cmd_stand(args):
 
 def cmd_run(args):
     """Runs an experiment (exp1..exp5) or a YAML scenario in closed loop, with its baseline."""
-    from coman_drake.experiments import (
-        EXPERIMENTS,
-        ApplyBaseline,
-        LoadExperiment,
-        RunExperiment,
-    )
-    from coman_drake.plotting import PlotExperiment, PlotWalking
-    from coman_drake.scenario import DumpScenario, LoadScenario
-
     if args.experiment in EXPERIMENTS:
         scenario = LoadExperiment(args.experiment)
         baseline = EXPERIMENTS[args.experiment][1]
@@ -118,7 +109,6 @@ def cmd_run(args):
     out.mkdir(parents=True, exist_ok=True)
     meshcat = None
     if args.meshcat:
-        from pydrake.geometry import Meshcat, MeshcatParams
         meshcat = Meshcat(MeshcatParams(host="localhost"))
     progress = None if args.quiet else _progress
     metrics, log = RunExperiment(scenario, meshcat=meshcat, progress=progress)
@@ -163,8 +153,6 @@ def cmd_run(args):
 
 def cmd_linearize(args):
     """Linearises the reduced model of Fig. 2 and the whole closed loop; writes the results."""
-    from coman_drake import analysis
-
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     progress = None if args.quiet else _progress
@@ -203,10 +191,10 @@ def cmd_linearize(args):
         if progress:
             progress(f"stability maps about {axis}")
         kd, bd = analysis.MAP_GRIDS[axis]
-        analysis.PlotStabilityMaps(out / f"stability_maps_{axis}.png", axis=axis,
-                                   discretization=args.discretization,
-                                   desired_stiffness_grid=np.linspace(kd[0], kd[-1], n),
-                                   desired_damping_grid=np.linspace(bd[0], bd[-1], n))
+        PlotStabilityMaps(out / f"stability_maps_{axis}.png", axis=axis,
+                          discretization=args.discretization,
+                          desired_stiffness_grid=np.linspace(kd[0], kd[-1], n),
+                          desired_damping_grid=np.linspace(bd[0], bd[-1], n))
     (out / "linearization.json").write_text(json.dumps(result, indent=2, default=_json_default))
     print(f"reduced spectral radius x / y: {result['reduced']['x']['spectral_radius']:.5f} / "
           f"{result['reduced']['y']['spectral_radius']:.5f}; wrong action "

@@ -1,5 +1,6 @@
-"""Builders: the robot on the tilting platform with sensors and actuators, and (later) the
-closed-loop stabilisation diagram.
+"""Builders: the robot on the tilting platform with its sensors and actuators, and the closed
+loop of Fig. 7 around it. Builders only: the facts they use live with the robot
+(:mod:`coman_drake.robot`) and the controller (:mod:`coman_drake.stabilizer`).
 
 ``MakeComanOnPlatform(scenario)`` returns a Diagram with the discrete MultibodyPlant (time step =
 control period, SAP), COMAN free on the two-revolute tilting platform driven by the plant's own
@@ -7,6 +8,11 @@ PD-controlled actuators, the sensor block, the series-elastic actuators and the 
 Its exported input is ``coman.position_reference`` (12, rad); its exported outputs are every sensor
 output as ``coman.<name>`` plus ``coman.joint_torque``, ``coman.motor_position`` and
 ``coman.push_force``.
+
+``MakeStabilizationDiagram(scenario, meshcat=None, *, prebuild=None)`` closes the loop of Fig. 7
+with :func:`AddStabilizer`; ``prebuild(builder, parts)`` adds systems (loggers, monitors' inputs)
+before ``Build()``, so the experiments, the analysis, the sweeps and the notebooks build one loop
+and start it from one initial state (:func:`SetInitialState`).
 """
 
 import dataclasses
@@ -24,8 +30,7 @@ from pydrake.geometry import (
     ProximityProperties,
     RoleAssign,
 )
-from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.multibody.parsing import Parser
+from pydrake.math import RigidTransform
 from pydrake.multibody.plant import (
     AddMultibodyPlant,
     CoulombFriction,
@@ -33,35 +38,43 @@ from pydrake.multibody.plant import (
 )
 from pydrake.multibody.tree import PdControllerGains
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import MatrixGain
+from pydrake.systems.primitives import Adder, ConstantVectorSource, MatrixGain
 
-from coman_drake.disturbances import PushDisturbance
-from coman_drake.filters import LowPassFilter, StanceAnchor
-from coman_drake.gait import WalkInPlacePattern
-from coman_drake.model import (
+from coman_drake.robot.disturbances import PendulumCatcher, PushDisturbance
+from coman_drake.robot.model import (
+    SOLE_X_RANGE_M,
+    SOLE_Y_RANGE_M,
     AddComan,
     LegJoints,
     MakeComanPlant,
-    ModelFile,
+    ModelParser,
+    ModelUrl,
     SetStandingState,
+    StandingFootPoses,
     StandingJointPositions,
     StaticStandingState,
 )
-from coman_drake.platform import PlatformMotionSource
-from coman_drake.sag_compensation import (
+from coman_drake.robot.platform import PlatformMotionSource, PlatformPose
+from coman_drake.robot.sensors import SENSOR_OUTPUTS, ComanSensors
+from coman_drake.robot.series_elastic_actuators import (
+    ApplyActuatorModelToPlant,
+    JointStiffness,
+    SeriesElasticActuators,
+)
+from coman_drake.scenario import Scenario
+from coman_drake.stabilizer.admittance_controller import AdmittanceController
+from coman_drake.stabilizer.attitude_compensation import AttitudeCompensation
+from coman_drake.stabilizer.com_inverse_kinematics import ComInverseKinematics
+from coman_drake.stabilizer.filters import LowPassFilter, StanceAnchor
+from coman_drake.stabilizer.gait import WalkInPlacePattern
+from coman_drake.stabilizer.sag_compensation import (
     SagCompensation,
     SagCompensationTable,
     SagCompensator,
+    SagTableSpec,
     SupportSagTables,
 )
-from coman_drake.scenario import Scenario
-from coman_drake.sensors import SENSOR_OUTPUTS, ComanSensors
-from coman_drake.series_elastic_actuators import (
-    COMPLIANT_INDICES,
-    ApplyActuatorModelToPlant,
-    MotorGains,
-    SeriesElasticActuators,
-)
+from coman_drake.stabilizer.terrain_estimator import TerrainEstimator
 
 
 @dataclasses.dataclass
@@ -120,7 +133,6 @@ def _contact_properties(plant, scene_graph, robot, platform, contact):
             scene_graph.AssignRole(source, gid, props, RoleAssign.kReplace)
             sphere_ids.append(gid)
         if contact.model == "hydroelastic":
-            from coman_drake.model import SOLE_X_RANGE_M, SOLE_Y_RANGE_M
             t = contact.sole_box_thickness_m
             lx = SOLE_X_RANGE_M[1] - SOLE_X_RANGE_M[0]
             ly = SOLE_Y_RANGE_M[1] - SOLE_Y_RANGE_M[0]
@@ -157,7 +169,6 @@ def PendulumPivot(scenario: Scenario) -> RigidTransform:
     0.75 m rod) touches the front face of the pelvis (``waist_front`` collision box) when the
     pendulum is at ``impact_deg`` from the vertical, in the robot's initial pose.
     """
-    from coman_drake.model import ModelFile as _mf  # noqa: F401 (the URDF numbers below)
     length_m, radius_m = 0.75, 0.05  # urdf/impact_pendulum.urdf
     front_x_m, front_z_m = 0.07, 0.05  # waist_front box face and centre height, waist frame
     standing_q = StandingJointPositions(MakeComanPlant(), scenario.robot.standing)
@@ -171,9 +182,7 @@ def PendulumPivot(scenario: Scenario) -> RigidTransform:
 
 def _add_pendulum(plant, scene_graph, robot, scenario):
     """Adds the impact pendulum (welded pivot, catching actuator, contact materials)."""
-    parser = Parser(plant)
-    parser.SetStrictParsing()
-    (pendulum,) = parser.AddModels(ModelFile("impact_pendulum.urdf"))
+    (pendulum,) = ModelParser(plant).AddModels(url=ModelUrl("impact_pendulum.urdf"))
     plant.RenameModelInstance(pendulum, "pendulum")
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("pendulum_pivot", pendulum),
                      PendulumPivot(scenario))
@@ -209,9 +218,7 @@ def AddComanOnPlatform(builder: DiagramBuilder, scenario: Scenario, meshcat=None
                                            builder)
     plant.set_name("plant")
     robot = AddComan(plant, "coman")
-    parser = Parser(plant)
-    parser.SetStrictParsing()
-    (platform,) = parser.AddModels(ModelFile("tilting_platform.urdf"))
+    (platform,) = ModelParser(plant).AddModels(url=ModelUrl("tilting_platform.urdf"))
     plant.RenameModelInstance(platform, "platform")
     ApplyActuatorModelToPlant(plant, scenario.robot.actuators, robot)
     for name in ("platform_roll", "platform_pitch"):
@@ -264,7 +271,6 @@ def AddComanOnPlatform(builder: DiagramBuilder, scenario: Scenario, meshcat=None
                     plant.get_actuation_input_port(robot))
 
     if pendulum is not None:
-        from coman_drake.disturbances import PendulumCatcher
         catcher = builder.AddNamedSystem("pendulum_catcher", PendulumCatcher(scenario.pendulum))
         builder.Connect(plant.get_state_output_port(pendulum),
                         catcher.GetInputPort("pendulum_state"))
@@ -309,29 +315,90 @@ def MakeComanOnPlatform(scenario: Scenario, meshcat=None, use_sampled_output_por
 
 @dataclasses.dataclass
 class StabilizerParts:
-    """Handles to the Fig. 7 blocks added by :func:`AddStabilizer`."""
+    """Handles to the controller systems added by :func:`AddStabilizer`.
+
+    Attributes:
+        terrain_estimator, admittance, attitude, com_ik: the Fig. 7 blocks.
+        sag_offset: the sag compensation's offset source (``SagCompensator`` or a constant).
+        reference_q: the joint references (12, rad) the loop commands at rest in its initial
+            state: the standing pose plus the sag offset at q0 = 0 (:func:`ReferenceJointPositions`).
+            :func:`SetInitialState` starts the robot holding these.
+        foot_poses: the constant sole-pose sources of the IK while standing (empty list while
+            walking).
+        gait: the walking pattern, or None.
+        stance_anchor, com_filter: our extensions when the scenario enables them, else None.
+    """
 
     terrain_estimator: object
     admittance: object
     attitude: object
     com_ik: object
-    foot_poses: object
+    sag_offset: object
+    reference_q: np.ndarray
+    foot_poses: list = dataclasses.field(default_factory=list)
     gait: object = None
+    stance_anchor: object = None
+    com_filter: object = None
 
 
-def StandingFootPoses(standing_q) -> np.ndarray:
-    """The sole frames l_sole, r_sole in Σ_B for the standing joint angles, as two 7-vectors
-    [qw, qx, qy, qz, x, y, z] (the constant foot targets of the COM IK while standing).
+@dataclasses.dataclass
+class StabilizationParts:
+    """What :func:`MakeStabilizationDiagram` hands its ``prebuild`` hook: the plant side and the
+    controller side of the loop, before ``Build()``.
     """
-    plant = MakeComanPlant()
-    context = plant.CreateDefaultContext()
-    SetStandingState(plant, context, standing_q, RigidTransform())
-    poses = []
-    for name in ("l_sole", "r_sole"):
-        X = plant.GetFrameByName(name).CalcPoseInWorld(context)
-        q = X.rotation().ToQuaternion()
-        poses.append(np.concatenate([[q.w(), q.x(), q.y(), q.z()], X.translation()]))
-    return np.array(poses)
+
+    coman: ComanOnPlatformParts
+    stabilizer: StabilizerParts
+
+    def systems(self) -> dict:
+        """Every named system of the loop that a caller may log from: name → system."""
+        c, s = self.coman, self.stabilizer
+        named = {"plant": c.plant, "sensors": c.sensors, "actuators": c.actuators,
+                 "pushes": c.pushes, "platform_motion": c.platform_source,
+                 "terrain_estimator": s.terrain_estimator, "admittance": s.admittance,
+                 "attitude": s.attitude, "com_ik": s.com_ik, "sag_offset": s.sag_offset,
+                 "gait": s.gait, "stance_anchor": s.stance_anchor, "com_filter": s.com_filter}
+        return {name: system for name, system in named.items() if system is not None}
+
+
+def SagTableSpecOf(scenario: Scenario) -> SagTableSpec:
+    """The sag-compensation tables' configuration of a scenario (``controller.*``, the SEA)."""
+    ctrl = scenario.controller
+    return SagTableSpec(
+        joint_stiffness_Nm_per_rad=tuple(JointStiffness(scenario.robot.actuators)),
+        period_s=scenario.control_period_s, ik=ctrl.ik,
+        pendulum_length_m=ctrl.admittance.length_m, slope_range_deg=ctrl.sag_slope_range_deg,
+        sway_m=scenario.walking.pattern.sway_amplitude_m)
+
+
+def _SagOffsetSystem(scenario: Scenario, standing_q):
+    """(system, offset at rest): the sag compensation's offset source and its value (12, rad) at
+    q0 = 0 (and half the weight on each foot while walking).
+    """
+    ctrl = scenario.controller
+    spec = SagTableSpecOf(scenario)
+    if ctrl.sag_compensation and ctrl.sag_slope_range_deg > 0:
+        grid, table = SagCompensationTable(standing_q, spec)
+        support = None
+        if scenario.walking.enabled and ctrl.sag_single_support:
+            support = SupportSagTables(standing_q, spec)[1]
+        sag = SagCompensator(grid, table, support)
+        context = sag.CreateDefaultContext()
+        sag.GetInputPort("equilibrium").FixValue(context, np.zeros(2))
+        if support is not None:
+            sag.GetInputPort("support_weight_l").FixValue(context, [0.5])
+        return sag, np.array(sag.GetOutputPort("joint_offset").Eval(context))
+    offset = SagCompensation(standing_q, spec) if ctrl.sag_compensation else np.zeros(12)
+    return ConstantVectorSource(offset), offset
+
+
+def ReferenceJointPositions(scenario: Scenario, standing_q=None) -> np.ndarray:
+    """The joint references (12, rad) the closed loop commands at rest on the scenario's initial
+    plate: the standing pose (``robot.standing``) plus the sag offset at q0 = 0.
+    """
+    if standing_q is None:
+        standing_q = StandingJointPositions(MakeComanPlant(), scenario.robot.standing)
+    return np.asarray(standing_q, dtype=float) + _SagOffsetSystem(scenario, standing_q)[1]
 
 
 def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
@@ -339,16 +406,13 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
     """Adds the Fig. 7 controller between the sensors and the actuators of ``parts``.
 
     Sensors → TerrainEstimator → (equilibrium, inclination) → AdmittanceController and
-    AttitudeCompensation → ComInverseKinematics (with the standing foot poses) → SEA references.
-    Every block runs at the scenario's control period.
+    AttitudeCompensation → ComInverseKinematics (with the standing foot poses, or the walking
+    pattern's) → + sag offset → SEA references. Every block runs at the scenario's control
+    period.
+
+    Returns:
+        The :class:`StabilizerParts`, with the reference joint positions the loop starts from.
     """
-    from pydrake.systems.primitives import Adder, ConstantVectorSource
-
-    from coman_drake.admittance_controller import AdmittanceController
-    from coman_drake.attitude_compensation import AttitudeCompensation
-    from coman_drake.com_inverse_kinematics import ComInverseKinematics
-    from coman_drake.terrain_estimator import TerrainEstimator
-
     period = scenario.control_period_s
     ctrl = scenario.controller
     sensors = parts.sensors
@@ -363,7 +427,7 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
     builder.Connect(te.GetOutputPort("terrain_inclination"),
                     ad.GetInputPort("terrain_inclination"))
     feet = StandingFootPoses(parts.standing_q)
-    gait = None
+    gait = anchor = com_filter = None
     positions = {name: sensors.GetOutputPort(name)
                  for name in ("com_B", "sensor_position_l", "sensor_position_r")}
     if scenario.walking.enabled:
@@ -390,10 +454,10 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
     if ad.HasInputPort("com_measured"):
         com = positions["com_B"]
         if ctrl.com_filter_hz > 0:
-            lp = builder.AddNamedSystem("com_filter", LowPassFilter(3, ctrl.com_filter_hz,
-                                                                    period))
-            builder.Connect(com, lp.get_input_port())
-            com = lp.get_output_port()
+            com_filter = builder.AddNamedSystem(
+                "com_filter", LowPassFilter(3, ctrl.com_filter_hz, period))
+            builder.Connect(com, com_filter.get_input_port())
+            com = com_filter.get_output_port()
         builder.Connect(com, ad.GetInputPort("com_measured"))
     at = builder.AddNamedSystem("attitude", AttitudeCompensation(period))
     builder.Connect(te.GetOutputPort("equilibrium"), at.GetInputPort("equilibrium"))
@@ -406,9 +470,9 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
         # Walking in place (§3.5): the pattern's COM sway enters as an offset of the admittance
         # controller's equilibrium (so its spring-damper acts about the pattern and its COM
         # output is the pattern's COM with the admittance offset superimposed); the IK follows
-        # the pattern's sole poses. Σ_B stays the sensors' midpoint of the soles (anchoring it
-        # on the stance sole in single support made its origin jump at each lift-off by the
-        # joints' sag, which kicked the admittance loop: the robot fell after 3 steps).
+        # the pattern's sole poses. Σ_B is the sensors' midpoint of the soles; with
+        # ``controller.stance_anchor`` the positions the law reads are re-anchored on the stance
+        # sole in single support (StanceAnchor, above).
         q0 = builder.AddNamedSystem("walking_equilibrium", Adder(2, 2))
         builder.Connect(te.GetOutputPort("equilibrium"), q0.get_input_port(0))
         builder.Connect(gait.GetOutputPort("equilibrium_offset"), q0.get_input_port(1))
@@ -425,44 +489,38 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
     add = builder.AddNamedSystem("sag_compensation", Adder(2, 12))
     builder.Connect(ik.GetOutputPort("joint_position_reference"), add.get_input_port(0))
     builder.Connect(add.get_output_port(), parts.actuators.GetInputPort("position_reference"))
-    if ctrl.sag_compensation and ctrl.sag_slope_range_deg > 0:
-        grid, table = SagCompensationTable(parts.standing_q, scenario)
-        support = None
-        if gait is not None and ctrl.sag_single_support:
-            support = SupportSagTables(parts.standing_q, scenario)[1]
-        sag = builder.AddNamedSystem("sag_offset", SagCompensator(grid, table, support))
+    sag, offset = _SagOffsetSystem(scenario, parts.standing_q)
+    builder.AddNamedSystem("sag_offset", sag)
+    if sag.HasInputPort("equilibrium"):
         builder.Connect(te.GetOutputPort("equilibrium"), sag.GetInputPort("equilibrium"))
-        if support is not None:
-            builder.Connect(gait.GetOutputPort("support_weight_l"),
-                            sag.GetInputPort("support_weight_l"))
-        builder.Connect(sag.GetOutputPort("joint_offset"), add.get_input_port(1))
-        context = _FixedInput(sag, "equilibrium", np.zeros(2))
-        if support is not None:
-            sag.GetInputPort("support_weight_l").FixValue(context, [0.5])
-        offset = np.array(sag.GetOutputPort("joint_offset").Eval(context))
-    else:
-        offset = SagCompensation(parts.standing_q, scenario) if ctrl.sag_compensation else \
-            np.zeros(12)
-        off = builder.AddNamedSystem("sag_offset", ConstantVectorSource(offset))
-        builder.Connect(off.get_output_port(), add.get_input_port(1))
-    parts.reference_q = parts.standing_q + offset
-    return StabilizerParts(te, ad, at, ik, foot_sources, gait)
+    if sag.HasInputPort("support_weight_l"):
+        builder.Connect(gait.GetOutputPort("support_weight_l"),
+                        sag.GetInputPort("support_weight_l"))
+    builder.Connect(sag.get_output_port(), add.get_input_port(1))
+    return StabilizerParts(te, ad, at, ik, sag, parts.standing_q + offset, foot_sources, gait,
+                           anchor, com_filter)
 
 
-def _FixedInput(system, port, value):
-    context = system.CreateDefaultContext()
-    system.GetInputPort(port).FixValue(context, value)
-    return context
-
-
-def MakeStabilizationDiagram(scenario: Scenario, meshcat=None, use_sampled_output_ports=False):
+def MakeStabilizationDiagram(scenario: Scenario, meshcat=None, *, prebuild=None,
+                             use_sampled_output_ports: bool = False):
     """The closed loop of Fig. 7: plant on the tilting platform, sensors, terrain estimator →
     equilibrium → admittance controller and attitude compensation → COM IK → SEA → plant.
 
+    Args:
+        scenario: a validated :class:`Scenario`.
+        meshcat: optional Meshcat (bind it to localhost); None: no visualisation.
+        prebuild: optional ``prebuild(builder, parts)`` called before ``Build()`` with the
+            :class:`StabilizationParts`, to add systems (loggers, monitors' inputs) — the
+            pattern of ``MakeHardwareStation``'s ``prebuild_callback``
+            (RussTedrake/manipulation ``station.py``).
+        use_sampled_output_ports: the plant's option (False: outputs from the current state,
+            the first tick reads real forces and the loop can be linearised).
+
     Returns:
-        A Diagram named ``stabilization`` exporting every sensor output as ``coman.<name>`` and
-        the controller signals ``controller.<block>.<port>``. Call :func:`SetInitialState` on its
-        context before simulating.
+        A Diagram named ``stabilization`` exporting every sensor output as ``coman.<name>``,
+        ``coman.joint_torque``, ``coman.push_force`` and the controller signals
+        ``controller.<block>.<port>``. Call :func:`SetInitialState` on its context before
+        simulating.
     """
     builder = DiagramBuilder()
     parts = AddComanOnPlatform(builder, scenario, meshcat, use_sampled_output_ports,
@@ -476,36 +534,35 @@ def MakeStabilizationDiagram(scenario: Scenario, meshcat=None, use_sampled_outpu
         for i in range(block.num_output_ports()):
             port = block.get_output_port(i)
             builder.ExportOutput(port, f"controller.{block.get_name()}.{port.get_name()}")
+    if prebuild is not None:
+        prebuild(builder, StabilizationParts(parts, stab))
     diagram = builder.Build()
     diagram.set_name("stabilization")
     return diagram
 
 
-def PlatformPose(roll_rad: float, pitch_rad: float) -> RigidTransform:
-    """Pose in W of the plate's top frame for the given joint angles (roll about x, then pitch)."""
-    return RigidTransform(RotationMatrix.MakeXRotation(roll_rad)
-                          @ RotationMatrix.MakeYRotation(pitch_rad))
-
-
 def SetInitialState(diagram, context, scenario: Scenario, standing_q=None):
     """Sets the initial state: the platform at its t = 0 pose, the robot standing on it at rest.
 
-    The robot holds the standing joint references ``standing_q`` (default: from the scenario);
-    it starts at the static equilibrium of its compliant joints under gravity on the plate
-    (:func:`StaticStandingState`), soles flat on the plate with Σ_B at the plate's pivot, the
-    springs preloaded with the static joint torques and all velocities zero — so a still platform
-    gives a still robot from the first tick.
+    The robot holds the joint references ``standing_q`` (default: for the closed loop of
+    :func:`MakeStabilizationDiagram`, the references it commands at rest,
+    :func:`ReferenceJointPositions`; for :func:`MakeComanOnPlatform`, the scenario's standing
+    pose); it starts at the static equilibrium of its compliant joints under gravity on the
+    plate (``StaticStandingState``), soles flat on the plate with Σ_B at the plate's pivot, the
+    springs preloaded with the static joint torques and all velocities zero — so a still
+    platform gives a still robot from the first tick.
 
     Returns:
-        The joint references ``standing_q`` (12, rad).
+        The joint references held (12, rad).
     """
+    if standing_q is None:
+        standing_q = (ReferenceJointPositions(scenario) if diagram.HasSubsystemNamed("sag_offset")
+                      else StandingJointPositions(MakeComanPlant(), scenario.robot.standing))
     plant = diagram.GetSubsystemByName("plant")
     actuators = diagram.GetSubsystemByName("actuators")
     plant_context = plant.GetMyMutableContextFromRoot(context)
     robot = plant.GetModelInstanceByName("coman")
     platform = plant.GetModelInstanceByName("platform")
-    if standing_q is None:
-        standing_q = StandingJointPositions(MakeComanPlant(), scenario.robot.standing)
     q, X_WWaist, tau, x0 = InitialRobotState(scenario, standing_q)
     plant.GetJointByName("platform_roll", platform).set_angle(plant_context, x0[0])
     plant.GetJointByName("platform_pitch", platform).set_angle(plant_context, x0[1])
@@ -548,19 +605,7 @@ def InitialRobotState(scenario: Scenario, standing_q):
     return q, X_WP @ X_BWaist, tau, x0
 
 
-def JointStiffness(params) -> np.ndarray:
-    """Effective static stiffness of each leg joint (N·m/rad): k_p k_s / (k_p + k_s) for the
-    compliant joints (servo in series with the spring), k_p for the stiff ones.
-    """
-    k = np.full(12, params.stiff_kp_Nm_per_rad, dtype=float)
-    ks = params.spring_stiffness_Nm_per_rad
-    for i in COMPLIANT_INDICES:
-        kp = MotorGains(params, i)[0]
-        k[i] = kp * ks / (kp + ks) if kp > 0 else 1e-9
-    return k
-
-
 __all__ = ["AddComanOnPlatform", "AddStabilizer", "ComanOnPlatformParts", "InitialRobotState",
-           "JointStiffness", "MakeComanOnPlatform", "MakeStabilizationDiagram", "PlantConfig",
-           "PlatformPose", "SagCompensation", "SetInitialState", "StabilizerParts",
-           "StandingFootPoses"]
+           "MakeComanOnPlatform", "MakeStabilizationDiagram", "PendulumPivot", "PlantConfig",
+           "ReferenceJointPositions", "SagTableSpecOf", "SetInitialState", "StabilizationParts",
+           "StabilizerParts"]

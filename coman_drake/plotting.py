@@ -1,10 +1,26 @@
-"""Paper-style figures (matplotlib, Agg backend; every axis labelled with its unit)."""
+"""Paper-style figures (matplotlib, Agg backend; every axis labelled with its unit): the runs' (Figs. 3,
+8-18 style), the stability maps of the reduced loop and the release fits of the analysis.
+"""
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402 (no pyplot state: Agg renders the PNG)
+
+from coman_drake.analysis.common import (  # noqa: E402
+    _AXES,
+    MAP_DELAYS_TICKS,
+    MAP_PERIODS_S,
+    STANDING_GAINS,
+    WALKING_GAINS,
+    _Axis,
+)
+from coman_drake.analysis.reduced_model import ReducedPendulumParams  # noqa: E402
+from coman_drake.analysis.stability_maps import MAP_GRIDS, StabilityMap  # noqa: E402
+from coman_drake.runs.metrics import NetCop  # noqa: E402
+from coman_drake.stabilizer.admittance_controller import AdmittanceParams  # noqa: E402
 
 
 def PlotSysId(result, path):
@@ -74,7 +90,6 @@ def PlotExperiment(runs, path, title=""):
     orientation and COM, for each run in ``runs`` (list of (label, log, metrics)); the first run
     is drawn solid, the others (baselines) dashed. Under-actuation of the first run is shaded.
     """
-    from coman_drake.experiments import NetCop
     fig, axes = plt.subplots(4, 2, figsize=(12, 11), sharex=True)
     styles = ["-", "--", ":"]
     for j, (label, log, metrics) in enumerate(runs):
@@ -122,7 +137,6 @@ def PlotWalking(runs, path, title=""):
     for each run in ``runs`` (list of (label, log, metrics)); the first run solid, baselines
     dashed. The first run's planned single-support phases are shaded.
     """
-    from coman_drake.experiments import NetCop
     fig, axes = plt.subplots(4, 2, figsize=(12, 11), sharex=True)
     styles = ["-", "--", ":"]
     colors = ["tab:blue", "tab:orange", "tab:green"]
@@ -180,4 +194,105 @@ def _shade(ax, t, mask, color):
         ax.axvspan(t[a], t[min(b, len(t) - 1)], color=color, alpha=0.12, lw=0)
 
 
-__all__ = ["PlotExperiment", "PlotSysId", "PlotWalking"]
+def PlotStabilityMaps(path, axis="y", discretization: str = "consistent",
+                      desired_stiffness_grid=None, desired_damping_grid=None,
+                      periods_s=MAP_PERIODS_S, delays_ticks=MAP_DELAYS_TICKS,
+                      pendulum_params: ReducedPendulumParams = None,
+                      admittance_params: AdmittanceParams = None):
+    """Writes a PNG of stability maps over (K_d, B_d): one panel per control period and sensor delay.
+
+    Each panel shows σ = ln(ρ)/T (1/s; ρ the spectral radius per tick, so σ < 0 is stable and σ is
+    comparable across periods; the colours saturate at ±10 1/s), the stability boundary ρ = 1 as a
+    black line, and the paper's standing (circle) and walking (square) gains of the axis. Grey: the
+    law is undefined.
+
+    Args:
+        path: output file (PNG), str or path-like.
+        axis: ``"x"`` or ``"y"``.
+        discretization: the law's form (``AdmittanceParams.discretization``).
+        desired_stiffness_grid: K_d values, N·m/rad; default ``MAP_GRIDS[axis][0]``.
+        desired_damping_grid: B_d values, N·m·s/rad; default ``MAP_GRIDS[axis][1]``.
+        periods_s: control periods, s (columns); default 1, 2, 5, 10 ms.
+        delays_ticks: sensor delays, control periods (rows); default 0-5.
+        pendulum_params: the plant (default ``ReducedPendulumParams()``).
+        admittance_params: the other controller fields (default ``AdmittanceParams()``).
+
+    Returns:
+        ``(path, maps)``: the path written and a dict {(period_s, delay_ticks): spectral radius
+        array as ``StabilityMap`` returns it}.
+    """
+    k = _Axis(axis)
+    stiffness = np.asarray(MAP_GRIDS[_AXES[k]][0] if desired_stiffness_grid is None
+                           else desired_stiffness_grid, dtype=float)
+    damping = np.asarray(MAP_GRIDS[_AXES[k]][1] if desired_damping_grid is None
+                         else desired_damping_grid, dtype=float)
+    maps = {}
+    rows, cols = len(delays_ticks), len(periods_s)
+    figure = Figure(figsize=(3.0 * cols + 1.5, 2.3 * rows + 0.8), layout="constrained")
+    panels = figure.subplots(rows, cols, squeeze=False, sharex=True, sharey=True)
+    limit = 10.0  # 1/s: the slow poles of the stable loops lie within a few 1/s of 0
+    mesh = None
+    for r, delay in enumerate(delays_ticks):
+        for c, period in enumerate(periods_s):
+            rho = StabilityMap(stiffness, damping, period, delay, discretization, axis,
+                               pendulum_params, admittance_params)
+            maps[(float(period), int(delay))] = rho
+            sigma = np.clip(np.log(rho) / period, -limit, limit)
+            panel = panels[r, c]
+            panel.set_facecolor("0.8")
+            mesh = panel.pcolormesh(stiffness, damping, np.ma.masked_invalid(sigma), cmap="RdBu_r",
+                                    vmin=-limit, vmax=limit, shading="nearest")
+            if np.nanmin(rho) < 1.0 < np.nanmax(rho):
+                panel.contour(stiffness, damping, np.ma.masked_invalid(rho), levels=[1.0],
+                              colors="k", linewidths=1.0)
+            for gains, marker in ((STANDING_GAINS, "o"), (WALKING_GAINS, "s")):
+                panel.plot(gains[0][k], gains[1][k], marker, mfc="none", mec="k", ms=6)
+            panel.set_title(f"T = {period * 1e3:g} ms, delay {delay}", fontsize=9)
+            if r == rows - 1:
+                panel.set_xlabel(f"K_d,{_AXES[k]} [N·m/rad]")
+            if c == 0:
+                panel.set_ylabel(f"B_d,{_AXES[k]} [N·m·s/rad]")
+    figure.suptitle(f"Reduced loop, axis {_AXES[k]}, '{discretization}' form: "
+                    f"σ = ln(spectral radius)/T [1/s] (black: ρ = 1)")
+    figure.colorbar(mesh, ax=panels, shrink=0.5, label="σ = ln ρ / T [1/s] (< 0 stable)")
+    figure.savefig(path, dpi=110)
+    return path, maps
+
+
+def PlotReleaseFit(path, results):
+    """Writes a PNG of ``FitReleaseDamping`` results: one panel per result (axis).
+
+    Each panel: the COM angle after the release from the full simulation, the linearisation's
+    prediction from the same state, the reduced model's release, and the two-pole fit of the
+    simulation, about the final angle; the legend gives each effective damping ratio.
+
+    Returns:
+        ``path``.
+    """
+    results = [results] if isinstance(results, dict) else list(results)
+    figure = Figure(figsize=(5.5 * len(results), 3.6), layout="constrained")
+    panels = figure.subplots(1, len(results), squeeze=False)[0]
+    for panel, r in zip(panels, results):
+        zeta, star = r["damping_ratio"], r["theta_star_rad"]
+        t = r["t_s"]
+        panel.plot(t, np.degrees(r["theta_rad"] - star), lw=2.0,
+                   label=f"full model, simulated (ζ = {zeta['release']:.2f})")
+        panel.plot(t, np.degrees(r["theta_linear_rad"] - star), "--",
+                   label=f"full-loop linearisation (ζ = {zeta['linearisation']:.2f})")
+        fit = r["fit_release_rad"]  # over the fitted window, a prefix of t
+        panel.plot(t[:len(fit)], np.degrees(fit - star), ":", color="k", lw=1.0,
+                   label="two-pole fit of the simulation")
+        reduced = r["theta_reduced_rad"]
+        panel.plot(r["t_reduced_s"], np.degrees(reduced - reduced[-1]), "-.",
+                   label=f"reduced model (ζ = {zeta['reduced']:.2f})")
+        name = "sagittal (about y)" if r["axis"] == "y" else "lateral (about x)"
+        panel.set_title(f"{name}: release after a {r['force_N']:g} N push; slow pole "
+                        f"{r['slow_pole_per_s']['linearisation']:.2f} 1/s", fontsize=9)
+        panel.set_xlabel("time after release [s]")
+        panel.set_ylabel("COM angle − final [deg]")
+        panel.legend(fontsize=8)
+    figure.savefig(path, dpi=110)
+    return path
+
+
+__all__ = ["PlotExperiment", "PlotReleaseFit", "PlotStabilityMaps", "PlotSysId", "PlotWalking"]

@@ -13,15 +13,15 @@ import numpy as np
 import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
-from coman_drake._systems import CheckNumber
-from coman_drake.admittance_controller import AdmittanceParams
-from coman_drake.com_inverse_kinematics import ComInverseKinematicsParams
-from coman_drake.disturbances import PendulumParams, Push
-from coman_drake.gait import WalkInPlaceParams
-from coman_drake.model import StandingPose
-from coman_drake.platform import PlatformParams
-from coman_drake.series_elastic_actuators import SeaParams
-from coman_drake.terrain_estimator import TerrainEstimatorParams
+from coman_drake._internal.systems import CheckNumber
+from coman_drake.robot.disturbances import PendulumParams, Push
+from coman_drake.robot.model import StandingPose
+from coman_drake.robot.platform import PlatformParams
+from coman_drake.robot.series_elastic_actuators import SeaParams
+from coman_drake.stabilizer.admittance_controller import AdmittanceParams
+from coman_drake.stabilizer.com_inverse_kinematics import ComInverseKinematicsParams
+from coman_drake.stabilizer.gait import WalkInPlaceParams
+from coman_drake.stabilizer.terrain_estimator import TerrainEstimatorParams
 
 CONTACT_MODELS = ("point", "hydroelastic")
 
@@ -104,13 +104,13 @@ class ControllerParams:
         sag_slope_range_deg: with ``sag_compensation``, the offset also follows the slope: it
             is tabulated over equilibria |q0| ≤ this range per axis (deg, 0..30; 0 keeps the
             fixed flat-ground offset) and read at the estimator's q0
-            (``coman_drake.sag_compensation``).
+            (``coman_drake.stabilizer.sag_compensation``).
         sag_single_support: while walking (``walking.enabled``, with ``sag_compensation`` and
             a slope range > 0), the offset also follows the pattern's planned support: the
             stance leg's for the whole weight, the swing leg's for itself
             (``sag_compensation.SupportSagTables``), blended by the planned weight share.
         stance_anchor: while walking, re-anchor the Σ_B positions the admittance law reads on
-            the stance sole in single support (``coman_drake.filters.StanceAnchor``): the
+            the stance sole in single support (``coman_drake.stabilizer.filters.StanceAnchor``): the
             sensors' Σ_B origin, the midpoint of both soles, otherwise moves with the swing
             foot.
         com_filter_hz: cut-off (Hz) of a first-order low-pass on the measured COM that the
@@ -156,10 +156,10 @@ class ControllerParams:
 
 @dataclasses.dataclass
 class WalkingParams:
-    """Walking in place (paper §3.5, Exp. V; ``coman_drake.gait``).
+    """Walking in place (paper §3.5, Exp. V; ``coman_drake.stabilizer.gait``).
 
     Attributes:
-        enabled: add the :class:`~coman_drake.gait.WalkInPlacePattern`: its COM offset is
+        enabled: add the :class:`~coman_drake.stabilizer.gait.WalkInPlacePattern`: its COM offset is
             superimposed on the admittance controller's COM (as an offset of its equilibrium),
             and its sole poses are the COM IK's foot targets.
         pattern: step timing, lift height and sway of the pattern.

@@ -12,5 +12,5 @@ IN_CI = os.environ.get("CI", "") == "true"
 @pytest.fixture(scope="session")
 def sysid_result():
     """One identification run with the package defaults (both axes)."""
-    from coman_drake.sysid import RunIdentification
+    from coman_drake.runs.sysid import RunIdentification
     return RunIdentification(progress=None)

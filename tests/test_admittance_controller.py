@@ -1,4 +1,4 @@
-"""Tests of coman_drake.admittance_controller (paper eqs. 4, 5, 7, 10-13, 24, 25; DESIGN.md §3)."""
+"""Tests of coman_drake.stabilizer.admittance_controller (paper eqs. 4, 5, 7, 10-13, 24, 25; DESIGN.md §3)."""
 
 import dataclasses
 import math
@@ -26,7 +26,7 @@ from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue, Ini
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from coman_drake.admittance_controller import (
+from coman_drake.stabilizer.admittance_controller import (
     AdmittanceController,
     AdmittanceController_,
     AdmittanceParams,

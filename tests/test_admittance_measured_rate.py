@@ -1,4 +1,4 @@
-"""Tests of the ``measured_rate`` discretization of coman_drake.admittance_controller.
+"""Tests of the ``measured_rate`` discretization of coman_drake.stabilizer.admittance_controller.
 
 Eq. 5 with q̂ from eq. 7 (torque and the reference applied over the last tick) and q̇ measured by
 the kinematics (input ``com_measured``), low-pass filtered at ``rate_filter_hz``. The helpers
@@ -33,7 +33,7 @@ from admittance_helpers import (
 )
 from pydrake.autodiffutils import AutoDiffXd, ExtractValue
 
-from coman_drake.admittance_controller import AdmittanceController, AdmittanceParams
+from coman_drake.stabilizer.admittance_controller import AdmittanceController, AdmittanceParams
 
 BASE_STATE = ("theta_d_x", "theta_d_y", "tau_prev_x", "tau_prev_y", "q0_prev_x", "q0_prev_y")
 

@@ -12,7 +12,6 @@ import pytest
 from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.analysis import Simulator
 
-from coman_drake.admittance_controller import AdmittanceParams
 from coman_drake.analysis import (
     STANDING_GAINS,
     WALKING_GAINS,
@@ -29,14 +28,15 @@ from coman_drake.analysis import (
     LinearizeDiscreteFD,
     LinearizeFullLoop,
     MakeReducedLoop,
-    PlotStabilityMaps,
     ReducedEigenvalues,
     StabilityMap,
     StateAxes,
     StateLabels,
     WrongActionSpectralRadius,
 )
-from coman_drake.reduced_model import ReducedPendulumParams
+from coman_drake.analysis.reduced_model import ReducedPendulumParams
+from coman_drake.plotting import PlotStabilityMaps
+from coman_drake.stabilizer.admittance_controller import AdmittanceParams
 
 I_KGM2 = 2.7
 ON_LINK = ReducedPendulumParams(damper="on_link")

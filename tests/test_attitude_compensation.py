@@ -1,4 +1,4 @@
-"""Tests of coman_drake.attitude_compensation (paper eqs. 21-23; DESIGN.md §3)."""
+"""Tests of coman_drake.stabilizer.attitude_compensation (paper eqs. 21-23; DESIGN.md §3)."""
 
 import math
 
@@ -10,7 +10,7 @@ from pydrake.math import RotationMatrix
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from coman_drake.attitude_compensation import AttitudeCompensation, AttitudeCompensation_
+from coman_drake.stabilizer.attitude_compensation import AttitudeCompensation, AttitudeCompensation_
 
 
 def Orientation(system, context, q0):

@@ -1,4 +1,4 @@
-"""Tests of coman_drake.com_inverse_kinematics (COM-based IK block of Fig. 7)."""
+"""Tests of coman_drake.stabilizer.com_inverse_kinematics (COM-based IK block of Fig. 7)."""
 
 import numpy as np
 import pytest
@@ -11,18 +11,18 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Adder, ConstantVectorSource, Sine, VectorLogSink
 
-from coman_drake.com_inverse_kinematics import (
+from coman_drake.robot.model import (
+    LegJoints,
+    MakeComanPlant,
+    SetStandingState,
+    StandingJointPositions,
+)
+from coman_drake.stabilizer.com_inverse_kinematics import (
     IK_STATUS_CONVERGED,
     IK_STATUS_UNREACHABLE,
     ComInverseKinematics,
     ComInverseKinematics_,
     ComInverseKinematicsParams,
-)
-from coman_drake.model import (
-    LegJoints,
-    MakeComanPlant,
-    SetStandingState,
-    StandingJointPositions,
 )
 
 PERIOD_S = 0.001

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from coman_drake.disturbances import PendulumParams, Push, PushDisturbance
+from coman_drake.robot.disturbances import PendulumParams, Push, PushDisturbance
 
 
 def test_push_shapes():

@@ -5,14 +5,8 @@ import json
 import numpy as np
 import pytest
 
-from coman_drake.experiments import (
-    ApplyBaseline,
-    LoadExperiment,
-    RunExperiment,
-    SettleTime,
-    SupportMargin,
-    _convex_hull,
-)
+from coman_drake.runs.experiments import ApplyBaseline, LoadExperiment, RunExperiment
+from coman_drake.runs.metrics import SettleTime, SupportMargin, _convex_hull
 from coman_drake.scenario import ScenarioError
 
 

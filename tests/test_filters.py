@@ -9,8 +9,8 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-from coman_drake.filters import LowPassFilter
 from coman_drake.scenario import LoadScenario, ScenarioError
+from coman_drake.stabilizer.filters import LowPassFilter
 
 
 def test_step_response_is_the_difference_equation():

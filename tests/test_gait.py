@@ -1,4 +1,4 @@
-"""Tests of coman_drake.gait: the walking-in-place pattern (paper Section 3.5, Fig. 16)."""
+"""Tests of coman_drake.stabilizer.gait: the walking-in-place pattern (paper Section 3.5, Fig. 16)."""
 
 import math
 
@@ -10,7 +10,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
-from coman_drake.gait import (
+from coman_drake.stabilizer.gait import (
     DOUBLE_SUPPORT,
     LEFT_SUPPORT,
     RIGHT_SUPPORT,
@@ -30,8 +30,7 @@ SAMPLED = OUTPUTS[:5] + OUTPUTS[6:]  # the outputs WalkInPlaceSample also return
 @pytest.fixture(scope="module")
 def feet():
     """The model's standing sole poses in Σ_B (l_sole at +y, r_sole at −y)."""
-    from coman_drake.diagram import StandingFootPoses
-    from coman_drake.model import MakeComanPlant, StandingJointPositions
+    from coman_drake.robot.model import MakeComanPlant, StandingFootPoses, StandingJointPositions
     return StandingFootPoses(StandingJointPositions(MakeComanPlant()))
 
 

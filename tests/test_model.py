@@ -13,7 +13,7 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.multibody.tree import JointActuatorIndex, JointIndex
 from pydrake.systems.framework import DiagramBuilder
 
-from coman_drake.model import (
+from coman_drake.robot.model import (
     LEG_JOINT_NAMES,
     PLATFORM_JOINT_NAMES,
     MakeComanPlant,

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from pydrake.autodiffutils import AutoDiffXd, ExtractValue
 
-from coman_drake.platform import (
+from coman_drake.robot.platform import (
     PROFILE_TYPES,
     AxisMotion,
     PlatformMotionSource,

@@ -1,4 +1,4 @@
-"""Tests of coman_drake.reduced_model (the compliant pendulum of paper Fig. 2, eqs. 1, 2, 6, 9)."""
+"""Tests of coman_drake.analysis.reduced_model (the compliant pendulum of paper Fig. 2, eqs. 1, 2, 6, 9)."""
 
 import math
 
@@ -8,13 +8,13 @@ from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue, Ini
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from coman_drake.admittance_controller import AdmittanceController, AdmittanceParams
-from coman_drake.reduced_model import (
+from coman_drake.analysis.reduced_model import (
     STATE_NAMES,
     ReducedPendulum,
     ReducedPendulum_,
     ReducedPendulumParams,
 )
+from coman_drake.stabilizer.admittance_controller import AdmittanceController, AdmittanceParams
 
 T = 0.001
 MGL = 15.95 * 9.81 * 0.35

@@ -4,9 +4,11 @@ import numpy as np
 import pytest
 from pydrake.autodiffutils import AutoDiffXd, InitializeAutoDiff
 
-from coman_drake.diagram import JointStiffness
-from coman_drake.model import MakeComanPlant, StandingJointPositions, StaticStandingState
-from coman_drake.sag_compensation import (
+from coman_drake.diagram import SagTableSpecOf
+from coman_drake.robot.model import MakeComanPlant, StandingJointPositions, StaticStandingState
+from coman_drake.robot.series_elastic_actuators import JointStiffness
+from coman_drake.scenario import LoadScenario, Scenario, ScenarioError
+from coman_drake.stabilizer.sag_compensation import (
     PendulumGravity,
     SagCompensation,
     SagCompensationTable,
@@ -14,7 +16,6 @@ from coman_drake.sag_compensation import (
     SagOffset,
     SlopePosture,
 )
-from coman_drake.scenario import LoadScenario, Scenario, ScenarioError
 
 PITCH_JOINTS = [0, 3, 5, 6, 9, 11]  # HipSag, KneeSag, AnkSag of both legs
 
@@ -40,7 +41,7 @@ def test_pendulum_gravity_is_along_minus_b():
 def test_flat_offset_holds_the_standing_pose(setup):
     scenario, plant, standing_q = setup
     k = JointStiffness(scenario.robot.actuators)
-    offset = SagCompensation(standing_q, scenario)
+    offset = SagCompensation(standing_q, SagTableSpecOf(scenario))
     q, _, tau = StaticStandingState(standing_q + offset, k, plant=plant)
     np.testing.assert_allclose(q, standing_q, atol=1e-8)
     # The offset is the deflection τ/K of each joint (K (q_ref − q) = τ).
@@ -52,7 +53,7 @@ def test_flat_offset_holds_the_standing_pose(setup):
 def test_slope_offset_holds_the_slope_posture(setup, q0_deg):
     scenario, plant, standing_q = setup
     q0 = np.radians(q0_deg)
-    posture = SlopePosture(standing_q, scenario, q0)
+    posture = SlopePosture(standing_q, SagTableSpecOf(scenario), q0)
     assert posture is not None
     k = JointStiffness(scenario.robot.actuators)
     offset = SagOffset(posture, k, q0, plant)
@@ -60,18 +61,18 @@ def test_slope_offset_holds_the_slope_posture(setup, q0_deg):
     np.testing.assert_allclose(q, posture, atol=1e-8)
     # On a slope the load differs from flat ground: the flat offset would leave the joints
     # deflected by more than 0.3° somewhere.
-    flat = SagCompensation(standing_q, scenario)
+    flat = SagCompensation(standing_q, SagTableSpecOf(scenario))
     assert np.max(np.abs(np.degrees(offset - flat))) > 0.3
 
 
 def test_slope_posture_is_unreachable_far_out_laterally(setup):
     scenario, _, standing_q = setup
-    assert SlopePosture(standing_q, scenario, np.radians([12.0, 0.0])) is None
+    assert SlopePosture(standing_q, SagTableSpecOf(scenario), np.radians([12.0, 0.0])) is None
 
 
 def test_table_and_compensator(setup):
     scenario, plant, standing_q = setup
-    grid, table = SagCompensationTable(standing_q, scenario)
+    grid, table = SagCompensationTable(standing_q, SagTableSpecOf(scenario))
     assert grid[0] == pytest.approx(-np.radians(20.0)) and grid[-1] == pytest.approx(
         np.radians(20.0))
     centre = grid.size // 2
@@ -80,10 +81,10 @@ def test_table_and_compensator(setup):
     flat = table[1, centre]
     np.testing.assert_allclose(table[0, centre], flat, atol=1e-12)
     k = JointStiffness(scenario.robot.actuators)
-    np.testing.assert_allclose(flat, SagOffset(SlopePosture(standing_q, scenario, [0.0, 0.0]), k),
+    np.testing.assert_allclose(flat, SagOffset(SlopePosture(standing_q, SagTableSpecOf(scenario), [0.0, 0.0]), k),
                                atol=1e-8)
-    np.testing.assert_allclose(flat, SagCompensation(standing_q, scenario), atol=np.radians(0.1))
-    assert SagCompensationTable(standing_q, scenario)[1] is table  # cached
+    np.testing.assert_allclose(flat, SagCompensation(standing_q, SagTableSpecOf(scenario)), atol=np.radians(0.1))
+    assert SagCompensationTable(standing_q, SagTableSpecOf(scenario))[1] is table  # cached
     sag = SagCompensator(grid, table)
     context = sag.CreateDefaultContext()
 

@@ -5,9 +5,10 @@ import dataclasses
 import pytest
 from pydrake.common.yaml import yaml_load_typed
 
-from coman_drake.disturbances import Push
-from coman_drake.model import StandingPose
-from coman_drake.platform import AxisMotion, PlatformParams
+from coman_drake.robot.disturbances import Push
+from coman_drake.robot.model import StandingPose
+from coman_drake.robot.platform import AxisMotion, PlatformParams
+from coman_drake.robot.series_elastic_actuators import SeaParams
 from coman_drake.scenario import (
     ContactParams,
     DumpScenario,
@@ -16,7 +17,6 @@ from coman_drake.scenario import (
     Scenario,
     ScenarioError,
 )
-from coman_drake.series_elastic_actuators import SeaParams
 
 SCENARIO_TEXT = """\
 name: tilt_test

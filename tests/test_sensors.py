@@ -3,11 +3,11 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from coman_drake.diagram import MakeComanOnPlatform, SetInitialState
-from coman_drake.model import LEG_JOINT_NAMES, MakeComanPlant
-from coman_drake.platform import AxisMotion, PlatformParams
+from coman_drake.robot.model import LEG_JOINT_NAMES, MakeComanPlant
+from coman_drake.robot.platform import AxisMotion, PlatformParams
+from coman_drake.robot.sensors import SENSOR_OUTPUTS
+from coman_drake.runs.sysid import ResultantTorque
 from coman_drake.scenario import Scenario
-from coman_drake.sensors import SENSOR_OUTPUTS
-from coman_drake.sysid import ResultantTorque
 
 G = 9.81
 

@@ -8,11 +8,11 @@ from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue, Ini
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from coman_drake.diagram import JointStiffness
-from coman_drake.model import LEG_JOINT_NAMES
-from coman_drake.series_elastic_actuators import (
+from coman_drake.robot.model import LEG_JOINT_NAMES
+from coman_drake.robot.series_elastic_actuators import (
     COMPLIANT_INDICES,
     STIFF_INDICES,
+    JointStiffness,
     MotorDiscretization,
     SeaParams,
     SeriesElasticActuators,

@@ -1,8 +1,8 @@
 import pytest
 
-from coman_drake.platform import AxisMotion, PlatformParams
+from coman_drake.robot.platform import AxisMotion, PlatformParams
+from coman_drake.runs.standing import RunStanding
 from coman_drake.scenario import Scenario
-from coman_drake.standing import RunStanding
 
 
 def test_stands_10s_on_still_platform():
@@ -27,7 +27,7 @@ def test_stands_10s_on_tilting_platform():
 
 def test_fall_is_reported_not_raised():
     """A robot pushed over ends the run cleanly with fell = True and a reason."""
-    from coman_drake.disturbances import Push
+    from coman_drake.robot.disturbances import Push
     sc = Scenario(duration_s=4.0, pushes=[Push(start_s=0.5, duration_s=1.0,
                                                force_N=[120.0, 0.0, 0.0])])
     metrics, _ = RunStanding(sc)

@@ -3,7 +3,7 @@ import json
 import numpy as np
 import pytest
 
-from coman_drake.sysid import (
+from coman_drake.runs.sysid import (
     ComAngles,
     FitDampedOscillation,
     FitLine,
@@ -64,9 +64,9 @@ def test_identified_figures_match_paper(sysid_result):
 
 def test_cli_sysid_writes_outputs(tmp_path, sysid_result, monkeypatch):
     """`coman-drake sysid --out DIR` writes metrics.json (required keys), log.npz and sysid.png."""
-    from coman_drake import cli, sysid
+    from coman_drake import cli
 
-    monkeypatch.setattr(sysid, "RunIdentification", lambda *a, **k: sysid_result)
+    monkeypatch.setattr(cli, "RunIdentification", lambda *a, **k: sysid_result)
     assert cli.main(["sysid", "--out", str(tmp_path), "--quiet"]) == 0
     m = json.loads((tmp_path / "metrics.json").read_text())
     for key in ("stiffness_x_Nm_per_rad", "stiffness_y_Nm_per_rad", "damping_ratio_x",

@@ -11,7 +11,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from coman_drake.terrain_estimator import (
+from coman_drake.stabilizer.terrain_estimator import (
     TerrainEstimator,
     TerrainEstimator_,
     TerrainEstimatorParams,

@@ -3,12 +3,8 @@
 import numpy as np
 import pytest
 
-from coman_drake.experiments import (
-    EXPERIMENTS,
-    LoadExperiment,
-    RunExperiment,
-    WalkingMetrics,
-)
+from coman_drake.runs.experiments import EXPERIMENTS, LoadExperiment, RunExperiment
+from coman_drake.runs.metrics import WalkingMetrics
 from coman_drake.scenario import LoadScenario, Scenario, ScenarioError
 
 

@@ -16,20 +16,27 @@ from admittance_helpers import L_COM, ComFromAngles, FixInputs, Tick
 from pydrake.autodiffutils import AutoDiffXd
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from coman_drake.admittance_controller import AdmittanceController, AdmittanceParams
-from coman_drake.diagram import JointStiffness, StandingFootPoses
-from coman_drake.experiments import LoadExperiment
-from coman_drake.filters import StanceAnchor
-from coman_drake.gait import (
+from coman_drake.diagram import SagTableSpecOf
+from coman_drake.robot.model import (
+    LEG_JOINT_NAMES,
+    LegJoints,
+    MakeComanPlant,
+    StandingFootPoses,
+    StandingJointPositions,
+    StandingPose,
+)
+from coman_drake.robot.series_elastic_actuators import JointStiffness, SeaParams
+from coman_drake.runs.experiments import LoadExperiment
+from coman_drake.stabilizer.admittance_controller import AdmittanceController, AdmittanceParams
+from coman_drake.stabilizer.filters import StanceAnchor
+from coman_drake.stabilizer.gait import (
     PlannedLeftSupportWeight,
     WalkInPlaceParams,
     WalkInPlacePattern,
     WalkInPlaceSample,
 )
-from coman_drake.model import LEG_JOINT_NAMES, LegJoints, MakeComanPlant, StandingJointPositions, StandingPose
-from coman_drake.sag_compensation import SagCompensator, SagOffset, SupportSagTables
-from coman_drake.series_elastic_actuators import SeaParams
-from coman_drake.terrain_estimator import TerrainEstimator, TerrainEstimatorParams
+from coman_drake.stabilizer.sag_compensation import SagCompensator, SagOffset, SupportSagTables
+from coman_drake.stabilizer.terrain_estimator import TerrainEstimator, TerrainEstimatorParams
 
 PERIOD_S = 0.001
 
@@ -157,8 +164,8 @@ def test_single_support_statics_balance_the_robot(walking_setup):
     plant, q, k = walking_setup
     offset = SagOffset(q, k, (0.0, 0.1), plant, support="right")
     tau = offset * k
-    from coman_drake.model import _waist_pose_for_flat_soles
-    from coman_drake.sag_compensation import PendulumGravity
+    from coman_drake.robot.model import WaistPoseForFlatSoles
+    from coman_drake.stabilizer.sag_compensation import PendulumGravity
 
     plant.mutable_gravity_field().set_gravity_vector(PendulumGravity((0.0, 0.1)))
     try:
@@ -166,7 +173,7 @@ def test_single_support_statics_balance_the_robot(walking_setup):
         joints = LegJoints(plant)
         soles = [plant.GetFrameByName("l_sole"), plant.GetFrameByName("r_sole")]
         waist = plant.GetBodyByName("waist")
-        plant.SetFreeBodyPose(context, waist, _waist_pose_for_flat_soles(
+        plant.SetFreeBodyPose(context, waist, WaistPoseForFlatSoles(
             plant, context, q, waist, joints, soles))
         tau_g = plant.CalcGravityGeneralizedForces(context)
         J = plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, soles[1],
@@ -186,10 +193,10 @@ def support_tables():
     scenario = LoadExperiment("exp5")
     plant = MakeComanPlant()
     standing_q = StandingJointPositions(plant, scenario.robot.standing)
-    from coman_drake.sag_compensation import SagCompensationTable
+    from coman_drake.stabilizer.sag_compensation import SagCompensationTable
 
-    grid, table = SagCompensationTable(standing_q, scenario)
-    grid_s, support = SupportSagTables(standing_q, scenario)
+    grid, table = SagCompensationTable(standing_q, SagTableSpecOf(scenario))
+    grid_s, support = SupportSagTables(standing_q, SagTableSpecOf(scenario))
     return grid, table, grid_s, support, scenario, standing_q
 
 
@@ -197,7 +204,7 @@ def test_support_tables_shape_cache_and_blend(support_tables):
     grid, table, grid_s, support, scenario, standing_q = support_tables
     np.testing.assert_array_equal(grid, grid_s)
     assert support.shape == (2, 2, grid.size, 12)
-    assert SupportSagTables(standing_q, scenario)[1] is support  # cached
+    assert SupportSagTables(standing_q, SagTableSpecOf(scenario))[1] is support  # cached
     sag = SagCompensator(grid, table, support)
     context = sag.CreateDefaultContext()
     centre = grid.size // 2

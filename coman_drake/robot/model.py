@@ -55,11 +55,33 @@ def ModelFile(name: str) -> str:
     return str(path)
 
 
-def AddComan(plant: MultibodyPlant, name: str = "coman"):
-    """Parses the COMAN lower body into ``plant`` (strict parsing); returns its model instance."""
+#: The name of the model package (``urdf/package.xml``): models load as
+#: ``package://coman_drake_models/<file>``.
+MODEL_PACKAGE = "coman_drake_models"
+
+
+def ModelUrl(name: str) -> str:
+    """The ``package://`` URL of one of the model files in ``urdf/`` (checked to exist)."""
+    ModelFile(name)
+    return f"package://{MODEL_PACKAGE}/{name}"
+
+
+def ModelParser(plant: MultibodyPlant) -> Parser:
+    """A strict :class:`Parser` for ``plant`` that knows the model package (``urdf/package.xml``).
+
+    Strict parsing turns the parser's silent repairs (placeholder inertias, zero-effort actuators
+    skipped) into errors (DRAKE_NOTES.md).
+    """
     parser = Parser(plant)
     parser.SetStrictParsing()
-    (instance,) = parser.AddModels(ModelFile("coman_lower_body.urdf"))
+    if not parser.package_map().Contains(MODEL_PACKAGE):
+        parser.package_map().AddPackageXml(ModelFile("package.xml"))
+    return parser
+
+
+def AddComan(plant: MultibodyPlant, name: str = "coman"):
+    """Parses the COMAN lower body into ``plant`` (strict parsing); returns its model instance."""
+    (instance,) = ModelParser(plant).AddModels(url=ModelUrl("coman_lower_body.urdf"))
     plant.RenameModelInstance(instance, name)
     return instance
 
@@ -181,10 +203,12 @@ def JointIndices(plant: MultibodyPlant, instance=None):
 
 
 __all__ = [
-    "ANKLE_TO_FT_M", "ANKLE_TO_SOLE_M", "AddComan", "COMPLIANT_JOINT_NAMES", "JointIndex",
+    "ANKLE_TO_FT_M", "ANKLE_TO_SOLE_M", "AddComan", "MODEL_PACKAGE", "ModelParser", "ModelUrl",
+    "COMPLIANT_JOINT_NAMES", "JointIndex",
     "JointIndices", "LEG_JOINT_NAMES", "LegJoints", "MakeComanPlant", "ModelFile",
     "ModelsDirectory", "NUM_LEG_JOINTS", "PLATFORM_JOINT_NAMES", "SOLE_X_RANGE_M",
-    "SOLE_Y_RANGE_M", "SetStandingState", "StandingJointPositions", "StandingPose",
+    "SOLE_Y_RANGE_M", "SetStandingState", "StandingFootPoses", "StandingJointPositions",
+    "StandingPose", "StaticStandingState", "WaistPoseForFlatSoles",
 ]
 
 
@@ -242,7 +266,7 @@ def _static_standing_state(plant, q_ref, joint_stiffness_Nm_per_rad, iterations)
     waist = plant.GetBodyByName("waist")
     tau = np.zeros(12)
     for _ in range(iterations):
-        X_BWaist = _waist_pose_for_flat_soles(plant, context, q, waist, joints, soles)
+        X_BWaist = WaistPoseForFlatSoles(plant, context, q, waist, joints, soles)
         plant.SetFreeBodyPose(context, waist, X_BWaist)
         tau_g = plant.CalcGravityGeneralizedForces(context)
         J = np.vstack([plant.CalcJacobianSpatialVelocity(
@@ -258,12 +282,21 @@ def _static_standing_state(plant, q_ref, joint_stiffness_Nm_per_rad, iterations)
             q = q_new
             break
         q = q_new
-    X_BWaist = _waist_pose_for_flat_soles(plant, context, q, waist, joints, soles)
+    X_BWaist = WaistPoseForFlatSoles(plant, context, q, waist, joints, soles)
     return q, X_BWaist, tau
 
 
-def _waist_pose_for_flat_soles(plant, context, q, waist, joints, soles):
-    """Waist pose in Σ_B such that the sole frames' mean pose is Σ_B (soles flat at z = 0)."""
+def WaistPoseForFlatSoles(plant, context, q, waist, joints, soles):
+    """Waist pose in Σ_B such that the sole frames' mean pose is Σ_B (soles flat at z = 0).
+
+    Args:
+        plant: a robot-only plant (``MakeComanPlant()``).
+        context: its context (the leg angles are set in it, the waist left at the identity).
+        q: the 12 leg angles, rad, actuator order.
+        waist: the ``waist`` body.
+        joints: ``LegJoints(plant)``.
+        soles: the ``l_sole`` and ``r_sole`` frames.
+    """
     for j, qi in zip(joints, q):
         j.set_angle(context, qi)
     plant.SetFreeBodyPose(context, waist, RigidTransform())
@@ -276,3 +309,25 @@ def _waist_pose_for_flat_soles(plant, context, q, waist, joints, soles):
     R_mid = R_l @ RotationMatrix(AngleAxis(0.5 * aa.angle(), aa.axis()))
     X_WaistB = RigidTransform(R_mid, p_mid)
     return X_WaistB.inverse()
+
+
+def StandingFootPoses(standing_q) -> np.ndarray:
+    """The sole frames l_sole, r_sole in Σ_B for the standing joint angles, as two 7-vectors
+    [qw, qx, qy, qz, x, y, z] (m): the constant foot targets of the COM IK while standing.
+
+    Args:
+        standing_q: the 12 leg angles, rad, actuator order (e.g. ``StandingJointPositions``).
+
+    Returns:
+        (2, 7) array: row 0 l_sole, row 1 r_sole, as ``SetStandingState`` places them with Σ_B
+        at the soles' midpoint.
+    """
+    plant = MakeComanPlant()
+    context = plant.CreateDefaultContext()
+    SetStandingState(plant, context, standing_q, RigidTransform())
+    poses = []
+    for name in ("l_sole", "r_sole"):
+        X = plant.GetFrameByName(name).CalcPoseInWorld(context)
+        q = X.rotation().ToQuaternion()
+        poses.append(np.concatenate([[q.w(), q.x(), q.y(), q.z()], X.translation()]))
+    return np.array(poses)

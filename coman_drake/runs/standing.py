@@ -8,7 +8,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from coman_drake.diagram import AddComanOnPlatform, SetInitialState
-from coman_drake.monitor import FallMonitor
+from coman_drake.runs.monitor import FallMonitor
 from coman_drake.scenario import Scenario
 
 

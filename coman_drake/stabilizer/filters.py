@@ -9,6 +9,8 @@ on the COM measurement read by the admittance law (``controller.com_filter_hz``,
 at the midpoint of the two sole origins (the ankles' projections), which is right with both feet
 down (§3.5: Σ_B "was always in the center of the projections of two ankle joints") but moves with
 the swinging foot in single support.
+
+Both blocks are this package's extensions, not blocks of the paper's Fig. 7.
 """
 
 import math
@@ -18,7 +20,7 @@ from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from coman_drake._systems import (
+from coman_drake._internal.systems import (
     CheckNumber,
     CheckPeriod,
     DeclareTickCache,
@@ -74,6 +76,12 @@ def LowPassFilter_(T):
             Impl._construct(self, other._size, other._cutoff_hz, other._period_s,
                             converter=converter)
 
+        def state_names(self) -> tuple:
+            """Names of the discrete state entries: the filtered value y (units of u) per
+            component, then the ``started`` flag.
+            """
+            return tuple([f"y{k}" for k in range(self._size)] + ["started"])
+
         def cutoff_hz(self) -> float:
             """f_c, Hz."""
             return self._cutoff_hz
@@ -103,7 +111,7 @@ def LowPassFilter_(T):
 
 LowPassFilter = LowPassFilter_[None]
 
-#: ``support_phase`` values (as ``coman_drake.gait``): both feet down, left stance, right stance.
+#: ``support_phase`` values (as ``coman_drake.stabilizer.gait``): both feet down, left stance, right stance.
 _DOUBLE, _LEFT, _RIGHT = 0, 1, 2
 
 
@@ -144,6 +152,10 @@ def StanceAnchor_(T):
         """
 
         _NAMES = ("com_B", "sensor_position_l", "sensor_position_r")
+        # Position components are named p<x|y|z> (a trailing "_x"/"_y" names a tilt axis, see
+        # ``analysis.StateAxes``).
+        _STATE_NAMES = tuple([f"s_{side}_star_p{a}" for side in "lr" for a in "xyz"]
+                             + [f"delta_p{a}" for a in "xyz"] + ["started"])
 
         def _construct(self, period_s: float, release_s: float = 0.1, converter=None):
             LeafSystem_[T].__init__(self, converter)
@@ -162,6 +174,10 @@ def StanceAnchor_(T):
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._period_s, other._release_s, converter=converter)
+
+        def state_names(self) -> tuple:
+            """Names of the discrete state entries (see the state layout in the class docstring)."""
+            return self._STATE_NAMES
 
         def _CalcTick(self, context):
             x = ReadState(context, self._state_index)

@@ -20,8 +20,8 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from coman_drake.diagram import AddComanOnPlatform, SetInitialState
-from coman_drake.disturbances import Push
-from coman_drake.model import MakeComanPlant, SetStandingState
+from coman_drake.robot.disturbances import Push
+from coman_drake.robot.model import MakeComanPlant, SetStandingState, StandingJointPositions
 from coman_drake.scenario import Scenario
 
 #: The paper's identified figures (Section 2.1, Fig. 3).
@@ -149,7 +149,6 @@ def FitDampedOscillation(t, y):
 
 def PendulumInertia(scenario: Scenario):
     """The robot's inertia about the Σ_B origin (x and y axes) in the standing pose, kg·m²."""
-    from coman_drake.model import StandingJointPositions
     plant = MakeComanPlant()
     context = plant.CreateDefaultContext()
     q = StandingJointPositions(plant, scenario.robot.standing)

@@ -9,10 +9,11 @@ import dataclasses
 import typing
 
 import numpy as np
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from coman_drake._systems import CheckNumber
+from coman_drake._internal.systems import CheckNumber
 
 PROFILE_TYPES = ("constant", "sinusoid", "ramp", "piecewise_linear")
 
@@ -167,5 +168,13 @@ def PlatformMotionSource_(T):
 #: Float instantiation: ``PlatformMotionSource(params)``.
 PlatformMotionSource = PlatformMotionSource_[None]
 
-__all__ = ["AxisMotion", "PROFILE_TYPES", "PlatformMotionSource", "PlatformMotionSource_",
+def PlatformPose(roll_rad: float, pitch_rad: float) -> RigidTransform:
+    """Pose in W of the plate's top frame P for the given joint angles (roll about x, then pitch
+    about y; the pivot lies on the plate surface, DESIGN.md §4).
+    """
+    return RigidTransform(RotationMatrix.MakeXRotation(roll_rad)
+                          @ RotationMatrix.MakeYRotation(pitch_rad))
+
+
+__all__ = ["AxisMotion", "PlatformPose", "PROFILE_TYPES", "PlatformMotionSource", "PlatformMotionSource_",
            "PlatformParams"]

@@ -11,7 +11,7 @@ from pydrake.multibody.plant import ExternallyAppliedSpatialForce_
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from coman_drake._systems import CheckNumber
+from coman_drake._internal.systems import CheckNumber
 
 PUSH_SHAPES = ("constant", "ramp", "half_sine")
 

@@ -13,7 +13,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from coman_drake._systems import (
+from coman_drake._internal.systems import (
     BlockAccessors,
     CheckPeriod,
     DeclareTickCache,
@@ -69,6 +69,10 @@ def AttitudeCompensation_(T):
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._period_s, converter=converter)
+
+        def state_names(self) -> tuple:
+            """Names of the discrete state entries: the last torso quaternion [w, x, y, z]."""
+            return ("torso_qw", "torso_qx", "torso_qy", "torso_qz")
 
         def _CalcTick(self, context):
             q0 = ReadInput(self._equilibrium, context).tolist()

@@ -14,7 +14,7 @@ from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from coman_drake._systems import (
+from coman_drake._internal.systems import (
     CheckNumber,
     CheckPeriod,
     DeclareTickCache,
@@ -23,7 +23,7 @@ from coman_drake._systems import (
     ReadInput,
     ReadState,
 )
-from coman_drake.model import LEG_JOINT_NAMES, NUM_LEG_JOINTS
+from coman_drake.robot.model import LEG_JOINT_NAMES, NUM_LEG_JOINTS
 
 #: Indices (actuator order) of the compliant pitch joints and of the stiff roll/yaw joints.
 COMPLIANT_INDICES = tuple(i for i, n in enumerate(LEG_JOINT_NAMES) if n.endswith("Sag"))
@@ -219,6 +219,13 @@ def SeriesElasticActuators_(T):
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._params, other._period_s, converter=converter)
 
+        def state_names(self) -> tuple:
+            """Names of the discrete state entries: the compliant joints' motor positions
+            (rad) then their velocities (rad/s), link-side units.
+            """
+            compliant = [LEG_JOINT_NAMES[i] for i in COMPLIANT_INDICES]
+            return tuple([f"motor_q_{j}" for j in compliant] + [f"motor_w_{j}" for j in compliant])
+
         def params(self) -> SeaParams:
             """The actuator parameters."""
             return self._params
@@ -314,6 +321,19 @@ def ApplyActuatorModelToPlant(plant, params: SeaParams, instance=None):
         act.set_default_gear_ratio(1.0)
 
 
-__all__ = ["ANKLE_PITCH_INDICES", "ApplyActuatorModelToPlant", "COMPLIANT_INDICES",
+def JointStiffness(params: SeaParams) -> np.ndarray:
+    """Effective static stiffness of each leg joint (12, N·m/rad, actuator order):
+    k_p k_s / (k_p + k_s) for the compliant joints (servo in series with the spring), k_p for the
+    stiff ones (coman_facts.md §3).
+    """
+    k = np.full(NUM_LEG_JOINTS, params.stiff_kp_Nm_per_rad, dtype=float)
+    ks = params.spring_stiffness_Nm_per_rad
+    for i in COMPLIANT_INDICES:
+        kp = MotorGains(params, i)[0]
+        k[i] = kp * ks / (kp + ks) if kp > 0 else 1e-9
+    return k
+
+
+__all__ = ["ANKLE_PITCH_INDICES", "ApplyActuatorModelToPlant", "COMPLIANT_INDICES", "JointStiffness",
            "MotorDiscretization", "MotorGains", "STIFF_INDICES", "SeaParams",
            "SeriesElasticActuators", "SeriesElasticActuators_"]

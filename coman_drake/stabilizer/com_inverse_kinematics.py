@@ -27,8 +27,8 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from coman_drake import _rows
-from coman_drake._systems import (
+from coman_drake._internal import rows as _rows
+from coman_drake._internal.systems import (
     BlockAccessors,
     CheckPeriod,
     DeclareTickCache,
@@ -37,7 +37,7 @@ from coman_drake._systems import (
     ReadInput,
     ReadState,
 )
-from coman_drake.model import (
+from coman_drake.robot.model import (
     LEG_JOINT_NAMES,
     NUM_LEG_JOINTS,
     LegJoints,
@@ -469,6 +469,12 @@ def ComInverseKinematics_(T):
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._plant, other._period_s, other._params,
                             converter=converter)
+
+        def state_names(self) -> tuple:
+            """Names of the discrete state entries: the warm start p_BWaist_B (m) and the 12 leg
+            angles (rad, actuator order).
+            """
+            return tuple(["waist_x", "waist_y", "waist_z"] + [f"{j}_q" for j in LEG_JOINT_NAMES])
 
         # ---- public helpers -------------------------------------------------------------------
         def plant(self) -> MultibodyPlant:

@@ -42,7 +42,7 @@ from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from coman_drake._systems import (
+from coman_drake._internal.systems import (
     BlockAccessors,
     CheckNumber,
     CheckPeriod,
@@ -254,7 +254,7 @@ def PlannedLeftSupportWeight(p: WalkInPlaceParams, t: float) -> float:
     double support from one stance foot to the next, over the first half double support from 0.5
     to the first stance foot, and over the last from the last stance foot back to 0.5. It is a
     feed-forward schedule of the pattern (not measured): the support-aware sag compensation
-    (``coman_drake.sag_compensation.SagCompensator``) blends its static offsets by it.
+    (``coman_drake.stabilizer.sag_compensation.SagCompensator``) blends its static offsets by it.
     """
     n = p.num_steps
     t_walk = p.walk_start_s()
@@ -422,6 +422,10 @@ def WalkInPlacePattern_(T):
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._params, other._period_s, other._feet,
                             other._length_m, converter=converter)
+
+        def state_names(self) -> tuple:
+            """Names of the discrete state entries: the next tick's index n + 1."""
+            return ("next_tick",)
 
         def standing_foot_poses(self) -> np.ndarray:
             """A copy of the (2, 7) standing sole poses in Σ_B."""

@@ -1,86 +1,15 @@
-"""The paper's experiments as scenarios, runs of the closed loop, and the metrics of DESIGN.md §5.
+"""The metrics of DESIGN.md §5, computed from a run's log (every function here reads logged
+signals only, so a metric can be recomputed from ``log.npz``).
 
-``RunExperiment(scenario)`` builds :func:`MakeStabilizationDiagram`'s closed loop with loggers
-and a fall monitor, simulates it, and returns the metrics and the log. The experiments ship as
-YAML scenarios in ``coman_drake/scenarios/`` (``LoadExperiment("exp4")``); each has the paper's
-baseline (``BASELINES``) which ``coman-drake run`` runs beside it.
+Support polygon and COM margin (:func:`SupportMargins`), the net COP (:func:`NetCop`), the settle
+time after an event (:func:`SettleTime`), the run's metrics (:func:`ComputeMetrics`) and the
+walking metrics of Exp. V (:func:`WalkingMetrics`).
 """
 
-import dataclasses
-import time
-from pathlib import Path
-
 import numpy as np
-from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import LogVectorOutput
 
-from coman_drake.diagram import AddComanOnPlatform, AddStabilizer, SetInitialState
-from coman_drake.model import SOLE_X_RANGE_M, SOLE_Y_RANGE_M
-from coman_drake.monitor import FallCriteria, FallMonitor
-from coman_drake.scenario import LoadScenario, Scenario, ScenarioError
-
-SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
-#: Experiment name → (description, the paper's baseline flag).
-EXPERIMENTS = {
-    "exp1": ("estimation under pushes on flat ground (Figs. 8-9)", "no_contact_logic"),
-    "exp2": ("push the COM forward, release (Fig. 10)", "no_stabilizer"),
-    "exp3": ("pendulum impact (Figs. 11-12)", "no_contact_logic"),
-    "exp4": ("standing on the platform tilting 5° about x and 8° about y (Figs. 13-15)",
-             "no_adaptation"),
-    "exp5": ("walking in place on the flat platform (Fig. 16)", "no_stabilizer"),
-    "exp5-sagittal": ("walking in place, platform pitching to −20° (Figs. 17a, 18a)",
-                      "no_stabilizer"),
-    "exp5-lateral": ("walking in place, platform rolling to −15° (Figs. 17b, 18b)",
-                     "no_stabilizer"),
-}
-BASELINE_FLAGS = ("no_stabilizer", "no_contact_logic", "no_adaptation")
-
-#: Sensor and controller outputs logged in every run: (system name, port name).
-LOGGED = (
-    ("sensors", "imu_rpy"), ("sensors", "cop_l"), ("sensors", "cop_r"),
-    ("sensors", "force_z_l"), ("sensors", "force_z_r"), ("sensors", "sensor_position_l"),
-    ("sensors", "sensor_position_r"), ("sensors", "com_B"), ("sensors", "true_platform_angles"),
-    ("sensors", "true_com_W"), ("sensors", "true_torso_tilt"), ("sensors", "true_sole_pose_l_W"),
-    ("sensors", "true_sole_pose_r_W"), ("sensors", "true_foot_tilt"),
-    ("sensors", "true_platform_pose_W"), ("pushes", "push_force"),
-    ("terrain_estimator", "terrain_inclination"), ("terrain_estimator", "terrain_inclination_raw"),
-    ("terrain_estimator", "equilibrium"), ("terrain_estimator", "foot_inclination_l"),
-    ("terrain_estimator", "foot_inclination_r"), ("terrain_estimator", "foot_valid"),
-    ("admittance", "pendulum_angle"), ("admittance", "com_position"),
-    ("admittance", "resultant_torque"), ("com_ik", "ik_residual"), ("com_ik", "ik_status"),
-)
-
-#: Logged in walking runs as well (the pattern's plan).
-WALKING_LOGGED = (("gait", "com_offset"), ("gait", "support_phase"), ("gait", "step_count"),
-                  ("gait", "foot_pose_l"), ("gait", "foot_pose_r"))
-
-
-def LoadExperiment(name: str) -> Scenario:
-    """The shipped scenario of experiment ``name`` (``exp1`` … ``exp4``)."""
-    if name not in EXPERIMENTS:
-        raise ScenarioError(f"unknown experiment {name!r}: accepted {sorted(EXPERIMENTS)} or a "
-                            "path to a YAML scenario")
-    return LoadScenario(SCENARIO_DIR / f"{name}.yaml")
-
-
-def ApplyBaseline(scenario: Scenario, flag: str) -> Scenario:
-    """A copy of ``scenario`` with one of the paper's baselines switched on."""
-    if flag not in BASELINE_FLAGS:
-        raise ValueError(f"baseline {flag!r}: accepted {list(BASELINE_FLAGS)}")
-    sc = dataclasses.replace(scenario)
-    ctrl = dataclasses.replace(sc.controller)
-    ctrl.terrain = dataclasses.replace(ctrl.terrain)
-    ctrl.admittance = dataclasses.replace(ctrl.admittance)
-    if flag == "no_stabilizer":
-        ctrl.admittance.enabled = False
-    elif flag == "no_contact_logic":
-        ctrl.terrain.use_contact_logic = False
-    else:
-        ctrl.terrain.adapt_equilibrium = False
-    sc.controller = ctrl
-    sc.name = f"{scenario.name}-{flag.replace('_', '-')}"
-    return sc.validate()
+from coman_drake.robot.model import SOLE_X_RANGE_M, SOLE_Y_RANGE_M
+from coman_drake.scenario import Scenario
 
 
 def _quat_R(q):
@@ -308,81 +237,5 @@ def WalkingMetrics(log, scenario: Scenario) -> dict:
     }
 
 
-def RunExperiment(scenario: Scenario, meshcat=None, progress=None):
-    """Simulates the closed loop of ``scenario``; ends cleanly on a fall.
-
-    Returns:
-        (metrics, log): the metrics dict (DESIGN.md §5) and the log (every logged signal, with
-        ``t``; time series sampled every ``analysis.log_period_s``).
-    """
-    scenario.validate()
-    builder = DiagramBuilder()
-    parts = AddComanOnPlatform(builder, scenario, meshcat,
-                               support_from_estimate=scenario.controller.support_frame == "estimate")
-    stab = AddStabilizer(builder, parts, scenario)
-    systems = {"sensors": parts.sensors, "pushes": parts.pushes,
-               "terrain_estimator": stab.terrain_estimator, "admittance": stab.admittance,
-               "com_ik": stab.com_ik}
-    logged = LOGGED
-    if stab.gait is not None:
-        systems["gait"] = stab.gait
-        logged = LOGGED + WALKING_LOGGED
-    period = scenario.analysis.log_period_s
-    loggers = {name: LogVectorOutput(systems[sys].GetOutputPort(name), builder, period)
-               for sys, name in logged}
-    diagram = builder.Build()
-    diagram.set_name("stabilization")
-    context = diagram.CreateDefaultContext()
-    SetInitialState(diagram, context, scenario, parts.reference_q)
-    simulator = Simulator(diagram, context)
-    a = scenario.analysis
-    outside = {"since": None}
-    margin_log = {}
-
-    def com_outside(root_context):
-        # Cheap check on the COM against the soles in contact, at the monitor's rate.
-        sc = parts.sensors.GetMyContextFromRoot(root_context)
-        sample = {n: np.atleast_2d(parts.sensors.GetOutputPort(n).Eval(sc)) for n in (
-            "force_z_l", "force_z_r", "true_sole_pose_l_W", "true_sole_pose_r_W",
-            "true_platform_pose_W", "true_com_W")}
-        sample["t"] = np.array([root_context.get_time()])
-        margin = SupportMargins(sample, a.contact_force_min_N)[0]
-        margin_log["last"] = margin
-        t_now = root_context.get_time()
-        if margin > 0:
-            outside["since"] = None
-        elif outside["since"] is None:
-            outside["since"] = t_now
-        elif t_now - outside["since"] > a.com_outside_fall_s:
-            return f"COM outside the support polygon for {a.com_outside_fall_s} s"
-        return ""
-
-    monitor = FallMonitor(diagram, parts.sensors, FallCriteria(
-        torso_tilt_max_deg=a.torso_tilt_fall_deg), extra_check=com_outside)
-    simulator.set_monitor(monitor)
-    if parts.visualizer is not None:
-        parts.visualizer.StartRecording()
-    simulator.Initialize()
-    t0 = time.perf_counter()
-    chunk = 0.5
-    n = int(np.ceil(scenario.duration_s / chunk))
-    for k in range(1, n + 1):
-        simulator.AdvanceTo(min(scenario.duration_s, k * chunk))
-        if progress and (k % 4 == 0 or k == n or monitor.fell):
-            wall = time.perf_counter() - t0
-            progress(f"{scenario.name}: {context.get_time():6.1f} / {scenario.duration_s:.1f} s "
-                     f"simulated, {wall:6.1f} s wall")
-        if monitor.fell:
-            break
-    wall = time.perf_counter() - t0
-    if parts.visualizer is not None:
-        parts.visualizer.StopRecording()
-        parts.visualizer.PublishRecording()
-    log = {name: lg.FindLog(context).data().T.copy() for name, lg in loggers.items()}
-    log["t"] = loggers["imu_rpy"].FindLog(context).sample_times().copy()
-    metrics = ComputeMetrics(log, scenario, monitor, wall)
-    return metrics, log
-
-
-__all__ = ["ApplyBaseline", "WalkingMetrics", "BASELINE_FLAGS", "ComputeMetrics", "EXPERIMENTS", "LoadExperiment",
-           "NetCop", "RunExperiment", "SettleTime", "SupportMargin", "SupportMargins"]
+__all__ = ["ComputeMetrics", "NetCop", "SettleTime", "SupportMargin", "SupportMargins",
+           "WalkingMetrics"]

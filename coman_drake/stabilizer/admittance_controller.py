@@ -26,7 +26,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from coman_drake._systems import (
+from coman_drake._internal.systems import (
     BlockAccessors,
     CheckNumber,
     CheckPair,

@@ -9,7 +9,7 @@ support, the legs lean by the slope angle, the ankle and knee torques change, an
 deflections tilt the torso by about a quarter of the sagittal slope (2.2° on the −8° platform of
 Experiment IV). :class:`SagCompensator` therefore adds the offset of the current equilibrium
 q0 = −α̂ (eq. 20), read from a table computed here with the model's own statics
-(:func:`coman_drake.model.StaticStandingState`, gravity along the pendulum direction b of eq. 21).
+(:func:`coman_drake.robot.model.StaticStandingState`, gravity along the pendulum direction b of eq. 21).
 
 While walking the load also moves between the legs: :func:`SupportSagTables` holds the offsets of
 the robot on one sole (the stance leg carrying everything, the swing leg only itself), and the
@@ -20,15 +20,75 @@ references by a slowly varying offset (q0 is filtered at the estimator's cut-off
 joints' dynamic compliance, which the admittance controller relies on, unchanged.
 """
 
+import dataclasses
+
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
+from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import BasicVector_, DiagramBuilder, LeafSystem_
 from pydrake.systems.primitives import ConstantVectorSource
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from coman_drake._systems import ReadInput
-from coman_drake.model import LegJoints, MakeComanPlant, StaticStandingState, _waist_pose_for_flat_soles
+from coman_drake._internal.systems import CheckNumber, ReadInput
+from coman_drake.robot.model import (
+    NUM_LEG_JOINTS,
+    LegJoints,
+    MakeComanPlant,
+    StandingFootPoses,
+    StaticStandingState,
+    WaistPoseForFlatSoles,
+)
+from coman_drake.stabilizer.attitude_compensation import AttitudeCompensation
+from coman_drake.stabilizer.com_inverse_kinematics import ComInverseKinematics, ComInverseKinematicsParams
+
+
+@dataclasses.dataclass(frozen=True)
+class SagTableSpec:
+    """What the sag-compensation tables depend on (the builder fills it from the scenario).
+
+    Attributes:
+        joint_stiffness_Nm_per_rad: the 12 effective joint stiffnesses K_j, N·m/rad, actuator
+            order (``robot.series_elastic_actuators.JointStiffness``).
+        period_s: control period of the COM IK that solves the postures, s.
+        ik: the COM IK's parameters (the postures are those it commands).
+        pendulum_length_m: the admittance law's pendulum length l, m (COM at θ_d, eq. 25).
+        slope_range_deg: the tables span q0 in [−range, +range] per axis, deg (steps ≤ 2.5°).
+        sway_m: the walking pattern's sway amplitude, m (the COM over the stance foot in the
+            single-support tables; unused by the double-support table).
+    """
+
+    joint_stiffness_Nm_per_rad: tuple
+    period_s: float = 0.001
+    ik: ComInverseKinematicsParams = dataclasses.field(default_factory=ComInverseKinematicsParams)
+    pendulum_length_m: float = 0.35
+    slope_range_deg: float = 20.0
+    sway_m: float = 0.0
+
+    def __post_init__(self):
+        self.validate("SagTableSpec")
+
+    def validate(self, prefix: str = "SagTableSpec"):
+        """Raises ``ValueError`` naming ``prefix.<field>`` for a value out of range."""
+        k = np.asarray(self.joint_stiffness_Nm_per_rad, dtype=float)
+        if k.shape != (NUM_LEG_JOINTS,) or not np.all(np.isfinite(k)) or np.any(k <= 0):
+            raise ValueError(f"{prefix}.joint_stiffness_Nm_per_rad = {self.joint_stiffness_Nm_per_rad!r}: "
+                             "expected 12 finite stiffnesses > 0 N·m/rad")
+        object.__setattr__(self, "joint_stiffness_Nm_per_rad", tuple(float(v) for v in k))
+        CheckNumber(prefix, "period_s", self.period_s, 0.0, 1.0, lo_open=True)
+        CheckNumber(prefix, "pendulum_length_m", self.pendulum_length_m, 0.0, 5.0, lo_open=True)
+        CheckNumber(prefix, "slope_range_deg", self.slope_range_deg, 0.0, 45.0)
+        CheckNumber(prefix, "sway_m", self.sway_m, 0.0, 0.2)
+        if not isinstance(self.ik, ComInverseKinematicsParams):
+            raise ValueError(f"{prefix}.ik: expected ComInverseKinematicsParams, got "
+                             f"{type(self.ik).__name__}")
+
+    def Key(self, standing_q) -> tuple:
+        """A hashable key of everything a table depends on (the tables' cache)."""
+        return (tuple(np.round(np.asarray(standing_q, dtype=float), 12)),
+                self.joint_stiffness_Nm_per_rad, float(self.slope_range_deg),
+                float(self.pendulum_length_m), float(self.period_s), repr(self.ik),
+                float(self.sway_m))
 
 
 def PendulumGravity(equilibrium_rad, gravity_mps2: float = 9.81) -> np.ndarray:
@@ -41,7 +101,7 @@ def PendulumGravity(equilibrium_rad, gravity_mps2: float = 9.81) -> np.ndarray:
     return -gravity_mps2 * np.array([b_z * tan_y, -b_z * tan_x, b_z])
 
 
-def SlopePosture(standing_q, scenario, equilibrium_rad, settle_ticks: int = 50,
+def SlopePosture(standing_q, spec: SagTableSpec, equilibrium_rad, settle_ticks: int = 50,
                  com_shift_m=(0.0, 0.0, 0.0)) -> np.ndarray:
     """The joint references (12, rad, actuator order) the stabiliser commands at rest on a slope
     with equilibrium q0: COM at θ_d = q0 (eq. 25 with the admittance's pendulum length), torso
@@ -50,17 +110,13 @@ def SlopePosture(standing_q, scenario, equilibrium_rad, settle_ticks: int = 50,
     ``com_shift_m`` (3, m, Σ_B) is added to the COM target (the walking pattern's sway).
     None where the IK cannot reach that posture (residual > 1e-6).
     """
-    from coman_drake.attitude_compensation import AttitudeCompensation
-    from coman_drake.com_inverse_kinematics import ComInverseKinematics
-    from coman_drake.diagram import StandingFootPoses
-
     q0 = np.asarray(equilibrium_rad, dtype=float)
-    period = scenario.control_period_s
+    period = spec.period_s
     builder = DiagramBuilder()
     attitude = builder.AddSystem(AttitudeCompensation(period))
-    ik = builder.AddSystem(ComInverseKinematics(MakeComanPlant(), period, scenario.controller.ik))
+    ik = builder.AddSystem(ComInverseKinematics(MakeComanPlant(), period, spec.ik))
     tan_x, tan_y = np.tan(q0)
-    z_d = scenario.controller.admittance.length_m / np.sqrt(1.0 + tan_x ** 2 + tan_y ** 2)
+    z_d = spec.pendulum_length_m / np.sqrt(1.0 + tan_x ** 2 + tan_y ** 2)
     sources = {"equilibrium": (attitude, q0),
                "com_position": (ik, np.array([z_d * tan_y, -z_d * tan_x, z_d])  # eq. 25
                                 + np.asarray(com_shift_m, dtype=float))}
@@ -117,8 +173,6 @@ def _SingleSupportTorques(plant, q, gravity_B_mps2, stance: int) -> np.ndarray:
     """Joint torques (12, N·m) holding posture q statically with the robot on one sole only
     (``stance`` 0 = l_sole, 1 = r_sole; soles parallel to Σ_B, gravity ``gravity_B_mps2``).
     """
-    from pydrake.multibody.tree import JacobianWrtVariable
-
     gravity_before = plant.gravity_field().gravity_vector().copy()
     try:
         plant.mutable_gravity_field().set_gravity_vector(np.asarray(gravity_B_mps2, dtype=float))
@@ -127,7 +181,7 @@ def _SingleSupportTorques(plant, q, gravity_B_mps2, stance: int) -> np.ndarray:
         soles = [plant.GetFrameByName("l_sole"), plant.GetFrameByName("r_sole")]
         waist = plant.GetBodyByName("waist")
         plant.SetFreeBodyPose(context, waist,
-                              _waist_pose_for_flat_soles(plant, context, q, waist, joints, soles))
+                              WaistPoseForFlatSoles(plant, context, q, waist, joints, soles))
         tau_g = plant.CalcGravityGeneralizedForces(context)
         J = plant.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, soles[stance],
                                               np.zeros(3), plant.world_frame(),
@@ -139,38 +193,31 @@ def _SingleSupportTorques(plant, q, gravity_B_mps2, stance: int) -> np.ndarray:
         plant.mutable_gravity_field().set_gravity_vector(gravity_before)
 
 
-def SagCompensation(standing_q, scenario) -> np.ndarray:
+def SagCompensation(standing_q, spec: SagTableSpec) -> np.ndarray:
     """The fixed flat-ground offset (12, rad): references standing_q + Δ give the static
     equilibrium standing_q under the robot's weight (``controller.sag_compensation``).
     """
-    from coman_drake.diagram import JointStiffness
-
-    return SagOffset(standing_q, JointStiffness(scenario.robot.actuators))
+    return SagOffset(standing_q, spec.joint_stiffness_Nm_per_rad)
 
 
-def SagCompensationTable(standing_q, scenario):
+def SagCompensationTable(standing_q, spec: SagTableSpec):
     """Offsets (rad) tabulated over the equilibrium, one axis at a time.
 
     Returns:
         (grid_rad, offsets): ``grid_rad`` (n,) equilibria from −range to +range
-        (``controller.sag_slope_range_deg``, steps of at most 2.5°), ``offsets`` (2, n, 12): row
-        0 along q0_x (q0_y = 0), row 1 along q0_y (q0_x = 0). Beyond the postures the COM IK can
-        reach (or where no static equilibrium exists), the last reachable offset is held.
-        Cached per configuration.
+        (``spec.slope_range_deg``, steps of at most 2.5°), ``offsets`` (2, n, 12): row 0 along
+        q0_x (q0_y = 0), row 1 along q0_y (q0_x = 0). Beyond the postures the COM IK can reach
+        (or where no static equilibrium exists), the last reachable offset is held. Cached per
+        configuration (``spec.sway_m`` does not enter).
     """
-    from coman_drake.diagram import JointStiffness
-
-    ctrl = scenario.controller
-    key = (tuple(np.round(np.asarray(standing_q, dtype=float), 12)),
-           tuple(JointStiffness(scenario.robot.actuators)), float(ctrl.sag_slope_range_deg),
-           float(ctrl.admittance.length_m), float(scenario.control_period_s),
-           repr(ctrl.ik))
+    spec = dataclasses.replace(spec, sway_m=0.0)
+    key = spec.Key(standing_q)
     if key not in _TABLES:
-        _TABLES[key] = _Table(key, scenario)
+        _TABLES[key] = _Table(standing_q, spec)
     return _TABLES[key]
 
 
-def SupportSagTables(standing_q, scenario):
+def SupportSagTables(standing_q, spec: SagTableSpec):
     """Single-support offsets (rad) for walking, tabulated over the equilibrium like
     :func:`SagCompensationTable`.
 
@@ -183,19 +230,13 @@ def SupportSagTables(standing_q, scenario):
         (grid_rad, offsets): the grid of :func:`SagCompensationTable` and ``offsets``
         (2, 2, n, 12): [stance l_sole, stance r_sole] × [along q0_x, along q0_y]. Each entry is
         :func:`SagOffset` with that ``support`` for the posture the COM IK commands with the COM
-        shifted over the stance foot by the pattern's sway amplitude (``walking.pattern.
-        sway_amplitude_m``, +y for the left foot). Held beyond the reachable postures; cached.
+        shifted over the stance foot by the pattern's sway amplitude (``spec.sway_m``, +y for
+        the left foot). Held beyond the reachable postures; cached.
     """
-    from coman_drake.diagram import JointStiffness
-
-    ctrl = scenario.controller
-    sway_m = float(scenario.walking.pattern.sway_amplitude_m)
-    key = (tuple(np.round(np.asarray(standing_q, dtype=float), 12)),
-           tuple(JointStiffness(scenario.robot.actuators)), float(ctrl.sag_slope_range_deg),
-           float(ctrl.admittance.length_m), float(scenario.control_period_s),
-           repr(ctrl.ik), sway_m)
+    key = spec.Key(standing_q)
+    sway_m = float(spec.sway_m)
     if key not in _SUPPORT_TABLES:
-        tables = [_Table(key, scenario, support, (0.0, sign * sway_m, 0.0))
+        tables = [_Table(standing_q, spec, support, (0.0, sign * sway_m, 0.0))
                   for support, sign in (("left", 1.0), ("right", -1.0))]
         offsets = np.stack([table for _, table in tables])
         offsets.setflags(write=False)
@@ -207,8 +248,9 @@ _TABLES = {}  # SagCompensationTable's cache: configuration key -> (grid_rad, of
 _SUPPORT_TABLES = {}  # SupportSagTables' cache
 
 
-def _Table(key, scenario, support="double", com_shift_m=(0.0, 0.0, 0.0)):
-    standing_q, stiffness, range_deg = np.array(key[0]), np.array(key[1]), key[2]
+def _Table(standing_q, spec: SagTableSpec, support="double", com_shift_m=(0.0, 0.0, 0.0)):
+    standing_q = np.round(np.asarray(standing_q, dtype=float), 12)  # as in the cache key
+    stiffness, range_deg = np.array(spec.joint_stiffness_Nm_per_rad), float(spec.slope_range_deg)
     n = 2 * int(np.ceil(range_deg / 2.5)) + 1
     grid = np.radians(np.linspace(-range_deg, range_deg, n))
     plant = MakeComanPlant()
@@ -221,7 +263,7 @@ def _Table(key, scenario, support="double", com_shift_m=(0.0, 0.0, 0.0)):
                 if reachable:
                     q0 = np.zeros(2)
                     q0[axis] = grid[i]
-                    posture = SlopePosture(standing_q, scenario, q0, com_shift_m=com_shift_m)
+                    posture = SlopePosture(standing_q, spec, q0, com_shift_m=com_shift_m)
                     reachable = posture is not None
                     if reachable:
                         last = SagOffset(posture, stiffness, q0, plant, support)
@@ -326,5 +368,5 @@ def SagCompensator_(T):
 
 SagCompensator = SagCompensator_[None]
 
-__all__ = ["PendulumGravity", "SUPPORTS", "SagCompensation", "SagCompensationTable",
+__all__ = ["PendulumGravity", "SUPPORTS", "SagCompensation", "SagCompensationTable", "SagTableSpec",
            "SagCompensator", "SagOffset", "SlopePosture", "SupportSagTables"]

@@ -21,15 +21,23 @@ from pydrake.math import (
     RigidTransform_,
     RollPitchYaw,
     RollPitchYaw_,
-    RotationMatrix,
     RotationMatrix_,
 )
 from pydrake.multibody.math import SpatialForce_, SpatialVelocity_
 from pydrake.systems.framework import LeafSystem_, ValueProducer
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from coman_drake import _rows
-from coman_drake.model import ANKLE_TO_FT_M, ANKLE_TO_SOLE_M, LEG_JOINT_NAMES
+from coman_drake._internal import rows as _rows
+from coman_drake.robot._sensor_kinematics import (
+    _cross,
+    _normalize,
+    _PlantIndices,
+    _quat,
+    _quat_float,
+    _RobotKinematics,
+    _rot,
+)
+from coman_drake.robot.model import ANKLE_TO_FT_M, ANKLE_TO_SOLE_M
 
 SENSOR_TO_SOLE_M = ANKLE_TO_SOLE_M - ANKLE_TO_FT_M  # 0.025 m (coman_facts.md §1, §4)
 #: Below this normal force (N) the COP is reported as [0, 0] (undefined).
@@ -57,90 +65,6 @@ _ON_DEMAND_OUTPUTS = ("imu_angular_velocity", "support_pose_in_waist")
 TRUTH_OUTPUTS = ("true_platform_angles", "true_com_W", "true_com_B", "true_torso_tilt",
                  "true_sole_pose_l_W", "true_sole_pose_r_W", "true_foot_tilt",
                  "true_platform_pose_W")
-
-
-class _PlantIndices:
-    """What the sensor block needs to know about the plant (computed once, scalar-independent)."""
-
-    def __init__(self, plant, robot_instance, platform_instance):
-        self.waist = int(plant.GetBodyByName("waist", robot_instance).index())
-        self.plate_l = int(plant.GetBodyByName("l_foot_plate", robot_instance).index())
-        self.plate_r = int(plant.GetBodyByName("r_foot_plate", robot_instance).index())
-        self.weld_l = int(plant.GetJointByName("l_ft_weld", robot_instance).index())
-        self.weld_r = int(plant.GetJointByName("r_ft_weld", robot_instance).index())
-        self.platform_plate = int(plant.GetBodyByName("platform_plate", platform_instance).index())
-        joints = [plant.GetJointByName(n, robot_instance) for n in LEG_JOINT_NAMES]
-        self.q_idx = np.array([j.position_start() for j in joints])
-        self.v_idx = np.array([j.velocity_start() for j in joints]) + plant.num_positions()
-        self.platform_q_idx = np.array([plant.GetJointByName(n, platform_instance).position_start()
-                                        for n in ("platform_roll", "platform_pitch")])
-        bodies = plant.GetBodyIndices(robot_instance)
-        self.bodies = np.array([int(b) for b in bodies])
-        self.masses = np.array([plant.get_body(b).default_mass() for b in bodies])
-        self.coms = np.array([plant.get_body(b).default_com() for b in bodies])
-        self.total_mass = float(self.masses.sum())
-
-
-class _RobotKinematics:
-    """A robot-only plant and context for the float sensor path (the platform pivots at the
-    world origin, so robot poses in this plant equal those in the full plant).
-    """
-
-    def __init__(self, full_plant, robot_instance, ix):
-        from coman_drake.model import MakeComanPlant
-        self.plant = MakeComanPlant()
-        self.context = self.plant.CreateDefaultContext()
-        self.waist = self.plant.GetBodyByName("waist")
-        self.plates = [self.plant.GetBodyByName("l_foot_plate"),
-                       self.plant.GetBodyByName("r_foot_plate")]
-        # Index maps into the full plant's state x = [q, v], computed once: the robot's
-        # positions (in this plant's order, as GetPositionsFromArray gives them), the waist's
-        # angular velocity ω_WB in W (its floating-base velocities start with it) and the
-        # encoder readings [q_legs, v_legs].
-        nq, nv = full_plant.num_positions(), full_plant.num_velocities()
-        q_robot = full_plant.GetPositionsFromArray(
-            robot_instance, np.arange(nq, dtype=float)).astype(int)
-        contiguous = np.array_equal(q_robot, np.arange(q_robot[0], q_robot[0] + q_robot.size))
-        self.q_robot = slice(int(q_robot[0]), int(q_robot[-1]) + 1) if contiguous else q_robot
-        v_robot = full_plant.GetVelocitiesFromArray(
-            robot_instance, np.arange(nv, dtype=float)).astype(int) + nq
-        self.w_waist = v_robot[:3]
-        self.joint_state = np.concatenate([ix.q_idx, ix.v_idx])
-
-
-def _rot(X):
-    return X.rotation().matrix()
-
-
-def _quat(R_matrix, T):
-    """Quaternion [w, x, y, z] (w >= 0) of a rotation matrix."""
-    if T is float:
-        return np.array(_quat_float(R_matrix.tolist()))
-    q = RotationMatrix_[T](R_matrix).ToQuaternion()
-    return np.array([q.w(), q.x(), q.y(), q.z()])
-
-
-def _quat_float(rows):
-    """``_quat`` of a float matrix given as 3 rows of plain floats (``R.tolist()``; a fourth
-    column, as in ``GetAsMatrix34().tolist()``, is ignored), as a list: the same formula on
-    plain floats (the same IEEE results), without numpy's per-element overhead.
-    """
-    r0, r1, r2 = rows
-    tr = r0[0] + r1[1] + r2[2]
-    if tr > 0.0:
-        s = 2.0 * math.sqrt(tr + 1.0)
-        return [0.25 * s, (r2[1] - r1[2]) / s, (r0[2] - r2[0]) / s, (r1[0] - r0[1]) / s]
-    q = RotationMatrix(np.array([r[:3] for r in rows])).ToQuaternion()
-    return [q.w(), q.x(), q.y(), q.z()]
-
-
-def _cross(a, b):
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
-
-
-def _normalize(v):
-    return v / np.sqrt(v @ v)
 
 
 @TemplateSystem.define("ComanSensors_")
@@ -291,6 +215,13 @@ def ComanSensors_(T):
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, *other._plant_args, converter=converter)
+
+        def state_names(self) -> tuple:
+            """Names of the discrete state entries: both F/T wrenches [τ (N·m), f (N)] in their
+            sensor frames, as sampled on the last tick.
+            """
+            return tuple(f"ft_{side}_{c}" for side in "lr"
+                         for c in ("tx", "ty", "tz", "fx", "fy", "fz"))
 
         def _make_calc(self, cache, a, n, key):
             b = a + n
@@ -444,7 +375,7 @@ def ComanSensors_(T):
         # every control tick, and in the closed loop each numpy call runs on cold caches, ~2 µs):
         # a robot-only plant for the kinematics instead of per-body Python objects, each pose
         # taken once as nested lists [R | p] (``GetAsMatrix34().tolist()``) and the 3×3 algebra
-        # unrolled on plain floats (``coman_drake._rows``), the outputs nobody reads per tick
+        # unrolled on plain floats (``coman_drake._internal.rows``), the outputs nobody reads per tick
         # left to their ports. Values agree with the generic path to round-off (tests/test_sensors.py).
 
         def _calc_measurements(self, context, value):

@@ -14,7 +14,7 @@ from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from coman_drake._systems import (
+from coman_drake._internal.systems import (
     BlockAccessors,
     CheckPair,
     CheckPeriod,
@@ -265,6 +265,16 @@ def TerrainEstimator_(T):
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._params, other._period_s, converter=converter)
+
+        def state_names(self) -> tuple:
+            """Names of the discrete state entries: α_t per foot, α̂ and α̂ filtered (rad, per
+            axis), then with ``fresh_feet_only`` the freshness flags of the left and right foot.
+            """
+            names = [f"{name}_{a}" for name in ("alpha_t_l", "alpha_t_r", "alpha_hat",
+                                                "alpha_hat_filtered") for a in "xy"]
+            if self._fresh:
+                names += ["fresh_l", "fresh_r"]
+            return tuple(names)
 
         def _Contact(self, cop, force, value_of):
             """(loaded, valid): F of eq. (18) and X∩Y∩F; non-finite F/T or COP fails F."""

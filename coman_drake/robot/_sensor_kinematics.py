@@ -1,0 +1,94 @@
+"""Private helpers of :mod:`coman_drake.robot.sensors`: the plant's index maps, the robot-only
+kinematics of the float fast path, and small rotation helpers (plain floats where the float path
+runs, the same IEEE results as the numpy expressions they replace).
+"""
+
+import math
+
+import numpy as np
+from pydrake.math import RotationMatrix, RotationMatrix_
+
+from coman_drake.robot.model import LEG_JOINT_NAMES, MakeComanPlant
+
+
+class _PlantIndices:
+    """What the sensor block needs to know about the plant (computed once, scalar-independent)."""
+
+    def __init__(self, plant, robot_instance, platform_instance):
+        self.waist = int(plant.GetBodyByName("waist", robot_instance).index())
+        self.plate_l = int(plant.GetBodyByName("l_foot_plate", robot_instance).index())
+        self.plate_r = int(plant.GetBodyByName("r_foot_plate", robot_instance).index())
+        self.weld_l = int(plant.GetJointByName("l_ft_weld", robot_instance).index())
+        self.weld_r = int(plant.GetJointByName("r_ft_weld", robot_instance).index())
+        self.platform_plate = int(plant.GetBodyByName("platform_plate", platform_instance).index())
+        joints = [plant.GetJointByName(n, robot_instance) for n in LEG_JOINT_NAMES]
+        self.q_idx = np.array([j.position_start() for j in joints])
+        self.v_idx = np.array([j.velocity_start() for j in joints]) + plant.num_positions()
+        self.platform_q_idx = np.array([plant.GetJointByName(n, platform_instance).position_start()
+                                        for n in ("platform_roll", "platform_pitch")])
+        bodies = plant.GetBodyIndices(robot_instance)
+        self.bodies = np.array([int(b) for b in bodies])
+        self.masses = np.array([plant.get_body(b).default_mass() for b in bodies])
+        self.coms = np.array([plant.get_body(b).default_com() for b in bodies])
+        self.total_mass = float(self.masses.sum())
+
+
+class _RobotKinematics:
+    """A robot-only plant and context for the float sensor path (the platform pivots at the
+    world origin, so robot poses in this plant equal those in the full plant).
+    """
+
+    def __init__(self, full_plant, robot_instance, ix):
+        self.plant = MakeComanPlant()
+        self.context = self.plant.CreateDefaultContext()
+        self.waist = self.plant.GetBodyByName("waist")
+        self.plates = [self.plant.GetBodyByName("l_foot_plate"),
+                       self.plant.GetBodyByName("r_foot_plate")]
+        # Index maps into the full plant's state x = [q, v], computed once: the robot's
+        # positions (in this plant's order, as GetPositionsFromArray gives them), the waist's
+        # angular velocity ω_WB in W (its floating-base velocities start with it) and the
+        # encoder readings [q_legs, v_legs].
+        nq, nv = full_plant.num_positions(), full_plant.num_velocities()
+        q_robot = full_plant.GetPositionsFromArray(
+            robot_instance, np.arange(nq, dtype=float)).astype(int)
+        contiguous = np.array_equal(q_robot, np.arange(q_robot[0], q_robot[0] + q_robot.size))
+        self.q_robot = slice(int(q_robot[0]), int(q_robot[-1]) + 1) if contiguous else q_robot
+        v_robot = full_plant.GetVelocitiesFromArray(
+            robot_instance, np.arange(nv, dtype=float)).astype(int) + nq
+        self.w_waist = v_robot[:3]
+        self.joint_state = np.concatenate([ix.q_idx, ix.v_idx])
+
+
+def _rot(X):
+    return X.rotation().matrix()
+
+
+def _quat(R_matrix, T):
+    """Quaternion [w, x, y, z] (w >= 0) of a rotation matrix."""
+    if T is float:
+        return np.array(_quat_float(R_matrix.tolist()))
+    q = RotationMatrix_[T](R_matrix).ToQuaternion()
+    return np.array([q.w(), q.x(), q.y(), q.z()])
+
+
+def _quat_float(rows):
+    """``_quat`` of a float matrix given as 3 rows of plain floats (``R.tolist()``; a fourth
+    column, as in ``GetAsMatrix34().tolist()``, is ignored), as a list: the same formula on
+    plain floats (the same IEEE results), without numpy's per-element overhead.
+    """
+    r0, r1, r2 = rows
+    tr = r0[0] + r1[1] + r2[2]
+    if tr > 0.0:
+        s = 2.0 * math.sqrt(tr + 1.0)
+        return [0.25 * s, (r2[1] - r1[2]) / s, (r0[2] - r2[0]) / s, (r1[0] - r0[1]) / s]
+    q = RotationMatrix(np.array([r[:3] for r in rows])).ToQuaternion()
+    return [q.w(), q.x(), q.y(), q.z()]
+
+
+def _cross(a, b):
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
+def _normalize(v):
+    return v / np.sqrt(v @ v)

@@ -1,1 +1,0 @@
-"""The paper's experiments as YAML scenarios (read with coman_drake.experiments.LoadExperiment)."""
