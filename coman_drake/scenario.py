@@ -83,7 +83,7 @@ class RobotParams:
 
     def validate(self, prefix: str = "robot"):
         """Raises ValueError naming the first field out of its accepted range."""
-        self.standing.__post_init__()
+        self.standing.validate(prefix + ".standing")
         self.actuators.validate(prefix + ".actuators")
 
 
@@ -147,11 +147,7 @@ class ControllerParams:
             raise ValueError(f"{prefix}.support_frame = {self.support_frame!r}: accepted values "
                              "['estimate', 'feet']")
         for name in ("terrain", "admittance", "ik"):
-            params = getattr(self, name)
-            try:
-                params.__post_init__()
-            except ValueError as e:
-                raise ValueError(f"{prefix}.{name}: {e}") from None
+            getattr(self, name).validate(f"{prefix}.{name}")
 
 
 @dataclasses.dataclass
@@ -172,7 +168,7 @@ class WalkingParams:
         """Raises ValueError naming the first field out of its accepted range."""
         if not isinstance(self.enabled, bool):
             raise ValueError(f"{prefix}.enabled = {self.enabled!r}: must be true or false")
-        self.pattern.Validate(f"{prefix}.pattern")
+        self.pattern.validate(f"{prefix}.pattern")
 
 
 @dataclasses.dataclass

@@ -143,3 +143,17 @@ def CheckNumber(prefix: str, name: str, value, lo=-np.inf, hi=np.inf, lo_open=Fa
         raise ValueError(f"{field} = {value}: accepted range {'(' if lo_open else '['}{lo:g}, "
                          f"{hi:g}{')' if hi_open or np.isinf(hi) else ']'}{suffix}")
     return float(value)
+
+
+def CheckInteger(prefix: str, name: str, value, lo: int, hi: int) -> int:
+    """Validates one integer parameter (a count); returns it as an int.
+
+    Raises ValueError ``"<prefix>.<name> = <value>: must be an integer in [lo, hi]"`` for a
+    non-integer (a bool, a float such as 2.5) or a value out of range.
+    """
+    field = f"{prefix}.{name}" if prefix else name
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"{field} = {value!r}: must be an integer in [{lo}, {hi}]")
+    if not lo <= value <= hi:
+        raise ValueError(f"{field} = {value}: accepted range [{lo}, {hi}]")
+    return int(value)

@@ -113,7 +113,7 @@ def _Params(pendulum_params, admittance_params, **changes):
         admittance_params)
     for field, value in changes.items():
         setattr(admittance_params, field, value)
-    admittance_params.Validate()
+    admittance_params.validate()
     return pendulum_params, admittance_params
 
 

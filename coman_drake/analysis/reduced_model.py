@@ -92,11 +92,11 @@ class ReducedPendulumParams:
     measured_torque: str = "spring"
 
     def __post_init__(self):
-        self.Validate()
+        self.validate()
 
-    def Validate(self):
-        """Checks every field (raises ValueError naming the field and its accepted range)."""
-        name = type(self).__name__
+    def validate(self, prefix: str = "ReducedPendulumParams"):
+        """Checks every field (raises ValueError naming ``<prefix>.<field>`` and its range)."""
+        name = prefix
         self.inertia_kgm2 = CheckNumber(name, "inertia_kgm2", self.inertia_kgm2, 0.0, lo_open=True,
                                         unit="kg·m²")
         self.mass_kg = CheckNumber(name, "mass_kg", self.mass_kg, 0.0, lo_open=True, unit="kg")
@@ -173,7 +173,7 @@ def ReducedPendulum_(T):
             if not isinstance(params, ReducedPendulumParams):
                 raise TypeError(f"params must be a ReducedPendulumParams, got {type(params).__name__}")
             params = copy.deepcopy(params)
-            params.Validate()
+            params.validate()
             self._params = params
             self._period_s = CheckPeriod(period_s)
             p = params

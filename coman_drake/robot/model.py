@@ -124,11 +124,16 @@ class StandingPose:
     hip_roll_rad: float = 0.0
 
     def __post_init__(self):
+        self.validate()
+
+    def validate(self, prefix: str = "StandingPose"):
+        """Raises ``ValueError`` naming ``<prefix>.<field>`` and its accepted range."""
         if not 0.0 <= self.knee_rad <= 1.2:
-            raise ValueError(f"StandingPose.knee_rad = {self.knee_rad}: accepted range [0, 1.2] rad")
+            raise ValueError(f"{prefix}.knee_rad = {self.knee_rad}: accepted range [0, 1.2] rad")
         if not -0.2 <= self.hip_roll_rad <= 0.2:
             raise ValueError(
-                f"StandingPose.hip_roll_rad = {self.hip_roll_rad}: accepted range [-0.2, 0.2] rad")
+                f"{prefix}.hip_roll_rad = {self.hip_roll_rad}: accepted range [-0.2, 0.2] rad")
+        return self
 
 
 def StandingJointPositions(plant: MultibodyPlant, pose: StandingPose = StandingPose()):

@@ -54,19 +54,19 @@ class SysIdParams:
     fit_fraction: tuple = (0.2, 1.0)
     sample_period_s: float = 0.001
 
-    def validate(self):
-        """Raises ValueError naming the first field out of its accepted range."""
+    def validate(self, prefix: str = "SysIdParams"):
+        """Raises ValueError naming ``<prefix>.<field>`` for the first field out of its range."""
         for name in ("settle_s", "ramp_s", "hold_s", "free_s", "sample_period_s"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
-                raise ValueError(f"SysIdParams.{name} = {v!r}: accepted range (0, inf) s")
+                raise ValueError(f"{prefix}.{name} = {v!r}: accepted range (0, inf) s")
         for name in ("force_x_axis_N", "force_y_axis_N"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and 0 < v <= 200):
-                raise ValueError(f"SysIdParams.{name} = {v!r}: accepted range (0, 200] N")
+                raise ValueError(f"{prefix}.{name} = {v!r}: accepted range (0, 200] N")
         a, b = self.fit_fraction
         if not 0.0 <= a < b <= 1.0:
-            raise ValueError(f"SysIdParams.fit_fraction = {self.fit_fraction}: need 0 <= a < b <= 1")
+            raise ValueError(f"{prefix}.fit_fraction = {self.fit_fraction}: need 0 <= a < b <= 1")
 
 
 def ResultantTorque(wrench_l, wrench_r, p_l, p_r):

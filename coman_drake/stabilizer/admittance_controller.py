@@ -109,15 +109,16 @@ class AdmittanceParams:
     single_support_authority: float = 1.0
 
     def __post_init__(self):
-        self.Validate()
+        self.validate()
 
-    def Validate(self):
-        """Checks every field (raises ValueError naming the field and its accepted range).
+    def validate(self, prefix: str = "AdmittanceParams"):
+        """Checks every field (raises ValueError naming ``<prefix>.<field>`` and its accepted
+        range); returns self.
 
-        Called by ``__post_init__`` and again by the controller, since loaders such as
+        Called by ``__post_init__``, by the controller and by the scenario, since loaders such as
         ``yaml_load_typed`` assign fields after construction.
         """
-        name = type(self).__name__
+        name = prefix
         self.desired_stiffness = CheckPair(f"{name}.desired_stiffness", self.desired_stiffness,
                                            positive=True)
         self.desired_damping = CheckPair(f"{name}.desired_damping", self.desired_damping,
@@ -150,6 +151,7 @@ class AdmittanceParams:
         if self.discretization not in DISCRETIZATIONS:
             raise ValueError(f"{name}.discretization = {self.discretization!r}: accepted values "
                              f"{', '.join(repr(d) for d in DISCRETIZATIONS)}")
+        return self
 
 
 @TemplateSystem.define("AdmittanceController_")
@@ -213,7 +215,7 @@ def AdmittanceController_(T):
             if not isinstance(params, AdmittanceParams):
                 raise TypeError(f"params must be an AdmittanceParams, got {type(params).__name__}")
             params = copy.deepcopy(params)
-            params.Validate()
+            params.validate()
             period_s = CheckPeriod(period_s)
             self._params = params
             self._period_s = period_s

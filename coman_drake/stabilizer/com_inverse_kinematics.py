@@ -15,21 +15,17 @@ by warm-started damped Newton (Levenberg–Marquardt) steps on Drake's own Jacob
 """
 
 import dataclasses
-import math
-import numbers
 
 import numpy as np
-import pydrake.math as pydrake_math
-from pydrake.autodiffutils import AutoDiffXd, InitializeAutoDiff
-from pydrake.math import RigidTransform
+from pydrake.autodiffutils import AutoDiffXd
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from coman_drake._internal import rows as _rows
 from coman_drake._internal.systems import (
     BlockAccessors,
+    CheckInteger,
+    CheckNumber,
     CheckPeriod,
     DeclareTickCache,
     DeclareTickOutput,
@@ -40,27 +36,23 @@ from coman_drake._internal.systems import (
 from coman_drake.robot.model import (
     LEG_JOINT_NAMES,
     NUM_LEG_JOINTS,
-    LegJoints,
     MakeComanPlant,
-    SetStandingState,
     StandingJointPositions,
 )
+from coman_drake.stabilizer.com_ik_solver import (
+    IK_STATUS_CONVERGED,
+    IK_STATUS_NOT_CONVERGED,
+    IK_STATUS_UNREACHABLE,
+    NUM_UNKNOWNS,
+    ComIkSolver,
+)
 
-#: ``ik_status`` values.
-IK_STATUS_CONVERGED = 0
-IK_STATUS_NOT_CONVERGED = 1
-IK_STATUS_UNREACHABLE = 2
-
-_NUM_UNKNOWNS = 3 + NUM_LEG_JOINTS  # waist position + leg joints
-_NUM_TASKS = 15  # COM (3) + two sole poses (6 + 6)
+_NUM_UNKNOWNS = NUM_UNKNOWNS  # waist position + leg joints
 # Tick vector layout: [new warm start (15) | ik_residual (1) | ik_status (1)]; the joint
 # reference is the leg part of the new warm start.
 _TICK_SIZE = _NUM_UNKNOWNS + 2
 _RESIDUAL = _NUM_UNKNOWNS
 _STATUS = _NUM_UNKNOWNS + 1
-_AT_LIMIT_RAD = 1e-12  # a joint this close to a limit counts as "at the limit" (ik_status)
-_MIN_QUATERNION_NORM = 1e-6
-_STALL_RATIO = 0.99  # a step that leaves > 99 % of the weighted error means "stalled"
 
 
 @dataclasses.dataclass
@@ -117,156 +109,35 @@ class ComInverseKinematicsParams:
     foot_weight: float = 10.0
 
     def __post_init__(self):
-        self.max_newton_steps = _CheckInt("max_newton_steps", self.max_newton_steps, 1, 100)
-        self.min_newton_steps = _CheckInt("min_newton_steps", self.min_newton_steps, 0,
-                                          self.max_newton_steps)
-        self.tolerance_m = _CheckFloat("tolerance_m", self.tolerance_m, 0.0, 1e-2, "m")
-        self.tolerance_rad = _CheckFloat("tolerance_rad", self.tolerance_rad, 0.0, 1e-1, "rad")
-        self.damping = _CheckFloat("damping", self.damping, 0.0, 1.0, "")
-        self.error_damping_gain = _CheckFloat("error_damping_gain", self.error_damping_gain,
-                                              0.0, 1000.0, "", include_low=True)
-        self.error_damping_threshold = _CheckFloat(
-            "error_damping_threshold", self.error_damping_threshold, 0.0, 1.0, "",
-            include_low=True)
-        self.joint_limit_margin_rad = _CheckFloat(
-            "joint_limit_margin_rad", self.joint_limit_margin_rad, 0.0, 0.1, "rad",
-            include_low=True)
-        self.knee_min_rad = _CheckFloat("knee_min_rad", self.knee_min_rad, -0.2, 1.0, "rad",
-                                        include_low=True)
-        self.max_joint_step_rad = _CheckFloat("max_joint_step_rad", self.max_joint_step_rad,
-                                              0.0, np.pi, "rad")
-        self.max_waist_step_m = _CheckFloat("max_waist_step_m", self.max_waist_step_m,
-                                            0.0, 1.0, "m")
-        self.foot_weight = _CheckFloat("foot_weight", self.foot_weight, 0.0, 1000.0, "")
+        self.validate()
 
-
-def _CheckInt(name, value, low, high):
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise ValueError(f"ComInverseKinematicsParams.{name} = {value!r}: must be an integer "
-                         f"in [{low}, {high}]")
-    if not low <= value <= high:
-        raise ValueError(f"ComInverseKinematicsParams.{name} = {value}: accepted range "
-                         f"[{low}, {high}]")
-    return int(value)
-
-
-def _CheckFloat(name, value, low, high, unit, include_low=False):
-    interval = f"{'[' if include_low else '('}{low:g}, {high:g}] {unit}".rstrip()
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"ComInverseKinematicsParams.{name} = {value!r}: must be a number in "
-                         f"{interval}") from None
-    ok = np.isfinite(number) and (low <= number if include_low else low < number) and \
-        number <= high
-    if not ok:
-        raise ValueError(f"ComInverseKinematicsParams.{name} = {value!r}: accepted range "
-                         f"{interval}")
-    return number
-
-
-def _QuaternionToRotation(q):
-    """3×3 rotation matrix (numpy) of a unit quaternion [w, x, y, z] (float or AutoDiffXd)."""
-    w, x, y, z = q
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
-
-
-def _RotationLog(R, sqrt, atan2, value):
-    """Rotation vector ω (|ω| = angle ≤ π) with R = exp([ω]×), smooth through the identity.
-
-    Scalar-generic: ``sqrt``/``atan2`` are ``math``'s for floats and ``pydrake.math``'s for
-    AutoDiffXd; ``value`` maps a scalar to its float value and is used for branch decisions only
-    (the AutoDiffXd derivative is that of the branch taken). ``R`` is a 3×3 array or its 3 rows
-    as lists. Returns a tuple of 3 scalars.
-    """
-    rows = R.tolist() if isinstance(R, np.ndarray) else R
-    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rows
-    wx, wy, wz = 0.5 * (r21 - r12), 0.5 * (r02 - r20), 0.5 * (r10 - r01)  # sinθ·axis
-    c = 0.5 * (r00 + r11 + r22 - 1.0)  # cosθ
-    s2 = wx * wx + wy * wy + wz * wz
-    if value(s2) > 1e-14:
-        s = sqrt(s2)
-        f = atan2(s, c) / s
-    elif value(c) > 0.0:
-        f = 1.0 + s2 / 6.0  # θ/sinθ = 1 + θ²/6 + O(θ⁴)
-    else:  # θ ≈ π: the axis from the symmetric part, (R + I)/2 = a·aᵀ (values only)
-        B = np.array([[value(r) for r in row] for row in rows])
-        B = 0.25 * (B + B.T) + 0.5 * np.eye(3)
-        i = int(np.argmax(np.diag(B)))
-        axis = B[:, i] / np.sqrt(max(B[i, i], 1e-300))
-        if value(wx) * axis[0] + value(wy) * axis[1] + value(wz) * axis[2] < 0.0:
-            axis = -axis
-        return (np.pi * axis[0] + 0.0 * wx, np.pi * axis[1] + 0.0 * wy,
-                np.pi * axis[2] + 0.0 * wz)
-    return (f * wx, f * wy, f * wz)
-
-
-def _Norm2(v):
-    return float(v @ v)
-
-
-def _QuaternionToRows(q):
-    """``_QuaternionToRotation`` as 3 rows of plain floats (the same expressions)."""
-    w, x, y, z = q
-    return ((1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)),
-            (2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)),
-            (2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)))
-
-
-try:  # the LAPACK gufunc behind np.linalg.solve (numpy 1.x and 2.x)
-    from numpy.linalg import _umath_linalg as _UMATH_LINALG
-    _SOLVE1 = _UMATH_LINALG.solve1
-except (ImportError, AttributeError):  # pragma: no cover - another numpy layout
-    _SOLVE1 = None
-
-
-def _SolveLinear(A, b):
-    """``np.linalg.solve(A, b)`` for a float square A and vector b, bit for bit, ~3× faster.
-
-    np.linalg.solve spends most of its ~6 µs on a 15×15 system in Python-level checks and an
-    ``errstate`` context; this calls the same LAPACK gufunc directly. A non-finite result (a
-    singular or non-finite A; never the case for the damped, positive definite A here) is
-    recomputed by np.linalg.solve itself, so errors and NaNs are exactly those of numpy.
-    """
-    if _SOLVE1 is not None:
-        x = _SOLVE1(A, b)
-        if math.isfinite(x @ x):  # every entry finite (an overflow only costs the fallback)
-            return x
-    return np.linalg.solve(A, b)
-
-
-def _AsSlice(indices):
-    """A slice equal to an increasing run of consecutive indices (faster to index with), else
-    the index array itself.
-    """
-    indices = np.asarray(indices, dtype=int)
-    if indices.size and np.array_equal(indices, np.arange(indices[0], indices[-1] + 1)):
-        return slice(int(indices[0]), int(indices[-1]) + 1)
-    return indices
-
-
-def _AutoDiffValue(x):
-    return x.value()
-
-
-def _FloatValue(x):
-    return x
-
-
-def _SplitAutoDiff(a):
-    """(values, gradients) of an AutoDiffXd array; gradients have shape a.shape + (k,)."""
-    flat = np.asarray(a).reshape(-1)
-    values = np.array([v.value() for v in flat])
-    derivatives = [v.derivatives() for v in flat]
-    k = max((d.size for d in derivatives), default=0)
-    grad = np.zeros((flat.size, k))
-    for i, d in enumerate(derivatives):
-        if d.size:
-            grad[i, :d.size] = d
-    return values.reshape(np.shape(a)), grad.reshape(np.shape(a) + (k,))
+    def validate(self, prefix: str = "ComInverseKinematicsParams"):
+        """Raises ``ValueError`` naming ``<prefix>.<field>`` and its accepted range."""
+        self.max_newton_steps = CheckInteger(prefix, "max_newton_steps", self.max_newton_steps, 1,
+                                             100)
+        self.min_newton_steps = CheckInteger(prefix, "min_newton_steps", self.min_newton_steps, 0,
+                                             self.max_newton_steps)
+        self.tolerance_m = CheckNumber(prefix, "tolerance_m", self.tolerance_m, 0.0, 1e-2,
+                                       lo_open=True, unit="m")
+        self.tolerance_rad = CheckNumber(prefix, "tolerance_rad", self.tolerance_rad, 0.0, 1e-1,
+                                         lo_open=True, unit="rad")
+        self.damping = CheckNumber(prefix, "damping", self.damping, 0.0, 1.0, lo_open=True)
+        self.error_damping_gain = CheckNumber(prefix, "error_damping_gain",
+                                              self.error_damping_gain, 0.0, 1000.0)
+        self.error_damping_threshold = CheckNumber(prefix, "error_damping_threshold",
+                                                   self.error_damping_threshold, 0.0, 1.0)
+        self.joint_limit_margin_rad = CheckNumber(prefix, "joint_limit_margin_rad",
+                                                  self.joint_limit_margin_rad, 0.0, 0.1, unit="rad")
+        self.knee_min_rad = CheckNumber(prefix, "knee_min_rad", self.knee_min_rad, -0.2, 1.0,
+                                        unit="rad")
+        self.max_joint_step_rad = CheckNumber(prefix, "max_joint_step_rad",
+                                              self.max_joint_step_rad, 0.0, np.pi, lo_open=True,
+                                              unit="rad")
+        self.max_waist_step_m = CheckNumber(prefix, "max_waist_step_m", self.max_waist_step_m,
+                                            0.0, 1.0, lo_open=True, unit="m")
+        self.foot_weight = CheckNumber(prefix, "foot_weight", self.foot_weight, 0.0, 1000.0,
+                                       lo_open=True)
+        return self
 
 
 def _CheckPlant(plant):
@@ -293,7 +164,6 @@ def _CheckPlant(plant):
         raise ValueError(f"ComInverseKinematics: expected the robot-only plant (19 positions, 18 "
                          f"velocities), got {plant.num_positions()} and {plant.num_velocities()}")
     return plant
-
 
 @TemplateSystem.define("ComInverseKinematics_", T_list=[float, AutoDiffXd])
 def ComInverseKinematics_(T):
@@ -383,71 +253,9 @@ def ComInverseKinematics_(T):
                                  f", got {type(params).__name__}")
             self._plant = plant
             self._period_s = CheckPeriod(period_s)
-            self._params = dataclasses.replace(params)
+            self._params = dataclasses.replace(params).validate()
+            self._solver = ComIkSolver(plant, self._params, T is AutoDiffXd)
             self._is_autodiff = T is AutoDiffXd
-            self._value = _AutoDiffValue if self._is_autodiff else _FloatValue
-            self._sqrt = pydrake_math.sqrt if self._is_autodiff else math.sqrt
-            self._atan2 = pydrake_math.atan2 if self._is_autodiff else math.atan2
-            self._dtype = object if self._is_autodiff else float
-            self._plant_T = plant.ToAutoDiffXd() if self._is_autodiff else plant
-            self._context_T = self._plant_T.CreateDefaultContext()
-            self._world_T = self._plant_T.world_frame()
-            self._sole_l_T = self._plant_T.GetFrameByName("l_sole")
-            self._sole_r_T = self._plant_T.GetFrameByName("r_sole")
-            zero = AutoDiffXd(0.0) if self._is_autodiff else 0.0
-            self._p_zero = np.array([zero, zero, zero], dtype=object if self._is_autodiff
-                                    else float)
-
-            # Index maps (positions [quaternion, p_WB, legs]; velocities [ω, v, legs]).
-            waist = plant.GetBodyByName("waist")
-            q0, v0 = waist.floating_positions_start(), waist.floating_velocities_start_in_v()
-            joints = LegJoints(plant)
-            self._q_quaternion = np.arange(q0, q0 + 4)
-            self._q_waist = np.arange(q0 + 4, q0 + 7)
-            self._q_legs = np.array([j.position_start() for j in joints])
-            v_columns = np.concatenate([np.arange(v0 + 3, v0 + 6),
-                                        [j.velocity_start() for j in joints]]).astype(int)
-            self._v_columns = _AsSlice(v_columns)
-            # _StepFloat's Gram-matrix trick: a spare column just before the x columns.
-            self._e_column = self._gram_columns = None
-            if isinstance(self._v_columns, slice) and self._v_columns.start >= 1:
-                self._e_column = self._v_columns.start - 1
-                self._gram_columns = slice(self._e_column, self._v_columns.stop)
-            # Slices where the index runs are contiguous (they are for MakeComanPlant()).
-            self._q_x = _AsSlice(np.concatenate([self._q_waist, self._q_legs]))
-            self._q_quaternion = _AsSlice(self._q_quaternion)
-            # q = [quaternion, x] exactly: the float tick builds q with one concatenation.
-            self._q_is_quaternion_then_x = (
-                isinstance(self._q_quaternion, slice) and isinstance(self._q_x, slice)
-                and self._q_quaternion == slice(0, 4)
-                and self._q_x == slice(4, 4 + _NUM_UNKNOWNS)
-                and plant.num_positions() == 4 + _NUM_UNKNOWNS)
-            self._q_template = np.zeros(plant.num_positions(), dtype=self._dtype)
-
-            margin = self._params.joint_limit_margin_rad
-            lower = plant.GetPositionLowerLimits()[self._q_legs] + margin
-            upper = plant.GetPositionUpperLimits()[self._q_legs] - margin
-            knees = [i for i, name in enumerate(LEG_JOINT_NAMES) if name.endswith("KneeSag")]
-            lower[knees] = np.maximum(lower[knees], self._params.knee_min_rad)
-            if np.any(lower >= upper):
-                name = LEG_JOINT_NAMES[int(np.argmax(lower >= upper))]
-                raise ValueError(f"ComInverseKinematicsParams.joint_limit_margin_rad = {margin} "
-                                 f"and knee_min_rad = {self._params.knee_min_rad}: leave no "
-                                 f"range for joint {name}")
-            self._lower, self._upper = lower, upper
-            self._lower_list, self._upper_list = lower.tolist(), upper.tolist()
-            self._lower_at, self._upper_at = lower + _AT_LIMIT_RAD, upper - _AT_LIMIT_RAD
-            self._tolerance2 = np.array([self._params.tolerance_m, self._params.tolerance_rad,
-                                         self._params.tolerance_m, self._params.tolerance_rad,
-                                         self._params.tolerance_m]) ** 2
-            self._tolerance_m2 = float(self._tolerance2[0])
-            self._tolerance_rad2 = float(self._tolerance2[1])
-            self._kV = JacobianWrtVariable.kV
-            self._weights = np.ones(_NUM_TASKS)
-            self._weights[3:] = self._params.foot_weight
-            self._weights_column = self._weights[:, None].copy()  # W as a 15×1 column
-            # (sole quaternion targets [l; r], their rotation matrices) of the last float tick.
-            self._sole_rotations = (None, None)
 
             self._default_warm_start = self._StandingWarmStart(StandingJointPositions(plant))
             self._state_index = self.DeclareDiscreteState(self._default_warm_start.copy())
@@ -507,18 +315,15 @@ def ComInverseKinematics_(T):
             context.get_mutable_discrete_state(self._state_index).SetFromVector(x)
 
         def _StandingWarmStart(self, q_legs):
-            context = self._plant.CreateDefaultContext()
-            SetStandingState(self._plant, context, q_legs, RigidTransform())
-            q = self._plant.GetPositions(context)
-            return np.concatenate([q[self._q_waist], q[self._q_legs]])
+            return self._solver.StandingWarmStart(q_legs)
 
         # ---- the tick --------------------------------------------------------------------------
         def _CalcTick(self, context):
             x_prev = ReadState(context, self._state_index)
-            targets = self._Targets(*(ReadInput(port, context) for port in self._inputs))
+            targets = self._solver.Targets(*(ReadInput(port, context) for port in self._inputs))
             if targets is None:  # invalid inputs: hold the previous solution
-                return self._Tick(self._Clamp(x_prev), np.inf, IK_STATUS_UNREACHABLE)
-            return self._Tick(*self._Solve(x_prev, targets))
+                return self._Tick(self._solver.Clamp(x_prev), np.inf, IK_STATUS_UNREACHABLE)
+            return self._Tick(*self._solver.Solve(x_prev, targets))
 
         def _Tick(self, x, residual, status):
             if self._is_autodiff:
@@ -528,386 +333,6 @@ def ComInverseKinematics_(T):
                 tick[_STATUS] = AutoDiffXd(float(status))
                 return tick
             return np.concatenate((x, (residual, status)))  # [x | residual | status]
-
-        def _Targets(self, com, torso, pose_l, pose_r):
-            """Normalised targets, or None when an input is non-finite or a quaternion is ~0.
-
-            Returns (p_BCom_B, unit torso quaternion, R_BLsole, p_BLsole_B, R_BRsole, p_BRsole_B);
-            for T = float the positions are lists and the rotations rows of plain floats
-            (``_TaskErrorFloat``).
-            """
-            value = self._value
-            if self._is_autodiff:
-                raw = np.concatenate([com, torso, pose_l, pose_r])
-                if not np.all(np.isfinite(np.array([v.value() for v in raw]))):
-                    return None
-                quaternions = (torso.tolist(), pose_l[:4].tolist(), pose_r[:4].tolist())
-            else:  # plain floats: the same test, without numpy's per-call overhead
-                com, torso = com.tolist(), torso.tolist()
-                raw_l, raw_r = pose_l.tolist(), pose_r.tolist()
-                if not all(map(math.isfinite, com + torso + raw_l + raw_r)):
-                    return None
-                if raw_l[:4] + raw_r[:4] == self._sole_rotations[0]:
-                    # The sole orientation targets of the last float tick (constant while
-                    # standing): their rotation matrices, a pure function of these 8 numbers.
-                    R_l, R_r = self._sole_rotations[1]
-                    w, x, y, z = torso
-                    norm2 = w * w + x * x + y * y + z * z
-                    if not norm2 > _MIN_QUATERNION_NORM ** 2:
-                        return None
-                    inverse = 1.0 / math.sqrt(norm2)
-                    return (com, [w * inverse, x * inverse, y * inverse, z * inverse],
-                            R_l, raw_l[4:], R_r, raw_r[4:])
-                quaternions = (torso, raw_l[:4], raw_r[:4])
-                pose_l, pose_r = raw_l, raw_r
-            units = []
-            for q in quaternions:
-                w, x, y, z = q
-                norm2 = w * w + x * x + y * y + z * z
-                if not value(norm2) > _MIN_QUATERNION_NORM ** 2:
-                    return None
-                inverse = 1.0 / self._sqrt(norm2)
-                units.append((w * inverse, x * inverse, y * inverse, z * inverse))
-            if self._is_autodiff:
-                R_l, R_r = _QuaternionToRotation(units[1]), _QuaternionToRotation(units[2])
-                return (com, np.array(units[0], dtype=self._dtype), R_l, pose_l[4:], R_r,
-                        pose_r[4:])
-            # T = float: rows of plain floats (tuples: immutable, shared by later ticks).
-            R_l, R_r = _QuaternionToRows(units[1]), _QuaternionToRows(units[2])
-            self._sole_rotations = (pose_l[:4] + pose_r[:4], (R_l, R_r))
-            return (com, list(units[0]), R_l, pose_l[4:], R_r, pose_r[4:])
-
-        def _Solve(self, x_prev, targets):
-            """Damped Newton steps from ``x_prev``; returns (x, residual, status)."""
-            if not self._is_autodiff:
-                return self._SolveFloat(x_prev, targets)
-            p = self._params
-            q_full = self._q_template.copy()
-            q_full[self._q_quaternion] = targets[1]
-            x = x_prev
-            e = self._TaskError(q_full, x, targets)
-            e_value = self._Values(e)
-            e_before = None
-            converged = p.min_newton_steps == 0 and self._Converged(e_value)
-            for step in range(p.max_newton_steps):
-                if converged and step >= p.min_newton_steps:
-                    break
-                x = self._Step(x, self._TaskJacobian(), e)
-                e = self._TaskError(q_full, x, targets)
-                e_before, e_value = e_value, self._Values(e)
-                converged = self._Converged(e_value)
-            if x is x_prev:  # no step taken: a warm start set outside the limits is clamped
-                x = self._Clamp(x)
-            residual = math.sqrt(float(e_value @ e_value))
-            if not math.isfinite(residual):  # a numerical failure: hold the previous solution
-                return self._Clamp(x_prev), np.inf, IK_STATUS_UNREACHABLE
-            if converged:
-                return x, residual, IK_STATUS_CONVERGED
-            legs = self._Values(x[3:])
-            at_limit = np.any(legs <= self._lower_at) or np.any(legs >= self._upper_at)
-            w = self._weights
-            stalled = e_before is not None and \
-                _Norm2(w * e_value) >= _STALL_RATIO ** 2 * _Norm2(w * e_before)
-            unreachable = at_limit or stalled
-            return x, residual, IK_STATUS_UNREACHABLE if unreachable else IK_STATUS_NOT_CONVERGED
-
-        def _SolveFloat(self, x_prev, targets):
-            """``_Solve`` for T = float: the same steps and decisions, with the task errors as
-            lists of plain floats (``_TaskErrorFloat``, ``_ConvergedList``), which saves about
-            half of the numpy calls of a tick.
-            """
-            p = self._params
-            q_full = None if self._q_is_quaternion_then_x else self._q_template.copy()
-            if q_full is not None:
-                q_full[self._q_quaternion] = targets[1]
-            x = x_prev
-            e = self._TaskErrorFloat(q_full, x, targets)
-            e_before = None
-            converged, norm2 = self._ConvergedList(e)
-            converged = p.min_newton_steps == 0 and converged
-            for step in range(p.max_newton_steps):
-                if converged and step >= p.min_newton_steps:
-                    break
-                x = self._StepFloat(x, e)
-                e_before, e = e, self._TaskErrorFloat(q_full, x, targets)
-                converged, norm2 = self._ConvergedList(e)
-            if x is x_prev:  # no step taken: a warm start set outside the limits is clamped
-                x = self._Clamp(x)
-            residual = math.sqrt(norm2)
-            if not math.isfinite(residual):  # a numerical failure: hold the previous solution
-                return self._Clamp(x_prev), np.inf, IK_STATUS_UNREACHABLE
-            if converged:
-                return x, residual, IK_STATUS_CONVERGED
-            legs = x[3:]
-            at_limit = np.any(legs <= self._lower_at) or np.any(legs >= self._upper_at)
-            w = self._weights
-            stalled = e_before is not None and \
-                _Norm2(w * np.array(e)) >= _STALL_RATIO ** 2 * _Norm2(w * np.array(e_before))
-            unreachable = at_limit or stalled
-            return x, residual, IK_STATUS_UNREACHABLE if unreachable else IK_STATUS_NOT_CONVERGED
-
-        def _ConvergedList(self, e):
-            """(``_Converged``, ‖e‖²) for the errors as a list of plain floats."""
-            s = [v * v for v in e]
-            tol_m2, tol_rad2 = self._tolerance_m2, self._tolerance_rad2
-            blocks = (s[0] + s[1] + s[2], s[3] + s[4] + s[5], s[6] + s[7] + s[8],
-                      s[9] + s[10] + s[11], s[12] + s[13] + s[14])
-            converged = (blocks[0] <= tol_m2 and blocks[1] <= tol_rad2 and blocks[2] <= tol_m2
-                         and blocks[3] <= tol_rad2 and blocks[4] <= tol_m2)
-            return converged, blocks[0] + blocks[1] + blocks[2] + blocks[3] + blocks[4]
-
-        def _Values(self, a):
-            return np.array([v.value() for v in a]) if self._is_autodiff else a
-
-        def _Converged(self, e):
-            # Squared norms of [COM, l rotation, l position, r rotation, r position] errors
-            # against _tolerance2 (each 3-block summed on plain floats, in order).
-            s = (e * e).tolist()
-            tol_m2, tol_rad2 = self._tolerance_m2, self._tolerance_rad2
-            return (s[0] + s[1] + s[2] <= tol_m2 and s[3] + s[4] + s[5] <= tol_rad2
-                    and s[6] + s[7] + s[8] <= tol_m2 and s[9] + s[10] + s[11] <= tol_rad2
-                    and s[12] + s[13] + s[14] <= tol_m2)
-
-        def _TaskError(self, q_full, x, targets):
-            """Sets the plant positions to (torso, x); returns the 15 task errors."""
-            if not self._is_autodiff:
-                return np.array(self._TaskErrorFloat(None if self._q_is_quaternion_then_x
-                                                     else q_full, x, targets))
-            com, _, R_l, p_l, R_r, p_r = targets
-            plant, context = self._plant_T, self._context_T
-            q_full[self._q_x] = x
-            plant.SetPositions(context, q_full)
-            p_com = plant.CalcCenterOfMassPositionInWorld(context)
-            X_l = self._sole_l_T.CalcPoseInWorld(context).GetAsMatrix34()
-            X_r = self._sole_r_T.CalcPoseInWorld(context).GetAsMatrix34()
-            e = np.empty(_NUM_TASKS, dtype=self._dtype)
-            e[0:3] = com - p_com
-            e[3:6] = _RotationLog(R_l @ X_l[:, :3].T, self._sqrt, self._atan2, self._value)
-            e[6:9] = p_l - X_l[:, 3]
-            e[9:12] = _RotationLog(R_r @ X_r[:, :3].T, self._sqrt, self._atan2, self._value)
-            e[12:15] = p_r - X_r[:, 3]
-            return e
-
-        def _TaskErrorFloat(self, q_full, x, targets):
-            """``_TaskError`` for T = float, as a list of plain floats: each pose taken once as
-            rows [R | p] (``GetAsMatrix34().tolist()``), the rotation error R_target·Rᵀ unrolled
-            (``_rows.MulT``) and the position errors subtracted on floats.
-            """
-            com, torso, R_l, p_l, R_r, p_r = targets
-            plant, context = self._plant_T, self._context_T
-            if q_full is None:  # positions [torso quaternion, x] (MakeComanPlant's layout)
-                plant.SetPositions(context, np.concatenate((torso, x)))
-            else:
-                q_full[self._q_x] = x
-                plant.SetPositions(context, q_full)
-            c = plant.CalcCenterOfMassPositionInWorld(context).tolist()
-            X_l = self._sole_l_T.CalcPoseInWorld(context).GetAsMatrix34().tolist()
-            X_r = self._sole_r_T.CalcPoseInWorld(context).GetAsMatrix34().tolist()
-            r_l = _RotationLog(_rows.MulT(R_l, X_l), math.sqrt, math.atan2, _FloatValue)
-            r_r = _RotationLog(_rows.MulT(R_r, X_r), math.sqrt, math.atan2, _FloatValue)
-            return [com[0] - c[0], com[1] - c[1], com[2] - c[2],
-                    r_l[0], r_l[1], r_l[2],
-                    p_l[0] - X_l[0][3], p_l[1] - X_l[1][3], p_l[2] - X_l[2][3],
-                    r_r[0], r_r[1], r_r[2],
-                    p_r[0] - X_r[0][3], p_r[1] - X_r[1][3], p_r[2] - X_r[2][3]]
-
-        def _TaskJacobianFull(self):
-            """T = float: the 15 task rows × all velocities (one concatenation)."""
-            plant, context, world, kV = self._plant_T, self._context_T, self._world_T, self._kV
-            return np.concatenate((
-                plant.CalcJacobianCenterOfMassTranslationalVelocity(context, kV, world, world),
-                plant.CalcJacobianSpatialVelocity(context, kV, self._sole_l_T, self._p_zero,
-                                                  world, world),
-                plant.CalcJacobianSpatialVelocity(context, kV, self._sole_r_T, self._p_zero,
-                                                  world, world)))
-
-        def _TaskJacobian(self):
-            """15×15 ∂(task)/∂x at the positions set by the last ``_TaskError``."""
-            plant, context, world, kV = self._plant_T, self._context_T, self._world_T, self._kV
-            if not self._is_autodiff:
-                return self._TaskJacobianFull()[:, self._v_columns]
-            J = np.empty((_NUM_TASKS, self._plant_T.num_velocities()), dtype=self._dtype)
-            J[0:3] = plant.CalcJacobianCenterOfMassTranslationalVelocity(context, kV, world,
-                                                                         world)
-            J[3:9] = plant.CalcJacobianSpatialVelocity(context, kV, self._sole_l_T,
-                                                       self._p_zero, world, world)
-            J[9:15] = plant.CalcJacobianSpatialVelocity(context, kV, self._sole_r_T,
-                                                        self._p_zero, world, world)
-            return J[:, self._v_columns]
-
-        def _Direction(self, x0, Jw, ew):
-            """The damped, weighted Newton step on values, respecting the joint limits.
-
-            ``Jw`` = W J and ``ew`` = W e come weighted. The step solves A·Δx_free = Jfᵀ r with
-            A = JfᵀJf + λI (λ from ``_Damping``): joints whose step would cross a limit are
-            fixed to reach it exactly (their step d_F = limit − x), Jf is W J with their columns
-            zeroed and r = W e − W J d_F; this repeats until no free joint crosses. Δx = Δx_free
-            + d_F is continuous as a joint approaches its limit. Finally ``scale`` ≤ 1 limits
-            the step length.
-
-            Returns (Δx, scale, binding, Jf, A, r, fixed, d_F): ``binding`` names the step limit
-            that set ``scale`` (None, "joint" or "waist"); ``fixed`` is the mask of fixed
-            unknowns (None when there are none).
-            """
-            p = self._params
-            damping = self._Damping(ew)[0]
-            A = Jw.T @ Jw
-            A.flat[::_NUM_UNKNOWNS + 1] += damping  # + λI (the same sums as adding λ·eye)
-            dx = _SolveLinear(A, Jw.T @ ew)
-            Jf, r, fixed, d_F = Jw, ew, None, None
-            new = x0[3:] + dx[3:]
-            crossing = (new < self._lower) | (new > self._upper)
-            if np.count_nonzero(crossing):  # (cheaper than crossing.any())
-                fixed = np.zeros(_NUM_UNKNOWNS, dtype=bool)
-                d_F = np.zeros(_NUM_UNKNOWNS)
-                for _ in range(NUM_LEG_JOINTS):
-                    legs = np.flatnonzero(crossing)
-                    bound = np.where(new[legs] < self._lower[legs], self._lower[legs],
-                                     self._upper[legs])
-                    fixed[3 + legs] = True
-                    d_F[3 + legs] = bound - x0[3 + legs]
-                    Jf = Jw * (~fixed)
-                    r = ew - Jw @ d_F
-                    A = Jf.T @ Jf
-                    A.flat[::_NUM_UNKNOWNS + 1] += damping
-                    dx = _SolveLinear(A, Jf.T @ r) + d_F
-                    new = x0[3:] + dx[3:]
-                    crossing = ~fixed[3:] & ((new < self._lower) | (new > self._upper))
-                    if not np.count_nonzero(crossing):
-                        break
-            largest_joint = float(np.abs(dx[3:]).max())
-            waist_step = math.sqrt(float(dx[:3] @ dx[:3]))
-            scale, binding = 1.0, None
-            if largest_joint > p.max_joint_step_rad:
-                scale, binding = p.max_joint_step_rad / largest_joint, "joint"
-            if waist_step * scale > p.max_waist_step_m:
-                scale, binding = p.max_waist_step_m / waist_step, "waist"
-            return dx, scale, binding, Jf, A, r, fixed, d_F
-
-        def _StepFloat(self, x0, e):
-            """``_Step`` for T = float at the positions set by the last ``_TaskErrorFloat``, with
-            the errors ``e`` as a list: ``_Direction``'s unconstrained step, then its joint-limit
-            and step-length logic and the clamp on plain floats (the same comparisons and
-            arithmetic). A step that would cross a joint limit, or a non-finite one, goes
-            through ``_Direction`` itself (which repeats the solve, the general case).
-
-            Gram-matrix trick (numpy calls run on cold caches in the closed loop, ~4 µs each):
-            with M = W [e | J] (15×16), MᵀM holds ‖W e‖², (W J)ᵀ W e and (W J)ᵀ W J, so one
-            product gives what ``_Damping`` and ``_Direction`` need. e is written into the
-            Jacobian array's unused column just before the 15 columns of x (a floating-base
-            angular velocity column) when there is one.
-            """
-            p = self._params
-            J = self._TaskJacobianFull()
-            if self._e_column is None:  # no spare column: the plain products
-                Jw = self._weights_column * J[:, self._v_columns]
-                ew = self._weights * np.array(e)
-                A = Jw.T @ Jw
-                b = Jw.T @ ew
-                ew2 = float(ew @ ew)
-            else:
-                J[:, self._e_column] = e
-                M = self._weights_column * J[:, self._gram_columns]  # W [e | J_x]
-                G = M.T @ M
-                Jw, ew = M[:, 1:], M[:, 0]
-                A, b, ew2 = G[1:, 1:], G[1:, 0], float(G[0, 0])
-            A.flat[::_NUM_UNKNOWNS + 1] += self._DampingFromNorm(math.sqrt(ew2))[0]
-            dx_list = _SOLVE1(A, b).tolist() if _SOLVE1 is not None else [math.nan]
-            x_list = x0.tolist()
-            lower, upper = self._lower_list, self._upper_list
-            new = [q + d for q, d in zip(x_list[3:], dx_list[3:])]
-            if not math.isfinite(sum(dx_list)) or any(
-                    v < lo or v > hi for v, lo, hi in zip(new, lower, upper)):
-                dx, scale = self._Direction(x0, Jw, ew)[:2]
-                return self._Clamp(x0 + scale * dx, copy=False)
-            largest_joint = max(map(abs, dx_list[3:]))
-            waist_step = math.sqrt(dx_list[0] * dx_list[0] + dx_list[1] * dx_list[1]
-                                   + dx_list[2] * dx_list[2])
-            scale = 1.0
-            if largest_joint > p.max_joint_step_rad:
-                scale = p.max_joint_step_rad / largest_joint
-            if waist_step * scale > p.max_waist_step_m:
-                scale = p.max_waist_step_m / waist_step
-            x = [q + scale * d for q, d in zip(x_list, dx_list)]
-            x[3:] = [min(max(v, lo), hi) for v, lo, hi in zip(x[3:], lower, upper)]  # _Clamp
-            return np.array(x)
-
-        def _Damping(self, ew):
-            """λ = damping + μ·max(0, ‖W e‖ − r0)² and the factor g with dλ = g·(ew·d(ew))."""
-            return self._DampingFromNorm(math.sqrt(float(ew @ ew)))
-
-        def _DampingFromNorm(self, norm):
-            """``_Damping`` given ‖W e‖."""
-            p = self._params
-            excess = norm - p.error_damping_threshold
-            if excess <= 0.0:
-                return p.damping, 0.0
-            return p.damping + p.error_damping_gain * excess ** 2, \
-                2.0 * p.error_damping_gain * excess / norm
-
-        def _Step(self, x, J, e):
-            """One damped Newton step from x within the joint limits (see ``_Direction``)."""
-            w = self._weights
-            if not self._is_autodiff:
-                dx, scale = self._Direction(x, self._weights_column * J, w * np.asarray(e))[:2]
-                return self._Clamp(x + scale * dx, copy=False)
-            (J0, dJ), (e0, de), (x0, dx0) = _SplitAutoDiff(J), _SplitAutoDiff(e), \
-                _SplitAutoDiff(x)
-            k = max(dJ.shape[-1], de.shape[-1], dx0.shape[-1])
-            dJ = np.pad(dJ, ((0, 0), (0, 0), (0, k - dJ.shape[-1]))) * w[:, None, None]
-            de = np.pad(de, ((0, 0), (0, k - de.shape[-1]))) * w[:, None]
-            dx0 = np.pad(dx0, ((0, 0), (0, k - dx0.shape[-1])))
-            Jw, ew = w[:, None] * J0, w * e0
-            dx, scale, binding, Jf, A, r, fixed, d_F = self._Direction(x0, Jw, ew)
-            # Exact derivative of A·Δx_free = Jfᵀ r: d(Δx_free) = A⁻¹ (d(Jfᵀ r) − dA·Δx_free)
-            # with dA = dJfᵀ Jf + Jfᵀ dJf + dλ·I (dλ from ``_Damping``), dJf = d(W J) on the
-            # free columns, dr = d(W e) − d(W J)·d_F − W J·d(d_F) and d(d_F) = −dx on the fixed
-            # unknowns. Branch decisions (which joints are fixed, which limit binds) use values.
-            dr = de
-            d_step_fixed = np.zeros((_NUM_UNKNOWNS, k))
-            dJf = dJ
-            dx_free = dx
-            if fixed is not None:
-                d_step_fixed[fixed] = -dx0[fixed]
-                dJf = dJ * (~fixed)[None, :, None]
-                dr = de - np.einsum("ijn,j->in", dJ, d_F) - Jw @ d_step_fixed
-                dx_free = dx - d_F
-            d_damping = self._Damping(ew)[1] * (ew @ de)
-            dA_dx = np.einsum("jin,j->in", dJf, Jf @ dx_free) + \
-                Jf.T @ np.einsum("jkn,k->jn", dJf, dx_free) + np.outer(dx_free, d_damping)
-            db = np.einsum("jin,j->in", dJf, r) + Jf.T @ dr
-            d_dx = np.linalg.solve(A, db - dA_dx) + d_step_fixed
-            # The step limit scale = limit/|Δx_i| or limit/‖Δx_waist‖ is differentiated too.
-            if binding == "joint":
-                i = 3 + int(np.argmax(np.abs(dx[3:])))
-                d_scale = -scale / dx[i] * d_dx[i]
-            elif binding == "waist":
-                d_scale = -scale / (dx[:3] @ dx[:3]) * (dx[:3] @ d_dx[:3])
-            else:
-                d_scale = np.zeros(k)
-            step = InitializeAutoDiff(scale * dx, scale * d_dx + np.outer(dx, d_scale))
-            return self._Clamp(x + step.reshape(-1))
-
-        def _Clamp(self, x, copy=True):
-            """Returns x with the joints clamped to the limits (after a step: round-off only).
-
-            ``copy=False`` (float only) clamps a freshly computed x in place.
-            """
-            if not self._is_autodiff:
-                if copy:
-                    x = x.copy()
-                legs = x[3:]
-                np.maximum(legs, self._lower, out=legs)
-                np.minimum(legs, self._upper, out=legs)
-                return x
-            x = x.copy()
-            for i in range(3, _NUM_UNKNOWNS):
-                v = x[i].value()
-                if v < self._lower[i - 3]:
-                    x[i] = AutoDiffXd(self._lower[i - 3])
-                elif v > self._upper[i - 3]:
-                    x[i] = AutoDiffXd(self._upper[i - 3])
-            return x
 
     return Impl
 

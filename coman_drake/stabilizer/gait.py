@@ -102,9 +102,9 @@ class WalkInPlaceParams:
     first_swing: str = "right"
 
     def __post_init__(self):
-        self.Validate()
+        self.validate()
 
-    def Validate(self, prefix: str = "WalkInPlaceParams"):
+    def validate(self, prefix: str = "WalkInPlaceParams"):
         """Checks every field (raises ValueError naming the field, its value and the range).
 
         Called by ``__post_init__`` and again by the block, since loaders such as
@@ -296,7 +296,7 @@ def WalkInPlaceSample(params: WalkInPlaceParams, standing_foot_poses, t_s: float
         ``step_count`` (int: steps whose touch-down has passed) and ``support_weight_l``
         (float: :func:`PlannedLeftSupportWeight`).
     """
-    params.Validate()
+    params.validate()
     return _SampleDict(params, _CheckFootPoses(standing_foot_poses), t_s)
 
 
@@ -319,7 +319,7 @@ def WalkInPlaceTrajectory(params: WalkInPlaceParams, standing_foot_poses, times_
         A dict with ``t_s`` (n,), ``com_offset`` (n, 3), ``foot_pose_l`` and ``foot_pose_r``
         (n, 7), ``support_phase``, ``step_count`` and ``support_weight_l`` (n,) arrays.
     """
-    params.Validate()
+    params.validate()
     feet = _CheckFootPoses(standing_foot_poses)
     samples = [_SampleDict(params, feet, t) for t in np.ravel(times_s)]
     keys = ("com_offset", "foot_pose_l", "foot_pose_r", "support_phase", "step_count",
@@ -391,7 +391,7 @@ def WalkInPlacePattern_(T):
                 raise ValueError(f"WalkInPlacePattern: params = {params!r}: must be a "
                                  "WalkInPlaceParams")
             self._params = dataclasses.replace(params)  # a validated private copy
-            self._params.Validate()
+            self._params.validate()
             self._period_s = CheckPeriod(period_s)
             self._feet = _CheckFootPoses(standing_foot_poses)
             self._length_m = CheckNumber("WalkInPlacePattern", "pendulum_length_m",

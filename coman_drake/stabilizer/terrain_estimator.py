@@ -77,7 +77,13 @@ class TerrainEstimatorParams:
     fresh_feet_only: bool = False
 
     def __post_init__(self):
-        prefix = "TerrainEstimatorParams."
+        self.validate()
+
+    def validate(self, prefix: str = "TerrainEstimatorParams"):
+        """Checks every field (raises ValueError naming ``<prefix>.<field>`` and its range);
+        returns self. Called by ``__post_init__``, by the estimator and by the scenario.
+        """
+        prefix = prefix + "."
         self.cop_x_range_m = _CheckRange(prefix + "cop_x_range_m", self.cop_x_range_m)
         self.cop_y_range_m = _CheckRange(prefix + "cop_y_range_m", self.cop_y_range_m)
         force = self.force_z_min_N
@@ -98,6 +104,7 @@ class TerrainEstimatorParams:
         self.adapt_equilibrium = _CheckFlag(prefix + "adapt_equilibrium",
                                             self.adapt_equilibrium)
         self.fresh_feet_only = _CheckFlag(prefix + "fresh_feet_only", self.fresh_feet_only)
+        return self
 
 
 def _val(x):
@@ -222,7 +229,7 @@ def TerrainEstimator_(T):
             if not isinstance(params, TerrainEstimatorParams):
                 raise ValueError(f"TerrainEstimator: params = {params!r}: must be a "
                                  "TerrainEstimatorParams")
-            self._params = dataclasses.replace(params)  # a validated private copy
+            self._params = dataclasses.replace(params).validate()  # a validated private copy
             self._period_s = CheckPeriod(period_s)
             p = self._params
             self._x_lo, self._x_hi = p.cop_x_range_m

@@ -1,7 +1,7 @@
-"""Helpers shared by tests/test_admittance_controller.py and tests/test_admittance_measured_rate.py.
+"""Helpers shared by tests/stabilizer/test_admittance_controller.py and test_admittance_measured_rate.py.
 
-Imported as ``admittance_helpers``: tests/ has no ``__init__.py``, so pytest's default (prepend)
-import mode puts tests/ on ``sys.path`` when it loads conftest.py and the test files.
+Imported as ``admittance_helpers``: tests/stabilizer/ has no ``__init__.py``, so pytest's default (prepend)
+import mode puts tests/stabilizer/ on ``sys.path`` when it loads conftest.py and the test files.
 """
 
 import math

@@ -24,7 +24,7 @@ from coman_drake.robot.model import (
     StaticStandingState,
 )
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 MODEL_FILES = ("coman_lower_body.urdf", "tilting_platform.urdf", "impact_pendulum.urdf")
 #: coman_facts.md §6: the single inertia the paper's Fig. 3 figures imply about the Σ_B origin.
 PAPER_INERTIA_KGM2 = 2.7

@@ -10,7 +10,9 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from coman_drake.scenario import LoadScenario, ScenarioError
-from coman_drake.stabilizer.filters import LowPassFilter
+from coman_drake.stabilizer.filters import LowPassFilter, StanceAnchor
+
+WALK_PERIOD_S = 0.001  # the control period of the walking-block tests, s
 
 
 def test_step_response_is_the_difference_equation():
@@ -71,3 +73,60 @@ def test_autodiff_and_bad_parameters():
         LowPassFilter(0, 3.0, 0.001)
     with pytest.raises(ScenarioError, match="controller.com_filter_hz"):
         LoadScenario("controller: {com_filter_hz: -1.0}")
+
+
+# --- the walking additions (README "Walking in place"); every expected value is recomputed
+# here from the stated equations, not read from the blocks.
+# ---------------------------------------------------------------------------------------------
+# StanceAnchor.
+
+def _Anchor(release_s=0.1):
+    block = StanceAnchor(WALK_PERIOD_S, release_s)
+    return block, block.CreateDefaultContext()
+
+
+def _Step(block, context, com, s_l, s_r, phase):
+    for name, value in (("com_B", com), ("sensor_position_l", s_l), ("sensor_position_r", s_r),
+                        ("support_phase", [phase])):
+        block.GetInputPort(name).FixValue(context, np.asarray(value, dtype=float))
+    out = {n: block.GetOutputPort(n).Eval(context).copy()
+           for n in ("com_B", "sensor_position_l", "sensor_position_r")}
+    context.SetDiscreteState(block.EvalUniquePeriodicDiscreteUpdate(context).get_vector()
+                             .CopyToVector())
+    return out
+
+
+def test_anchor_passes_double_support_and_holds_the_stance_sole():
+    block, context = _Anchor()
+    com = np.array([0.01, 0.02, 0.33])
+    s_l, s_r = np.array([0.0, 0.07, -0.06]), np.array([0.0, -0.07, -0.06])
+    out = _Step(block, context, com, s_l, s_r, 0.0)
+    np.testing.assert_allclose(out["com_B"], com)
+    out = _Step(block, context, com, s_l, s_r, 0.0)
+    np.testing.assert_allclose(out["sensor_position_l"], s_l)
+    # Left stance: the sensors' Σ_B moves by d (the swing foot lifts): every input shifts by −d.
+    d = np.array([0.004, -0.002, 0.01])
+    for _ in range(5):
+        out = _Step(block, context, com - d, s_l - d, s_r - d + [0, 0, 0.02], 1.0)
+        np.testing.assert_allclose(out["sensor_position_l"], s_l, atol=1e-15)
+        np.testing.assert_allclose(out["com_B"], com, atol=1e-15)
+        np.testing.assert_allclose(out["sensor_position_r"], s_r + [0, 0, 0.02], atol=1e-15)
+    # Touch-down: the offset decays as exp(−T/τ) per tick instead of stepping.
+    decay = math.exp(-WALK_PERIOD_S / 0.1)
+    for n in range(1, 4):
+        out = _Step(block, context, com - d, s_l - d, s_r - d, 0.0)
+        np.testing.assert_allclose(out["com_B"], com - d + d * decay ** n, atol=1e-15)
+
+
+def test_anchor_right_stance_autodiff_and_parameters():
+    block, context = _Anchor(0.05)
+    s_l, s_r = np.array([0.0, 0.07, -0.06]), np.array([0.0, -0.07, -0.06])
+    _Step(block, context, [0, 0, 0.33], s_l, s_r, 0.0)
+    out = _Step(block, context, [0.0, 0.0, 0.33], s_l + 0.01, s_r + 0.003, 2.0)
+    np.testing.assert_allclose(out["sensor_position_r"], s_r, atol=1e-15)
+    np.testing.assert_allclose(out["com_B"], [-0.003, -0.003, 0.327], atol=1e-15)
+    ad = block.ToAutoDiffXd()
+    assert ad.CreateDefaultContext().get_discrete_state_vector().size() == 10
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match="release_s"):
+            StanceAnchor(WALK_PERIOD_S, bad)

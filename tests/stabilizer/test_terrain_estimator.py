@@ -1,6 +1,7 @@
 """Tests of the terrain inclination estimator against the paper's eqs. (14)-(20)."""
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -16,6 +17,8 @@ from coman_drake.stabilizer.terrain_estimator import (
     TerrainEstimator_,
     TerrainEstimatorParams,
 )
+
+WALK_PERIOD_S = 0.001  # the control period of the walking-block tests, s
 
 PERIOD_S = 0.001
 INPUTS = {"imu_rpy": 3, "foot_orientation_l": 4, "foot_orientation_r": 4, "cop_l": 2,
@@ -595,3 +598,47 @@ def test_params_are_plain_yaml_friendly_dataclass():
     fields = [f.name for f in dataclasses.fields(TerrainEstimatorParams)]
     assert fields == ["cop_x_range_m", "cop_y_range_m", "force_z_min_N", "cutoff_hz",
                       "use_contact_logic", "adapt_equilibrium", "fresh_feet_only"]
+
+
+# --- the walking additions (README "Walking in place"); every expected value is recomputed
+# here from the stated equations, not read from the blocks.
+# ---------------------------------------------------------------------------------------------
+# The estimator's fresh feet.
+
+def _Estimator(fresh):
+    params = TerrainEstimatorParams(cutoff_hz=[1000.0, 1000.0], fresh_feet_only=fresh)
+    block = TerrainEstimator(params, WALK_PERIOD_S)
+    return block, block.CreateDefaultContext()
+
+
+def _Foot(pitch_rad):
+    """Quaternion [w, x, y, z] of a sole pitched by ``pitch_rad`` in the (level) waist frame."""
+    return [math.cos(pitch_rad / 2), 0.0, math.sin(pitch_rad / 2), 0.0]
+
+
+def _Estimate(block, context, pitch_l, pitch_r, f_l, f_r, cop_l=(0.0, 0.0), cop_r=(0.0, 0.0)):
+    for name, value in (("imu_rpy", [0.0, 0.0, 0.0]), ("foot_orientation_l", _Foot(pitch_l)),
+                        ("foot_orientation_r", _Foot(pitch_r)), ("cop_l", cop_l),
+                        ("cop_r", cop_r), ("force_z_l", [f_l]), ("force_z_r", [f_r])):
+        block.GetInputPort(name).FixValue(context, np.asarray(value, dtype=float))
+    raw = block.GetOutputPort("terrain_inclination_raw").Eval(context)[1]
+    context.SetDiscreteState(block.EvalUniquePeriodicDiscreteUpdate(context).get_vector()
+                             .CopyToVector())
+    return raw
+
+
+@pytest.mark.parametrize("fresh", [False, True])
+def test_a_landing_foot_counts_once_refreshed(fresh):
+    block, context = _Estimator(fresh)
+    old, new = 0.05, 0.10
+    _Estimate(block, context, old, old, 80.0, 80.0)  # both feet valid on the old slope
+    for _ in range(3):  # the right foot lifts: the left alone, on the new slope
+        assert _Estimate(block, context, new, 0.0, 150.0, 0.0) == pytest.approx(new)
+    # Heel strike of the right foot: loaded, COP at the heel (outside X), α_t still the old one.
+    raw = _Estimate(block, context, new, 0.0, 130.0, 20.0, cop_r=(-0.06, 0.0))
+    if fresh:
+        assert raw == pytest.approx(new)  # eq. 19 keeps to the refreshed left foot
+    else:
+        assert raw == pytest.approx(0.5 * (new + old))  # the paper's average, stale α_t^r
+    # Once the right foot is flat (valid), it counts again in both variants.
+    assert _Estimate(block, context, new, new, 80.0, 80.0) == pytest.approx(new)

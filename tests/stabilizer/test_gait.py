@@ -10,17 +10,26 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 
+from coman_drake.robot.model import (
+    MakeComanPlant,
+    StandingFootPoses,
+    StandingJointPositions,
+    StandingPose,
+)
 from coman_drake.stabilizer.gait import (
     DOUBLE_SUPPORT,
     LEFT_SUPPORT,
     RIGHT_SUPPORT,
     LinearPendulumZmpAmplitude,
+    PlannedLeftSupportWeight,
     WalkInPlaceParams,
     WalkInPlacePattern,
     WalkInPlacePattern_,
     WalkInPlaceSample,
     WalkInPlaceTrajectory,
 )
+
+WALK_PERIOD_S = 0.001  # the control period of the walking-block tests, s
 
 OUTPUTS = (("com_offset", 3), ("foot_pose_l", 7), ("foot_pose_r", 7), ("support_phase", 1),
            ("step_count", 1), ("equilibrium_offset", 2), ("support_weight_l", 1))
@@ -89,11 +98,11 @@ def test_bad_parameters_raise_naming_the_field(field, value):
 
 
 def test_validate_catches_fields_assigned_after_construction():
-    """Validate() re-checks (as after yaml_load_typed); the block refuses such parameters too."""
+    """validate() re-checks (as after yaml_load_typed); the block refuses such parameters too."""
     p = WalkInPlaceParams()
     p.step_time_s = -0.8
     with pytest.raises(ValueError, match=r"step_time_s = -0\.8: accepted range \(0, 10\] s"):
-        p.Validate()
+        p.validate()
     with pytest.raises(ValueError, match="step_time_s"):
         WalkInPlacePattern(p, 0.001, np.tile([1.0, 0, 0, 0, 0, 0, 0], (2, 1)))
 
@@ -379,3 +388,54 @@ def test_equilibrium_offset_places_the_pendulum_com_at_the_sway(feet):
     assert seen > 0.1  # the sway was exercised (≈ asin(0.058 / 0.3355))
     with pytest.raises(ValueError, match="pendulum_length_m"):
         WalkInPlacePattern(p, 0.001, feet, 0.1)
+
+
+# --- the walking additions (README "Walking in place"); every expected value is recomputed
+# here from the stated equations, not read from the blocks.
+# ---------------------------------------------------------------------------------------------
+# The planned support weight.
+
+def Pattern(**kwargs):
+    values = dict(step_time_s=1.0, double_support_fraction=0.3, num_steps=4, start_time_s=1.0,
+                  start_ramp_s=1.6, stop_ramp_s=1.6, first_swing="right")
+    values.update(kwargs)
+    return WalkInPlaceParams(**values)
+
+
+def test_planned_weight_is_half_standing_one_or_zero_on_one_foot():
+    p = Pattern()
+    feet = np.tile([1.0, 0, 0, 0, 0, 0, 0], (2, 1))
+    for t in np.arange(0.0, p.total_duration_s() + 1.0, 0.005):
+        w = PlannedLeftSupportWeight(p, t)
+        phase = WalkInPlaceSample(p, feet, t)["support_phase"]
+        assert 0.0 <= w <= 1.0
+        if phase == 1.0:  # left stance (right swings)
+            assert w == 1.0
+        elif phase == 2.0:
+            assert w == 0.0
+        if t < p.walk_start_s() or t >= p.walk_end_s():
+            assert w == 0.5
+
+
+def test_planned_weight_is_smooth_and_moves_across_double_support():
+    p = Pattern()
+    t = np.arange(p.walk_start_s() - 0.5, p.total_duration_s(), 1e-4)
+    w = np.array([PlannedLeftSupportWeight(p, s) for s in t])
+    assert np.max(np.abs(np.diff(w))) < 5e-3  # continuous (quintic smoothstep, no jump)
+    # Half-way through the double support between step 0 (left stance) and step 1 (right):
+    t_mid = 0.5 * (p.touch_down_s(0) + p.lift_off_s(1))
+    assert PlannedLeftSupportWeight(p, t_mid) == pytest.approx(0.5)
+    # Before the first lift-off it rises from 0.5 towards the first stance foot (left).
+    assert PlannedLeftSupportWeight(p, p.walk_start_s() + 0.5 * 0.5 * p.double_support_s()) \
+        == pytest.approx(0.75)
+
+
+def test_pattern_block_outputs_the_planned_weight():
+    p = Pattern(first_swing="left")
+    feet = StandingFootPoses(StandingJointPositions(MakeComanPlant(), StandingPose()))
+    block = WalkInPlacePattern(p, WALK_PERIOD_S, feet)
+    context = block.CreateDefaultContext()
+    for n in (0, 2700, 3200, 3500, 4200):
+        context.SetDiscreteState([float(n)])
+        assert block.GetOutputPort("support_weight_l").Eval(context)[0] == pytest.approx(
+            PlannedLeftSupportWeight(p, n * WALK_PERIOD_S))

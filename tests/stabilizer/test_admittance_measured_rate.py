@@ -2,7 +2,7 @@
 
 Eq. 5 with q̂ from eq. 7 (torque and the reference applied over the last tick) and q̇ measured by
 the kinematics (input ``com_measured``), low-pass filtered at ``rate_filter_hz``. The helpers
-shared with tests/test_admittance_controller.py are in tests/admittance_helpers.py.
+shared with tests/stabilizer/test_admittance_controller.py are in tests/stabilizer/admittance_helpers.py.
 """
 
 import math
@@ -34,6 +34,8 @@ from admittance_helpers import (
 from pydrake.autodiffutils import AutoDiffXd, ExtractValue
 
 from coman_drake.stabilizer.admittance_controller import AdmittanceController, AdmittanceParams
+
+WALK_PERIOD_S = 0.001  # the control period of the walking-block tests, s
 
 BASE_STATE = ("theta_d_x", "theta_d_y", "tau_prev_x", "tau_prev_y", "q0_prev_x", "q0_prev_y")
 
@@ -314,3 +316,73 @@ def test_rate_filter_hz_validated_again_by_the_controller():
     params.rate_filter_hz = float("nan")
     with pytest.raises(ValueError, match="rate_filter_hz"):
         AdmittanceController(params, 0.001)
+
+
+# --- the walking additions (README "Walking in place"); every expected value is recomputed
+# here from the stated equations, not read from the blocks.
+# ---------------------------------------------------------------------------------------------
+# The admittance law while walking.
+
+def _Measured(**kwargs):
+    params = AdmittanceParams(discretization="measured", rate_filter_hz=5.0,
+                              desired_stiffness=[800.0, 110.0], desired_damping=[400.0, 80.0],
+                              **kwargs)
+    return AdmittanceController(params, WALK_PERIOD_S)
+
+
+def test_equilibrium_rate_goes_through_the_rate_filter():
+    """A step Δ of q0: the raw law kicks θ_d by (B_d − B)/K_s·Δ/T; filtered, by a·Δ/T."""
+    delta = math.radians(1.0)
+    results = {}
+    for flag in (False, True):
+        block = _Measured(filter_equilibrium_rate=flag)
+        context = block.CreateDefaultContext()
+        com = ComFromAngles([0.0, 0.0], L_COM)
+        FixInputs(block, context, q0=(0.0, 0.0), com=com)
+        Tick(block, context)
+        FixInputs(block, context, q0=(0.0, delta), com=com)
+        out, _ = Tick(block, context)
+        results[flag] = out["pendulum_angle"][1]
+        if flag:
+            assert block.state_names()[-3:] == ("q0dot_filt_x", "q0dot_filt_y", "initialised")
+    p = AdmittanceParams()
+    Kd, Bd, Ks, B = 110.0, 80.0, p.physical_stiffness[1], p.physical_damping[1]
+    a = 1.0 - math.exp(-2.0 * math.pi * 5.0 * WALK_PERIOD_S)
+    static = Kd / Ks * delta  # q = 0, α = 0: τ_g = 0
+    assert results[False] == pytest.approx(static + (Bd - B) / Ks * delta / WALK_PERIOD_S, rel=1e-9)
+    assert results[True] == pytest.approx(static + (Bd - B) / Ks * a * delta / WALK_PERIOD_S,
+                                          rel=1e-9)
+
+
+@pytest.mark.parametrize("w, g", [(0.5, 1.0), (1.0, 0.4), (0.0, 0.4), (0.75, 0.7)])
+def test_single_support_authority_scales_the_action(w, g):
+    """θ_d = q0 + g (θ_law − q0), g = g_ss + (1 − g_ss)(1 − |2w − 1|), g_ss = 0.4."""
+    full = _Measured()
+    scheduled = _Measured(single_support_authority=0.4)
+    assert not full.HasInputPort("support_weight_l")
+    q0 = np.radians([1.0, -2.0])
+    thetas = []
+    for block in (full, scheduled):
+        context = block.CreateDefaultContext()
+        com = ComFromAngles(np.radians([3.0, 1.5]), 0.33)
+        for _ in range(3):
+            FixInputs(block, context, q0=q0, com=com + [0.001, 0.0, 0.0])
+            if block.HasInputPort("support_weight_l"):
+                block.GetInputPort("support_weight_l").FixValue(context, [w])
+            out, _ = Tick(block, context)
+            com = com + [0.001, -0.0005, 0.0]
+        thetas.append(out["pendulum_angle"])
+    np.testing.assert_allclose(thetas[1], q0 + g * (thetas[0] - q0), rtol=1e-12, atol=1e-15)
+
+
+def test_single_support_authority_needs_a_measured_law():
+    for kwargs in (dict(discretization="consistent"), dict(discretization="paper"),
+                   dict(elastic=False, discretization="measured")):
+        with pytest.raises(ValueError, match="single_support_authority"):
+            AdmittanceController(AdmittanceParams(single_support_authority=0.5, **kwargs),
+                                 WALK_PERIOD_S)
+    with pytest.raises(ValueError, match="single_support_authority"):
+        AdmittanceParams(single_support_authority=1.5)
+    disabled = AdmittanceController(AdmittanceParams(
+        enabled=False, discretization="measured", single_support_authority=0.5), WALK_PERIOD_S)
+    assert not disabled.HasInputPort("support_weight_l")
