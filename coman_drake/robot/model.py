@@ -41,7 +41,7 @@ def ModelsDirectory() -> Path:
             return path
     except (ModuleNotFoundError, TypeError):
         pass
-    path = Path(__file__).resolve().parent.parent / "urdf"
+    path = Path(__file__).resolve().parents[2] / "urdf"  # the source checkout: <repo>/urdf
     if (path / "coman_lower_body.urdf").exists():
         return path
     raise FileNotFoundError("coman_drake cannot find its urdf/ directory")
