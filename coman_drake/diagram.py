@@ -372,8 +372,8 @@ def SagTableSpecOf(scenario: Scenario) -> SagTableSpec:
 
 
 def _SagOffsetSystem(scenario: Scenario, standing_q):
-    """(system, offset at rest): the sag compensation's offset source and its value (12, rad) at
-    q0 = 0 (and half the weight on each foot while walking).
+    """The sag compensation's offset source: a ``SagCompensator`` reading the equilibrium (and the
+    planned support while walking), or a constant (the flat-ground offset, or zeros when off).
     """
     ctrl = scenario.controller
     spec = SagTableSpecOf(scenario)
@@ -382,14 +382,21 @@ def _SagOffsetSystem(scenario: Scenario, standing_q):
         support = None
         if scenario.walking.enabled and ctrl.sag_single_support:
             support = SupportSagTables(standing_q, spec)[1]
-        sag = SagCompensator(grid, table, support)
-        context = sag.CreateDefaultContext()
-        sag.GetInputPort("equilibrium").FixValue(context, np.zeros(2))
-        if support is not None:
-            sag.GetInputPort("support_weight_l").FixValue(context, [0.5])
-        return sag, np.array(sag.GetOutputPort("joint_offset").Eval(context))
+        return SagCompensator(grid, table, support)
     offset = SagCompensation(standing_q, spec) if ctrl.sag_compensation else np.zeros(12)
-    return ConstantVectorSource(offset), offset
+    return ConstantVectorSource(offset)
+
+
+def _OffsetAtRest(sag) -> np.ndarray:
+    """The offset (12, rad) of a sag offset source at rest: q0 = 0 and, while walking, half the
+    weight on each foot.
+    """
+    context = sag.CreateDefaultContext()
+    if sag.HasInputPort("equilibrium"):
+        sag.GetInputPort("equilibrium").FixValue(context, np.zeros(2))
+    if sag.HasInputPort("support_weight_l"):
+        sag.GetInputPort("support_weight_l").FixValue(context, [0.5])
+    return np.array(sag.get_output_port().Eval(context))
 
 
 def ReferenceJointPositions(scenario: Scenario, standing_q=None) -> np.ndarray:
@@ -398,7 +405,7 @@ def ReferenceJointPositions(scenario: Scenario, standing_q=None) -> np.ndarray:
     """
     if standing_q is None:
         standing_q = StandingJointPositions(MakeComanPlant(), scenario.robot.standing)
-    return np.asarray(standing_q, dtype=float) + _SagOffsetSystem(scenario, standing_q)[1]
+    return np.asarray(standing_q, dtype=float) + _OffsetAtRest(_SagOffsetSystem(scenario, standing_q))
 
 
 def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
@@ -489,15 +496,14 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
     add = builder.AddNamedSystem("sag_compensation", Adder(2, 12))
     builder.Connect(ik.GetOutputPort("joint_position_reference"), add.get_input_port(0))
     builder.Connect(add.get_output_port(), parts.actuators.GetInputPort("position_reference"))
-    sag, offset = _SagOffsetSystem(scenario, parts.standing_q)
-    builder.AddNamedSystem("sag_offset", sag)
+    sag = builder.AddNamedSystem("sag_offset", _SagOffsetSystem(scenario, parts.standing_q))
     if sag.HasInputPort("equilibrium"):
         builder.Connect(te.GetOutputPort("equilibrium"), sag.GetInputPort("equilibrium"))
     if sag.HasInputPort("support_weight_l"):
         builder.Connect(gait.GetOutputPort("support_weight_l"),
                         sag.GetInputPort("support_weight_l"))
     builder.Connect(sag.get_output_port(), add.get_input_port(1))
-    return StabilizerParts(te, ad, at, ik, sag, parts.standing_q + offset, foot_sources, gait,
+    return StabilizerParts(te, ad, at, ik, sag, parts.standing_q + _OffsetAtRest(sag), foot_sources, gait,
                            anchor, com_filter)
 
 
@@ -556,8 +562,9 @@ def SetInitialState(diagram, context, scenario: Scenario, standing_q=None):
         The joint references held (12, rad).
     """
     if standing_q is None:
-        standing_q = (ReferenceJointPositions(scenario) if diagram.HasSubsystemNamed("sag_offset")
-                      else StandingJointPositions(MakeComanPlant(), scenario.robot.standing))
+        standing_q = StandingJointPositions(MakeComanPlant(), scenario.robot.standing)
+        if diagram.HasSubsystemNamed("sag_offset"):  # the closed loop: hold what it commands
+            standing_q = standing_q + _OffsetAtRest(diagram.GetSubsystemByName("sag_offset"))
     plant = diagram.GetSubsystemByName("plant")
     actuators = diagram.GetSubsystemByName("actuators")
     plant_context = plant.GetMyMutableContextFromRoot(context)

@@ -10,12 +10,12 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402 (no pyplot state: Agg renders the PNG)
 
 from coman_drake.analysis.common import (  # noqa: E402
-    _AXES,
+    AXES,
     MAP_DELAYS_TICKS,
     MAP_PERIODS_S,
     STANDING_GAINS,
     WALKING_GAINS,
-    _Axis,
+    AxisIndex,
 )
 from coman_drake.analysis.reduced_model import ReducedPendulumParams  # noqa: E402
 from coman_drake.analysis.stability_maps import MAP_GRIDS, StabilityMap  # noqa: E402
@@ -221,10 +221,10 @@ def PlotStabilityMaps(path, axis="y", discretization: str = "consistent",
         ``(path, maps)``: the path written and a dict {(period_s, delay_ticks): spectral radius
         array as ``StabilityMap`` returns it}.
     """
-    k = _Axis(axis)
-    stiffness = np.asarray(MAP_GRIDS[_AXES[k]][0] if desired_stiffness_grid is None
+    k = AxisIndex(axis)
+    stiffness = np.asarray(MAP_GRIDS[AXES[k]][0] if desired_stiffness_grid is None
                            else desired_stiffness_grid, dtype=float)
-    damping = np.asarray(MAP_GRIDS[_AXES[k]][1] if desired_damping_grid is None
+    damping = np.asarray(MAP_GRIDS[AXES[k]][1] if desired_damping_grid is None
                          else desired_damping_grid, dtype=float)
     maps = {}
     rows, cols = len(delays_ticks), len(periods_s)
@@ -249,10 +249,10 @@ def PlotStabilityMaps(path, axis="y", discretization: str = "consistent",
                 panel.plot(gains[0][k], gains[1][k], marker, mfc="none", mec="k", ms=6)
             panel.set_title(f"T = {period * 1e3:g} ms, delay {delay}", fontsize=9)
             if r == rows - 1:
-                panel.set_xlabel(f"K_d,{_AXES[k]} [N·m/rad]")
+                panel.set_xlabel(f"K_d,{AXES[k]} [N·m/rad]")
             if c == 0:
-                panel.set_ylabel(f"B_d,{_AXES[k]} [N·m·s/rad]")
-    figure.suptitle(f"Reduced loop, axis {_AXES[k]}, '{discretization}' form: "
+                panel.set_ylabel(f"B_d,{AXES[k]} [N·m·s/rad]")
+    figure.suptitle(f"Reduced loop, axis {AXES[k]}, '{discretization}' form: "
                     f"σ = ln(spectral radius)/T [1/s] (black: ρ = 1)")
     figure.colorbar(mesh, ax=panels, shrink=0.5, label="σ = ln ρ / T [1/s] (< 0 stable)")
     figure.savefig(path, dpi=110)

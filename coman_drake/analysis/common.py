@@ -1,10 +1,6 @@
 """Constants and small helpers shared by the analysis modules: the paper's gain sets, the
-stability maps' grids and the foot geometry of the wrong-action model.
+stability maps' periods and delays, the foot geometry of the wrong-action model and the axis names.
 """
-
-
-
-
 
 #: Paper, Section 3: (K_d [x, y] in N·m/rad, B_d [x, y] in N·m·s/rad) for standing ...
 STANDING_GAINS = ([225.0, 110.0], [135.0, 50.0])
@@ -20,13 +16,17 @@ MAP_DELAYS_TICKS = (0, 1, 2, 3, 4, 5)
 ANKLE_HEIGHT_M = 0.09
 EDGE_DISTANCE_M = {"x": 0.05, "y": 0.06}
 
-_AXES = ("x", "y")
+AXES = ("x", "y")
 
 
-def _Axis(axis) -> int:
+def AxisIndex(axis) -> int:
     """0 for ``"x"``/0, 1 for ``"y"``/1; ValueError otherwise."""
     if axis in ("x", 0):
         return 0
     if axis in ("y", 1):
         return 1
     raise ValueError(f"axis = {axis!r}: accepted values 'x', 'y'")
+
+
+__all__ = ["ANKLE_HEIGHT_M", "AXES", "AxisIndex", "EDGE_DISTANCE_M", "MAP_DELAYS_TICKS", "MAP_PERIODS_S",
+           "STANDING_GAINS", "WALKING_GAINS"]

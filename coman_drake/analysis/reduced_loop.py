@@ -10,7 +10,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from coman_drake._internal.systems import CheckPeriod
-from coman_drake.analysis.common import _AXES, STANDING_GAINS
+from coman_drake.analysis.common import AXES, STANDING_GAINS
 from coman_drake.analysis.delay_line import DelayLine
 from coman_drake.analysis.linearization import Equilibrium, LinearizeDiscrete
 from coman_drake.analysis.reduced_model import ReducedPendulum, ReducedPendulumParams
@@ -203,7 +203,7 @@ def ReducedEigenvalues(desired_stiffness=STANDING_GAINS[0], desired_damping=STAN
               "delay_ticks": int(delay_ticks),
               "spectral_radius": float(np.max(np.abs(np.linalg.eigvals(A)))),
               "axis_coupling": blocks["coupling"]}
-    for k, axis in enumerate(_AXES):
+    for k, axis in enumerate(AXES):
         z = np.linalg.eigvals(blocks[axis])
         z = z[np.argsort(-np.abs(z))]
         s_desired, z_desired = DesiredPoles(pendulum_params.inertia_kgm2,

@@ -9,7 +9,7 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import EventStatus
 
-from coman_drake.analysis.common import _AXES, _Axis
+from coman_drake.analysis.common import AXES, AxisIndex
 from coman_drake.analysis.full_loop import _COM_PORT, FullLoopModes, NeutralDirections, _FixedPoint
 from coman_drake.analysis.linearization import Equilibrium, _DiscreteMap
 from coman_drake.analysis.reduced_loop import ContinuousEquivalent, MakeReducedLoop, ReducedEigenvalues
@@ -117,7 +117,7 @@ def _ReducedRelease(scenario, axis, torque_Nm, settle_s, ramp_s, hold_s, free_s)
     ``MakeReducedLoop`` with the scenario's admittance law, pushed by an external torque about
     ``axis`` ramped, held and let go like the full model's push.
     """
-    k = _Axis(axis)
+    k = AxisIndex(axis)
     params = copy.deepcopy(scenario.controller.admittance)
     diagram = MakeReducedLoop(admittance_params=params, period_s=scenario.control_period_s)
     context = Equilibrium(diagram)
@@ -203,8 +203,8 @@ def FitReleaseDamping(scenario=None, axis="y", force_N: float = 20.0, settle_s: 
 
 
 
-    k = _Axis(axis)
-    axis = _AXES[k]
+    k = AxisIndex(axis)
+    axis = AXES[k]
     fit_s = free_s if fit_s is None else fit_s
     if not 0.0 < fit_s <= free_s:
         raise ValueError(f"fit_s = {fit_s!r}: accepted range (0, free_s = {free_s}] s")

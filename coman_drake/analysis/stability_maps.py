@@ -6,7 +6,7 @@ import copy
 
 import numpy as np
 
-from coman_drake.analysis.common import _AXES, _Axis
+from coman_drake.analysis.common import AXES, AxisIndex
 from coman_drake.analysis.linearization import Equilibrium, LinearizeDiscrete
 from coman_drake.analysis.reduced_loop import AxisBlocks, MakeReducedLoop, _Params
 from coman_drake.analysis.reduced_model import ReducedPendulumParams
@@ -38,7 +38,7 @@ def StabilityMap(desired_stiffness_grid, desired_damping_grid, period_s: float =
         per tick at [i, j] = (B_d[i], K_d[j]); NaN where the law is undefined (the literal and rigid
         forms need K_d T + B_d − B > 0, eq. 10).
     """
-    k = _Axis(axis)
+    k = AxisIndex(axis)
     base_p, base_a = _Params(pendulum_params, admittance_params, discretization=discretization)
     rho = np.full((len(desired_damping_grid), len(desired_stiffness_grid)), np.nan)
     for i, damping in enumerate(desired_damping_grid):
@@ -54,7 +54,7 @@ def StabilityMap(desired_stiffness_grid, desired_damping_grid, period_s: float =
                     raise
                 continue  # eq. 10's denominator K_d T + B_d − B <= 0: undefined, left NaN
             A, _ = LinearizeDiscrete(diagram, Equilibrium(diagram))
-            block = AxisBlocks(A, StateAxes(diagram))[_AXES[k]]
+            block = AxisBlocks(A, StateAxes(diagram))[AXES[k]]
             rho[i, j] = np.max(np.abs(np.linalg.eigvals(block)))
     return rho
 

@@ -9,7 +9,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, Demultiplexer, LinearSystem
 
 from coman_drake._internal.systems import CheckPeriod
-from coman_drake.analysis.common import _AXES, ANKLE_HEIGHT_M, EDGE_DISTANCE_M, _Axis
+from coman_drake.analysis.common import ANKLE_HEIGHT_M, AXES, EDGE_DISTANCE_M, AxisIndex
 from coman_drake.analysis.linearization import Equilibrium, LinearizeDiscrete
 from coman_drake.analysis.reduced_loop import AxisBlocks, _ConnectMeasurements, _Params
 from coman_drake.analysis.reduced_model import ReducedPendulum, ReducedPendulumParams
@@ -37,7 +37,7 @@ def FootTiltParams(axis="y", edge_distance_m: float = None, ankle_height_m: floa
         ReducedPendulumParams of the lever.
     """
     body = ReducedPendulumParams() if pendulum_params is None else pendulum_params
-    d = EDGE_DISTANCE_M[_AXES[_Axis(axis)]] if edge_distance_m is None else float(edge_distance_m)
+    d = EDGE_DISTANCE_M[AXES[AxisIndex(axis)]] if edge_distance_m is None else float(edge_distance_m)
     h = float(ankle_height_m)
     if not (d >= 0.0 and h > 0.0 and foot_inertia_kgm2 >= 0.0):
         raise ValueError(f"edge_distance_m = {d}, ankle_height_m = {h}, foot_inertia_kgm2 = "
@@ -177,10 +177,10 @@ def WrongActionSpectralRadius(axis="y", discretization: str = "consistent", peri
         continuous reading above for the unfiltered wrong action) and
         ``"wrong_action_growth_rate_1_per_s"`` (ln(z) / T of the wrong action's tilt mode z).
     """
-    k = _Axis(axis)
+    k = AxisIndex(axis)
     lever = FootTiltParams(axis, edge_distance_m, ankle_height_m, foot_inertia_kgm2, pendulum_params)
     _, admittance_params = _Params(None, admittance_params, discretization=discretization)
-    result = {"axis": _AXES[k], "discretization": discretization, "period_s": float(period_s),
+    result = {"axis": AXES[k], "discretization": discretization, "period_s": float(period_s),
               "filter_hz": float(filter_hz), "lever_inertia_kgm2": lever.inertia_kgm2,
               "lever_stiffness_Nm_per_rad": lever.mass_kg * lever.gravity_mps2 * lever.length_m}
     J, k_tilt = lever.inertia_kgm2, result["lever_stiffness_Nm_per_rad"]
@@ -189,8 +189,8 @@ def WrongActionSpectralRadius(axis="y", discretization: str = "consistent", peri
     for action, key in (("wrong", "wrong_action"), ("held", "held_estimate")):
         diagram = MakeFootTiltLoop(action, lever, admittance_params, period_s, filter_hz)
         A, _ = LinearizeDiscrete(diagram, Equilibrium(diagram))
-        axes = StateAxes(diagram, {"estimate_filter": _AXES})
-        z = np.linalg.eigvals(AxisBlocks(A, axes)[_AXES[k]])
+        axes = StateAxes(diagram, {"estimate_filter": AXES})
+        z = np.linalg.eigvals(AxisBlocks(A, axes)[AXES[k]])
         z = z[np.argsort(-np.abs(z))]
         real = z[np.abs(z.imag) <= 1e-12 * np.maximum(1.0, np.abs(z))].real
         result[key] = float(np.abs(z[0]))

@@ -32,7 +32,6 @@ IK_STATUS_NOT_CONVERGED = 1
 IK_STATUS_UNREACHABLE = 2
 
 NUM_UNKNOWNS = 3 + NUM_LEG_JOINTS  # waist position + leg joints
-_NUM_UNKNOWNS = NUM_UNKNOWNS
 _NUM_TASKS = 15  # COM (3) + two sole poses (6 + 6)
 _AT_LIMIT_RAD = 1e-12  # a joint this close to a limit counts as "at the limit" (ik_status)
 _MIN_QUATERNION_NORM = 1e-6
@@ -196,8 +195,8 @@ class ComIkSolver:
         self._q_is_quaternion_then_x = (
             isinstance(self._q_quaternion, slice) and isinstance(self._q_x, slice)
             and self._q_quaternion == slice(0, 4)
-            and self._q_x == slice(4, 4 + _NUM_UNKNOWNS)
-            and plant.num_positions() == 4 + _NUM_UNKNOWNS)
+            and self._q_x == slice(4, 4 + NUM_UNKNOWNS)
+            and plant.num_positions() == 4 + NUM_UNKNOWNS)
         self._q_template = np.zeros(plant.num_positions(), dtype=self._dtype)
 
         margin = self._params.joint_limit_margin_rad
@@ -457,14 +456,14 @@ class ComIkSolver:
         p = self._params
         damping = self._Damping(ew)[0]
         A = Jw.T @ Jw
-        A.flat[::_NUM_UNKNOWNS + 1] += damping  # + λI (the same sums as adding λ·eye)
+        A.flat[::NUM_UNKNOWNS + 1] += damping  # + λI (the same sums as adding λ·eye)
         dx = _SolveLinear(A, Jw.T @ ew)
         Jf, r, fixed, d_F = Jw, ew, None, None
         new = x0[3:] + dx[3:]
         crossing = (new < self._lower) | (new > self._upper)
         if np.count_nonzero(crossing):  # (cheaper than crossing.any())
-            fixed = np.zeros(_NUM_UNKNOWNS, dtype=bool)
-            d_F = np.zeros(_NUM_UNKNOWNS)
+            fixed = np.zeros(NUM_UNKNOWNS, dtype=bool)
+            d_F = np.zeros(NUM_UNKNOWNS)
             for _ in range(NUM_LEG_JOINTS):
                 legs = np.flatnonzero(crossing)
                 bound = np.where(new[legs] < self._lower[legs], self._lower[legs],
@@ -474,7 +473,7 @@ class ComIkSolver:
                 Jf = Jw * (~fixed)
                 r = ew - Jw @ d_F
                 A = Jf.T @ Jf
-                A.flat[::_NUM_UNKNOWNS + 1] += damping
+                A.flat[::NUM_UNKNOWNS + 1] += damping
                 dx = _SolveLinear(A, Jf.T @ r) + d_F
                 new = x0[3:] + dx[3:]
                 crossing = ~fixed[3:] & ((new < self._lower) | (new > self._upper))
@@ -516,7 +515,7 @@ class ComIkSolver:
             G = M.T @ M
             Jw, ew = M[:, 1:], M[:, 0]
             A, b, ew2 = G[1:, 1:], G[1:, 0], float(G[0, 0])
-        A.flat[::_NUM_UNKNOWNS + 1] += self._DampingFromNorm(math.sqrt(ew2))[0]
+        A.flat[::NUM_UNKNOWNS + 1] += self._DampingFromNorm(math.sqrt(ew2))[0]
         dx_list = _SOLVE1(A, b).tolist() if _SOLVE1 is not None else [math.nan]
         x_list = x0.tolist()
         lower, upper = self._lower_list, self._upper_list
@@ -569,7 +568,7 @@ class ComIkSolver:
         # free columns, dr = d(W e) − d(W J)·d_F − W J·d(d_F) and d(d_F) = −dx on the fixed
         # unknowns. Branch decisions (which joints are fixed, which limit binds) use values.
         dr = de
-        d_step_fixed = np.zeros((_NUM_UNKNOWNS, k))
+        d_step_fixed = np.zeros((NUM_UNKNOWNS, k))
         dJf = dJ
         dx_free = dx
         if fixed is not None:
@@ -606,7 +605,7 @@ class ComIkSolver:
             np.minimum(legs, self._upper, out=legs)
             return x
         x = x.copy()
-        for i in range(3, _NUM_UNKNOWNS):
+        for i in range(3, NUM_UNKNOWNS):
             v = x[i].value()
             if v < self._lower[i - 3]:
                 x[i] = AutoDiffXd(self._lower[i - 3])

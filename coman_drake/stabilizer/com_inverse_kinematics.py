@@ -47,12 +47,11 @@ from coman_drake.stabilizer.com_ik_solver import (
     ComIkSolver,
 )
 
-_NUM_UNKNOWNS = NUM_UNKNOWNS  # waist position + leg joints
 # Tick vector layout: [new warm start (15) | ik_residual (1) | ik_status (1)]; the joint
 # reference is the leg part of the new warm start.
-_TICK_SIZE = _NUM_UNKNOWNS + 2
-_RESIDUAL = _NUM_UNKNOWNS
-_STATUS = _NUM_UNKNOWNS + 1
+_TICK_SIZE = NUM_UNKNOWNS + 2
+_RESIDUAL = NUM_UNKNOWNS
+_STATUS = NUM_UNKNOWNS + 1
 
 
 @dataclasses.dataclass
@@ -272,7 +271,7 @@ def ComInverseKinematics_(T):
             DeclareTickOutput(self, "ik_residual", self._tick, _RESIDUAL, 1)
             DeclareTickOutput(self, "ik_status", self._tick, _STATUS, 1)
             DeclareTickUpdate(self, self._period_s, self._tick, self._state_index, 0,
-                              _NUM_UNKNOWNS)
+                              NUM_UNKNOWNS)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._plant, other._period_s, other._params,
@@ -328,7 +327,7 @@ def ComInverseKinematics_(T):
         def _Tick(self, x, residual, status):
             if self._is_autodiff:
                 tick = np.empty(_TICK_SIZE, dtype=object)
-                tick[:_NUM_UNKNOWNS] = x
+                tick[:NUM_UNKNOWNS] = x
                 tick[_RESIDUAL] = AutoDiffXd(float(residual))
                 tick[_STATUS] = AutoDiffXd(float(status))
                 return tick
