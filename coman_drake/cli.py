@@ -9,19 +9,22 @@ Run ``coman-drake COMMAND --help`` for the options of each command.
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
+import yaml
 from pydrake.geometry import Meshcat, MeshcatParams
 
 from coman_drake import analysis
 from coman_drake.plotting import PlotExperiment, PlotStabilityMaps, PlotSysId, PlotWalking
 from coman_drake.runs.experiments import EXPERIMENTS, ApplyBaseline, LoadExperiment, RunExperiment
+from coman_drake.runs.metrics import StrictJson
 from coman_drake.runs.standing import RunStanding
 from coman_drake.runs.sysid import RunIdentification, SysIdParams
-from coman_drake.scenario import DumpScenario, LoadScenario, Scenario
+from coman_drake.scenario import DumpScenario, LoadScenario, Scenario, ScenarioError
 
 
 def _progress(msg):
@@ -38,8 +41,79 @@ def _json_default(o):
     raise TypeError(type(o))
 
 
+def _WriteJson(path: Path, value):
+    """Writes ``value`` as strict JSON (no NaN or Infinity: ``StrictJson`` makes them null)."""
+    path.write_text(json.dumps(StrictJson(value), indent=2, default=_json_default,
+                               allow_nan=False))
+
+
+def _load_file(path: str, what: str):
+    """Loads and validates the scenario file ``path``; errors name ``what`` (the argument)."""
+    if not Path(path).is_file():
+        raise ScenarioError(f"{what} {path!r}: no such scenario file (missing or not a file)")
+    try:
+        return LoadScenario(Path(path))  # a Path: never read as YAML text
+    except ScenarioError as e:
+        raise ScenarioError(f"{what} {path!r}: {e}") from None
+
+
 def _load_scenario(args):
-    return LoadScenario(args.scenario) if getattr(args, "scenario", None) else Scenario()
+    """The ``--scenario`` file, validated, or the default :class:`Scenario`."""
+    path = getattr(args, "scenario", None)
+    return Scenario() if path is None else _load_file(path, "--scenario")
+
+
+def _override_duration(scenario, duration_s):
+    """Sets ``scenario.duration_s`` to ``--duration`` (s, None: kept) and re-validates it.
+
+    Raises:
+        ValueError: ``--duration`` not a positive finite number, or a scenario that does not
+            fit the new duration (a push or the analysis event after the run's end); the
+            message names ``--duration`` and the field.
+    """
+    if duration_s is None:
+        return scenario
+    if not (np.isfinite(duration_s) and duration_s > 0.0):
+        raise ValueError(f"--duration = {duration_s}: accepted range (0, inf) s")
+    scenario.duration_s = duration_s
+    try:
+        return scenario.validate()
+    except ScenarioError as e:
+        raise ScenarioError(f"--duration {duration_s:g}: {e}") from None
+
+
+def _prepare_out(out: str) -> Path:
+    """The output directory ``--out``, resolved, created (with its parents) and writable.
+
+    Called before any simulation, so that a bad ``--out`` costs no simulated time.
+
+    Raises:
+        ValueError: ``--out`` is empty, names an existing non-directory, cannot be created
+            (e.g. a parent is a file or read-only) or is not writable; the message names
+            ``--out``.
+    """
+    if not out:
+        raise ValueError("--out '': must name a directory")
+    try:
+        path = Path(out).expanduser().resolve()
+    except (OSError, RuntimeError) as e:
+        raise ValueError(f"--out {out!r}: cannot resolve the path ({e})") from None
+    if path.exists() and not path.is_dir():
+        raise ValueError(f"--out {out!r}: exists and is not a directory")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise ValueError(f"--out {out!r}: cannot create the directory "
+                         f"({e.strerror or e})") from None
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise ValueError(f"--out {out!r}: the directory is not writable")
+    return path
+
+
+def _one_line(error) -> str:
+    """The message of ``error`` on one line (YAML errors span several)."""
+    lines = [line.strip() for line in str(error).splitlines() if line.strip()]
+    return "; ".join(lines) or type(error).__name__
 
 
 def cmd_sysid(args):
@@ -47,13 +121,12 @@ def cmd_sysid(args):
     scenario = _load_scenario(args)
     params = SysIdParams(force_x_axis_N=args.force_x_axis, force_y_axis_N=args.force_y_axis)
     params.validate()
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = _prepare_out(args.out)
     t0 = time.perf_counter()
     result = RunIdentification(scenario, params, progress=None if args.quiet else _progress)
     m = dict(result["metrics"])
     m["wall_time_s"] = time.perf_counter() - t0
-    (out / "metrics.json").write_text(json.dumps(m, indent=2, default=_json_default))
+    _WriteJson(out / "metrics.json", m)
     arrays = {}
     for axis, r in result["raw"].items():
         for k, v in r.items():
@@ -73,14 +146,10 @@ def cmd_sysid(args):
 
 def cmd_stand(args):
     """Stands with fixed references on the scenario's platform; reports falls and slip."""
-    scenario = _load_scenario(args)
-    if args.duration is not None:
-        scenario.duration_s = args.duration
-        scenario.validate()
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    scenario = _override_duration(_load_scenario(args), args.duration)
+    out = _prepare_out(args.out)
     metrics, log = RunStanding(scenario, progress=None if args.quiet else _progress)
-    (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=_json_default))
+    _WriteJson(out / "metrics.json", metrics)
     np.savez_compressed(out / "log.npz", **log)
     (out / "scenario.yaml").write_text(DumpScenario(scenario))
     print(json.dumps(metrics, indent=2, default=_json_default))
@@ -93,20 +162,18 @@ def cmd_run(args):
         scenario = LoadExperiment(args.experiment)
         baseline = EXPERIMENTS[args.experiment][1]
     elif args.experiment.endswith((".yaml", ".yml")):
-        scenario = LoadScenario(args.experiment)
+        scenario = _load_file(args.experiment, "experiment")
         baseline = None
     else:
         raise ValueError(f"experiment {args.experiment!r}: accepted {sorted(EXPERIMENTS)} or a "
                          "path to a .yaml scenario")
-    if args.duration is not None:
-        scenario.duration_s = args.duration
+    scenario = _override_duration(scenario, args.duration)
     for flag in ("no_stabilizer", "no_contact_logic", "no_adaptation"):
         if getattr(args, flag):
             scenario = ApplyBaseline(scenario, flag)
             baseline = None  # the user asked for one configuration
     scenario.validate()
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = _prepare_out(args.out)
     meshcat = None
     if args.meshcat:
         meshcat = Meshcat(MeshcatParams(host="localhost"))
@@ -120,7 +187,7 @@ def cmd_run(args):
         runs.append((base.name, base_log, base_metrics))
         result["baseline"] = base_metrics
         np.savez_compressed(out / "log_baseline.npz", **base_log)
-    (out / "metrics.json").write_text(json.dumps(result, indent=2, default=_json_default))
+    _WriteJson(out / "metrics.json", result)
     np.savez_compressed(out / "log.npz", **log)
     (out / "scenario.yaml").write_text(DumpScenario(scenario))
     plot = PlotWalking if scenario.walking.enabled else PlotExperiment
@@ -130,17 +197,28 @@ def cmd_run(args):
     def fmt(v, unit=""):
         return "n/a" if v is None else f"{v:.3g}{unit}"
     for label, _, m in runs:
-        fell = f"FELL at {m['fall_time_s']:.2f} s ({m['fall_reason']})" if m["fell"] else \
-            "no fall"
-        print(f"{label}: {fell}; torso tilt max {fmt(m['torso_tilt_max_deg'], '°')}, estimate "
+        if m["fell"]:
+            after = m.get("fall_time_after_event_s")
+            ended = (f"FELL at {m['fall_time_s']:.2f} s" + (
+                f" ({after:.2f} s after {m['fall_event']})" if after is not None else "") +
+                f": {m['fall_reason']}")
+        elif m.get("diverged"):
+            ended = f"DIVERGED at {m['divergence_time_s']:.3f} s: {m['divergence_reason']}"
+        else:
+            ended = "no fall"
+        print(f"{label}: {ended}; torso tilt max {fmt(m['torso_tilt_max_deg'], '°')}, estimate "
               f"error RMS/max {fmt(m['estimate_error_rms_deg'], '°')}/"
-              f"{fmt(m['estimate_error_max_deg'], '°')}, foot tilt max "
+              f"{fmt(m['estimate_error_max_deg'], '°')} (raw foot inclination max "
+              f"{fmt(m.get('foot_inclination_error_max_deg'), '°')}), foot tilt max "
               f"{fmt(m['foot_tilt_max_deg'], '°')}, settle {fmt(m['settle_time_s'], ' s')}, "
-              f"support margin min {fmt(m['support_margin_min_m'], ' m')}, RTF "
-              f"{fmt(m['realtime_factor'])}")
+              f"support margin min {fmt(m['support_margin_min_m'], ' m')} (no support "
+              f"{fmt(m.get('no_support_s'), ' s')}), RTF {fmt(m['realtime_factor'])}")
         if "steps" in m:
-            print(f"{label}: {m['steps']} steps, GRF z oscillation "
-                  f"{fmt(m['grf_z_oscillation_N'], ' N')}, torso roll range "
+            print(f"{label}: {m['steps']} steps measured ({m['steps_planned']} planned, swing "
+                  f"clearance min/mean {fmt(m['swing_clearance_min_m'], ' m')}/"
+                  f"{fmt(m['swing_clearance_mean_m'], ' m')}), GRF z cycle-to-cycle oscillation "
+                  f"{fmt(m['grf_z_oscillation_N'], ' N')} (gait amplitude "
+                  f"{fmt(m['grf_z_gait_amplitude_N'], ' N')}), torso roll range "
                   f"{[round(v, 2) for v in m['torso_roll_range_deg']]}°, pitch range "
                   f"{[round(v, 2) for v in m['torso_pitch_range_deg']]}°")
             cop_x = m.get("cop_x_range_m")
@@ -153,8 +231,9 @@ def cmd_run(args):
 
 def cmd_linearize(args):
     """Linearises the reduced model of Fig. 2 and the whole closed loop; writes the results."""
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    if args.map_grid < 2:
+        raise ValueError(f"--map-grid = {args.map_grid}: needs >= 2 grid points per gain axis")
+    out = _prepare_out(args.out)
     progress = None if args.quiet else _progress
     result = {"reduced": {}, "discretization": args.discretization}
     r = analysis.ReducedEigenvalues(*analysis.STANDING_GAINS, discretization=args.discretization)
@@ -195,7 +274,7 @@ def cmd_linearize(args):
                           discretization=args.discretization,
                           desired_stiffness_grid=np.linspace(kd[0], kd[-1], n),
                           desired_damping_grid=np.linspace(bd[0], bd[-1], n))
-    (out / "linearization.json").write_text(json.dumps(result, indent=2, default=_json_default))
+    _WriteJson(out / "linearization.json", result)
     print(f"reduced spectral radius x / y: {result['reduced']['x']['spectral_radius']:.5f} / "
           f"{result['reduced']['y']['spectral_radius']:.5f}; wrong action "
           f"{result['wrong_action_spectral_radius']:.5f} vs held estimate "
@@ -270,7 +349,7 @@ def main(argv=None) -> int:
                    help="admittance discretisation for the reduced model (default: measured, "
                    "as in the closed loop)")
     p.add_argument("--map-grid", type=int, default=8,
-                   help="grid points per gain axis of the stability maps (default 8)")
+                   help="grid points per gain axis of the stability maps, >= 2 (default 8)")
     p.add_argument("--quiet", action="store_true", help="no progress messages")
     p.set_defaults(func=cmd_linearize)
 
@@ -280,8 +359,10 @@ def main(argv=None) -> int:
         return 2
     try:
         return args.func(args)
-    except ValueError as e:  # configuration errors: a clear message, no traceback
-        print(f"coman-drake: error: {e}", file=sys.stderr)
+    # Configuration errors (ScenarioError is a ValueError): one line naming the argument or
+    # field, exit code 2, no traceback.
+    except (ValueError, yaml.YAMLError, FileNotFoundError) as e:
+        print(f"coman-drake: error: {_one_line(e)}", file=sys.stderr)
         return 2
 
 

@@ -589,6 +589,7 @@ def SetInitialState(diagram, context, scenario: Scenario, standing_q=None):
     # Compliant joints: spring preloaded with the static torque, θ_m = q + τ / k_s.
     q_motor = q + tau / sea.spring_stiffness_Nm_per_rad
     actuators.SetMotorState(actuators.GetMyMutableContextFromRoot(context), q_motor)
+    actuators.SetHeldReference(actuators.GetMyMutableContextFromRoot(context), standing_q)
     return standing_q
 
 

@@ -23,6 +23,15 @@ from coman_drake.runs.metrics import NetCop  # noqa: E402
 from coman_drake.stabilizer.admittance_controller import AdmittanceParams  # noqa: E402
 
 
+def _Ended(metrics) -> str:
+    """A legend's " (fell at … s)" / " (diverged at … s)"; "" for a run that went to its end."""
+    if metrics.get("fell"):
+        return f" (fell at {metrics['fall_time_s']:.1f} s)"
+    if metrics.get("diverged"):
+        return f" (diverged at {metrics['divergence_time_s']:.1f} s)"
+    return ""
+
+
 def PlotSysId(result, path):
     """Fig. 3 of the paper from an identification result: (a) torque vs deflection with the
     fitted line per axis; (b) the free oscillation after release with its fitted envelope.
@@ -95,7 +104,7 @@ def PlotExperiment(runs, path, title=""):
     for j, (label, log, metrics) in enumerate(runs):
         t = log["t"]
         ls = styles[j % len(styles)]
-        fell = f" (fell at {metrics['fall_time_s']:.1f} s)" if metrics.get("fell") else ""
+        fell = _Ended(metrics)
         for k, axis in enumerate(("x", "y")):
             ax = axes[0, k]
             ax.plot(t, np.degrees(log["terrain_inclination"][:, k]), ls, color="tab:blue",
@@ -143,8 +152,8 @@ def PlotWalking(runs, path, title=""):
     for j, (label, log, metrics) in enumerate(runs):
         t = log["t"]
         ls, color = styles[j % len(styles)], colors[j % len(colors)]
-        fell = f" (fell at {metrics['fall_time_s']:.1f} s)" if metrics.get("fell") else ""
-        steps = f", {metrics['steps']} steps" if "steps" in metrics else ""
+        fell = _Ended(metrics)
+        steps = f", {metrics['steps']} steps measured" if "steps" in metrics else ""
         name = f"{label}{fell}{steps}"
         cop = NetCop(log)
         rpy = np.degrees(log["imu_rpy"])

@@ -177,8 +177,9 @@ class AnalysisParams:
 
     Attributes:
         log_period_s: logging period of every signal (s).
-        event_time_s: time of the release or impact from which ``settle_time_s`` counts (s);
-            negative: no event (settle time not computed).
+        event_time_s: time of the release or impact from which ``settle_time_s`` counts (s),
+            at most the scenario's ``duration_s − 1`` (the COP settles against its mean over
+            the last second); negative: no event (settle time not computed).
         estimate_start_s: the inclination estimate's error is evaluated after this time (s).
         settle_tolerance_m: the COP has settled once it stays within this distance of its final
             mean (m).
@@ -243,7 +244,11 @@ class Scenario:
     walking: WalkingParams = dataclasses.field(default_factory=WalkingParams)
 
     def validate(self):
-        """Raises ScenarioError naming the first field out of its accepted range."""
+        """Raises ScenarioError naming the first field out of its accepted range.
+
+        Besides each block's own ranges, the times that depend on ``duration_s`` (s) are
+        checked (:meth:`_validate_timing`), so a changed duration is checked again here.
+        """
         try:
             if not isinstance(self.name, str):
                 raise ValueError(f"name = {self.name!r}: must be a string")
@@ -258,11 +263,61 @@ class Scenario:
             self.analysis.validate("analysis")
             self.pendulum.validate("pendulum")
             self.walking.validate("walking")
+            self._validate_timing()
         except ScenarioError:
             raise
         except ValueError as e:
             raise ScenarioError(str(e)) from None
         return self
+
+    def _validate_timing(self):
+        """Checks the times that must fit in the run of ``duration_s`` seconds.
+
+        Each field has passed its own range check already. Refused, naming the field:
+        ``analysis.event_time_s`` ≥ 0 later than ``duration_s − 1`` s (the settle time compares
+        the COP with its mean over the run's last second, ``runs.metrics.SettleTime``; negative:
+        no event, always accepted); a push whose ``start_s`` is at or after the run's end (it
+        would never act); a ``ramp`` push whose ``rise_s`` exceeds its ``duration_s``, or whose
+        ``rise_s + fall_s`` does (either way it is released before it reaches ``force_N``, its
+        documented peak). The other shapes ignore ``rise_s`` and ``fall_s``.
+
+        Raises:
+            ValueError: ``"<field> = <value>: accepted range [lo, hi] s"``, the bound named.
+        """
+        end = self.duration_s
+        for i, push in enumerate(self.pushes):
+            prefix = f"pushes[{i}]"
+            _at_most(f"{prefix}.start_s", push.start_s, end, f"duration_s = {end:g}",
+                     hi_open=True, note="a push must start before the run ends")
+            if push.shape == "ramp":
+                _at_most(f"{prefix}.rise_s", push.rise_s, push.duration_s,
+                         f"{prefix}.duration_s = {push.duration_s:g}")
+                hi = push.duration_s - push.rise_s
+                _at_most(f"{prefix}.fall_s", push.fall_s, hi,
+                         f"{prefix}.duration_s − {prefix}.rise_s = {hi:g}",
+                         note="a ramp push must reach its peak force_N")
+        event = self.analysis.event_time_s
+        if event >= 0.0:
+            hi = end - 1.0
+            _at_most("analysis.event_time_s", event, hi, f"duration_s − 1 = {hi:g}",
+                     extra=" or < 0 for no event",
+                     note="the settle time needs the run's last second after the event")
+
+
+#: Slack (s) of the timing checks, so that e.g. rise_s + fall_s = 0.1 + 0.2 fits 0.3 s.
+_TIME_TOLERANCE_S = 1e-9
+
+
+def _at_most(field, value, hi, hi_label, hi_open=False, extra="", note=""):
+    """Raises ValueError unless 0 ≤ ``value`` ≤ ``hi`` (< with ``hi_open``), times in s.
+
+    The message names ``field``, its value and the accepted range with the bound's name,
+    e.g. ``pushes[0].rise_s = 3.0: accepted range [0, pushes[0].duration_s = 2] s``.
+    """
+    above = value >= hi - _TIME_TOLERANCE_S if hi_open else value > hi + _TIME_TOLERANCE_S
+    if value < 0.0 or above:
+        raise ValueError(f"{field} = {value}: accepted range [0, {hi_label}{')' if hi_open else ']'}"
+                         f" s{extra}" + (f" ({note})" if note else ""))
 
 
 def _positive(prefix, name, value, hi=np.inf):

@@ -1,6 +1,10 @@
 import json
+import os
 import subprocess
 import sys
+import types
+
+import pytest
 
 from coman_drake import cli
 
@@ -44,3 +48,164 @@ def test_linearize_writes_json_and_maps(tmp_path):
     assert d["full"]["state_dim"] > 90
     for axis in ("x", "y"):
         assert (tmp_path / f"stability_maps_{axis}.png").stat().st_size > 10_000
+
+
+# ---------------------------------------------------------------------------------------------
+# Refusals before any simulation: exit code 2, one line on stderr naming the argument or field.
+
+@pytest.fixture
+def no_simulation(monkeypatch):
+    """Makes every simulation or linearisation entry point of the CLI fail the test if reached."""
+    def reached(*args, **kwargs):
+        raise AssertionError("a simulation started before the refusal")
+    for name in ("RunIdentification", "RunStanding", "RunExperiment"):
+        monkeypatch.setattr(cli, name, reached)
+    monkeypatch.setattr(cli, "analysis", types.SimpleNamespace(
+        STANDING_GAINS=(), ReducedEigenvalues=reached, WrongActionSpectralRadius=reached,
+        LinearizeFullLoop=reached, FitReleaseDamping=reached, MAP_GRIDS={}))
+
+
+def assert_refused(capsys, argv, *names, root=None):
+    """``coman-drake argv`` exits with 2, prints one error line containing ``names`` and writes
+    no metrics.json (nor any other result) under ``root``.
+    """
+    assert cli.main(argv) == 2
+    captured = capsys.readouterr()
+    lines = captured.err.splitlines()
+    assert len(lines) == 1, captured.err
+    assert lines[0].startswith("coman-drake: error: "), lines[0]
+    for name in names:
+        assert name in lines[0], (name, lines[0])
+    assert "Traceback" not in captured.err
+    if root is not None:
+        assert not list(root.rglob("metrics.json")) and not list(root.rglob("*.npz"))
+
+
+def scenario_file(tmp_path, text, name="scenario.yaml"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+COMMANDS = [["sysid"], ["stand"], ["run", "exp4"], ["linearize"]]
+
+
+@pytest.mark.parametrize("command", COMMANDS, ids=lambda c: c[0])
+def test_out_naming_an_existing_file_is_refused(tmp_path, capsys, no_simulation, command):
+    """--out naming a file (not a directory) is refused by every command, naming --out."""
+    afile = tmp_path / "afile"
+    afile.write_text("keep me")
+    assert_refused(capsys, [*command, "--out", str(afile), "--quiet"], "--out",
+                   "not a directory", root=tmp_path)
+    assert afile.read_text() == "keep me"
+
+
+@pytest.mark.parametrize("command", COMMANDS, ids=lambda c: c[0])
+def test_out_that_cannot_be_created_is_refused(tmp_path, capsys, no_simulation, command):
+    """--out under a regular file cannot be created (NotADirectoryError): refused naming --out."""
+    (tmp_path / "afile").write_text("")
+    assert_refused(capsys, [*command, "--out", str(tmp_path / "afile" / "sub"), "--quiet"],
+                   "--out", "cannot create", root=tmp_path)
+
+
+@pytest.mark.skipif(os.name != "posix" or os.geteuid() == 0,
+                    reason="needs POSIX permissions that bind (root writes anywhere)")
+@pytest.mark.parametrize("sub", ["", "sub"])
+def test_out_in_a_read_only_directory_is_refused(tmp_path, capsys, no_simulation, sub):
+    """--out that is, or would be created in, a read-only directory is refused naming --out."""
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o555)
+    try:
+        out = ro / sub if sub else ro
+        assert_refused(capsys, ["stand", "--out", str(out), "--quiet"], "--out", root=tmp_path)
+    finally:
+        ro.chmod(0o755)
+
+
+def test_out_not_writable_is_refused(tmp_path, capsys, no_simulation, monkeypatch):
+    """An existing --out that os.access reports unwritable is refused naming --out (runs as
+    root too, where chmod does not bind: the access check is stubbed to deny).
+    """
+    monkeypatch.setattr(cli, "os", types.SimpleNamespace(access=lambda path, mode: False,
+                                                         W_OK=os.W_OK, X_OK=os.X_OK))
+    assert_refused(capsys, ["stand", "--out", str(tmp_path), "--quiet"], "--out", "not writable",
+                   root=tmp_path)
+
+
+@pytest.mark.parametrize("grid", ["1", "0", "-3"])
+def test_linearize_map_grid_below_two_is_refused(tmp_path, capsys, no_simulation, grid):
+    """`coman-drake linearize --map-grid` ≤ 1 is refused naming --map-grid and its minimum 2."""
+    assert_refused(capsys, ["linearize", "--map-grid", grid, "--out", str(tmp_path / "o"),
+                            "--quiet"], "--map-grid", ">= 2", root=tmp_path)
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("command", [["sysid"], ["stand"]], ids=lambda c: c[0])
+def test_missing_scenario_file_is_refused(tmp_path, capsys, no_simulation, command):
+    """--scenario naming a file that does not exist is refused naming --scenario and the path."""
+    missing = tmp_path / "nope.yaml"
+    assert_refused(capsys, [*command, "--scenario", str(missing), "--out", str(tmp_path / "o"),
+                            "--quiet"], "--scenario", "nope.yaml", root=tmp_path)
+    assert not (tmp_path / "o").exists()
+
+
+def test_missing_run_yaml_is_refused(tmp_path, capsys, no_simulation):
+    """`run FILE.yaml` with a FILE that does not exist is refused naming the file."""
+    assert_refused(capsys, ["run", str(tmp_path / "nope.yaml"), "--out", str(tmp_path / "o"),
+                            "--quiet"], "experiment", "nope.yaml", "no such scenario file",
+                   root=tmp_path)
+
+
+def test_malformed_yaml_scenario_is_one_line(tmp_path, capsys, no_simulation):
+    """A malformed YAML scenario (a multi-line YAML error) is reported on one line."""
+    bad = scenario_file(tmp_path, "platform: {roll: [1, 2\n")
+    assert_refused(capsys, ["stand", "--scenario", str(bad), "--out", str(tmp_path / "o"),
+                            "--quiet"], "--scenario", "malformed YAML", root=tmp_path)
+
+
+PUSH_AFTER_END = "duration_s: 2.0\npushes:\n  - {start_s: 3.0, duration_s: 0.5}\n"
+
+
+@pytest.mark.parametrize("command", [["run", "{path}"], ["stand", "--scenario", "{path}"]],
+                         ids=["run", "stand"])
+def test_push_starting_after_the_run_is_refused(tmp_path, capsys, no_simulation, command):
+    """A scenario whose push starts after the run ends is refused naming pushes[0].start_s."""
+    path = scenario_file(tmp_path, PUSH_AFTER_END)
+    argv = [a.format(path=path) for a in command] + ["--out", str(tmp_path / "o"), "--quiet"]
+    assert_refused(capsys, argv, "pushes[0].start_s = 3.0", "accepted range", root=tmp_path)
+
+
+@pytest.mark.parametrize("command", ["run", "stand"])
+def test_duration_that_ends_before_a_push_is_refused(tmp_path, capsys, no_simulation, command):
+    """--duration cutting the run before a push starts is refused naming both."""
+    path = scenario_file(tmp_path, "duration_s: 5.0\npushes:\n  - {start_s: 3.0, duration_s: 0.5}\n")
+    argv = ["run", str(path)] if command == "run" else ["stand", "--scenario", str(path)]
+    assert_refused(capsys, [*argv, "--duration", "2", "--out", str(tmp_path / "o"), "--quiet"],
+                   "--duration", "pushes[0].start_s = 3.0", root=tmp_path)
+
+
+def test_duration_that_ends_before_the_event_second_is_refused(tmp_path, capsys, no_simulation):
+    """`run exp2 --duration 3`: the release at 2.5 s leaves under 1 s to settle: refused."""
+    assert_refused(capsys, ["run", "exp2", "--duration", "3", "--out", str(tmp_path / "o"),
+                            "--quiet"], "--duration", "analysis.event_time_s = 2.5",
+                   root=tmp_path)
+
+
+@pytest.mark.parametrize("command", [["run", "{path}"], ["stand", "--scenario", "{path}"]],
+                         ids=["run", "stand"])
+def test_push_rising_longer_than_it_lasts_is_refused(tmp_path, capsys, no_simulation, command):
+    """A ramp push whose rise_s exceeds its duration_s is refused naming pushes[0].rise_s."""
+    path = scenario_file(tmp_path, "pushes:\n  - {shape: ramp, duration_s: 2.0, rise_s: 3.0}\n")
+    argv = [a.format(path=path) for a in command] + ["--out", str(tmp_path / "o"), "--quiet"]
+    assert_refused(capsys, argv, "pushes[0].rise_s = 3.0", "pushes[0].duration_s = 2",
+                   root=tmp_path)
+
+
+@pytest.mark.parametrize("command", [["run", "exp4"], ["stand"]], ids=["run", "stand"])
+@pytest.mark.parametrize("duration", ["0", "-1", "nan"])
+def test_nonpositive_duration_is_refused(tmp_path, capsys, no_simulation, command, duration):
+    """--duration ≤ 0 (or not a number) is refused naming --duration."""
+    assert_refused(capsys, [*command, "--duration", duration, "--out", str(tmp_path / "o"),
+                            "--quiet"], "--duration", "accepted range (0, inf) s", root=tmp_path)
+    assert not (tmp_path / "o").exists()

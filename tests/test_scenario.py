@@ -9,7 +9,9 @@ from coman_drake.robot.disturbances import Push
 from coman_drake.robot.model import StandingPose
 from coman_drake.robot.platform import AxisMotion, PlatformParams
 from coman_drake.robot.series_elastic_actuators import SeaParams
+from coman_drake.runs.experiments import SCENARIO_DIR, LoadExperiment
 from coman_drake.scenario import (
+    AnalysisParams,
     ContactParams,
     DumpScenario,
     LoadScenario,
@@ -248,3 +250,86 @@ def test_dump_round_trips_through_load_scenario(tmp_path):
     path = tmp_path / "effective.yaml"
     path.write_text(text)
     assert LoadScenario(path) == scenario
+
+
+# ---------------------------------------------------------------------------------------------
+# Times that must fit the run (Scenario.validate, so also after a changed duration_s).
+
+def test_shipped_scenarios_validate_at_their_full_duration():
+    """Every shipped scenario (exp1 … exp5-*) and the default Scenario pass the timing checks."""
+    paths = sorted(SCENARIO_DIR.glob("*.yaml"))
+    assert len(paths) >= 7
+    for path in paths:
+        scenario = LoadScenario(path)
+        assert scenario.validate() is scenario
+    Scenario().validate()
+
+
+@pytest.mark.parametrize("event_s, duration_s", [(2.5, 3.0), (2.5, 1.0), (0.0, 0.5)])
+def test_event_time_within_the_last_second_is_refused(event_s, duration_s):
+    """analysis.event_time_s later than duration_s − 1 s raises, naming field, value and range."""
+    scenario = Scenario(duration_s=duration_s, analysis=AnalysisParams(event_time_s=event_s))
+    with pytest.raises(ScenarioError, match=rf"^analysis\.event_time_s = {event_s}: accepted range "
+                       rf"\[0, duration_s − 1 = {duration_s - 1:g}\] s or < 0 for no event"):
+        scenario.validate()
+
+
+@pytest.mark.parametrize("event_s, duration_s", [(2.0, 3.0), (2.5, 3.5), (0.0, 1.0), (-1.0, 0.5),
+                                                 (-0.5, 0.2)])
+def test_event_time_boundary_and_no_event_are_accepted(event_s, duration_s):
+    """An event exactly 1 s before the end is accepted; a negative one (no event) always is."""
+    Scenario(duration_s=duration_s, analysis=AnalysisParams(event_time_s=event_s)).validate()
+
+
+def test_shortened_experiment_is_refused_for_its_event():
+    """Exp. II cut to 1 s (as ``--duration 1`` does) is refused: its release is at 2.5 s."""
+    scenario = LoadExperiment("exp2")
+    scenario.duration_s = 1.0
+    with pytest.raises(ScenarioError, match=r"analysis\.event_time_s = 2\.5"):
+        scenario.validate()
+    scenario.duration_s = 3.5
+    scenario.validate()
+
+
+@pytest.mark.parametrize("start_s", [2.0, 5.0])
+def test_push_starting_at_or_after_the_end_is_refused(start_s):
+    """A push with start_s ≥ duration_s never acts: refused naming pushes[i].start_s."""
+    scenario = Scenario(duration_s=2.0, pushes=[Push(start_s=0.5), Push(start_s=start_s)])
+    with pytest.raises(ScenarioError, match=rf"^pushes\[1\]\.start_s = {start_s}: accepted range "
+                       r"\[0, duration_s = 2\) s"):
+        scenario.validate()
+
+
+def test_push_starting_before_the_end_is_accepted():
+    """A push starting just before the end is accepted, even if it would outlast the run."""
+    Scenario(duration_s=2.0, pushes=[Push(start_s=1.999, duration_s=5.0)]).validate()
+
+
+def test_ramp_rise_longer_than_the_push_is_refused():
+    """A ramp push whose rise_s exceeds its duration_s raises naming both fields."""
+    push = Push(shape="ramp", duration_s=2.0, rise_s=3.0)
+    with pytest.raises(ScenarioError, match=r"^pushes\[0\]\.rise_s = 3\.0: accepted range "
+                       r"\[0, pushes\[0\]\.duration_s = 2\] s"):
+        Scenario(pushes=[push]).validate()
+
+
+def test_ramp_rise_plus_fall_longer_than_the_push_is_refused():
+    """A ramp whose rise_s + fall_s exceeds duration_s never reaches force_N: fall_s refused."""
+    push = Push(shape="ramp", duration_s=2.0, rise_s=1.5, fall_s=1.0)
+    with pytest.raises(ScenarioError, match=r"^pushes\[0\]\.fall_s = 1\.0: accepted range "
+                       r"\[0, pushes\[0\]\.duration_s − pushes\[0\]\.rise_s = 0\.5\] s"):
+        Scenario(pushes=[push]).validate()
+
+
+@pytest.mark.parametrize("duration_s, rise_s, fall_s", [(2.0, 2.0, 0.0), (4.0, 2.0, 2.0),
+                                                        (0.3, 0.1, 0.2), (1.0, 0.0, 1.0)])
+def test_ramp_filling_the_push_exactly_is_accepted(duration_s, rise_s, fall_s):
+    """rise_s (+ fall_s) equal to duration_s is accepted, with floating-point slack."""
+    Scenario(pushes=[Push(shape="ramp", duration_s=duration_s, rise_s=rise_s,
+                          fall_s=fall_s)]).validate()
+
+
+@pytest.mark.parametrize("shape", ["constant", "half_sine"])
+def test_rise_and_fall_are_not_checked_for_shapes_that_ignore_them(shape):
+    """rise_s and fall_s only shape ramp pushes; for the other shapes they are not refused."""
+    Scenario(pushes=[Push(shape=shape, duration_s=2.0, rise_s=3.0, fall_s=3.0)]).validate()

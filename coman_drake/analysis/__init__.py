@@ -19,22 +19,23 @@ Modules:
       :func:`coman_drake.plotting.PlotStabilityMaps`).
     - :mod:`.wrong_action`: Fig. 5's argument (steering q0 by the foot inclination during
       under-actuation) as the spectral radius of a small linear model.
-    - :mod:`.full_loop`: the whole closed loop of Fig. 7 (plant, sensors, SEA, every block; 103
-      states) at quiet standing: ``QuietStanding``, ``LinearizeFullLoop`` (AutoDiff beside
-      ``LinearizeFullLoopFD``), ``NeutralDirections``, ``FullLoopModes``.
+    - :mod:`.full_loop`: the whole closed loop of Fig. 7 (plant, sensors, SEA, every block; 117
+      states with the package defaults: each block's ``state_names()``) at quiet standing:
+      ``QuietStanding``, ``LinearizeFullLoop`` (AutoDiff beside ``LinearizeFullLoopFD``),
+      ``NeutralDirections``, ``FullLoopModes``.
     - :mod:`.release`: ``FitReleaseDamping``, a simulated release fitted with ``FitPolePair``
       beside the linearisation's prediction and the reduced model's (figure:
       :func:`coman_drake.plotting.PlotReleaseFit`).
 
-What it shows (1 ms, tests/analysis/ pins the numbers): with eq. 1's damper across the spring
-(the ``ReducedPendulum`` default) the consistent and measured forms are stable at the standing gains
-(0.9973 per tick on both axes) and about y at the walking gains, but not about x at the walking gains
-(B_d = 400: a growing ~350 Hz pair, 1.0056); their slow poles sit near the spring-damper with
-B_d − B rather than B_d, because eq. 5 leaves out eq. 1's B θ̇_d. With the damper on the link (the
-model eq. 5 inverts exactly) both gain sets are stable and the poles converge to eq. 3's as T → 0.
-The literal form (eqs. 10-11) grows at ~5 1/s whatever the period; the consistent form does not
-survive one tick of sensor delay, the measured form survives five. The full loop's figures are in
-the README ("Linearised stability").
+What it shows (1 ms; tests/analysis/ checks these against hand calculations of the loop): with eq.
+1's damper across the spring (the ``ReducedPendulum`` default) the consistent and measured forms are
+stable at the standing gains (0.9973 per tick on both axes) and about y at the walking gains, but
+not about x at the walking gains (B_d = 400: a growing ~350 Hz pair, 1.0056); their slow poles sit
+near the spring-damper with B_d − B rather than B_d, because eq. 5 leaves out eq. 1's B θ̇_d. With
+the damper on the link (the model eq. 5 inverts exactly) both gain sets are stable and the poles
+converge to eq. 3's as T → 0. The literal form (eqs. 10-11) grows at ~5 1/s whatever the period; the
+consistent form does not survive one tick of sensor delay, the measured form survives five. The full
+loop's figures are in the README ("Linearised stability").
 """
 
 from coman_drake.analysis.common import (

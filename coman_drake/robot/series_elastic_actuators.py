@@ -8,6 +8,7 @@ joint actuator's rotor inertia (see :func:`ApplyActuatorModelToPlant`).
 """
 
 import dataclasses
+import math
 
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
@@ -143,6 +144,11 @@ def MotorDiscretization(params: SeaParams, period_s: float, joint_index: int = 0
     return Ad, Bd, Cm, Dm
 
 
+def _value(x) -> float:
+    """The float value of a float or an AutoDiffXd."""
+    return x.value() if isinstance(x, AutoDiffXd) else float(x)
+
+
 def _clip(x, limit):
     """Scalar-generic clip to ±limit (keeps AutoDiffXd derivatives inside the range)."""
     out = np.array(x, copy=True)
@@ -155,6 +161,14 @@ def _clip(x, limit):
     return out
 
 
+#: Layout of the block's discrete state (one group, see SeriesElasticActuators_): the compliant
+#: motors' [θ_m (6), θ̇_m (6)], the held reference (12), the non-finite tick counter (1).
+_MOTOR = slice(0, 12)
+_HELD = slice(12, 12 + NUM_LEG_JOINTS)
+_COUNT = 12 + NUM_LEG_JOINTS
+_NUM_STATES = _COUNT + 1
+
+
 @TemplateSystem.define("SeriesElasticActuators_")
 def SeriesElasticActuators_(T):
     """Scalar-templated SeriesElasticActuators (see :data:`SeriesElasticActuators`)."""
@@ -163,15 +177,30 @@ def SeriesElasticActuators_(T):
         """The 12 leg actuators: 6 series-elastic pitch joints, 6 stiff position servos.
 
         Ports (actuator order of the plant, see ``LEG_JOINT_NAMES``):
-            input ``position_reference`` (12, rad): joint (link-side) position references.
+            input ``position_reference`` (12, rad): joint (link-side) position references. A
+                non-finite entry (NaN, ±inf) is not used: that joint holds its last finite
+                reference (see "Hold" below).
             input ``joint_state`` (24): measured link angles q (rad) then velocities v (rad/s).
             output ``joint_torque`` (12, N·m): torque applied to each joint over the next period,
                 limited to ±torque_limit_Nm.
             output ``motor_position`` (12, rad): motor angle (link-side units) of the compliant
-                joints; the reference for the stiff ones.
+                joints; the reference used this tick (after the hold) for the stiff ones.
 
-        State: one discrete group of 12: [θ_m (6), θ̇_m (6)] of the compliant joints' motors,
-        initialised by :meth:`SetMotorState` or to zero.
+        State: one discrete group of 25 (names: :meth:`state_names`):
+            [θ_m (6, rad), θ̇_m (6, rad/s)] of the compliant joints' motors (COMPLIANT_INDICES
+            order), set by :meth:`SetMotorState`; the held reference θ_h (12, rad, actuator
+            order), set by :meth:`SetHeldReference`; ``nonfinite_command_ticks`` (1, a count),
+            read by :meth:`NonfiniteCommandTicks`. A default context has them all zero;
+            ``SetInitialState`` (diagram.py) sets the motors (springs preloaded) and sets the
+            held reference to the standing references.
+
+        Hold: per joint i the reference used this tick is θ_r,i = position_reference[i] when it
+        is finite, else θ_h,i; θ_h then takes θ_r (the held value after a tick is the reference
+        used in it). Before any finite reference has arrived θ_h is what
+        :meth:`SetHeldReference` set (zero by default). ``nonfinite_command_ticks`` counts the
+        ticks with at least one non-finite entry (ticks, not entries). A non-finite
+        ``joint_state`` is not masked: it is the plant's own state, and a NaN there means the
+        simulation has already diverged, which the NaN torque then shows.
 
         Compliant joint j (hip/knee/ankle pitch): the motor state advances exactly over one
         period (matrix exponential, :func:`MotorDiscretization`) and the link torque is the spring
@@ -209,36 +238,68 @@ def SeriesElasticActuators_(T):
             n = NUM_LEG_JOINTS
             self._reference = self.DeclareVectorInputPort("position_reference", n)
             self._joint_state = self.DeclareVectorInputPort("joint_state", 2 * n)
-            self._state = self.DeclareDiscreteState(n)
-            # Tick vector: [new motor state (12), joint torque (12), motor position (12)].
-            self._tick = DeclareTickCache(self, "tick", 3 * n, self._calc_tick, T)
-            DeclareTickOutput(self, "joint_torque", self._tick, n, n)
-            DeclareTickOutput(self, "motor_position", self._tick, 2 * n, n)
-            DeclareTickUpdate(self, self._period_s, self._tick, self._state, 0, n)
+            # One group (DeclareTickUpdate stores one contiguous slice of the tick vector):
+            # [θ_m (6), θ̇_m (6), held reference (12), nonfinite_command_ticks (1)].
+            self._state = self.DeclareDiscreteState(_NUM_STATES)
+            # Tick vector: [new state (25), joint torque (12), motor position (12)].
+            s = _NUM_STATES
+            self._tick = DeclareTickCache(self, "tick", s + 2 * n, self._calc_tick, T)
+            DeclareTickOutput(self, "joint_torque", self._tick, s, n)
+            DeclareTickOutput(self, "motor_position", self._tick, s + n, n)
+            DeclareTickUpdate(self, self._period_s, self._tick, self._state, 0, s)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._params, other._period_s, converter=converter)
 
         def state_names(self) -> tuple:
             """Names of the discrete state entries: the compliant joints' motor positions
-            (rad) then their velocities (rad/s), link-side units.
+            (rad) then their velocities (rad/s), link-side units; the held reference of every
+            joint (rad, ``LEG_JOINT_NAMES`` order); the count of ticks with a non-finite
+            reference.
             """
             compliant = [LEG_JOINT_NAMES[i] for i in COMPLIANT_INDICES]
-            return tuple([f"motor_q_{j}" for j in compliant] + [f"motor_w_{j}" for j in compliant])
+            return tuple([f"motor_q_{j}" for j in compliant] + [f"motor_w_{j}" for j in compliant]
+                         + [f"held_reference_{j}" for j in LEG_JOINT_NAMES]
+                         + ["nonfinite_command_ticks"])
 
         def params(self) -> SeaParams:
             """The actuator parameters."""
             return self._params
 
         def SetMotorState(self, context, q_motor_rad, v_motor_radps=None):
-            """Sets the compliant motors' angles (12-vector in actuator order; only the pitch
-            entries are used) and velocities (default zero).
+            """Sets the compliant motors' angles (rad, 12-vector in actuator order; only the
+            pitch entries are used) and velocities (rad/s, default zero). The held reference and
+            the counter are left as they are.
             """
             q_motor_rad = np.asarray(q_motor_rad).reshape(-1)
             v = np.zeros(NUM_LEG_JOINTS) if v_motor_radps is None else \
                 np.asarray(v_motor_radps).reshape(-1)
-            x = np.concatenate([q_motor_rad[self._ci], v[self._ci]])
-            context.get_mutable_discrete_state(self._state).SetFromVector(x)
+            state = context.get_mutable_discrete_state(self._state)
+            x = state.CopyToVector()
+            x[_MOTOR] = np.concatenate([q_motor_rad[self._ci], v[self._ci]])
+            state.SetFromVector(x)
+
+        def SetHeldReference(self, context, reference_rad):
+            """Sets the held reference (12, rad, actuator order): what a joint uses while its
+            ``position_reference`` entry is non-finite, before a finite one has arrived.
+
+            Raises:
+                ValueError: not 12 finite numbers.
+            """
+            reference = np.asarray(reference_rad, dtype=float).reshape(-1)
+            if reference.shape != (NUM_LEG_JOINTS,) or not np.all(np.isfinite(reference)):
+                raise ValueError(f"reference_rad: must be {NUM_LEG_JOINTS} finite angles (rad), "
+                                 f"got {reference_rad!r}")
+            state = context.get_mutable_discrete_state(self._state)
+            x = state.CopyToVector()
+            x[_HELD] = reference
+            state.SetFromVector(x)
+
+        def NonfiniteCommandTicks(self, context) -> int:
+            """Number of ticks so far whose ``position_reference`` had a non-finite entry (read
+            from ``context``, a context of this system).
+            """
+            return int(round(_value(context.get_discrete_state(self._state).GetAtIndex(_COUNT))))
 
         def _calc_tick(self, context):
             if T is float:
@@ -249,7 +310,21 @@ def SeriesElasticActuators_(T):
             js = ReadInput(self._joint_state, context)
             n = NUM_LEG_JOINTS
             q, v = js[:n], js[n:]
-            th, om = x[:6], x[6:]
+            th, om = x[:6], x[6:12]
+            # The hold: a non-finite entry takes the held (last used) reference.
+            held = x[_HELD]
+            finite = [math.isfinite(_value(r)) for r in ref]
+            ref = np.array([r if ok else h for r, ok, h in zip(ref, finite, held)],
+                           dtype=ref.dtype)
+            count = _value(x[_COUNT])
+            # The counter's next value is a constant: round() makes it flat in a perturbation of
+            # the count (finite differences of up to ±0.5), and for AutoDiffXd it is built from
+            # the value alone, so it carries no derivatives. Otherwise ∂count⁺/∂count = 1 would
+            # put a spurious eigenvalue 1 into the closed loop's linearisation.
+            count_new = (float(round(count)) if math.isfinite(count) else count) \
+                + (0.0 if all(finite) else 1.0)
+            if T is not float:
+                count_new = AutoDiffXd(count_new)
             ci, si = self._ci, self._si
             u_ref, u_q = ref[ci], q[ci]
             # Exact ZOH step of the motor dynamics (see MotorDiscretization).
@@ -268,7 +343,8 @@ def SeriesElasticActuators_(T):
                 np.clip(tau, -p.torque_limit_Nm, p.torque_limit_Nm)
             motor = np.array(ref, copy=True)
             motor[ci] = th
-            return np.concatenate([th_new, om_new, tau, motor])
+            return np.concatenate([th_new, om_new, ref, np.array([count_new], dtype=ref.dtype),
+                                   tau, motor])
 
         def _calc_tick_float(self, context):
             """``_calc_tick`` for T = float on plain Python floats.
@@ -283,6 +359,17 @@ def SeriesElasticActuators_(T):
             ref = ReadInput(self._reference, context).tolist()
             js = ReadInput(self._joint_state, context).tolist()
             n = NUM_LEG_JOINTS
+            # The hold (see _calc_tick): a non-finite entry takes the held reference.
+            isfinite = math.isfinite
+            if all(map(isfinite, ref)):
+                flag = 0.0
+            else:
+                ref = [r if isfinite(r) else h for r, h in zip(ref, x[_HELD])]
+                flag = 1.0
+            # Counter: round() so that its next value is flat in the count (no eigenvalue 1 in
+            # the finite-difference linearisation; see _calc_tick).
+            count = x[_COUNT]
+            count_new = (float(round(count)) if isfinite(count) else count) + flag
             th_new, om_new, tau, motor = [], [], [0.0] * n, list(ref)
             for k, i in enumerate(COMPLIANT_INDICES):
                 th, om, u_ref, u_q = x[k], x[6 + k], ref[i], js[i]
@@ -295,9 +382,10 @@ def SeriesElasticActuators_(T):
                 motor[i] = th
             for i in STIFF_INDICES:
                 tau[i] = kp * (ref[i] - js[i]) - kd * js[n + i]
-            # np.clip(tau, -limit, limit) (NaN passes through, as there).
+            # np.clip(tau, -limit, limit). After the hold the reference is finite (the held one
+            # is); a NaN from a non-finite joint_state would pass through, as it does there.
             tau = [min(max(t, -limit), limit) for t in tau]
-            return np.array(th_new + om_new + tau + motor)
+            return np.array(th_new + om_new + ref + [count_new] + tau + motor)
 
     return Impl
 

@@ -8,10 +8,8 @@
 """
 
 import dataclasses
-import time
 from pathlib import Path
 
-import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.primitives import LogVectorOutput
 
@@ -24,7 +22,12 @@ from coman_drake.runs.metrics import (  # noqa: F401 (re-exported: the metrics' 
     SupportMargins,
     WalkingMetrics,
 )
-from coman_drake.runs.monitor import FallCriteria, FallMonitor
+from coman_drake.runs.monitor import (
+    ComOutsideSupport,
+    FallCriteria,
+    FallMonitor,
+    SimulateMonitored,
+)
 from coman_drake.scenario import LoadScenario, Scenario, ScenarioError
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
@@ -91,7 +94,11 @@ def ApplyBaseline(scenario: Scenario, flag: str) -> Scenario:
 
 
 def RunExperiment(scenario: Scenario, meshcat=None, progress=None):
-    """Simulates the closed loop of ``scenario``; ends cleanly on a fall.
+    """Simulates the closed loop of ``scenario``; ends cleanly on a fall or a divergence.
+
+    The run stops at a fall (``metrics["fell"]``) or a numerical failure (``metrics["diverged"]``:
+    a non-finite state, or a ``RuntimeError`` of the simulator such as a contact-solver failure);
+    the metrics are computed from what was logged until then (:mod:`coman_drake.runs.monitor`).
 
     Returns:
         (metrics, log): the metrics dict (DESIGN.md §5) and the log (every logged signal, with
@@ -109,56 +116,33 @@ def RunExperiment(scenario: Scenario, meshcat=None, progress=None):
         built["parts"] = parts
 
     diagram = MakeStabilizationDiagram(scenario, meshcat, prebuild=prebuild)
-    parts = built["parts"].coman
+    parts = built["parts"]
+    coman = parts.coman
     context = diagram.CreateDefaultContext()
     SetInitialState(diagram, context, scenario)
     simulator = Simulator(diagram, context)
     a = scenario.analysis
-    outside = {"since": None}
-    margin_log = {}
-
-    def com_outside(root_context):
-        # Cheap check on the COM against the soles in contact, at the monitor's rate.
-        sc = parts.sensors.GetMyContextFromRoot(root_context)
-        sample = {n: np.atleast_2d(parts.sensors.GetOutputPort(n).Eval(sc)) for n in (
-            "force_z_l", "force_z_r", "true_sole_pose_l_W", "true_sole_pose_r_W",
-            "true_platform_pose_W", "true_com_W")}
-        sample["t"] = np.array([root_context.get_time()])
-        margin = SupportMargins(sample, a.contact_force_min_N)[0]
-        margin_log["last"] = margin
-        t_now = root_context.get_time()
-        if margin > 0:
-            outside["since"] = None
-        elif outside["since"] is None:
-            outside["since"] = t_now
-        elif t_now - outside["since"] > a.com_outside_fall_s:
-            return f"COM outside the support polygon for {a.com_outside_fall_s} s"
-        return ""
-
-    monitor = FallMonitor(diagram, parts.sensors, FallCriteria(
-        torso_tilt_max_deg=a.torso_tilt_fall_deg), extra_check=com_outside)
+    monitor = FallMonitor(
+        diagram, coman.sensors, FallCriteria(torso_tilt_max_deg=a.torso_tilt_fall_deg),
+        extra_check=ComOutsideSupport(coman.sensors, a.contact_force_min_N, a.com_outside_fall_s))
     simulator.set_monitor(monitor)
-    if parts.visualizer is not None:
-        parts.visualizer.StartRecording()
+    if coman.visualizer is not None:
+        coman.visualizer.StartRecording()
     simulator.Initialize()
-    t0 = time.perf_counter()
-    chunk = 0.5
-    n = int(np.ceil(scenario.duration_s / chunk))
-    for k in range(1, n + 1):
-        simulator.AdvanceTo(min(scenario.duration_s, k * chunk))
-        if progress and (k % 4 == 0 or k == n or monitor.fell):
-            wall = time.perf_counter() - t0
-            progress(f"{scenario.name}: {context.get_time():6.1f} / {scenario.duration_s:.1f} s "
-                     f"simulated, {wall:6.1f} s wall")
-        if monitor.fell:
-            break
-    wall = time.perf_counter() - t0
-    if parts.visualizer is not None:
-        parts.visualizer.StopRecording()
-        parts.visualizer.PublishRecording()
+    wall = SimulateMonitored(simulator, monitor, scenario.duration_s, progress=progress,
+                             label=scenario.name)
+    if coman.visualizer is not None:
+        coman.visualizer.StopRecording()
+        coman.visualizer.PublishRecording()
     log = {name: lg.FindLog(context).data().T.copy() for name, lg in loggers.items()}
     log["t"] = loggers["imu_rpy"].FindLog(context).sample_times().copy()
-    metrics = ComputeMetrics(log, scenario, monitor, wall)
+    counters = {
+        "nonfinite_command_ticks": coman.actuators.NonfiniteCommandTicks(
+            coman.actuators.GetMyContextFromRoot(context)),
+        "ik_held_ticks": parts.stabilizer.com_ik.HeldTicks(
+            parts.stabilizer.com_ik.GetMyContextFromRoot(context)),
+    }
+    metrics = ComputeMetrics(log, scenario, monitor, wall, counters)
     return metrics, log
 
 

@@ -6,6 +6,8 @@ time after an event (:func:`SettleTime`), the run's metrics (:func:`ComputeMetri
 walking metrics of Exp. V (:func:`WalkingMetrics`).
 """
 
+import warnings
+
 import numpy as np
 
 from coman_drake.robot.model import SOLE_X_RANGE_M, SOLE_Y_RANGE_M
@@ -109,26 +111,131 @@ def NetCop(log):
 
 
 def SettleTime(t, cop, event_time_s, tolerance_m):
-    """Time from the event until the COP stays within ``tolerance_m`` of its final mean (mean of
-    the last second) for good; NaN if it never settles within the run.
+    """Time (s) from the event until the COP stays within ``tolerance_m`` (m) of its final mean
+    (the mean over the last second) for good.
+
+    NaN when it does not settle before the last second of the run, and also when the run leaves
+    no log sample between the event and that last second (no data: nothing to judge).
     """
+    t = np.asarray(t)
+    t_final = t[-1] - 1.0
     after = t >= event_time_s
-    final = np.nanmean(cop[t >= t[-1] - 1.0], axis=0)
+    if not np.any(after & (t < t_final)):
+        return float("nan")  # no data between the event and the final window
+    with np.errstate(invalid="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # an all-NaN final window
+        final = np.nanmean(cop[t >= t_final], axis=0)
     err = np.linalg.norm(cop - final, axis=1)
     bad = after & ~(err <= tolerance_m)
     if not bad.any():
         return 0.0
     last_bad = t[np.nonzero(bad)[0][-1]]
-    if last_bad >= t[-1] - 1.0:
+    if last_bad >= t_final:
         return float("nan")
     return float(last_bad - event_time_s)
 
 
-def ComputeMetrics(log, scenario: Scenario, monitor, wall_s):
+def SoleClearance(log, side: str) -> np.ndarray:
+    """Per logged sample: the height (m) of the lowest corner of sole ``side`` ("l"/"r") above
+    the plate, along the plate's normal (0 with the sole flat on the plate).
+    """
+    corners = np.array([[x, y, 0.0] for x in SOLE_X_RANGE_M for y in SOLE_Y_RANGE_M])
+    out = np.empty(len(log["t"]))
+    for i in range(len(log["t"])):
+        P = log["true_platform_pose_W"][i]
+        S = log[f"true_sole_pose_{side}_W"][i]
+        R_WP, R_WS = _quat_R(P[:4]), _quat_R(S[:4])
+        p_W = S[4:] + corners @ R_WS.T  # the four corners in W
+        out[i] = np.min((p_W - P[4:]) @ R_WP[:, 2])
+    return out
+
+
+def MeasuredSteps(log, force_min_N: float = 10.0, lift_min_m: float = 0.005,
+                  reload_min_s: float = 0.1, unload_min_s: float = 0.05) -> dict:
+    """Steps the plant took, from the F/T sensors and the soles' poses (not from any plan).
+
+    A *swing* of a foot: it unloads (F_z ≤ ``force_min_N``) after being loaded, stays unloaded
+    at least ``unload_min_s``, and later reloads (F_z > ``force_min_N`` for at least
+    ``reload_min_s``). A shorter loading — the sole bouncing at the threshold just after
+    touch-down, measured for ~0.15 s in exp5 with F_z between 3 and 26 N — belongs to the swing;
+    a shorter unloading — F_z dipping below the threshold for 5-15 ms while the weight shifts,
+    before lift-off — is a *brief unload*, counted apart. A swing is a *step* when the sole rose
+    at least ``lift_min_m`` above the plate meanwhile (its clearance: the largest
+    lowest-corner height of :func:`SoleClearance` during the swing); a foot unloading without
+    lifting (rocking on an edge, shuffling) is a swing, not a step.
+
+    Returns:
+        ``steps`` (count), ``swings`` (count of completed unload-reload episodes, steps
+        included), ``swing_clearance_min_m`` / ``swing_clearance_mean_m`` (over every completed
+        swing, m; None without one), ``brief_unloads`` (count), ``step_times_s`` (the reload
+        times of the steps, s).
+    """
+    t = log["t"]
+    clearances, step_times, brief = [], [], 0
+    for side in ("l", "r"):
+        loaded = log[f"force_z_{side}"].reshape(-1) > force_min_N
+        # Loaded runs shorter than reload_min_s, after the first, count as unloaded.
+        edges = np.flatnonzero(np.diff(np.concatenate(([0], loaded.astype(int), [0]))))
+        for begin, end in zip(edges[::2], edges[1::2]):  # loaded on [begin, end)
+            if begin > 0 and end < len(t) and t[end] - t[begin] < reload_min_s:
+                loaded[begin:end] = False
+        height = SoleClearance(log, side)
+        start = None
+        for i in range(1, len(t)):
+            if loaded[i - 1] and not loaded[i]:
+                start = i
+            elif start is not None and loaded[i] and not loaded[i - 1]:
+                if t[i] - t[start] < unload_min_s:
+                    brief += 1
+                else:
+                    clearance = float(np.max(height[start:i]))
+                    clearances.append(clearance)
+                    if clearance >= lift_min_m:
+                        step_times.append(float(t[i]))
+                start = None
+    return {
+        "steps": len(step_times),
+        "swings": len(clearances),
+        "swing_clearance_min_m": float(np.min(clearances)) if clearances else None,
+        "swing_clearance_mean_m": float(np.mean(clearances)) if clearances else None,
+        "brief_unloads": brief,
+        "step_times_s": sorted(step_times),
+    }
+
+
+def _EventBefore(scenario: Scenario, time_s):
+    """The disturbance a failure at ``time_s`` follows: (name, onset time s) — the latest push
+    started before it, else ``analysis.event_time_s`` when set, else the start of the run.
+    """
+    pushes = [(i, p.start_s) for i, p in enumerate(scenario.pushes) if p.start_s <= time_s]
+    if pushes:
+        i, start = max(pushes, key=lambda x: x[1])
+        return f"pushes[{i}] onset", float(start)
+    if 0.0 <= scenario.analysis.event_time_s <= time_s:
+        return "analysis.event_time_s", float(scenario.analysis.event_time_s)
+    return "start of the run", 0.0
+
+
+def ComputeMetrics(log, scenario: Scenario, monitor, wall_s, counters=None):
     """The metrics of DESIGN.md §5 from a run's log.
 
-    ``settle_time_s`` is None when the COP has not settled within the run (``settled`` false;
-    ``settle_window_s`` says how long after the event the run let it settle), or after a fall.
+    How the run ended: ``fell`` (a physical fall: ``fall_reason``, ``fall_time_s``, and
+    ``fall_time_after_event_s`` after ``fall_event``, the disturbance it follows) or
+    ``diverged`` (non-finite state or solver failure: ``divergence_reason``,
+    ``divergence_time_s``), else neither.
+
+    ``settle_time_s`` is None when the COP has not settled within the run (``settled`` false,
+    ``settle_note`` says why: not settled, no data after the event, or the run ended early;
+    ``settle_window_s`` says how long after the event the run let it settle).
+
+    Support: ``support_margin_min_m`` is the smallest signed margin over every sample, None if
+    some sample had no support polygon at all (then ``no_support_s`` > 0 says for how long, and
+    ``support_margin_min_with_support_m`` is the smallest over the samples with one). COMAN's
+    gaits here have no flight phase, so every sample counts.
+
+    ``counters`` (from the run's context): ``nonfinite_command_ticks`` (SEA ticks whose
+    reference was non-finite and held), ``ik_held_ticks`` (COM IK ticks that held the previous
+    solution). Every value is finite or None (strict JSON: :func:`StrictJson`).
     """
     a = scenario.analysis
     t = log["t"]
@@ -139,47 +246,131 @@ def ComputeMetrics(log, scenario: Scenario, monitor, wall_s):
     true = log["true_platform_angles"]
     late = t >= a.estimate_start_s
     err = np.degrees(est[late] - true[late]) if late.any() else np.zeros((0, 2))
+    foot_err = np.degrees(np.concatenate([log[f"foot_inclination_{s}"][late] - true[late]
+                                          for s in "lr"])) if late.any() else np.zeros((0, 2))
     cop = NetCop(log)
+    has_event = a.event_time_s >= 0
+    ended = monitor.fell or monitor.diverged
     settle = (SettleTime(t, cop, a.event_time_s, a.settle_tolerance_m)
-              if a.event_time_s >= 0 and not monitor.fell else float("nan"))
+              if has_event and not ended else float("nan"))
     settled = bool(np.isfinite(settle))
-    finite = np.isfinite(margins)
+    window = max(0.0, float(t[-1] - 1.0 - a.event_time_s)) if has_event else None
+    note = None
+    if has_event and not settled:
+        note = ("the run ended early (fall or divergence)" if ended else
+                "no log sample between the event and the run's last second" if window <= 0 else
+                "the COP did not settle before the run's last second")
+    no_support = ~np.isfinite(margins)
+    with_support = margins[~no_support]
+    fall_event = fall_after = None
+    if monitor.fell:
+        fall_event, onset = _EventBefore(scenario, monitor.time_s)
+        fall_after = monitor.time_s - onset
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN COP (no foot loaded)
+        cop_range = [[_Finite(np.nanmin(cop[:, k])), _Finite(np.nanmax(cop[:, k]))]
+                     for k in range(2)]
     m = {
         "name": scenario.name,
-        "fell": bool(monitor.fell), "fall_reason": monitor.reason, "fall_time_s": monitor.time_s,
+        "fell": bool(monitor.fell),
+        "fall_reason": monitor.reason if monitor.fell else "",
+        "fall_time_s": monitor.time_s if monitor.fell else None,
+        "fall_event": fall_event,
+        "fall_time_after_event_s": fall_after,
+        "diverged": bool(monitor.diverged),
+        "divergence_reason": monitor.reason if monitor.diverged else "",
+        "divergence_time_s": monitor.time_s if monitor.diverged else None,
         "duration_s": duration,
         "realtime_factor": duration / wall_s if wall_s > 0 else None,
         "torso_tilt_max_deg": float(np.degrees(np.max(log["true_torso_tilt"]))),
         "com_outside_support_s": float(np.sum(dt[~(margins > 0)])),
         "settle_time_s": float(settle) if settled else None,
-        "settled": settled if a.event_time_s >= 0 else None,
-        "settle_window_s": float(t[-1] - 1.0 - a.event_time_s) if a.event_time_s >= 0 else None,
+        "settled": settled if has_event else None,
+        "settle_window_s": window,
+        "settle_note": note,
         "estimate_error_rms_deg": float(np.sqrt(np.mean(err ** 2))) if err.size else None,
         "estimate_error_max_deg": float(np.max(np.abs(err))) if err.size else None,
+        "foot_inclination_error_max_deg": float(np.max(np.abs(foot_err))) if foot_err.size
+        else None,
+        "foot_inclination_error_max_xy_deg": [float(np.max(np.abs(foot_err[:, k])))
+                                              if foot_err.size else None for k in range(2)],
         "foot_tilt_max_deg": float(np.degrees(np.max(log["true_foot_tilt"]))),
-        "support_margin_min_m": float(np.min(margins[finite])) if finite.any() else None,
-        "cop_range_m": [[float(np.nanmin(cop[:, k])), float(np.nanmax(cop[:, k]))]
-                        for k in range(2)],
+        "support_margin_min_m": float(np.min(margins)) if not no_support.any() else None,
+        "support_margin_min_with_support_m": float(np.min(with_support)) if with_support.size
+        else None,
+        "no_support_s": float(np.sum(dt[no_support])),
+        "cop_range_m": cop_range,
         "estimate_error_rms_xy_deg": [float(np.sqrt(np.mean(err[:, k] ** 2))) if err.size
                                       else None for k in range(2)],
         "platform_amplitude_deg": [float(np.degrees(np.max(np.abs(true[:, k]))))
                                    for k in range(2)],
-        "ik_residual_max": float(np.max(log["ik_residual"])),
+        "ik_residual_max": _Finite(np.max(log["ik_residual"])),
     }
+    if any(v is None for pair in cop_range for v in pair):
+        m["cop_range_m_note"] = "no sample with a loaded foot: the net COP is undefined"
+    if not np.isfinite(np.max(log["ik_residual"])):
+        m["ik_residual_note"] = "non-finite: the IK had invalid inputs on some tick"
+    m.update({k: int(v) for k, v in (counters or {}).items()})
     if "step_count" in log and scenario.walking.enabled:
         m.update(WalkingMetrics(log, scenario))
-    return m
+    return StrictJson(m)
+
+
+def _Finite(x):
+    """``x`` as a float, or None when it is NaN or ±inf."""
+    x = float(x)
+    return x if np.isfinite(x) else None
+
+
+def StrictJson(value):
+    """``value`` made strict-JSON safe: numpy scalars as Python ones, and every NaN or ±inf
+    replaced by None — with, in the dict that holds it, a sibling ``<key>_note`` saying that a
+    non-finite value was there (the metrics say why a value is missing; they never carry a
+    non-finite number). The metrics of this module set their None and notes themselves; this is
+    the guarantee for anything else.
+    """
+    def clean(v):
+        if isinstance(v, np.ndarray):
+            v = v.tolist()
+        if isinstance(v, dict):
+            return StrictJson(v), False
+        if isinstance(v, (list, tuple)):
+            items = [clean(x) for x in v]
+            return [x for x, _ in items], any(bad for _, bad in items)
+        if isinstance(v, (bool, np.bool_)):
+            return bool(v), False
+        if isinstance(v, (int, np.integer)):
+            return int(v), False
+        if isinstance(v, (float, np.floating)):
+            return (float(v), False) if np.isfinite(v) else (None, True)
+        return v, False
+
+    if not isinstance(value, dict):
+        return clean(value)[0]
+    out = {}
+    for k, v in value.items():
+        out[k], bad = clean(v)
+        if bad and f"{k}_note" not in value:
+            out[f"{k}_note"] = "non-finite value(s) replaced by null"
+    return out
 
 
 def WalkingMetrics(log, scenario: Scenario) -> dict:
     """The walking metrics of Exp. V.
 
     Returns:
-        ``steps`` (steps completed, from the pattern's count: touch-downs passed before the end
-        of the run or the fall), ``grf_z_oscillation_N`` (standard deviation, over both feet
-        and the walking phase, of the vertical GRF about its cycle average: the force folded on
-        the step-pair period 2T and averaged per phase bin of one logging period, over the
-        complete cycles walked; None if no full cycle ran),
+        ``steps`` (steps the plant took, :func:`MeasuredSteps`: a foot unloads, its sole rises
+        at least 5 mm above the plate and it reloads), ``swings`` (unload-reload episodes,
+        lifted or not), ``swing_clearance_min_m`` / ``swing_clearance_mean_m`` (m, over the
+        swings), ``brief_unloads`` (F_z dips below the threshold shorter than a swing),
+        ``steps_planned`` (the pattern's count of touch-downs passed before the end of
+        the run or the fall: what was commanded, not what happened),
+        ``grf_z_oscillation_N`` (the cycle-to-cycle variability of the vertical force: the
+        standard deviation, over both feet and the walking phase, of the vertical GRF about its
+        cycle average — the force folded on the step-pair period 2T and averaged per phase bin
+        of one logging period, over the complete cycles walked; None if no full cycle ran),
+        ``grf_z_gait_amplitude_N`` (the gait-locked part: half the peak-to-peak of that cycle
+        average, mean of both feet, N; the load transfer the gait itself makes),
         ``torso_roll_range_deg`` and ``torso_pitch_range_deg`` ([min, max] of the IMU roll and
         pitch, relative to upright, over the run), ``cop_x_range_m`` / ``cop_y_range_m``
         ([min, max] of the net COP of both feet in Σ_B while walking, m; the paper's Fig. 18
@@ -195,18 +386,20 @@ def WalkingMetrics(log, scenario: Scenario) -> dict:
     walking = (t >= p.walk_start_s()) & (t < min(p.walk_end_s(), t[-1]))
     walking &= t < p.walk_start_s() + period * np.floor((min(p.walk_end_s(), t[-1])
                                                           - p.walk_start_s()) / period)
-    oscillation = None
+    oscillation = amplitude = None
     if walking.any():
         # One phase bin per logging period (the cycle is sampled at the same phases each time).
         bins = max(8, int(round(period / np.median(np.diff(t)))))
         phase = np.floor(((t[walking] - p.walk_start_s()) % period) / period * bins).astype(int)
-        residuals = []
+        residuals, amplitudes = [], []
         for key in ("force_z_l", "force_z_r"):
             f = log[key].reshape(-1)[walking]
             mean = np.array([f[phase == b].mean() if np.any(phase == b) else np.nan
                              for b in range(bins)])
             residuals.append(f - mean[phase])
+            amplitudes.append(0.5 * (np.nanmax(mean) - np.nanmin(mean)))
         oscillation = float(np.nanstd(np.concatenate(residuals)))
+        amplitude = float(np.mean(amplitudes))
     cop_x = cop_y = edge = None
     during = (t >= p.walk_start_s()) & (t < p.walk_end_s())
     if during.any():
@@ -226,16 +419,23 @@ def WalkingMetrics(log, scenario: Scenario) -> dict:
                                   | (cop[:, 1] <= SOLE_Y_RANGE_M[0] + margin)
                                   | (cop[:, 1] >= SOLE_Y_RANGE_M[1] - margin)))
         edge = at_edge / loaded if loaded else None
+    measured = MeasuredSteps(log, scenario.analysis.contact_force_min_N)
     return {
-        "steps": int(np.max(log["step_count"])) if len(t) else 0,
+        "steps": measured["steps"],
+        "swings": measured["swings"],
+        "swing_clearance_min_m": measured["swing_clearance_min_m"],
+        "swing_clearance_mean_m": measured["swing_clearance_mean_m"],
+        "brief_unloads": measured["brief_unloads"],
+        "steps_planned": int(np.max(log["step_count"])) if len(t) else 0,
         "cop_x_range_m": cop_x,
         "cop_y_range_m": cop_y,
         "cop_at_sole_edge_fraction": edge,
         "grf_z_oscillation_N": oscillation,
+        "grf_z_gait_amplitude_N": amplitude,
         "torso_roll_range_deg": [float(np.min(rpy[:, 0])), float(np.max(rpy[:, 0]))],
         "torso_pitch_range_deg": [float(np.min(rpy[:, 1])), float(np.max(rpy[:, 1]))],
     }
 
 
-__all__ = ["ComputeMetrics", "NetCop", "SettleTime", "SupportMargin", "SupportMargins",
-           "WalkingMetrics"]
+__all__ = ["ComputeMetrics", "MeasuredSteps", "NetCop", "SettleTime", "SoleClearance",
+           "StrictJson", "SupportMargin", "SupportMargins", "WalkingMetrics"]

@@ -1,6 +1,5 @@
 """Standing with fixed joint references (no stabiliser): the model's baseline behaviour."""
 
-import time
 
 import numpy as np
 from pydrake.systems.analysis import Simulator
@@ -8,7 +7,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from coman_drake.diagram import AddComanOnPlatform, SetInitialState
-from coman_drake.runs.monitor import FallMonitor
+from coman_drake.runs.monitor import FallMonitor, SimulateMonitored
 from coman_drake.scenario import Scenario
 
 
@@ -50,15 +49,8 @@ def RunStanding(scenario: Scenario, progress=None, log_period_s=0.01):
     monitor = FallMonitor(diagram, parts.sensors)
     sim.set_monitor(monitor)
     sim.Initialize()
-    t0 = time.perf_counter()
-    n_chunks = max(1, int(np.ceil(scenario.duration_s)))
-    for k in range(1, n_chunks + 1):
-        sim.AdvanceTo(min(scenario.duration_s, k * scenario.duration_s / n_chunks))
-        if progress:
-            progress(f"stand: {context.get_time():5.1f} / {scenario.duration_s:.1f} s")
-        if monitor.fell:
-            break
-    wall = time.perf_counter() - t0
+    wall = SimulateMonitored(sim, monitor, scenario.duration_s, chunk_s=1.0, progress=progress,
+                             label="stand")
     log = {n: lg.FindLog(context).data().T for n, lg in loggers.items()}
     log["t"] = loggers[names[0]].FindLog(context).sample_times()
     slip = 0.0
@@ -68,7 +60,10 @@ def RunStanding(scenario: Scenario, progress=None, log_period_s=0.01):
     fz = log["force_z_l"][:, 0] + log["force_z_r"][:, 0]
     settled = log["t"] > 0.5
     metrics = {
-        "fell": monitor.fell, "fall_reason": monitor.reason, "fall_time_s": monitor.time_s,
+        "fell": monitor.fell, "fall_reason": monitor.reason if monitor.fell else "",
+        "fall_time_s": monitor.time_s if monitor.fell else None,
+        "diverged": monitor.diverged,
+        "divergence_reason": monitor.reason if monitor.diverged else "",
         "duration_s": float(context.get_time()),
         "realtime_factor": float(context.get_time() / wall) if wall > 0 else None,
         "torso_tilt_max_deg": float(np.degrees(np.max(log["true_torso_tilt"]))),

@@ -47,11 +47,13 @@ from coman_drake.stabilizer.com_ik_solver import (
     ComIkSolver,
 )
 
-# Tick vector layout: [new warm start (15) | ik_residual (1) | ik_status (1)]; the joint
-# reference is the leg part of the new warm start.
-_TICK_SIZE = NUM_UNKNOWNS + 2
-_RESIDUAL = NUM_UNKNOWNS
-_STATUS = NUM_UNKNOWNS + 1
+# State layout: [warm start (15) | held-tick count (1)]. Tick vector layout: [new state (16) |
+# ik_residual (1) | ik_status (1)]; the joint reference is the leg part of the new warm start.
+_HELD = NUM_UNKNOWNS
+_STATE_SIZE = NUM_UNKNOWNS + 1
+_TICK_SIZE = _STATE_SIZE + 2
+_RESIDUAL = _STATE_SIZE
+_STATUS = _STATE_SIZE + 1
 
 
 @dataclasses.dataclass
@@ -216,10 +218,14 @@ def ComInverseKinematics_(T):
                 quaternion) — then the previous solution is held.
 
         State:
-            One periodic discrete group (15): the warm start [p_BWaist_B (3, m), q_legs (12,
-            rad)]. Default: the named standing pose (``StandingJointPositions``) with the soles
-            flat at their default poses (y = ±0.0726 m, z = 0 in Σ_B), as ``SetStandingState``
-            with X_WB = identity places it. ``SetWarmStart`` sets it in a context.
+            One periodic discrete group (16): the warm start [p_BWaist_B (3, m), q_legs (12,
+            rad)], then the held-tick count. Default: the named standing pose
+            (``StandingJointPositions``) with the soles flat at their default poses (y = ±0.0726
+            m, z = 0 in Σ_B), as ``SetStandingState`` with X_WB = identity places it, and a
+            count of 0. ``SetWarmStart`` sets the warm start in a context. The held-tick count:
+            ticks so far with ``ik_status`` = 2, whose previous solution was held
+            (:meth:`HeldTicks`; a diagnostic counter: its update carries no derivatives and is
+            rounded, so it adds a zero row to a linearisation, not a mode at 1).
 
         Parameters:
             plant: the float robot-only plant (``MakeComanPlant()``; None builds one). The block
@@ -257,7 +263,8 @@ def ComInverseKinematics_(T):
             self._is_autodiff = T is AutoDiffXd
 
             self._default_warm_start = self._StandingWarmStart(StandingJointPositions(plant))
-            self._state_index = self.DeclareDiscreteState(self._default_warm_start.copy())
+            self._state_index = self.DeclareDiscreteState(
+                np.concatenate([self._default_warm_start, [0.0]]))
 
             self._com_position = self.DeclareVectorInputPort("com_position", 3)
             self._torso_orientation = self.DeclareVectorInputPort("torso_orientation", 4)
@@ -271,7 +278,7 @@ def ComInverseKinematics_(T):
             DeclareTickOutput(self, "ik_residual", self._tick, _RESIDUAL, 1)
             DeclareTickOutput(self, "ik_status", self._tick, _STATUS, 1)
             DeclareTickUpdate(self, self._period_s, self._tick, self._state_index, 0,
-                              NUM_UNKNOWNS)
+                              _STATE_SIZE)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._plant, other._period_s, other._params,
@@ -281,7 +288,15 @@ def ComInverseKinematics_(T):
             """Names of the discrete state entries: the warm start p_BWaist_B (m) and the 12 leg
             angles (rad, actuator order).
             """
-            return tuple(["waist_x", "waist_y", "waist_z"] + [f"{j}_q" for j in LEG_JOINT_NAMES])
+            return tuple(["waist_x", "waist_y", "waist_z"] + [f"{j}_q" for j in LEG_JOINT_NAMES]
+                         + ["held_ticks"])
+
+        def HeldTicks(self, context) -> int:
+            """Ticks so far (in this system's ``context``) whose solution was held: ``ik_status``
+            2, an unreachable target or invalid inputs.
+            """
+            value = context.get_discrete_state(self._state_index).GetAtIndex(_HELD)
+            return int(round(value.value() if self._is_autodiff else value))
 
         # ---- public helpers -------------------------------------------------------------------
         def plant(self) -> MultibodyPlant:
@@ -311,27 +326,36 @@ def ComInverseKinematics_(T):
                 if p.shape != (3,) or not np.all(np.isfinite(p)):
                     raise ValueError(f"waist_position_B_m: expected 3 finite numbers, got {p}")
                 x = np.concatenate([p, q_legs])
-            context.get_mutable_discrete_state(self._state_index).SetFromVector(x)
+            state = context.get_mutable_discrete_state(self._state_index)
+            for i, v in enumerate(x):  # the held-tick count is kept
+                state.SetAtIndex(i, v)
 
         def _StandingWarmStart(self, q_legs):
             return self._solver.StandingWarmStart(q_legs)
 
         # ---- the tick --------------------------------------------------------------------------
         def _CalcTick(self, context):
-            x_prev = ReadState(context, self._state_index)
+            state = ReadState(context, self._state_index)
+            x_prev, held = state[:NUM_UNKNOWNS], state[_HELD]
+            # The count is an integer: rounded (a perturbation of it has no effect, so finite
+            # differences see a zero row) and, for AutoDiffXd, a value without derivatives.
+            held = float(round(held.value() if self._is_autodiff else held))
             targets = self._solver.Targets(*(ReadInput(port, context) for port in self._inputs))
             if targets is None:  # invalid inputs: hold the previous solution
-                return self._Tick(self._solver.Clamp(x_prev), np.inf, IK_STATUS_UNREACHABLE)
-            return self._Tick(*self._solver.Solve(x_prev, targets))
+                return self._Tick(self._solver.Clamp(x_prev), np.inf, IK_STATUS_UNREACHABLE,
+                                  held)
+            return self._Tick(*self._solver.Solve(x_prev, targets), held)
 
-        def _Tick(self, x, residual, status):
+        def _Tick(self, x, residual, status, held):
+            held += 1.0 if status == IK_STATUS_UNREACHABLE else 0.0
             if self._is_autodiff:
                 tick = np.empty(_TICK_SIZE, dtype=object)
                 tick[:NUM_UNKNOWNS] = x
+                tick[_HELD] = AutoDiffXd(held)
                 tick[_RESIDUAL] = AutoDiffXd(float(residual))
                 tick[_STATUS] = AutoDiffXd(float(status))
                 return tick
-            return np.concatenate((x, (residual, status)))  # [x | residual | status]
+            return np.concatenate((x, (held, residual, status)))  # [x | held | residual | status]
 
     return Impl
 

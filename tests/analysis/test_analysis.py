@@ -4,12 +4,14 @@ The reduced loop of Fig. 2 linearised; Fig. 5; DESIGN.md §6; the whole closed l
 quiet standing and a release fitted beside it (issue 5).
 """
 
+import collections
 import json
 import math
 
 import numpy as np
 import pytest
 from pydrake.autodiffutils import AutoDiffXd
+from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import Simulator
 
 from coman_drake.analysis import (
@@ -35,7 +37,9 @@ from coman_drake.analysis import (
     WrongActionSpectralRadius,
 )
 from coman_drake.analysis.reduced_model import ReducedPendulumParams
+from coman_drake.diagram import MakeStabilizationDiagram
 from coman_drake.plotting import PlotStabilityMaps
+from coman_drake.scenario import Scenario
 from coman_drake.stabilizer.admittance_controller import AdmittanceParams
 
 I_KGM2 = 2.7
@@ -143,28 +147,79 @@ def test_desired_poles_and_their_discrete_map():
     np.testing.assert_allclose(ContinuousEquivalent(z, 0.002), s, rtol=1e-12)
 
 
-# Measured at 1 ms (damper across the spring, eq. 1, the default): standing x 0.99728, y 0.99724
-# (consistent and measured alike: with the spring torque measured, q̂ = q); walking x 1.00564
-# (a ~350 Hz pair, see below), y 0.99850.
+def _AcrossSpringSlowPole(axis, gains, params=None):
+    """The slow root of the continuous reduced loop with eq. 1's damper across the spring (1/s).
+
+    A hand calculation, independent of the discrete loop: linearise eq. 1 with eq. 2 about upright,
+    I q̈ = m g l q + K_s(θ_d − q) + B(θ̇_d − q̇), and close it with eq. 5 taken continuously (q̂ = q,
+    q0 = 0): K_s(θ_d − q) = −K_d q − (B_d − B) q̇ − m g l q. So θ_d = (1 − (K_d + m g l)/K_s) q
+    − ((B_d − B)/K_s) q̇, and the B θ̇_d that eq. 5 leaves out feeds back
+    B(1 − (K_d + m g l)/K_s) q̇ − (B (B_d − B)/K_s) q̈:
+
+        (I + B (B_d − B)/K_s) s² + (B_d − B (1 − (K_d + m g l)/K_s)) s + K_d = 0.
+
+    (The controller's m, l are the pendulum's here, so gravity cancels in the law.)
+    """
+    params = ReducedPendulumParams() if params is None else params
+    k = "xy".index(axis)
+    inertia, Ks, B = params.inertia_kgm2, params.physical_stiffness[k], params.physical_damping[k]
+    mgl = params.mass_kg * params.gravity_mps2 * params.length_m
+    Kd, Bd = gains[0][k], gains[1][k]
+    roots = np.roots([inertia + B * (Bd - B) / Ks, Bd - B * (1.0 - (Kd + mgl) / Ks), Kd])
+    return float(roots[np.argmax(roots.real)].real)
+
+
+# The discrete loop's slow pole differs from the continuous one of _AcrossSpringSlowPole by O(T):
+# the rates it uses (eq. 9's θ̇_d, the law's q̂̇ or q̇) are backward differences, half a tick late,
+# a relative shift of the order of T |s_fast| with s_fast the other root of the same quadratic
+# (−19.5 1/s about x, −11.5 about y at the standing gains: 2 % and 1.1 % at 1 ms). Band: 3 % of
+# the pole; that the deviation halves from 1 ms to 0.5 ms checks it is the first-order term.
+SLOW_POLE_REL = 0.03
+
+
+def _LeadingPole(result, axis, period_s):
+    """The leading eigenvalue of one axis as a continuous pole (1/s); it must be real and positive."""
+    lead = result[axis]["eigenvalues"][0]
+    assert abs(lead.imag) < 1e-12 and lead.real > 0, (axis, lead)
+    return math.log(lead.real) / period_s
+
+
 @pytest.mark.parametrize("discretization", ["consistent", "measured"])
 def test_standing_gains_are_stable_at_1ms(discretization):
-    """Standing gains (Section 3): spectral radius < 1 on both axes, for the consistent and measured forms."""
-    result = ReducedEigenvalues(*STANDING_GAINS, discretization=discretization, period_s=0.001)
-    assert result["x"]["spectral_radius"] == pytest.approx(0.99728, abs=1e-4)
-    assert result["y"]["spectral_radius"] == pytest.approx(0.99724, abs=1e-4)
-    assert result["spectral_radius"] < 1.0
+    """Standing gains (Section 3): the spectral radius is exp(s T) of the slow pole the continuous
+    loop (hand calculation, eq. 1's damper included) predicts, < 1, for both forms of the law.
+    """
+    results = {T: ReducedEigenvalues(*STANDING_GAINS, discretization=discretization, period_s=T)
+               for T in (0.001, 0.0005)}
+    for axis in ("x", "y"):
+        expected = _AcrossSpringSlowPole(axis, STANDING_GAINS)  # −2.774 (x), −2.780 (y) 1/s
+        s = {T: _LeadingPole(result, axis, T) for T, result in results.items()}
+        assert s[0.001] == pytest.approx(expected, rel=SLOW_POLE_REL), axis
+        assert (s[0.001] - expected) / (s[0.0005] - expected) == pytest.approx(2.0, rel=0.1), axis
+    assert results[0.001]["spectral_radius"] < 1.0
 
 
 @pytest.mark.parametrize("discretization", ["consistent", "measured"])
 def test_walking_gains_stable_about_y_not_x_with_the_damper_across_the_spring(discretization):
-    """Walking gains, eq. 1's damper: y is stable; x (B_d = 400) has a growing ~350 Hz pair."""
-    # The reference's steps reach the link through B every tick; with the law's q̇ gain
-    # (B_d − B)/(K_s T) that loop grows once B (B_d − B) / (2 I K_s) passes about 1 (1.09 here).
+    """Walking gains, eq. 1's damper: y is stable at the hand-calculated slow pole; x (B_d = 400)
+    keeps that slow pole but has a growing fast pair.
+    """
     result = ReducedEigenvalues(*WALKING_GAINS, discretization=discretization, period_s=0.001)
-    assert result["y"]["spectral_radius"] == pytest.approx(0.99850, abs=1e-4)
+    assert _LeadingPole(result, "y", 0.001) == pytest.approx(
+        _AcrossSpringSlowPole("y", WALKING_GAINS), rel=SLOW_POLE_REL)
+    assert result["y"]["spectral_radius"] < 1.0
+    slow_x = ContinuousEquivalent(result["x"]["matched_eigenvalues"][0], 0.001)
+    assert slow_x.real == pytest.approx(_AcrossSpringSlowPole("x", WALKING_GAINS), rel=SLOW_POLE_REL)
+    assert abs(slow_x.imag) < 1e-9
+    # The reference's steps reach the link through B every tick; with the law's q̇ gain
+    # (B_d − B)/(K_s T) that loop grows once B (B_d − B) / (2 I K_s) passes about 1 (1.09 here;
+    # the threshold is about 1.08 at 1 ms, B_d ≈ 397). Claimed here: the lead is that pair, growing,
+    # at a tick-rate frequency (measured ~355 Hz) far above the designed poles (eq. 3:
+    # |s|/2π ≤ 23 Hz) and below Nyquist (500 Hz): a discretisation effect, not the designed
+    # spring-damper.
     lead = result["x"]["eigenvalues"][0]
-    assert abs(lead) == pytest.approx(1.00564, abs=1e-4)
-    assert abs(np.angle(lead)) / (2 * np.pi * 0.001) == pytest.approx(355.0, abs=10.0)
+    assert abs(lead) > 1.0
+    assert 100.0 < abs(np.angle(lead)) / (2 * np.pi * 0.001) < 500.0
 
 
 @pytest.mark.parametrize("discretization", ["consistent", "measured"])
@@ -178,16 +233,20 @@ def test_paper_gains_stable_with_the_damper_on_the_link(discretization, gains):
 
 
 def test_paper_form_has_a_growing_mode():
-    """The literal eqs. 10-11: radius 1.0054 about y at 12.4 Hz (DESIGN §3: ≈ 1.005), 1.0047 about x."""
+    """The literal eqs. 10-11 grow on both axes: about y the ~12 Hz mode of DESIGN §3 (radius ≈ 1.005)."""
     result = ReducedEigenvalues(*STANDING_GAINS, discretization="paper", period_s=0.001)
     lead_y, lead_x = result["y"]["eigenvalues"][0], result["x"]["eigenvalues"][0]
-    assert abs(lead_y) == pytest.approx(1.00542, abs=1e-4)
-    assert abs(np.angle(lead_y)) / (2 * np.pi * 0.001) == pytest.approx(12.4, abs=0.3)
-    assert abs(lead_x) == pytest.approx(1.00467, abs=1e-4)
-    # Its continuous growth rate, ln ρ / T ≈ 5.4 1/s about y, does not vanish with the period.
+    # DESIGN §3's figures (reduced model, 1 ms) to the precision it quotes them: 1.005 per tick,
+    # 12 Hz; one unit of the last quoted digit either side (measured 1.00542, 12.4 Hz).
+    assert abs(lead_y) == pytest.approx(1.005, abs=1e-3)
+    assert abs(np.angle(lead_y)) / (2 * np.pi * 0.001) == pytest.approx(12.0, abs=1.0)
+    assert abs(lead_x) > 1.0  # grows about x too (measured 1.0047)
+    # Its continuous growth rate ln ρ / T (≈ 5.4 1/s about y) does not vanish with the period: a
+    # discretisation artefact of order T would halve with each halving of T; this one stays
+    # within 10 % from 0.5 to 2 ms.
     growth = [np.log(ReducedEigenvalues(discretization="paper", period_s=T)["y"]["spectral_radius"]) / T
               for T in (0.0005, 0.001, 0.002)]
-    assert min(growth) > 5.0
+    assert min(growth) > 0.0 and max(growth) < 1.1 * min(growth), growth
 
 
 @pytest.mark.parametrize("axis", ["x", "y"])
@@ -258,9 +317,10 @@ def test_plot_stability_maps_writes_a_png(tmp_path):
     assert maps[(0.001, 0)][1, 1] < 1.0
 
 
-# Measured (1 ms, 5 Hz filter, consistent form): damper on the link, y: wrong 1.00132 / held 0.99697,
-# x: 1.00024 / 0.99805. Damper across the spring (default): tilt modes y 1.00177 / 0.99675, x 1.00108 /
-# 0.99702, spectral radii y 1.354 / 1.372, x 3.70 / 3.82 (the tick-alternating kick mode).
+# For reference, not asserted (1 ms, 5 Hz filter, consistent form): damper on the link, y: wrong
+# 1.00132 / held 0.99697, x: 1.00024 / 0.99805. Damper across the spring (default): tilt modes
+# y 1.00177 / 0.99675, x 1.00108 / 0.99702, spectral radii y 1.354 / 1.372, x 3.70 / 3.82 (the
+# tick-alternating kick mode).
 @pytest.mark.parametrize("discretization", ["consistent", "measured"])
 @pytest.mark.parametrize("axis", ["x", "y"])
 def test_wrong_action_grows_held_estimate_does_not(axis, discretization):
@@ -276,10 +336,11 @@ def test_wrong_action_tilt_mode_with_the_damper_across_the_spring(axis):
     """Eq. 1's damper: the tilt mode still grows only with the wrong action; a kick mode masks ρ."""
     result = WrongActionSpectralRadius(axis, "consistent", period_s=0.001, filter_hz=5.0)
     assert result["wrong_action_tilt_mode"] > 1.0 > result["held_estimate_tilt_mode"]
-    # Both spectral radii are set by a fast mode with negative real part (ticks alternate).
+    # Both spectral radii are set by a growing fast mode with negative real part (ticks
+    # alternate), above the tilt mode it masks.
     for key in ("wrong_action", "held_estimate"):
         lead = result[f"{key}_eigenvalues"][0]
-        assert abs(lead) > 1.3 and lead.real < 0
+        assert abs(lead) > max(1.0, result[f"{key}_tilt_mode"]) and lead.real < 0
 
 
 @pytest.mark.parametrize("pendulum, rel", [(ON_LINK, 0.05), (None, 0.05)], ids=["on_link", "across"])
@@ -293,8 +354,13 @@ def test_unfiltered_wrong_action_grows_at_the_predicted_rate(pendulum, rel):
 
 # --- the whole closed loop (issue 5) ---------------------------------------------------------------
 
+BOX_MASS_KG, BOX_SIZE_M = 20.0, (1.0, 1.0, 0.1)
+
+
 def _one_joint_pd_plant(kp=2e5, kd=2e3):
-    """A discrete SAP plant: one 20 kg box on a revolute joint held by a PD-controlled actuator."""
+    """A discrete SAP plant: one 20 kg box on a revolute joint (about x) held by a PD-controlled
+    actuator.
+    """
     from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
     from pydrake.multibody.tree import PdControllerGains, RevoluteJoint, SpatialInertia
     from pydrake.systems.framework import DiagramBuilder
@@ -302,7 +368,7 @@ def _one_joint_pd_plant(kp=2e5, kd=2e3):
     plant, _ = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.001,
                                                       discrete_contact_approximation="sap",
                                                       use_sampled_output_ports=False), builder)
-    body = plant.AddRigidBody("box", SpatialInertia.SolidBoxWithMass(20.0, 1.0, 1.0, 0.1))
+    body = plant.AddRigidBody("box", SpatialInertia.SolidBoxWithMass(BOX_MASS_KG, *BOX_SIZE_M))
     joint = plant.AddJoint(RevoluteJoint("hinge", plant.world_frame(), body.body_frame(), [1, 0, 0]))
     plant.AddJointActuator("motor", joint, 2000.0).set_controller_gains(PdControllerGains(p=kp, d=kd))
     plant.Finalize()
@@ -329,8 +395,12 @@ def test_pd_gains_restored_on_the_autodiff_copy():
     A, x0 = LinearizeDiscrete(diagram, context)  # goes through the workaround
     A_fd, _ = LinearizeDiscreteFD(diagram, context, h=1e-6)
     np.testing.assert_allclose(A, A_fd, rtol=1e-6, atol=1e-6)
-    # Implicit PD: ∂v'/∂q = −T kp / (I + T (T kp + kd)) ≈ −51.5 1/s (0 without the gains).
-    assert A[1, 0] == pytest.approx(-51.502, abs=0.01)
+    # Implicit PD (SAP): I (v' − v) = T (−kp (q + T v' − q_d) − kd v'), so
+    # ∂v'/∂q = −T kp / (I + T (T kp + kd)) with I = m (b² + c²)/12 about x: −51.50 1/s (0 without
+    # the gains). The box's COM lies on the hinge axis, so gravity exerts no torque about it.
+    T, kp, kd = 0.001, 2e5, 2e3
+    inertia = BOX_MASS_KG * (BOX_SIZE_M[1] ** 2 + BOX_SIZE_M[2] ** 2) / 12.0
+    assert A[1, 0] == pytest.approx(-T * kp / (inertia + T * (T * kp + kd)), rel=1e-6)
 
 
 @pytest.fixture(scope="module")
@@ -339,25 +409,107 @@ def full_loop():
     return LinearizeFullLoop()
 
 
-def test_full_loop_autodiff_matches_finite_differences_on_every_system(full_loop):
+@pytest.fixture(scope="module")
+def full_loop_diagram():
+    """The closed loop LinearizeFullLoop() builds (its default scenario), built again here."""
+    return MakeStabilizationDiagram(Scenario(duration_s=1.0))
+
+
+#: SAP's relative tolerance εᵣ (Drake's ``SapSolverParameters::rel_tolerance`` default, 1e-6, in
+#: multibody/contact_solvers/sap/sap_solver.h; pydrake 1.51 does not expose it): SAP stops when
+#: the momentum residual ‖∇ℓ‖ is below εᵣ max(‖p‖, ‖j_c‖), its warm start included.
+SAP_REL_TOLERANCE = 1e-6
+
+
+def test_full_loop_state_is_every_blocks_named_state(full_loop, full_loop_diagram):
+    """The loop's state is the plant's q and v plus each block's named state, every entry labelled
+    once (whatever the blocks hold: the count is read from the diagram, not pinned).
+    """
+    r, diagram = full_loop, full_loop_diagram
+    expected = {}
+    for system in diagram.GetSystems():
+        if isinstance(system, MultibodyPlant):
+            expected[system.get_name()] = system.num_positions() + system.num_velocities()
+        elif hasattr(system, "state_names"):
+            expected[system.get_name()] = len(system.state_names())
+        else:  # sources, gains, SceneGraph ...: a stateful block without names would be missed
+            assert system.CreateDefaultContext().num_total_states() == 0, system.get_name()
+    assert r["state_dim"] == sum(expected.values())
+    labels = r["labels"]
+    assert len(labels) == len(set(labels)) == r["state_dim"]
+    assert {name: size for name, size in expected.items() if size} == dict(
+        collections.Counter(label.split("/")[0] for label in labels))
+
+
+def test_full_loop_autodiff_matches_finite_differences_on_every_system(full_loop, full_loop_diagram):
     """Every system's rows (plant and F/T included) agree to 1e-4; the AutoDiff tick is the float one."""
     r = full_loop
-    assert r["state_dim"] == 103
     assert set(r["jacobian_source"].values()) == {"autodiff"}
     assert r["autodiff_workarounds"]  # the platform's PD gains were restored
     assert r["autodiff_value_err"] < 1e-8
-    assert r["autodiff_vs_fd_rel_err"] < 1e-4  # measured 2.5e-6
+    assert r["autodiff_vs_fd_rel_err"] < 1e-4  # measured 3.7e-6
     for system, err in r["autodiff_vs_fd_rel_err_by_system"].items():
-        assert err < 1e-4, system  # measured: plant 7e-7, sensors 2.5e-6, blocks <= 7e-9
+        assert err < 1e-4, system  # measured: plant 7e-7, sensors 3.7e-6, SEA 1.2e-5, blocks <= 7e-9
     # SAP's dead zone: the SEA motor velocities need a larger step than 1e-5 to move the solve.
     assert "actuators/motor_w_LKneeSag" in r["fd_steps"]["escalated_columns"]
-    # What the differences miss: the COM IK warm-start columns (3.5e-3 at the knees), whose
-    # ±1e-2 moves one side of the solve only, within SAP's tolerance.
-    assert r["autodiff_in_unresolved_fd_columns_max"] < 5e-3
+    # What the differences miss, derived from SAP's tolerance and the largest step. A column is
+    # unresolved when ±max_h still leaves the plant's velocities bit-identical on one side: SAP
+    # accepted its warm start, the perturbation changing the momentum residual by less than
+    # εᵣ ‖j_c‖. At rest the contact impulse j_c is the robot's weight over one tick, m g T, so the
+    # contact forces such a column can move unseen are of order εᵣ m g, and its AutoDiff entries
+    # in the rows through the solve are of order εᵣ m g / max_h or less (1.6e-2 per unit). The
+    # largest are the F/T force rows (N per rad of the COM IK's warm start at the knees, 3.5e-3
+    # measured); the F/T torques are those forces times sub-metre lever arms, and the plant's own
+    # rows are smaller still (their moving is what resolves a column). The platform's PD impulses
+    # (22 kg) only add to ‖j_c‖; the robot's mass alone gives the tighter bound.
+    plant = full_loop_diagram.GetSubsystemByName("plant")
+    robot_mass = plant.CalcTotalMass(plant.CreateDefaultContext(),
+                                     [plant.GetModelInstanceByName("coman")])
+    gravity = float(np.linalg.norm(plant.gravity_field().gravity_vector()))
+    bound = SAP_REL_TOLERANCE * robot_mass * gravity / r["fd_steps"]["max_h"]
+    assert r["autodiff_in_unresolved_fd_columns_max"] < bound, (
+        r["autodiff_in_unresolved_fd_columns_max"], bound)
+
+
+def _SlowComMode(modes):
+    """The slowest real mode of a ``sagittal_modes`` / ``lateral_modes`` list."""
+    real = [m for m in modes if m["frequency_hz"] == 0.0]
+    assert real, modes
+    return max(real, key=lambda m: m["s"][0])
+
+
+# The slow COM modes against the design (eq. 3, I s² + B_d s + K_d = 0, standing gains), a hand
+# calculation independent of the full loop's linearisation. Over-damped (B_d² ≫ 4 I K_d), the
+# slow root is s ≈ −K_d/B_d (1 + I K_d/B_d² + …): −1.667 1/s about x (lateral), −2.2 about y
+# (sagittal). The full loop is not the reduced pendulum, and what that leaves out moves the pole,
+# each of these by a few to tens of percent:
+#   - the inertia term I K_d/B_d²: +3 % (x), +12 % (y) with the lumped I = 2.7 kg·m² (faster);
+#     less for the real robot, whose slow mode keeps the torso upright (ankles and hips
+#     counter-rotate);
+#   - the 5 Hz low-pass on the measured q̇ (the scenario's rate_filter_hz): the law's damping
+#     grows by 1/(1 − |s|/ω_c), 6 % (x) and 8 % (y) at these poles (slower);
+#   - where the plant's own damping acts: eq. 5 subtracts the identified B assuming it acts on the
+#     link; acting across the spring (eq. 1) it would remove up to B from the rendered damping
+#     (the reduced model with eq. 1's damper: −2.48 about x, +49 %);
+#   - the compliant plant (SEA springs, servo, COM IK, sag compensation): its stiffness differs
+#     from the identified K_s (sysid 2712/227 vs 2822/217), which scales the law's K and B alike
+#     and cancels in K/B, but not in the gravity term, where the lumped 15.95 kg / 0.35 m model
+#     stands for the robot.
+# Band: s/(−K_d/B_d) in [0.8, 1.25] (±25 %, symmetric in log): a documented band around the
+# design, not a bound on each leftover (the damper's placement alone could exceed it about x;
+# that the full loop does not is part of what the test pins). Measured 1.16 (x) and 0.96 (y);
+# with K_d/B_d from 1.1 to 3.0 1/s and the filter at 2-10 Hz the ratio stayed in 0.86-1.20.
+# Wrong gains in the controller fall outside: the two axes' gains swapped (0.71 sagittal, 2.8
+# lateral), the walking set (0.56 sagittal), B_d × 1.5 (0.60, 0.71), K_d about y × 1.4 (1.44);
+# an error under ~25 % does not (K_d about x × 0.75: 0.86), and K_d's action is checked more
+# tightly by the scaling test below.
+SLOW_COM_BAND = (0.8, 1.25)
 
 
 def test_full_loop_fixed_point_and_spectrum(full_loop):
-    """Quiet standing is a fixed point; four neutral modes at 1; all other modes inside the circle."""
+    """Quiet standing is a fixed point; four neutral modes at 1; all other modes inside the circle;
+    the slow COM modes are the ankle pendulum at the designed −K_d/B_d.
+    """
     r = full_loop
     assert r["operating_point"]["residual"] < 1e-7 and r["operating_point"]["steps"] <= 8
     assert len(r["neutral_modes"]) == 4
@@ -367,14 +519,39 @@ def test_full_loop_fixed_point_and_spectrum(full_loop):
     assert abs(r["spectral_radius"] - 1.0) < 1e-8 and abs(r["spectral_radius_autodiff"] - 1.0) < 1e-8
     assert r["spectral_radius_excluding_neutral"] < 1.0  # measured 0.9999990 (friction creep)
     assert r["spectral_radius_excluding_neutral"] == r["dominant_modes"][0]["modulus"]
-    # The slow COM modes: sagittal s = −2.11 1/s, lateral −1.91 1/s (real poles).
-    sagittal, lateral = r["sagittal_modes"][0], r["lateral_modes"][0]
-    assert sagittal["s"][0] == pytest.approx(-2.11, abs=0.1) and sagittal["frequency_hz"] == 0.0
-    assert lateral["s"][0] == pytest.approx(-1.91, abs=0.1) and lateral["frequency_hz"] == 0.0
-    assert r["timing_s"]["linearisation"] < 5.0  # fixed point + AutoDiff + FD; measured ~0.8 s
+    gains = Scenario().controller.admittance
+    for axis, k, joint in (("sagittal", 1, "AnkSag_q"), ("lateral", 0, "AnkLat_q")):
+        mode = _SlowComMode(r[f"{axis}_modes"])
+        assert mode["dofs"][0][0].endswith(joint), (axis, mode["dofs"])  # about the ankles
+        designed = -gains.desired_stiffness[k] / gains.desired_damping[k]
+        assert SLOW_COM_BAND[0] < mode["s"][0] / designed < SLOW_COM_BAND[1], (axis, mode["s"])
     json.dumps({k: r[k] for k in ("state_dim", "spectral_radius", "dominant_modes",
                                   "autodiff_vs_fd_rel_err", "autodiff_vs_fd_rel_err_by_system",
                                   "spectral_radius_excluding_neutral", "neutral_modes")})
+
+
+def test_full_loop_slow_pole_scales_with_the_desired_stiffness(full_loop):
+    """K_d × 4/3 on both axes moves each slow COM pole as eq. 3's slow root moves (derived ratio).
+
+    The ratio s(c K_d)/s(K_d) of eq. 3's slow root is c = 4/3 for a massless plant and grows with
+    the inertia: 1.350 (x) and 1.432 (y) with the lumped I = 2.7 kg·m². Most of what the full loop
+    adds (the plant's stiffness, the filter, the damper's placement) scales both poles alike and
+    cancels in the ratio; the gravity term does not. Band: that bracket widened by 3 % either way
+    (measured 1.349 and 1.414; with K_d × 0.75, 0.736 and 0.703 against [0.743, 0.75] and
+    [0.718, 0.75]). A K_d that did not reach the loop would leave the ratio at 1.
+    """
+    c, period = 4.0 / 3.0, 0.001
+    scenario = Scenario(duration_s=1.0)
+    gains = scenario.controller.admittance
+    base_stiffness, damping = list(gains.desired_stiffness), list(gains.desired_damping)
+    gains.desired_stiffness = [c * k for k in base_stiffness]
+    scaled = LinearizeFullLoop(scenario, h=None)
+    for axis, k in (("sagittal", 1), ("lateral", 0)):
+        ratio = _SlowComMode(scaled[f"{axis}_modes"])["s"][0] / _SlowComMode(
+            full_loop[f"{axis}_modes"])["s"][0]
+        heavy = (DesiredPoles(I_KGM2, c * base_stiffness[k], damping[k], period)[0][0].real
+                 / DesiredPoles(I_KGM2, base_stiffness[k], damping[k], period)[0][0].real)
+        assert 0.97 * c < ratio < 1.03 * heavy, (axis, ratio, c, heavy)
 
 
 @pytest.mark.parametrize("wn, zeta", [(5.0, 1.4), (6.0, 0.3)])

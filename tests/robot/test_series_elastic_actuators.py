@@ -1,10 +1,13 @@
-"""Tests of the series-elastic actuator block: exact motor discretisation, torques, limits, AD."""
+"""Tests of the series-elastic actuator block: exact motor discretisation, torques, limits, the
+hold of a non-finite reference, AD.
+"""
 
 import dataclasses
 
 import numpy as np
 import pytest
 from pydrake.autodiffutils import AutoDiffXd, ExtractGradient, ExtractValue, InitializeAutoDiff
+from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
@@ -23,6 +26,10 @@ PERIOD_S = 0.001
 N = 12
 CI = list(COMPLIANT_INDICES)
 SI = list(STIFF_INDICES)
+#: The block's discrete state: motors [θ_m (6), θ̇_m (6)], held reference (12), counter (1).
+NUM_STATES = 25
+HELD = slice(12, 24)
+COUNT = 24
 
 
 # ---------------------------------------------------------------------------------------------
@@ -70,6 +77,21 @@ def motor_rk4(params, x0, theta_r, q, duration_s, h=1e-6, joint=0):
 def make(params=None, period_s=PERIOD_S):
     system = SeriesElasticActuators(params or SeaParams(), period_s)
     return system, system.CreateDefaultContext()
+
+
+def full_state(motor_x, held=None, count=0.0):
+    """The block's whole state from the motors' [θ_m (6), θ̇_m (6)], the held reference (12,
+    default zero) and the non-finite tick count.
+    """
+    held = np.zeros(N) if held is None else np.asarray(held, dtype=float)
+    return np.concatenate([motor_x, held, [count]])
+
+
+def motor_vector(theta):
+    """A 12-vector (actuator order) with the compliant joints' motor angles ``theta`` (6, rad)."""
+    q_motor = np.zeros(N)
+    q_motor[CI] = theta
+    return q_motor
 
 
 def evaluate(system, context, reference, joint_state):
@@ -160,7 +182,7 @@ def test_ports_and_sizes():
     assert system.GetOutputPort("joint_torque").size() == 12
     assert system.GetOutputPort("motor_position").size() == 12
     assert system.num_discrete_state_groups() == 1
-    assert system.CreateDefaultContext().get_discrete_state_vector().size() == 12
+    assert system.CreateDefaultContext().get_discrete_state_vector().size() == NUM_STATES
 
 
 @pytest.mark.parametrize("period_s", [0.001, 0.002])
@@ -175,7 +197,7 @@ def test_compliant_and_stiff_torques_by_hand():
     params = SeaParams()
     system, context = make(params)
     ref, js, x = operating_point(1)
-    context.SetDiscreteState(x)
+    context.SetDiscreteState(full_state(x))
     tau, motor, update = evaluate(system, context, ref, js)
     q, v = js[:N], js[N:]
     ks, bs = params.spring_stiffness_Nm_per_rad, params.spring_damping_Nms_per_rad
@@ -210,7 +232,7 @@ def test_ankles_have_their_own_motor_gains():
                        ankle_kp_Nm_per_rad=60.0, ankle_kd_Nms_per_rad=0.2)
     system, context = make(params)
     ref, js, x = operating_point(2)
-    context.SetDiscreteState(x)
+    context.SetDiscreteState(full_state(x))
     tau, _, update = evaluate(system, context, ref, js)
     q = js[:N]
     ankles = [j for j in CI if LEG_JOINT_NAMES[j].endswith("AnkSag")]
@@ -223,7 +245,7 @@ def test_ankles_have_their_own_motor_gains():
     hip_knee = SeaParams(compliant_kp_Nm_per_rad=200.0, compliant_kd_Nms_per_rad=3.0,
                          ankle_kp_Nm_per_rad=200.0, ankle_kd_Nms_per_rad=3.0)
     other, other_context = make(hip_knee)
-    other_context.SetDiscreteState(x)
+    other_context.SetDiscreteState(full_state(x))
     _, _, other_update = evaluate(other, other_context, ref, js)
     k_ankle = list(CI).index(ankles[0])
     assert abs(other_update[6 + k_ankle] - update[6 + k_ankle]) > 1e-3
@@ -242,10 +264,10 @@ def test_static_balance_gives_the_series_stiffness_torque():
     q = np.zeros(N)
     theta = (kp * ref[CI] + ks * q[CI]) / (kp + ks)
     x = np.concatenate([theta, np.zeros(6)])
-    context.SetDiscreteState(x)
+    context.SetDiscreteState(full_state(x, held=ref))
     tau, _, update = evaluate(system, context, ref, np.concatenate([q, np.zeros(N)]))
     np.testing.assert_allclose(tau[CI], ks * kp / (kp + ks) * 0.1, rtol=1e-9)
-    np.testing.assert_allclose(update, x, atol=1e-12)
+    np.testing.assert_allclose(update, full_state(x, held=ref), atol=1e-12)
 
 
 @pytest.mark.parametrize("limit", [50.0, 20.0])
@@ -257,7 +279,7 @@ def test_torque_limits_hold_exactly(limit):
     sign = np.array([1.0, -1.0] * 6)
     ref = 10.0 * sign
     theta = 5.0 * sign[CI]
-    context.SetDiscreteState(np.concatenate([theta, np.zeros(6)]))
+    context.SetDiscreteState(full_state(np.concatenate([theta, np.zeros(6)])))
     tau, _, _ = evaluate(system, context, ref, np.concatenate([q, np.zeros(N)]))
     assert np.max(np.abs(tau)) <= limit
     np.testing.assert_array_equal(tau[SI], limit * sign[SI])
@@ -268,16 +290,20 @@ def test_torque_limits_hold_exactly(limit):
 
 
 def test_set_motor_state():
-    """SetMotorState stores the compliant joints' angles and rates (default 0) of 12-vectors."""
+    """SetMotorState stores the compliant joints' angles and rates (default 0) of 12-vectors,
+    leaving the held reference and the counter as they are.
+    """
     system, context = make()
+    held = np.linspace(-0.2, 0.2, N)
+    system.SetHeldReference(context, held)
     q_motor = np.arange(N) * 0.01
     v_motor = np.arange(N) * -0.1
     system.SetMotorState(context, q_motor, v_motor)
     x = context.get_discrete_state_vector().CopyToVector()
-    np.testing.assert_array_equal(x, np.concatenate([q_motor[CI], v_motor[CI]]))
+    np.testing.assert_array_equal(x, full_state(np.concatenate([q_motor[CI], v_motor[CI]]), held))
     system.SetMotorState(context, q_motor)
     x = context.get_discrete_state_vector().CopyToVector()
-    np.testing.assert_array_equal(x, np.concatenate([q_motor[CI], np.zeros(6)]))
+    np.testing.assert_array_equal(x, full_state(np.concatenate([q_motor[CI], np.zeros(6)]), held))
     ref = np.full(N, 0.5)
     _, motor, _ = evaluate(system, context, ref, np.zeros(2 * N))
     np.testing.assert_array_equal(motor[CI], q_motor[CI])
@@ -285,10 +311,25 @@ def test_set_motor_state():
 
 
 def test_default_motor_state_is_zero():
-    """A default context starts with the motors at rest at zero."""
-    _, context = make()
+    """A default context starts with the motors at rest at zero, the held reference zero and no
+    non-finite tick counted.
+    """
+    system, context = make()
     np.testing.assert_array_equal(context.get_discrete_state_vector().CopyToVector(),
-                                  np.zeros(12))
+                                  np.zeros(NUM_STATES))
+    assert system.NonfiniteCommandTicks(context) == 0
+
+
+def test_state_names_match_the_state():
+    """state_names(): one per state entry — motors, held reference per joint, the counter."""
+    system, context = make()
+    names = system.state_names()
+    assert len(names) == context.get_discrete_state_vector().size() == NUM_STATES
+    assert len(set(names)) == len(names)
+    assert names[:12] == tuple([f"motor_q_{LEG_JOINT_NAMES[j]}" for j in CI]
+                               + [f"motor_w_{LEG_JOINT_NAMES[j]}" for j in CI])
+    assert names[HELD] == tuple(f"held_reference_{j}" for j in LEG_JOINT_NAMES)
+    assert names[COUNT] == "nonfinite_command_ticks"
 
 
 def test_closed_loop_with_rigid_links_converges_to_the_reference():
@@ -308,6 +349,8 @@ def test_closed_loop_with_rigid_links_converges_to_the_reference():
     assert np.max(np.abs(q - ref)) < 1e-3
     assert np.max(np.abs(v)) < 0.05
     np.testing.assert_allclose(motor[CI], ref[CI], atol=2e-3)
+    np.testing.assert_array_equal(update[HELD], ref)
+    assert update[COUNT] == 0.0
     # Stiff joints are fast: within 1e-6 rad after 1 s.
     assert np.max(np.abs(q[SI] - ref[SI])) < 1e-6
     assert max(errors[-1000:]) < 0.02 * max(errors[:1000])
@@ -372,7 +415,9 @@ def test_block_revalidates_params_and_period():
 # AutoDiffXd.
 
 def ad_evaluate(ad_system, ref, js, x):
-    """Evaluates the AutoDiffXd block with derivatives seeded on [ref, joint_state, state]."""
+    """Evaluates the AutoDiffXd block with derivatives seeded on [ref (12), joint_state (24),
+    state (25)]; ``x`` is the whole state (``full_state``).
+    """
     z = InitializeAutoDiff(np.concatenate([ref, js, x])).reshape(-1)
     context = ad_system.CreateDefaultContext()
     context.SetDiscreteState(z[36:])
@@ -392,6 +437,7 @@ def test_autodiff_conversion_gives_the_same_values():
     for seed, scale in ((2, 1.0), (3, 40.0)):
         ref, js, x = operating_point(seed)
         ref = js[:N] + scale * (ref - js[:N])  # scale 40 drives several joints into the limit
+        x = full_state(x, held=js[:N])
         context.SetDiscreteState(x)
         tau, _, update = evaluate(system, context, ref, js)
         tau_ad, update_ad = ad_evaluate(ad_system, ref, js, x)
@@ -409,10 +455,13 @@ def test_autodiff_jacobian_matches_central_differences():
     system, context = make()
     ad_system = system.ToScalarType[AutoDiffXd]()
     ref, js, x = operating_point(4)
+    x = full_state(x, held=js[:N] + 0.01, count=2.0)
     tau_ad, update_ad = ad_evaluate(ad_system, ref, js, x)
+    nz = 36 + NUM_STATES
     J_tau = ExtractGradient(tau_ad)
-    J_update = ExtractGradient(update_ad)
-    assert J_tau.shape == (12, 48) and J_update.shape == (12, 48)
+    J_update = np.array([np.zeros(nz) if u.derivatives().size == 0 else u.derivatives()
+                         for u in update_ad])
+    assert J_tau.shape == (12, nz) and J_update.shape == (NUM_STATES, nz)
 
     z0 = np.concatenate([ref, js, x])
 
@@ -422,10 +471,10 @@ def test_autodiff_jacobian_matches_central_differences():
         return tau, update
 
     h = 1e-6
-    fd_tau = np.zeros((12, 48))
-    fd_update = np.zeros((12, 48))
-    for i in range(48):
-        dz = np.zeros(48)
+    fd_tau = np.zeros((12, nz))
+    fd_update = np.zeros((NUM_STATES, nz))
+    for i in range(nz):
+        dz = np.zeros(nz)
         dz[i] = h
         tp, up = f(z0 + dz)
         tm, um = f(z0 - dz)
@@ -434,13 +483,175 @@ def test_autodiff_jacobian_matches_central_differences():
     assert np.all(np.abs(f(z0)[0]) < 0.8 * SeaParams().torque_limit_Nm)  # away from the limits
     np.testing.assert_allclose(J_tau, fd_tau, rtol=1e-6, atol=1e-6)
     np.testing.assert_allclose(J_update, fd_update, rtol=1e-6, atol=1e-6)
+    # With finite references the held reference and the counter enter nothing (zero columns),
+    # the held reference takes the incoming one and the counter has no derivatives (zero row).
+    np.testing.assert_array_equal(J_tau[:, 36 + 12:], 0.0)
+    np.testing.assert_array_equal(J_update[:, 36 + 12:], 0.0)
+    np.testing.assert_array_equal(J_update[HELD, :12], np.eye(N))
+    np.testing.assert_array_equal(J_update[HELD, 12:], 0.0)
+    np.testing.assert_array_equal(J_update[COUNT], 0.0)
     # Structure: a stiff torque depends only on its own reference and link state.
     j = SI[0]
-    expected = np.zeros(48)
+    expected = np.zeros(nz)
     expected[j] = SeaParams().stiff_kp_Nm_per_rad
     expected[12 + j] = -SeaParams().stiff_kp_Nm_per_rad
     expected[24 + j] = -SeaParams().stiff_kd_Nms_per_rad
     np.testing.assert_allclose(J_tau[j], expected, rtol=1e-12)
+
+
+# ---------------------------------------------------------------------------------------------
+# The hold of a non-finite reference.
+
+def test_nonfinite_reference_holds_the_last_finite_one():
+    """NaN / ±inf references: each joint holds its last finite reference, so the torques stay
+    finite and within ±torque_limit_Nm and equal a twin block's driven with the held values;
+    ``nonfinite_command_ticks`` counts the ticks with a non-finite entry (3 of 5, one per tick
+    however many entries); a later finite reference is used again.
+    """
+    params = SeaParams()
+    limit = params.torque_limit_Nm
+    system, context = make(params)
+    twin, twin_context = make(params)  # driven with the references the hold must use
+    ref_a, js, x = operating_point(5)
+    ref_a[SI[0]] += 1.0  # one stiff joint saturates (470 N·m/rad × 1 rad)
+    for block, block_context in ((system, context), (twin, twin_context)):
+        block.SetMotorState(block_context, motor_vector(x[:6]))
+    bad = [0, 4, 9]
+    ref_b = ref_a + 0.02
+    ref_b[bad] = [np.nan, np.inf, -np.inf]
+    used_b = ref_a + 0.02
+    used_b[bad] = ref_a[bad]
+    ref_c = ref_a - 0.03
+    # (commanded, reference the hold must use, ticks counted after this one)
+    sequence = [(ref_a, ref_a, 0), (np.full(N, np.nan), ref_a, 1), (ref_b, used_b, 2),
+                (np.full(N, np.inf), used_b, 3), (ref_c, ref_c, 3)]
+    updates = []
+    for k, (commanded, used, _) in enumerate(sequence):
+        tau, motor, update = evaluate(system, context, commanded, js)
+        assert np.all(np.isfinite(tau)), (k, tau)
+        assert np.all(np.abs(tau) <= limit), (k, tau)
+        assert np.all(np.isfinite(motor)) and np.all(np.isfinite(update)), k
+        tau_twin, motor_twin, update_twin = evaluate(twin, twin_context, used, js)
+        np.testing.assert_array_equal(tau, tau_twin, err_msg=f"tick {k}")
+        np.testing.assert_array_equal(motor, motor_twin, err_msg=f"tick {k}")
+        np.testing.assert_array_equal(update[:12], update_twin[:12], err_msg=f"tick {k}")
+        context.SetDiscreteState(update)
+        twin_context.SetDiscreteState(update_twin)
+        updates.append(update)
+    assert np.abs(tau[SI[0]]) == limit  # the saturated joint, after the hold
+    # The state: the held reference after each tick is the one used; the counter per tick.
+    for k, (update, (_, used, count)) in enumerate(zip(updates, sequence)):
+        np.testing.assert_array_equal(update[HELD], used, err_msg=f"tick {k}")
+        assert update[COUNT] == count, k
+    assert system.NonfiniteCommandTicks(context) == 3
+    assert twin.NonfiniteCommandTicks(twin_context) == 0
+
+
+def test_nonfinite_reference_from_the_start_holds_the_set_reference():
+    """With NaN references from t = 0 (no finite one ever), a simulated block holds what
+    SetHeldReference set: its torques are a twin's driven with that reference, and every tick is
+    counted.
+    """
+    ref_held, js, x = operating_point(6)
+
+    def simulate(reference):
+        builder = DiagramBuilder()
+        block = builder.AddSystem(SeriesElasticActuators(SeaParams(), PERIOD_S))
+        for port, value in (("position_reference", reference), ("joint_state", js)):
+            source = builder.AddSystem(ConstantVectorSource(value))
+            builder.Connect(source.get_output_port(), block.GetInputPort(port))
+        diagram = builder.Build()
+        simulator = Simulator(diagram)
+        block_context = block.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+        block.SetMotorState(block_context, motor_vector(x[:6]))
+        block.SetHeldReference(block_context, ref_held)
+        simulator.Initialize()
+        simulator.AdvanceTo(10.5 * PERIOD_S)  # the updates at t = 0, 1, ..., 10 ms
+        tau = block.GetOutputPort("joint_torque").Eval(block_context)
+        return np.array(tau), block.NonfiniteCommandTicks(block_context), block_context
+
+    tau, ticks, block_context = simulate(np.full(N, np.nan))
+    tau_twin, ticks_twin, _ = simulate(ref_held)
+    assert np.all(np.isfinite(tau)) and np.all(np.abs(tau) <= SeaParams().torque_limit_Nm)
+    np.testing.assert_array_equal(tau, tau_twin)
+    assert ticks == 11 and ticks_twin == 0
+    np.testing.assert_array_equal(
+        block_context.get_discrete_state_vector().CopyToVector()[HELD], ref_held)
+
+
+def test_set_held_reference():
+    """SetHeldReference stores 12 finite angles (motors and counter untouched) and refuses a
+    wrong size or a non-finite entry.
+    """
+    system, context = make()
+    system.SetMotorState(context, np.full(N, 0.1))
+    held = np.linspace(-0.3, 0.3, N)
+    system.SetHeldReference(context, held)
+    x = context.get_discrete_state_vector().CopyToVector()
+    np.testing.assert_array_equal(x[HELD], held)
+    np.testing.assert_array_equal(x[:6], 0.1)
+    assert x[COUNT] == 0.0
+    with pytest.raises(ValueError, match="reference_rad"):
+        system.SetHeldReference(context, np.zeros(11))
+    with pytest.raises(ValueError, match="reference_rad"):
+        system.SetHeldReference(context, np.where(np.arange(N) == 3, np.nan, 0.0))
+
+
+def test_counter_is_flat_in_its_own_value():
+    """The counter's next value does not move with a small perturbation of the count (1e-6 to
+    1e-2): its finite-difference derivative is 0, so it adds no eigenvalue 1 to the loop.
+    """
+    system, context = make()
+    ref, js, x = operating_point(7)
+    for h in (1e-6, 1e-2):
+        updates = []
+        for count in (3.0 - h, 3.0 + h):
+            context.SetDiscreteState(full_state(x, held=ref, count=count))
+            updates.append(evaluate(system, context, ref, js)[2][COUNT])
+        assert updates == [3.0, 3.0]
+        for count in (3.0 - h, 3.0 + h):
+            context.SetDiscreteState(full_state(x, held=ref, count=count))
+            ref_nan = ref.copy()
+            ref_nan[2] = np.nan
+            assert evaluate(system, context, ref_nan, js)[2][COUNT] == 4.0
+
+
+def test_autodiff_hold_and_counter_derivatives():
+    """The AutoDiffXd block (ToAutoDiffXd) holds a non-finite reference as the float one does
+    (same values), its torque follows the held entry instead, and the counter's next value
+    carries no derivatives.
+    """
+    system, context = make()
+    ad_system = system.ToAutoDiffXd()
+    assert isinstance(ad_system, SeriesElasticActuators_[AutoDiffXd])
+    ref, js, x = operating_point(8)
+    held = js[:N] + 0.01
+    x = full_state(x, held=held, count=5.0)
+    j_stiff, j_compliant = SI[1], CI[2]
+    ref[[j_stiff, j_compliant]] = [np.nan, -np.inf]
+    context.SetDiscreteState(x)
+    tau, motor, update = evaluate(system, context, ref, js)
+    tau_ad, update_ad = ad_evaluate(ad_system, ref, js, x)
+    np.testing.assert_allclose(ExtractValue(tau_ad).reshape(-1), tau, rtol=1e-14, atol=1e-12)
+    np.testing.assert_allclose(ExtractValue(update_ad).reshape(-1), update, rtol=1e-14,
+                               atol=1e-14)
+    assert np.all(np.isfinite(tau)) and update[COUNT] == 6.0
+    used = np.where(np.isfinite(ref), ref, held)
+    np.testing.assert_array_equal(update[HELD], used)
+    # The counter: a constant (no derivatives) though the count itself was seeded.
+    assert not np.any(update_ad[COUNT].derivatives())
+    # The held joints follow their held entry (column 36 + 12 + j), not the NaN input (column j).
+    J_tau = ExtractGradient(tau_ad)
+    assert np.all(np.isfinite(J_tau))
+    p = SeaParams()
+    assert J_tau[j_stiff, j_stiff] == 0.0
+    assert J_tau[j_stiff, 48 + j_stiff] == pytest.approx(p.stiff_kp_Nm_per_rad, rel=1e-12)
+    assert J_tau[j_compliant, j_compliant] == 0.0 and J_tau[j_compliant, 48 + j_compliant] > 0.0
+    held_rows = np.array([u.derivatives() for u in update_ad[HELD]])
+    for j in (j_stiff, j_compliant):
+        expected = np.zeros(36 + NUM_STATES)
+        expected[48 + j] = 1.0
+        np.testing.assert_array_equal(held_rows[j], expected)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from coman_drake.runs.experiments import ApplyBaseline, LoadExperiment, RunExperiment
+from coman_drake.runs.experiments import EXPERIMENTS, ApplyBaseline, LoadExperiment, RunExperiment
 from coman_drake.scenario import ScenarioError
 
 
@@ -33,24 +33,42 @@ def exp1():
     return RunExperiment(sc), RunExperiment(ApplyBaseline(sc, "no_contact_logic"))
 
 
-def test_exp1_estimate_holds_while_feet_tilt(exp1):
-    """Exp. I: with the contact logic the estimate errs < 1° while the feet tilt > 5°."""
+def test_exp1_estimate_holds_while_the_raw_foot_inclination_errs(exp1):
+    """Exp. I, the paper's in-run comparison (§3.1, Figs. 8-9): in the stabilised run, while the
+    feet tilt > 5° about their edges, the estimate α̂ errs < 1° from the true (flat) plate and
+    the raw foot inclination α_f — what the estimate would be without eq. (18) — errs > 5°.
+    """
     (m, log), _ = exp1
-    assert not m["fell"]
+    assert not m["fell"] and not m["diverged"]
     assert m["foot_tilt_max_deg"] > 5.0
     tilted = np.degrees(log["true_foot_tilt"].max(axis=1)) > 5.0
     assert tilted.sum() * 0.005 > 0.3  # the feet stay tilted for a while, not a glitch
     assert m["estimate_error_max_deg"] < 1.0
+    assert m["foot_inclination_error_max_deg"] > 5.0
+    # α_f itself is the feet's tilt: its error tracks the true foot tilt (within 1°).
+    assert m["foot_inclination_error_max_deg"] == pytest.approx(m["foot_tilt_max_deg"], abs=1.0)
     # Both the sagittal and the lateral push cause under-actuation (> 5°).
     t = log["t"]
     for phase in ((t > 1.0) & (t < 6.5), (t > 6.5) & (t < 12.0)):
         assert np.degrees(log["true_foot_tilt"][phase].max()) > 5.0
 
 
-def test_exp1_naive_estimator_errs(exp1):
-    """Exp. I: the naive estimator (α_t = α_f) errs by more than 3° in the same experiment."""
-    _, (m, _) = exp1
-    assert m["estimate_error_max_deg"] > 3.0
+def test_exp1_naive_estimator_follows_the_feet_and_falls(exp1):
+    """Exp. I, second comparison (closed loop with α_t = α_f): the estimate follows the tilting
+    feet (> 3° error), the equilibrium steered by it tilts them further (Fig. 5a) and the robot
+    falls by torso tilt during the first (sagittal) push, its feet tilted far beyond the
+    stabilised run's.
+    """
+    (m, _), (mb, log) = exp1
+    assert mb["estimate_error_max_deg"] > 3.0
+    assert mb["fell"] and mb["fall_reason"].startswith("torso tilt")
+    assert mb["fall_event"] == "pushes[0] onset" and 0.0 < mb["fall_time_after_event_s"] < 4.0
+    assert mb["foot_tilt_max_deg"] > 2.0 * m["foot_tilt_max_deg"]
+    # Just before the fall the estimate has followed α_f (within 1/3 of the feet's tilt).
+    late = log["t"] > mb["fall_time_s"] - 0.1
+    est = np.degrees(np.abs(log["terrain_inclination"][late, 1])).max()
+    foot = np.degrees(np.abs(log["foot_inclination_l"][late, 1])).max()
+    assert foot > 10.0 and est > foot / 3.0
 
 
 @pytest.fixture(scope="module")
@@ -75,16 +93,23 @@ def test_exp2_rocks_longer_without(exp2):
 
 
 def test_exp3_logic_prevents_the_fall():
-    """Exp. III: with the contact logic the robot survives the impact; without it the robot
-    falls or tilts clearly further.
+    """Exp. III: with the contact logic the robot survives the impact, the estimate held near 0
+    while the feet rotate about their heels; without it the estimate follows the heels' tilt
+    and the robot falls backwards by torso tilt within 1 s of the impact (the paper: ~0.9 s).
     """
     sc = LoadExperiment("exp3")
     sc.duration_s = 3.0
     m, log = RunExperiment(sc)
-    mb, _ = RunExperiment(ApplyBaseline(sc, "no_contact_logic"))
-    assert not m["fell"]
+    mb, log_b = RunExperiment(ApplyBaseline(sc, "no_contact_logic"))
+    assert not m["fell"] and not m["diverged"]
     assert m["foot_tilt_max_deg"] > 3.0  # the impact does cause under-actuation
-    assert mb["fell"] or mb["foot_tilt_max_deg"] > 2 * m["foot_tilt_max_deg"]
+    assert np.degrees(np.abs(log["terrain_inclination"][:, 1]).max()) < 0.5
+    assert mb["fell"] and mb["fall_reason"].startswith("torso tilt")
+    assert mb["fall_event"] == "analysis.event_time_s"
+    assert 0.0 < mb["fall_time_after_event_s"] < 1.0
+    assert np.degrees(np.abs(log_b["terrain_inclination"][:, 1]).max()) > 3.0
+    # Backwards: the waist pitched back (the COM behind the ankles, x < 0) when it fell.
+    assert log_b["true_com_W"][-1, 0] < -0.01
 
 
 @pytest.fixture(scope="module")
@@ -106,9 +131,11 @@ def test_exp4_balances_on_the_changing_slope(exp4):
 
 
 def test_exp4_torso_stays_near_upright(exp4):
-    """Exp. IV: the torso stays within 2.5° of upright (the paper: within about 2°)."""
+    """Exp. IV: the torso stays within 2° of upright (the acceptance: the paper's "within about
+    2°", Fig. 14).
+    """
     (m, _), _ = exp4
-    assert m["torso_tilt_max_deg"] < 2.5
+    assert m["torso_tilt_max_deg"] < 2.0
 
 
 def test_exp4_without_adaptation_torso_follows_platform(exp4):
@@ -117,22 +144,56 @@ def test_exp4_without_adaptation_torso_follows_platform(exp4):
     """
     (m, _), (mb, _) = exp4
     assert mb["torso_tilt_max_deg"] > 5.0
-    assert mb["support_margin_min_m"] < m["support_margin_min_m"]
+    # Over the samples with a support polygon the margin is smaller; when it falls, the last
+    # samples have none at all (a foot lifted, the other on an edge): counted, not dropped.
+    assert mb["support_margin_min_with_support_m"] < m["support_margin_min_m"]
+    assert mb["support_margin_min_m"] is None or not mb["fell"]
+    assert (mb["no_support_s"] > 0.0) == (mb["support_margin_min_m"] is None)
+
+
+def _refuse(name):
+    raise ValueError(f"non-strict JSON constant {name}")
 
 
 def test_cli_run_writes_outputs(tmp_path):
-    """`coman-drake run exp2 --duration 1 --meshcat` writes metrics, logs, scenario, figure and
-    a self-contained replay.
+    """`coman-drake run exp2 --duration 3.5 --meshcat` (the shortest run the release at 2.5 s
+    allows) writes strict-JSON metrics, logs, scenario, figure and a self-contained replay.
     """
     from coman_drake import cli
-    assert cli.main(["run", "exp2", "--duration", "1.0", "--out", str(tmp_path), "--quiet",
+    assert cli.main(["run", "exp2", "--duration", "3.5", "--out", str(tmp_path), "--quiet",
                      "--meshcat"]) == 0
-    m = json.loads((tmp_path / "metrics.json").read_text())
+    m = json.loads((tmp_path / "metrics.json").read_text(), parse_constant=_refuse)
     for key in ("fell", "duration_s", "realtime_factor", "torso_tilt_max_deg",
                 "com_outside_support_s", "settle_time_s", "estimate_error_rms_deg",
                 "estimate_error_max_deg", "foot_tilt_max_deg", "support_margin_min_m",
                 "cop_range_m", "baseline"):
         assert key in m
     assert m["baseline"]["name"] == "exp2-no-stabilizer"
+    assert m["settle_window_s"] == pytest.approx(0.0, abs=0.01)  # 3.5 − 1 − 2.5
+    assert m["settled"] is False and m["settle_time_s"] is None and m["settle_note"]
     for name in ("log.npz", "log_baseline.npz", "scenario.yaml", "exp2.png", "replay.html"):
         assert (tmp_path / name).stat().st_size > 1000
+
+
+#: Shortest durations that keep each shipped experiment valid (its event ≥ 1 s before the end);
+#: pushes starting later are dropped.
+_SHORT_S = {"exp1": 2.0, "exp2": 3.5, "exp3": 1.5, "exp4": 1.0, "exp5": 1.0,
+            "exp5-sagittal": 1.0, "exp5-lateral": 1.0}
+
+
+@pytest.mark.parametrize("name", sorted(EXPERIMENTS))
+def test_every_experiments_metrics_are_strict_json(name):
+    """Every shipped experiment and its baseline (shortened) give metrics a strict JSON parser
+    reads: no NaN or Infinity anywhere, and the outcome keys present.
+    """
+    sc = LoadExperiment(name)
+    sc.duration_s = _SHORT_S[name]
+    sc.pushes = [p for p in sc.pushes if p.start_s < sc.duration_s]
+    for scenario in (sc, ApplyBaseline(sc, EXPERIMENTS[name][1])):
+        m, _ = RunExperiment(scenario)
+        text = json.dumps(m, allow_nan=False)
+        back = json.loads(text, parse_constant=_refuse)
+        for key in ("fell", "diverged", "no_support_s", "nonfinite_command_ticks",
+                    "ik_held_ticks", "foot_inclination_error_max_deg"):
+            assert key in back, key
+        assert back["nonfinite_command_ticks"] == 0 and not back["diverged"]

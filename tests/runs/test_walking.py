@@ -3,8 +3,13 @@
 import numpy as np
 import pytest
 
-from coman_drake.runs.experiments import EXPERIMENTS, LoadExperiment, RunExperiment
-from coman_drake.runs.metrics import WalkingMetrics
+from coman_drake.runs.experiments import (
+    EXPERIMENTS,
+    ApplyBaseline,
+    LoadExperiment,
+    RunExperiment,
+)
+from coman_drake.runs.metrics import MeasuredSteps, WalkingMetrics
 from coman_drake.scenario import LoadScenario, Scenario, ScenarioError
 
 
@@ -58,6 +63,9 @@ def test_walking_metrics_on_a_synthetic_log():
     log["cop_l"], log["cop_r"] = np.zeros((t.size, 2)), cop_r
     log["sensor_position_l"] = np.tile([0.0, 0.07, -0.065], (t.size, 1))
     log["sensor_position_r"] = np.tile([0.0, -0.07, -0.065], (t.size, 1))
+    log["true_platform_pose_W"] = np.tile([1.0, 0, 0, 0, 0, 0, 0], (t.size, 1))
+    log["true_sole_pose_l_W"] = np.tile([1.0, 0, 0, 0, 0, 0.07, 0], (t.size, 1))
+    log["true_sole_pose_r_W"] = np.tile([1.0, 0, 0, 0, 0, -0.07, 0], (t.size, 1))
     m = WalkingMetrics(log, sc)
     loaded = [log[f"force_z_{s}"][walking, 0] > 10.0 for s in "lr"]
     assert m["cop_at_sole_edge_fraction"] == pytest.approx(
@@ -65,7 +73,9 @@ def test_walking_metrics_on_a_synthetic_log():
     net_x = (156.0 - periodic) * cop_r[:, 0] / 156.0  # Σ f_k x_k / Σ f_k, left at x = 0
     assert m["cop_x_range_m"] == pytest.approx([net_x[walking].min(), net_x[walking].max()])
     assert m["grf_z_oscillation_N"] < 0.5
-    assert m["steps"] == p.num_steps
+    assert m["grf_z_gait_amplitude_N"] == pytest.approx(60.0, rel=0.02)  # the sine's amplitude
+    assert m["steps_planned"] == p.num_steps
+    assert m["steps"] == 0  # the plan counts steps; this log never unloads a foot (F_z ≥ 18 N)
     log["force_z_l"] = (periodic + noise[0])[:, None]
     log["force_z_r"] = (156.0 - periodic + noise[1])[:, None]
     assert WalkingMetrics(log, sc)["grf_z_oscillation_N"] == pytest.approx(4.0, rel=0.1)
@@ -84,7 +94,9 @@ def short_walk():
 def test_exp5_short_run_takes_steps_without_falling(short_walk):
     sc, (metrics, log) = short_walk
     assert not metrics["fell"], metrics["fall_reason"]
-    assert metrics["steps"] == 3
+    # Measured from the plant (unload, lift ≥ 5 mm, reload), as planned; each swing lifted.
+    assert metrics["steps"] == metrics["steps_planned"] == 3
+    assert metrics["swings"] == 3 and metrics["swing_clearance_min_m"] > 0.010
     for key in ("grf_z_oscillation_N", "torso_roll_range_deg", "torso_pitch_range_deg"):
         assert metrics[key] is not None
     # The weight shifts onto the stance sole and the swing sole rises: unloaded, at least 1 cm
@@ -117,7 +129,8 @@ def test_walking_figure_is_written(short_walk, tmp_path):
 @pytest.mark.parametrize("name, axis", [("exp5-sagittal", 1), ("exp5-lateral", 0)])
 def test_exp5_slope_runs_shortened(name, axis):
     """The first 9 s of the slope runs (the platform at −16.7° about y / −12.5° about x): the
-    stabilised robot walks on without falling, the torso stays upright within the acceptance
+    stabilised robot walks on without falling — every planned step measured on the plant, the
+    soles lifted clear of the tilting plate — the torso stays upright within the acceptance
     (pitch ±5° / roll ±10°, here well inside) and the estimate follows the platform.
     """
     sc = LoadExperiment(name)
@@ -125,10 +138,46 @@ def test_exp5_slope_runs_shortened(name, axis):
     metrics, log = RunExperiment(sc)
     assert not metrics["fell"], metrics["fall_reason"]
     walking = WalkingMetrics(log, sc)
-    assert walking["steps"] >= 6
+    assert walking["steps"] >= 6 and walking["steps"] == walking["steps_planned"]
+    assert walking["swing_clearance_min_m"] >= 0.005
     key = "torso_pitch_range_deg" if axis == 1 else "torso_roll_range_deg"
     assert max(abs(v) for v in walking[key]) < 5.0
     platform = log["true_platform_angles"][:, axis]
     assert np.min(platform) < np.radians(-12.0)  # the slope really changed
     lag = np.abs(log["terrain_inclination"][:, axis] - platform)
     assert np.degrees(np.max(lag[log["t"] > 2.0])) < 2.0
+
+
+def test_exp5_sagittal_baseline_steps_are_measured():
+    """The unstabilised baseline on the pitching slope (first 9 s): its steps too are counted
+    from the plant, and its swing clearance is measured against the tilting plate.
+    """
+    sc = ApplyBaseline(LoadExperiment("exp5-sagittal"), "no_stabilizer")
+    sc.duration_s = 9.0
+    metrics, log = RunExperiment(sc)
+    walking = WalkingMetrics(log, sc)
+    assert metrics["steps"] == walking["steps"]
+    assert walking["swings"] >= walking["steps"] >= 1
+    # Independent check of the count: the reload times of the steps are touch-downs of a sole
+    # that was at least 5 mm above the plate within the preceding swing.
+    assert walking["steps"] == len(MeasuredSteps(log, sc.analysis.contact_force_min_N)[
+        "step_times_s"])
+    if not metrics["fell"]:
+        assert walking["steps"] == walking["steps_planned"]
+
+
+def test_exp5_flat_stabiliser_reduces_the_grf_oscillation():
+    """Exp. V's headline (Fig. 16): on the flat platform the stabiliser lowers the cycle-to-cycle
+    oscillation of the vertical GRF below the unstabilised baseline's, both walking every step
+    (the first 9 s: three complete step pairs).
+    """
+    sc = LoadExperiment("exp5")
+    sc.duration_s = 9.0
+    m, _ = RunExperiment(sc)
+    mb, _ = RunExperiment(ApplyBaseline(sc, "no_stabilizer"))
+    assert not m["fell"] and not mb["fell"]
+    assert m["steps"] == m["steps_planned"] and mb["steps"] == mb["steps_planned"]
+    assert m["grf_z_oscillation_N"] < mb["grf_z_oscillation_N"]
+    # The gait-locked amplitude is the load transfer itself (about half the weight per foot),
+    # the same with and without the stabiliser within 20 %.
+    assert m["grf_z_gait_amplitude_N"] == pytest.approx(mb["grf_z_gait_amplitude_N"], rel=0.2)

@@ -190,9 +190,12 @@ def test_default_state_is_the_standing_pose(plant, ik, standing):
     np.testing.assert_allclose(standing["foot_l"], [1, 0, 0, 0, 0, 0.0726, 0], atol=1e-9)
     np.testing.assert_allclose(standing["foot_r"], [1, 0, 0, 0, 0, -0.0726, 0], atol=1e-9)
     context = ik.CreateDefaultContext()
-    np.testing.assert_array_equal(context.get_discrete_state(0).CopyToVector(), x0)
+    # State: the warm start, then the held-tick count (0 at start).
+    np.testing.assert_array_equal(context.get_discrete_state(0).CopyToVector(), np.append(x0, 0))
+    assert ik.HeldTicks(context) == 0 and ik.state_names()[-1] == "held_ticks"
     ik.SetWarmStart(context, StandingJointPositions(plant))
-    np.testing.assert_allclose(context.get_discrete_state(0).CopyToVector(), x0, atol=1e-12)
+    np.testing.assert_allclose(context.get_discrete_state(0).CopyToVector(), np.append(x0, 0),
+                               atol=1e-12)
     with pytest.raises(ValueError, match="leg_positions_rad"):
         ik.SetWarmStart(context, np.zeros(11))
 
@@ -349,10 +352,16 @@ def test_invalid_inputs_hold_the_previous_solution(plant, ik, standing, port, ba
     _Fix(ik, context, _Inputs(_Shifted(standing)))
     for _ in range(3):
         q_good, _, _ = _Tick(ik, context)
+    assert ik.HeldTicks(context) == 0
     ik.get_input_port(port).FixValue(context, bad)
     q, residual, status = _Tick(ik, context)
     np.testing.assert_array_equal(q, q_good)
     assert status == IK_STATUS_UNREACHABLE and residual == np.inf
+    _Tick(ik, context)
+    assert ik.HeldTicks(context) == 2  # every held tick is counted (ik_held_ticks)
+    _Fix(ik, context, _Inputs(_Shifted(standing)))
+    _Tick(ik, context)
+    assert ik.HeldTicks(context) == 2
     _Fix(ik, context, _Inputs(_Shifted(standing)))  # recovers at once
     assert _Tick(ik, context)[2] == IK_STATUS_CONVERGED
 
@@ -390,8 +399,10 @@ def _OperatingPoints(ik, standing):
     _Fix(ik, context, u_low)
     for _ in range(50):
         _Tick(ik, context)
-    return [(x_converged, u), (x_converged + 1e-3 * rng.standard_normal(15), u),
-            (ik.DefaultWarmStart(), u_far), (context.get_discrete_state(0).CopyToVector(), u_low)]
+    noise = np.append(1e-3 * rng.standard_normal(15), 0.0)  # the held-tick count untouched
+    return [(x_converged, u), (x_converged + noise, u),
+            (np.append(ik.DefaultWarmStart(), 0.0), u_far),
+            (context.get_discrete_state(0).CopyToVector(), u_low)]
 
 
 def test_autodiff_matches_float_and_central_differences(ik, standing):
@@ -409,21 +420,21 @@ def test_autodiff_matches_float_and_central_differences(ik, standing):
     for x, u in _OperatingPoints(ik, standing):
         z = np.concatenate([x, u])
         z_ad = InitializeAutoDiff(z).reshape(-1)
-        context_ad.SetDiscreteState(z_ad[:15])
-        _Fix(ik_ad, context_ad, z_ad[15:])
+        context_ad.SetDiscreteState(z_ad[:16])  # warm start (15) and held-tick count
+        _Fix(ik_ad, context_ad, z_ad[16:])
         x_next = ik_ad.EvalUniquePeriodicDiscreteUpdate(context_ad).value()
         x_next_value = ExtractValue(x_next).reshape(-1)
         np.testing.assert_allclose(x_next_value, update(x, u), atol=1e-12)
         reference = ExtractValue(ik_ad.GetOutputPort("joint_position_reference").Eval(context_ad))
-        np.testing.assert_array_equal(reference.reshape(-1), x_next_value[3:])
+        np.testing.assert_array_equal(reference.reshape(-1), x_next_value[3:15])
         gradient = ExtractGradient(x_next)
         h = 1e-6
         numeric = np.empty_like(gradient)
         for j in range(z.size):
             dz = np.zeros(z.size)
             dz[j] = h
-            numeric[:, j] = (update(*np.split(z + dz, [15])) -
-                             update(*np.split(z - dz, [15]))) / (2 * h)
+            numeric[:, j] = (update(*np.split(z + dz, [16])) -
+                             update(*np.split(z - dz, [16]))) / (2 * h)
         np.testing.assert_allclose(gradient, numeric, atol=1e-5 * max(1.0, np.abs(numeric).max()))
 
 

@@ -4,6 +4,7 @@
 import numpy as np
 import pytest
 from pydrake.autodiffutils import AutoDiffXd, InitializeAutoDiff
+from pydrake.math import RigidTransform
 from pydrake.multibody.tree import JacobianWrtVariable
 
 from coman_drake.diagram import SagTableSpecOf
@@ -11,6 +12,7 @@ from coman_drake.robot.model import (
     LEG_JOINT_NAMES,
     LegJoints,
     MakeComanPlant,
+    SetStandingState,
     StandingJointPositions,
     StandingPose,
     StaticStandingState,
@@ -59,7 +61,26 @@ def test_flat_offset_holds_the_standing_pose(setup):
     np.testing.assert_allclose(q, standing_q, atol=1e-8)
     # The offset is the deflection τ/K of each joint (K (q_ref − q) = τ).
     np.testing.assert_allclose(offset, tau / k, atol=1e-8)
-    assert np.max(np.abs(np.degrees(offset[PITCH_JOINTS]))) > 0.5  # the knees sag 0.84°
+    # Independently of the static solver: standing symmetric on flat ground, each sole carries
+    # half the weight with its COP under the COM (in x), so each pitch joint's torque balances
+    # the moment about its axis of that reaction and of the weights of the bodies outboard of it.
+    context = plant.CreateDefaultContext()
+    SetStandingState(plant, context, standing_q, RigidTransform())
+    g = 9.81
+    com = plant.CalcCenterOfMassPositionInWorld(context)
+    weight = plant.CalcTotalMass(context) * g
+    for i in PITCH_JOINTS:
+        joint = plant.GetJointByName(LEG_JOINT_NAMES[i])
+        X_WJ = joint.frame_on_child().CalcPoseInWorld(context)
+        axis, p_J = X_WJ.rotation().multiply(joint.revolute_axis()), X_WJ.translation()
+        side = "l" if LEG_JOINT_NAMES[i].startswith("L") else "r"
+        sole = plant.GetBodyByName(f"{side}_foot_plate").EvalPoseInWorld(context).translation()
+        moment = np.cross([com[0], sole[1], 0.0] - p_J, [0.0, 0.0, weight / 2])
+        for b in plant.GetBodiesKinematicallyAffectedBy([joint.index()]):
+            body = plant.get_body(b)
+            p_com = body.EvalPoseInWorld(context).multiply(body.default_com())
+            moment += np.cross(p_com - p_J, [0.0, 0.0, -body.default_mass() * g])
+        assert offset[i] == pytest.approx(-(moment @ axis) / k[i], rel=1e-6, abs=1e-9)
 
 
 @pytest.mark.parametrize("q0_deg", [(0.0, 8.0), (0.0, -8.0), (4.0, 0.0)])
