@@ -10,4 +10,6 @@ name: exp3
 description: pendulum impact at the pelvis, 5 kg released at 18 deg (0.81 m/s)
 duration_s: 6.0
 pendulum: {enabled: true, release_deg: 18.0, impact_deg: 5.0, catch_s: 0.45}
-analysis: {event_time_s: 0.4}
+# The estimate (and the raw foot inclination beside it) is judged from t = 0: the impact comes at
+# ~0.36 s, and on the flat plate the estimate starts at the true 0° (no transient to wait for).
+analysis: {event_time_s: 0.4, estimate_start_s: 0.0}
