@@ -143,6 +143,16 @@ def _Instrument(timer):
         if name.startswith("coman_drake") and getattr(module, "ValueProducer", None) is \
                 original_producer:
             module.ValueProducer = Producer
+    from coman_drake._internal import systems as internal
+    original_tick_cache = internal.DeclareTickCache
+
+    def TickCache(system, name, size, calc, T=float):
+        return original_tick_cache(system, name, size, timer.Wrap(
+            Name(system, f"tick {name}"), calc), T)
+    for name, module in list(sys.modules.items()):
+        if name.startswith("coman_drake") and getattr(module, "DeclareTickCache", None) is \
+                original_tick_cache:
+            module.DeclareTickCache = TickCache
     call = monitor_module.FallMonitor.__call__
     monitor_module.FallMonitor.__call__ = timer.Wrap(lambda: ("monitor", "__call__"), call)
     return coman_drake
@@ -154,6 +164,8 @@ def main():
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--duration", type=float, default=10.0, help="simulated time, s (default 10)")
     ap.add_argument("--top", type=int, default=40, help="rows of the callback table (default 40)")
+    ap.add_argument("--repeats", type=int, default=2,
+                    help="interleaved repeats of the plain variants, fastest kept (default 2)")
     args = ap.parse_args()
     if not args.duration > 0:
         ap.error("--duration: must be > 0 s")
@@ -161,12 +173,17 @@ def main():
     us = 1e6 / ticks
 
     _Variant(min(args.duration, 1.0), True, True)  # warm-up: imports, parsing, caches
-    loop = _Variant(args.duration, False, False)
-    with_monitor = _Variant(args.duration, True, False)
-    with_loggers = _Variant(args.duration, False, True)
-    full = _RunExperiment(args.duration)
+    # Interleaved repeats, the fastest of each kept (the machine's speed drifts between runs).
+    times = defaultdict(list)
+    for _ in range(args.repeats):
+        times["loop"].append(_Variant(args.duration, False, False))
+        times["monitor"].append(_Variant(args.duration, True, False))
+        times["loggers"].append(_Variant(args.duration, False, True))
+        times["full"].append(_RunExperiment(args.duration))
+    loop, with_monitor, with_loggers, full = (min(times[k]) for k in (
+        "loop", "monitor", "loggers", "full"))
     print(f"Experiment IV (point contact), {args.duration:g} s = {ticks} ticks of 1 ms")
-    print("1. wall per tick, plain (no instrumentation)")
+    print(f"1. wall per tick, plain (no instrumentation; fastest of {args.repeats} interleaved)")
     print(f"   closed loop alone (diagram + simulator):   {loop * us:8.1f} µs  (RTF "
           f"{args.duration / loop:.2f})")
     print(f"   + fall monitor:                            {with_monitor * us:8.1f} µs  "

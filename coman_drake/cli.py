@@ -3,11 +3,15 @@
     coman-drake sysid --out DIR      identify stiffness and damping as in the paper's Fig. 3
     coman-drake stand --out DIR      stand with fixed references (optionally on a scenario)
     coman-drake run exp4 --out DIR   run a paper experiment in closed loop, with its baseline
+    coman-drake linearize --out DIR  linearised stability of the reduced model and the full loop
+    coman-drake sweep SPEC --out DIR many runs over scenario fields on Dask, rows to Parquet
+    coman-drake envelope DIR         success-rate maps and largest survivable values of a sweep
 
 Run ``coman-drake COMMAND --help`` for the options of each command.
 """
 
 import argparse
+import dataclasses
 import json
 import os
 import sys
@@ -19,10 +23,25 @@ import yaml
 from pydrake.geometry import Meshcat, MeshcatParams
 
 from coman_drake import analysis
-from coman_drake.plotting import PlotExperiment, PlotStabilityMaps, PlotSysId, PlotWalking
+from coman_drake.plotting import (
+    PlotEnvelopeCurves,
+    PlotEnvelopeMap,
+    PlotExperiment,
+    PlotStabilityMaps,
+    PlotSysId,
+    PlotWalking,
+)
+from coman_drake.runs.envelope import Envelope
 from coman_drake.runs.experiments import EXPERIMENTS, ApplyBaseline, LoadExperiment, RunExperiment
 from coman_drake.runs.metrics import StrictJson
 from coman_drake.runs.standing import RunStanding
+from coman_drake.runs.sweep import (
+    ExpandSweep,
+    FinishedRunIds,
+    LoadSweepResults,
+    ParseSweepSpec,
+    RunSweep,
+)
 from coman_drake.runs.sysid import RunIdentification, SysIdParams
 from coman_drake.scenario import DumpScenario, LoadScenario, Scenario, ScenarioError
 
@@ -288,6 +307,80 @@ def cmd_linearize(args):
     return 0
 
 
+def cmd_sweep(args):
+    """Runs a sweep spec on Dask (a local cluster or --scheduler) and writes DIR/runs/*.parquet."""
+    spec = ParseSweepSpec(_existing_file(args.spec, "SPEC"))
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers = {args.workers}: accepted an integer >= 1")
+    runs = ExpandSweep(spec)  # every scenario checked before anything runs
+    if args.dry_run:
+        finished = FinishedRunIds(args.out) if Path(args.out).is_dir() else set()
+        for run in runs:
+            mark = "done" if run.run_id in finished else "todo"
+            print(f"{run.run_id}  {mark}  baseline={run.baseline}  seed={run.seed}  "
+                  + "  ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
+                              for k, v in run.values.items()))
+        probe = dataclasses.replace(runs[0].scenario, duration_s=1.0)
+        probe.pushes = [p for p in probe.pushes if p.start_s < 1.0]
+        probe.analysis = dataclasses.replace(probe.analysis, event_time_s=-1.0)
+        metrics, _ = RunExperiment(probe)
+        rtf = metrics["realtime_factor"] or 1.0
+        todo = [r for r in runs if r.run_id not in finished]
+        cpu = sum(r.scenario.duration_s for r in todo) / rtf
+        print(f"{len(runs)} runs ({len(todo)} to do); measured real-time factor {rtf:.2f} → "
+              f"about {cpu / 60:.1f} CPU minutes ({cpu / 60 / (args.workers or os.cpu_count() or 1):.1f}"
+              f" min on {args.workers or os.cpu_count() or 1} workers)")
+        return 0
+    out = _prepare_out(args.out)
+    summary = RunSweep(spec, out, workers=args.workers, scheduler=args.scheduler,
+                       progress=None if args.quiet else _progress)
+    print(f"{spec.name}: {summary['total']} runs, {summary['skipped']} already finished, "
+          f"{summary['done']} run now ({summary['failed']} failed); rows in {out / 'runs'}")
+    return 0
+
+
+def cmd_envelope(args):
+    """Success-rate maps and curves of a finished (or partial) sweep; writes envelope.json."""
+    out = Path(args.dir)
+    if not (out / "sweep.yaml").is_file():
+        raise ValueError(f"DIR {args.dir!r}: no sweep.yaml (not a `coman-drake sweep` output)")
+    if not FinishedRunIds(out):
+        raise ValueError(f"DIR {args.dir!r}: no finished runs under runs/")
+    env = Envelope(out)
+    spec = ParseSweepSpec(out / "sweep.yaml")
+    rows = LoadSweepResults(out).to_pylist()
+    grid = env["grid_axes"]
+    if args.axes:
+        unknown = [a for a in args.axes if a not in grid]
+        if unknown:
+            raise ValueError(f"--axes {unknown}: accepted two of the swept grid axes {grid}")
+        pair = args.axes
+    else:
+        pair = grid[:2]
+    written = [out / "envelope.json"]
+    if len(pair) == 2:
+        written.append(PlotEnvelopeMap(rows, spec.success, pair, out / "envelope_map.png",
+                                       title=spec.name))
+    if grid:
+        written.append(PlotEnvelopeCurves(env, out / "envelope_curves.png"))
+    _WriteJson(out / "envelope.json", env)
+    for config, o in sorted(env["overall"].items()):
+        low, high = o["wilson95"]
+        print(f"{config}: success {o['success_rate']:.0%} of {o['runs']} runs (95 % interval "
+              f"{low:.0%}-{high:.0%})")
+    for field, per in env["axes"].items():
+        for config, curve in sorted(per.items()):
+            print(f"{field}, {config}: largest survivable {curve['largest_survivable']}")
+    print("wrote " + ", ".join(str(p) for p in written))
+    return 0
+
+
+def _existing_file(path: str, what: str) -> Path:
+    if not Path(path).is_file():
+        raise ValueError(f"{what} {path!r}: no such file")
+    return Path(path)
+
+
 def main(argv=None) -> int:
     """Entry point of ``coman-drake``."""
     parser = argparse.ArgumentParser(
@@ -352,6 +445,32 @@ def main(argv=None) -> int:
                    help="grid points per gain axis of the stability maps, >= 2 (default 8)")
     p.add_argument("--quiet", action="store_true", help="no progress messages")
     p.set_defaults(func=cmd_linearize)
+
+    p = sub.add_parser("sweep", help="run a sweep spec (many runs) on Dask, rows to Parquet",
+                       description=cmd_sweep.__doc__ + " The spec (YAML: base, duration_s, axes, "
+                       "repeats, seed, baselines, success) is expanded into runs, each with a "
+                       "stable id; finished runs are skipped when the same spec is run again.")
+    p.add_argument("spec", help="sweep spec YAML (e.g. coman_drake/runs/sweeps/*.yaml)")
+    p.add_argument("--out", required=True, help="output directory (rows in OUT/runs/)")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int,
+                       help="worker processes of the local Dask cluster (default: CPU count)")
+    where.add_argument("--scheduler", help="address of a running Dask scheduler, e.g. "
+                       "tcp://127.0.0.1:8786 (started with `dask scheduler`)")
+    p.add_argument("--dry-run", action="store_true",
+                   help="list the runs and estimate the CPU time; run nothing")
+    p.add_argument("--quiet", action="store_true", help="no progress messages")
+    p.set_defaults(func=cmd_sweep)
+
+    p = sub.add_parser("envelope", help="success-rate maps of a sweep's results",
+                       description=cmd_envelope.__doc__ + " Stabilised beside each baseline on "
+                       "one colour scale with the 50 % boundary; per axis the largest value at "
+                       "which at least half the runs succeed; Monte Carlo success rates with "
+                       "95 % Wilson intervals.")
+    p.add_argument("dir", help="the --out directory of `coman-drake sweep`")
+    p.add_argument("--axes", nargs=2, metavar=("X", "Y"),
+                   help="the two grid axes of the map (default: the first two)")
+    p.set_defaults(func=cmd_envelope)
 
     args = parser.parse_args(argv)
     if args.command is None:

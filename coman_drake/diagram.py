@@ -38,7 +38,7 @@ from pydrake.multibody.plant import (
 )
 from pydrake.multibody.tree import PdControllerGains
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import Adder, ConstantVectorSource, MatrixGain
+from pydrake.systems.primitives import Adder, ConstantVectorSource, Demultiplexer, MatrixGain
 
 from coman_drake.robot.disturbances import PendulumCatcher, PushDisturbance
 from coman_drake.robot.model import (
@@ -55,7 +55,7 @@ from coman_drake.robot.model import (
     StaticStandingState,
 )
 from coman_drake.robot.platform import PlatformMotionSource, PlatformPose
-from coman_drake.robot.sensors import SENSOR_OUTPUTS, ComanSensors
+from coman_drake.robot.sensors import SENSOR_GROUPS, SENSOR_OUTPUTS, ComanSensors
 from coman_drake.robot.series_elastic_actuators import (
     ApplyActuatorModelToPlant,
     JointStiffness,
@@ -92,6 +92,16 @@ class ComanOnPlatformParts:
     standing_q: np.ndarray
     visualizer: object = None
     reference_q: np.ndarray = None
+    #: Sensor output name → the port the loop reads it from: a C++ Demultiplexer output of the
+    #: sensors' ``group_*`` ports (one Python crossing per group and tick), or the sensors' own
+    #: port for the two on-demand outputs.
+    sensor_outputs: dict = dataclasses.field(default_factory=dict)
+
+    def sensor(self, name: str):
+        """The output port the loop reads sensor output ``name`` from (see ``sensor_outputs``)."""
+        if name in self.sensor_outputs:
+            return self.sensor_outputs[name]
+        return self.sensors.GetOutputPort(name)
 
 
 def PlantConfig(scenario: Scenario, use_sampled_output_ports: bool = False):
@@ -264,9 +274,16 @@ def AddComanOnPlatform(builder: DiagramBuilder, scenario: Scenario, meshcat=None
     builder.Connect(plant.get_reaction_forces_output_port(),
                     sensors.GetInputPort("reaction_forces"))
 
+    sensor_outputs = {}
+    for group, members in SENSOR_GROUPS.items():
+        demux = builder.AddNamedSystem(f"sensors_{group}",
+                                       Demultiplexer([n for _, n in members]))
+        builder.Connect(sensors.GetOutputPort(f"group_{group}"), demux.get_input_port())
+        for i, (name, _) in enumerate(members):
+            sensor_outputs[name] = demux.get_output_port(i)
     actuators = builder.AddNamedSystem(
         "actuators", SeriesElasticActuators(scenario.robot.actuators, period))
-    builder.Connect(sensors.GetOutputPort("joint_state"), actuators.GetInputPort("joint_state"))
+    builder.Connect(sensor_outputs["joint_state"], actuators.GetInputPort("joint_state"))
     builder.Connect(actuators.GetOutputPort("joint_torque"),
                     plant.get_actuation_input_port(robot))
 
@@ -280,7 +297,7 @@ def AddComanOnPlatform(builder: DiagramBuilder, scenario: Scenario, meshcat=None
         visualizer = MeshcatVisualizer.AddToBuilder(
             builder, scene_graph, meshcat, MeshcatVisualizerParams(publish_period=1.0 / 30))
     return ComanOnPlatformParts(plant, scene_graph, robot, platform, sensors, actuators, source,
-                                pushes, standing_q, visualizer)
+                                pushes, standing_q, visualizer, sensor_outputs=sensor_outputs)
 
 
 def _standing_com_in_waist(standing_q):
@@ -304,7 +321,7 @@ def MakeComanOnPlatform(scenario: Scenario, meshcat=None, use_sampled_output_por
     builder.ExportInput(parts.actuators.GetInputPort("position_reference"),
                         "coman.position_reference")
     for name, _ in SENSOR_OUTPUTS:
-        builder.ExportOutput(parts.sensors.GetOutputPort(name), f"coman.{name}")
+        builder.ExportOutput(parts.sensor(name), f"coman.{name}")
     builder.ExportOutput(parts.actuators.GetOutputPort("joint_torque"), "coman.joint_torque")
     builder.ExportOutput(parts.actuators.GetOutputPort("motor_position"), "coman.motor_position")
     builder.ExportOutput(parts.pushes.GetOutputPort("push_force"), "coman.push_force")
@@ -429,13 +446,13 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
                         sensors.GetInputPort("support_inclination"))
     for name in ("imu_rpy", "foot_orientation_l", "foot_orientation_r", "cop_l", "cop_r",
                  "force_z_l", "force_z_r"):
-        builder.Connect(sensors.GetOutputPort(name), te.GetInputPort(name))
+        builder.Connect(parts.sensor(name), te.GetInputPort(name))
     ad = builder.AddNamedSystem("admittance", AdmittanceController(ctrl.admittance, period))
     builder.Connect(te.GetOutputPort("terrain_inclination"),
                     ad.GetInputPort("terrain_inclination"))
     feet = StandingFootPoses(parts.standing_q)
     gait = anchor = com_filter = None
-    positions = {name: sensors.GetOutputPort(name)
+    positions = {name: parts.sensor(name)
                  for name in ("com_B", "sensor_position_l", "sensor_position_r")}
     if scenario.walking.enabled:
         gait = builder.AddNamedSystem("gait", WalkInPlacePattern(
@@ -455,7 +472,7 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
         builder.Connect(gait.GetOutputPort("support_weight_l"),
                         ad.GetInputPort("support_weight_l"))
     for name in ("wrench_l", "wrench_r"):
-        builder.Connect(sensors.GetOutputPort(name), ad.GetInputPort(name))
+        builder.Connect(parts.sensor(name), ad.GetInputPort(name))
     for name in ("sensor_position_l", "sensor_position_r"):
         builder.Connect(positions[name], ad.GetInputPort(name))
     if ad.HasInputPort("com_measured"):
@@ -533,7 +550,7 @@ def MakeStabilizationDiagram(scenario: Scenario, meshcat=None, *, prebuild=None,
                                scenario.controller.support_frame == "estimate")
     stab = AddStabilizer(builder, parts, scenario)
     for name, _ in SENSOR_OUTPUTS:
-        builder.ExportOutput(parts.sensors.GetOutputPort(name), f"coman.{name}")
+        builder.ExportOutput(parts.sensor(name), f"coman.{name}")
     builder.ExportOutput(parts.actuators.GetOutputPort("joint_torque"), "coman.joint_torque")
     builder.ExportOutput(parts.pushes.GetOutputPort("push_force"), "coman.push_force")
     for block in (stab.terrain_estimator, stab.admittance, stab.attitude, stab.com_ik):

@@ -19,6 +19,7 @@ from coman_drake.analysis.common import (  # noqa: E402
 )
 from coman_drake.analysis.reduced_model import ReducedPendulumParams  # noqa: E402
 from coman_drake.analysis.stability_maps import MAP_GRIDS, StabilityMap  # noqa: E402
+from coman_drake.runs.envelope import STABILISED, SuccessRates  # noqa: E402
 from coman_drake.runs.metrics import NetCop  # noqa: E402
 from coman_drake.stabilizer.admittance_controller import AdmittanceParams  # noqa: E402
 
@@ -305,3 +306,60 @@ def PlotReleaseFit(path, results):
 
 
 __all__ = ["PlotExperiment", "PlotReleaseFit", "PlotStabilityMaps", "PlotSysId", "PlotWalking"]
+
+
+def PlotEnvelopeMap(rows, success, axes_pair, path, title=""):
+    """Success-rate maps over two swept axes, one panel per configuration (stabilised beside
+    each baseline), the same colour scale, the 50 % boundary drawn; other axes pooled.
+    """
+    rates = SuccessRates(rows, success, list(axes_pair))
+    configs = sorted(rates, key=lambda c: (c != STABILISED, c))
+    xs = sorted({k[0] for r in rates.values() for k in r})
+    ys = sorted({k[1] for r in rates.values() for k in r})
+    fig = Figure(figsize=(4.6 * len(configs) + 1.0, 4.2))
+    axes = fig.subplots(1, len(configs), squeeze=False)[0]
+    mesh = None
+    for ax, config in zip(axes, configs):
+        grid = np.full((len(ys), len(xs)), np.nan)
+        for (x, y), (rate, _) in rates[config].items():
+            grid[ys.index(y), xs.index(x)] = rate
+        mesh = ax.pcolormesh(np.arange(len(xs) + 1) - 0.5, np.arange(len(ys) + 1) - 0.5, grid,
+                             vmin=0.0, vmax=1.0, cmap="RdYlGn", shading="flat")
+        if len(xs) > 1 and len(ys) > 1 and np.nanmin(grid) < 0.5 < np.nanmax(grid):
+            ax.contour(np.arange(len(xs)), np.arange(len(ys)), grid, levels=[0.5],
+                       colors="k", linewidths=2)
+        for (x, y), (rate, n) in rates[config].items():
+            ax.text(xs.index(x), ys.index(y), f"{rate:.0%}\n{n}", ha="center", va="center",
+                    fontsize=7)
+        ax.set_xticks(range(len(xs)), [f"{v:g}" for v in xs])
+        ax.set_yticks(range(len(ys)), [f"{v:g}" for v in ys])
+        ax.set_xlabel(axes_pair[0])
+        ax.set_ylabel(axes_pair[1])
+        ax.set_title(config)
+    fig.colorbar(mesh, ax=list(axes), label="success rate (no fall, no divergence)")
+    fig.suptitle(title + " (black: 50 % boundary; cell: rate, runs)")
+    fig.savefig(path, dpi=110)
+    return path
+
+
+def PlotEnvelopeCurves(envelope, path):
+    """Success rate against each swept axis (others pooled), per configuration, with the largest
+    survivable value marked.
+    """
+    fields = envelope["grid_axes"]
+    fig = Figure(figsize=(5.0 * max(1, len(fields)), 3.8))
+    axes = fig.subplots(1, max(1, len(fields)), squeeze=False)[0]
+    for ax, field in zip(axes, fields):
+        for config, curve in sorted(envelope["axes"][field].items()):
+            line, = ax.plot(curve["values"], curve["success_rate"], "o-", label=config)
+            if curve["largest_survivable"] is not None:
+                ax.axvline(curve["largest_survivable"], color=line.get_color(), ls="--", lw=1)
+        ax.axhline(0.5, color="0.5", lw=0.8)
+        ax.set_ylim(-0.05, 1.05)
+        ax.set_xlabel(field)
+        ax.set_ylabel("success rate")
+        ax.legend(fontsize=8)
+    fig.suptitle(f"{envelope['name']}: success rate per axis (dashed: largest survivable value)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    return path

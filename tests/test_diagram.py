@@ -21,7 +21,7 @@ from coman_drake.diagram import (
     SetInitialState,
     StabilizationParts,
 )
-from coman_drake.robot.sensors import SENSOR_OUTPUTS
+from coman_drake.robot.sensors import SENSOR_GROUPS, SENSOR_OUTPUTS
 
 #: The Fig. 7 blocks: each a difference equation at the control period (DESIGN §3).
 FIG7_BLOCKS = ("terrain_estimator", "admittance", "attitude", "com_ik", "actuators")
@@ -49,6 +49,12 @@ def source_of(diagram, system_name, input_port_name):
     if source is None:
         return None
     name, j = source
+    if name.startswith("sensors_"):  # a sensor group's Demultiplexer: the output it carries
+        group = name[len("sensors_"):]
+        demux_input = _connections(diagram).get((name, 0))
+        assert demux_input == ("sensors", int(diagram.GetSubsystemByName("sensors")
+                                              .GetOutputPort(f"group_{group}").get_index()))
+        return "sensors", SENSOR_GROUPS[group][j][0]
     return name, diagram.GetSubsystemByName(name).get_output_port(j).get_name()
 
 

@@ -13,7 +13,7 @@ def test_there_are_notebooks():
     """The notebooks the README links exist."""
     names = {p.name for p in NOTEBOOKS}
     assert {"01_build_and_simulate.ipynb", "02_linearized_stability.ipynb",
-            "03_paper_experiments.ipynb"} <= names
+            "03_paper_experiments.ipynb", "04_robustness_envelopes.ipynb"} <= names
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])

@@ -67,6 +67,27 @@ TRUTH_OUTPUTS = ("true_platform_angles", "true_com_W", "true_com_B", "true_torso
                  "true_platform_pose_W")
 
 
+def _Group(name: str) -> str:
+    """The cache group an output is computed in (see ``SENSOR_GROUPS``)."""
+    if name in SUPPORT_OUTPUTS:
+        return "support"
+    if name in TRUTH_OUTPUTS:
+        return "truth"
+    if name in ("wrench_l", "wrench_r"):
+        return "wrenches"
+    if name in FORCE_OUTPUTS:
+        return "forces"
+    return "kin"
+
+
+#: Group output ports (``group_<group>``): the outputs computed together, stacked in this order
+#: (every output but the two on-demand ones). The diagram reads them through C++
+#: Demultiplexers, so a tick crosses into Python once per group, not once per output.
+SENSOR_GROUPS = {g: tuple((n, k) for n, k in SENSOR_OUTPUTS
+                          if _Group(n) == g and n not in _ON_DEMAND_OUTPUTS)
+                 for g in ("kin", "support", "forces", "wrenches", "truth")}
+
+
 @TemplateSystem.define("ComanSensors_")
 def ComanSensors_(T):
     """Scalar-templated ComanSensors (see :data:`ComanSensors`)."""
@@ -98,6 +119,11 @@ def ComanSensors_(T):
             ``true_sole_pose_l_W``/``_r_W`` (7): sole frames in W.
             ``true_foot_tilt`` (2): angle between each sole normal and the plate normal.
             ``true_platform_pose_W`` (7): platform top frame in W.
+            ``group_kin``, ``group_support``, ``group_forces``, ``group_wrenches``,
+                ``group_truth``: the outputs computed together, stacked in the order of
+                ``SENSOR_GROUPS`` (the same values as the single ports). The closed loop reads
+                these through C++ Demultiplexers (``ComanOnPlatformParts.sensor``), so a tick
+                calls into Python once per group instead of once per output.
 
         Caches (AutoDiffXd): ``kinematics`` (from the plant state), ``support`` (Σ_B, from the
         kinematics and, with ``support_from_estimate``, the estimated inclination),
@@ -192,26 +218,26 @@ def ComanSensors_(T):
                 prerequisites_of_calc={self._support.ticket()})
             layout["truth"] = (self._truth, None)
             start = dict.fromkeys(layout, 0)
+            slices = {}  # output name -> its [a, b) in its group's entry vector
             for name, n in SENSOR_OUTPUTS:
-                if name in SUPPORT_OUTPUTS:
-                    group = "support"
-                elif name in TRUTH_OUTPUTS:
-                    group = "truth"
-                elif name in ("wrench_l", "wrench_r"):
-                    group = "wrenches"
-                elif name in FORCE_OUTPUTS:
-                    group = "forces"
-                else:
-                    group = "kin"
+                group = _Group(name)
                 cache, key = layout[group]
                 if T is float and name in _ON_DEMAND_OUTPUTS:
                     # Not in the entry's vector: computed by the port itself, only when read.
                     calc = getattr(self, "_calc_" + name)
                 else:
                     calc = self._make_calc(cache, start[group], n, key)
+                    slices[name] = (start[group], start[group] + n)
                     start[group] += n
                 self.DeclareVectorOutputPort(name, n, calc,
                                              prerequisites_of_calc={cache.ticket()})
+            for group, members in SENSOR_GROUPS.items():
+                cache, key = layout[group]
+                parts = [slices[name] for name, _ in members]
+                self.DeclareVectorOutputPort(
+                    f"group_{group}", sum(n for _, n in members),
+                    self._make_group_calc(cache, key, parts),
+                    prerequisites_of_calc={cache.ticket()})
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, *other._plant_args, converter=converter)
@@ -231,6 +257,22 @@ def ComanSensors_(T):
             else:
                 def calc(context, output):
                     output.SetFromVector(cache.Eval(context)[key][a:b])
+            return calc
+
+        def _make_group_calc(self, cache, key, parts):
+            contiguous = all(parts[i][1] == parts[i + 1][0] for i in range(len(parts) - 1))
+            a, b = parts[0][0], parts[-1][1]
+
+            def vector(context):
+                value = cache.Eval(context)
+                return value if key is None else value[key]
+            if contiguous:  # the float layout: one slice
+                def calc(context, output):
+                    output.SetFromVector(vector(context)[a:b])
+            else:  # AutoDiffXd: the on-demand outputs sit between the members
+                def calc(context, output):
+                    v = vector(context)
+                    output.SetFromVector(np.concatenate([v[i:j] for i, j in parts]))
             return calc
 
         def _sample_ft(self, context, discrete_state):
@@ -522,5 +564,5 @@ def ComanSensors_(T):
 #: Float instantiation: ``ComanSensors(plant, robot_instance, platform_instance)``.
 ComanSensors = ComanSensors_[None]
 
-__all__ = ["COP_FORCE_MIN_N", "ComanSensors", "ComanSensors_", "SENSOR_OUTPUTS",
+__all__ = ["SENSOR_GROUPS", "COP_FORCE_MIN_N", "ComanSensors", "ComanSensors_", "SENSOR_OUTPUTS",
            "SENSOR_TO_SOLE_M"]

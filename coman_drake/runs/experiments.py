@@ -11,7 +11,7 @@ import dataclasses
 from pathlib import Path
 
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.primitives import LogVectorOutput
+from pydrake.systems.primitives import LogVectorOutput, Multiplexer
 
 from coman_drake.diagram import MakeStabilizationDiagram, SetInitialState
 from coman_drake.runs.metrics import (  # noqa: F401 (re-exported: the metrics' old home)
@@ -106,13 +106,22 @@ def RunExperiment(scenario: Scenario, meshcat=None, progress=None):
     """
     scenario.validate()
     period = scenario.analysis.log_period_s
-    loggers, built = {}, {}
+    loggers, built, columns = {}, {}, {}
 
     def prebuild(builder, parts):
+        # One logger for every signal: a Multiplexer (C++) stacks them, so the run has one
+        # logging event per period instead of one per signal (columns split after the run).
         systems = parts.systems()
         logged = LOGGED + (WALKING_LOGGED if parts.stabilizer.gait is not None else ())
-        for sys, name in logged:
-            loggers[name] = LogVectorOutput(systems[sys].GetOutputPort(name), builder, period)
+        ports = [parts.coman.sensor(name) if sys == "sensors" else
+                 systems[sys].GetOutputPort(name) for sys, name in logged]
+        mux = builder.AddNamedSystem("logged_signals", Multiplexer([p.size() for p in ports]))
+        start = 0
+        for (_, name), port, i in zip(logged, ports, range(len(ports))):
+            builder.Connect(port, mux.get_input_port(i))
+            columns[name] = (start, start + port.size())
+            start += port.size()
+        loggers["all"] = LogVectorOutput(mux.get_output_port(), builder, period)
         built["parts"] = parts
 
     diagram = MakeStabilizationDiagram(scenario, meshcat, prebuild=prebuild)
@@ -134,8 +143,9 @@ def RunExperiment(scenario: Scenario, meshcat=None, progress=None):
     if coman.visualizer is not None:
         coman.visualizer.StopRecording()
         coman.visualizer.PublishRecording()
-    log = {name: lg.FindLog(context).data().T.copy() for name, lg in loggers.items()}
-    log["t"] = loggers["imu_rpy"].FindLog(context).sample_times().copy()
+    data = loggers["all"].FindLog(context).data()
+    log = {name: data[a:b].T.copy() for name, (a, b) in columns.items()}
+    log["t"] = loggers["all"].FindLog(context).sample_times().copy()
     counters = {
         "nonfinite_command_ticks": coman.actuators.NonfiniteCommandTicks(
             coman.actuators.GetMyContextFromRoot(context)),

@@ -1,0 +1,94 @@
+"""Robustness envelopes from a sweep's rows (``coman-drake envelope DIR``).
+
+Success (the spec's ``success``: by default no fall and no divergence) is counted per
+configuration — the stabilised runs and each baseline — and per value of the swept axes:
+
+- :func:`SuccessRates`: success rate and run count per configuration and axis value (one axis, or
+  two, the others pooled);
+- :func:`LargestSurvivable`: per axis and configuration, the largest value at which at least half
+  the runs succeed, with every value below it also at least half successful (the envelope's edge
+  reached from the smallest value), None when even the smallest fails;
+- :func:`Envelope`: both, and for random axes (Monte Carlo) the success rate with its 95 %
+  Wilson interval, as written to ``envelope.json``.
+"""
+
+import math
+from collections import defaultdict
+from pathlib import Path
+
+from coman_drake.runs.sweep import LoadSweepResults, ParseSweepSpec
+
+STABILISED = "stabilised"
+
+
+def _Config(row) -> str:
+    return row.get("baseline") or STABILISED
+
+
+def WilsonInterval(successes: int, n: int, z: float = 1.96):
+    """The 95 % Wilson score interval (low, high) of a success rate ``successes / n``."""
+    if n == 0:
+        return None, None
+    p = successes / n
+    denom = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def SuccessRates(rows, success, axes) -> dict:
+    """{config: {value tuple: (rate, n)}} over ``axes`` (1 or 2 dotted fields), others pooled."""
+    counts = defaultdict(lambda: defaultdict(lambda: [0, 0]))
+    for row in rows:
+        key = tuple(row.get(a) for a in axes)
+        c = counts[_Config(row)][key]
+        c[0] += bool(success(row))
+        c[1] += 1
+    return {config: {k: (s / n, n) for k, (s, n) in sorted(values.items())}
+            for config, values in counts.items()}
+
+
+def LargestSurvivable(rates_1d: dict):
+    """The largest value with success ≥ 50 % reached without a failing value below it."""
+    best = None
+    for (value,), (rate, _) in sorted(rates_1d.items()):
+        if rate >= 0.5:
+            best = value
+        else:
+            break
+    return best
+
+
+def Envelope(out_dir) -> dict:
+    """The envelope of the sweep in ``out_dir`` (its ``sweep.yaml`` and ``runs/``)."""
+    out = Path(out_dir)
+    spec = ParseSweepSpec(out / "sweep.yaml")
+    rows = LoadSweepResults(out).to_pylist()
+    grid = [a.field for a in spec.axes if a.kind == "grid" and len(a.values) > 1]
+    random_axes = [a.field for a in spec.axes if a.kind != "grid"]
+    result = {"name": spec.name, "runs": len(rows),
+              "errors": sum(r.get("status") != "ok" for r in rows),
+              "success": {"no_fall": spec.success.no_fall,
+                          "no_divergence": spec.success.no_divergence},
+              "axes": {}, "overall": {}}
+    for field in grid:
+        rates = SuccessRates(rows, spec.success, [field])
+        result["axes"][field] = {
+            config: {"values": [k[0] for k in r], "success_rate": [v[0] for v in r.values()],
+                     "runs": [v[1] for v in r.values()],
+                     "largest_survivable": LargestSurvivable(r)}
+            for config, r in rates.items()}
+    by_config = defaultdict(lambda: [0, 0])
+    for row in rows:
+        by_config[_Config(row)][0] += bool(spec.success(row))
+        by_config[_Config(row)][1] += 1
+    for config, (s, n) in by_config.items():
+        low, high = WilsonInterval(s, n)
+        result["overall"][config] = {"success_rate": s / n, "runs": n,
+                                     "wilson95": [low, high]}
+    result["random_axes"] = random_axes
+    result["grid_axes"] = grid
+    return result
+
+
+__all__ = ["Envelope", "LargestSurvivable", "STABILISED", "SuccessRates", "WilsonInterval"]

@@ -1,0 +1,1 @@
+"""Shipped sweep specs (YAML), see coman_drake.runs.sweep."""
