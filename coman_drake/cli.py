@@ -370,7 +370,8 @@ def cmd_envelope(args):
               f"{low:.0%}-{high:.0%})")
     for field, per in env["axes"].items():
         for config, curve in sorted(per.items()):
-            print(f"{field}, {config}: largest survivable {curve['largest_survivable']}")
+            print(f"{field}, {config}: survivable from {curve['smallest_survivable']} to "
+                  f"{curve['largest_survivable']}")
     print("wrote " + ", ".join(str(p) for p in written))
     return 0
 

@@ -352,14 +352,16 @@ def PlotEnvelopeCurves(envelope, path):
     for ax, field in zip(axes, fields):
         for config, curve in sorted(envelope["axes"][field].items()):
             line, = ax.plot(curve["values"], curve["success_rate"], "o-", label=config)
-            if curve["largest_survivable"] is not None:
-                ax.axvline(curve["largest_survivable"], color=line.get_color(), ls="--", lw=1)
+            for edge in ("smallest_survivable", "largest_survivable"):
+                if curve[edge] is not None and curve[edge] not in (min(curve["values"]),
+                                                                    max(curve["values"])):
+                    ax.axvline(curve[edge], color=line.get_color(), ls="--", lw=1)
         ax.axhline(0.5, color="0.5", lw=0.8)
         ax.set_ylim(-0.05, 1.05)
         ax.set_xlabel(field)
         ax.set_ylabel("success rate")
         ax.legend(fontsize=8)
-    fig.suptitle(f"{envelope['name']}: success rate per axis (dashed: largest survivable value)")
+    fig.suptitle(f"{envelope['name']}: success rate per axis (dashed: the envelope's edges)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     return path

@@ -5,9 +5,10 @@ configuration — the stabilised runs and each baseline — and per value of the
 
 - :func:`SuccessRates`: success rate and run count per configuration and axis value (one axis, or
   two, the others pooled);
-- :func:`LargestSurvivable`: per axis and configuration, the largest value at which at least half
-  the runs succeed, with every value below it also at least half successful (the envelope's edge
-  reached from the smallest value), None when even the smallest fails;
+- :func:`LargestSurvivable`: per axis and configuration, the envelope's edges: walking outward
+  from the value nearest 0, the largest (and smallest) value at which at least half the runs
+  succeed with every value on the way also at least half successful; None when the value
+  nearest 0 fails;
 - :func:`Envelope`: both, and for random axes (Monte Carlo) the success rate with its 95 %
   Wilson interval, as written to ``envelope.json``.
 """
@@ -49,14 +50,22 @@ def SuccessRates(rows, success, axes) -> dict:
 
 
 def LargestSurvivable(rates_1d: dict):
-    """The largest value with success ≥ 50 % reached without a failing value below it."""
-    best = None
-    for (value,), (rate, _) in sorted(rates_1d.items()):
-        if rate >= 0.5:
-            best = value
-        else:
-            break
-    return best
+    """The envelope's edges along one axis, walked outward from the value nearest 0 (the
+    nominal): ``(smallest, largest)`` values reached with success ≥ 50 % at every value on the
+    way; ``(None, None)`` when the nominal value itself fails.
+    """
+    values = sorted(k[0] for k in rates_1d)
+    rate = {k[0]: r for k, (r, _) in rates_1d.items()}
+    start = min(range(len(values)), key=lambda i: (abs(values[i]), values[i]))
+    if rate[values[start]] < 0.5:
+        return None, None
+    hi = start
+    while hi + 1 < len(values) and rate[values[hi + 1]] >= 0.5:
+        hi += 1
+    lo = start
+    while lo > 0 and rate[values[lo - 1]] >= 0.5:
+        lo -= 1
+    return values[lo], values[hi]
 
 
 def Envelope(out_dir) -> dict:
@@ -76,7 +85,8 @@ def Envelope(out_dir) -> dict:
         result["axes"][field] = {
             config: {"values": [k[0] for k in r], "success_rate": [v[0] for v in r.values()],
                      "runs": [v[1] for v in r.values()],
-                     "largest_survivable": LargestSurvivable(r)}
+                     "smallest_survivable": LargestSurvivable(r)[0],
+                     "largest_survivable": LargestSurvivable(r)[1]}
             for config, r in rates.items()}
     by_config = defaultdict(lambda: [0, 0])
     for row in rows:

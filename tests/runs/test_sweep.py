@@ -273,3 +273,15 @@ def test_envelope_of_known_rows(tmp_path):
     assert cli.main(["envelope", str(tmp_path)]) == 0
     for name in ("envelope.json", "envelope_map.png", "envelope_curves.png"):
         assert (tmp_path / name).stat().st_size > 500
+
+
+def test_envelope_edges_walk_outward_from_the_nominal_value():
+    """A signed axis (a push forward or backward): the edges are found walking out from the
+    value nearest 0 in both directions; a failing nominal value gives no envelope.
+    """
+    from coman_drake.runs.envelope import LargestSurvivable
+
+    rates = {(-80.0,): (0.0, 2), (-40.0,): (1.0, 2), (40.0,): (0.5, 2), (80.0,): (0.0, 2)}
+    assert LargestSurvivable(rates) == (-40.0, 40.0)
+    assert LargestSurvivable({(0.0,): (0.0, 1), (5.0,): (1.0, 1)}) == (None, None)
+    assert LargestSurvivable({(0.0,): (1.0, 1), (5.0,): (0.0, 1), (10.0,): (1.0, 1)}) == (0.0, 0.0)
