@@ -39,7 +39,7 @@ def _Scenario(duration_s):
 def _Variant(duration_s, monitor: bool, loggers: bool) -> float:
     """Wall time (s) of the exp4 closed loop with or without the monitor and the loggers."""
     from pydrake.systems.analysis import Simulator
-    from pydrake.systems.primitives import LogVectorOutput
+    from pydrake.systems.primitives import LogVectorOutput, Multiplexer
 
     from coman_drake.diagram import MakeStabilizationDiagram, SetInitialState
     from coman_drake.runs.experiments import LOGGED
@@ -50,11 +50,14 @@ def _Variant(duration_s, monitor: bool, loggers: bool) -> float:
 
     def prebuild(builder, parts):
         built["parts"] = parts
-        if loggers:
+        if loggers:  # as RunExperiment logs: the sensors' Demultiplexer ports, one logger
             systems = parts.systems()
-            for sys_name, port in LOGGED:
-                LogVectorOutput(systems[sys_name].GetOutputPort(port), builder,
-                                sc.analysis.log_period_s)
+            ports = [parts.coman.sensor(port) if sys_name == "sensors" else
+                     systems[sys_name].GetOutputPort(port) for sys_name, port in LOGGED]
+            mux = builder.AddSystem(Multiplexer([p.size() for p in ports]))
+            for i, port in enumerate(ports):
+                builder.Connect(port, mux.get_input_port(i))
+            LogVectorOutput(mux.get_output_port(), builder, sc.analysis.log_period_s)
 
     diagram = MakeStabilizationDiagram(sc, prebuild=prebuild)
     context = diagram.CreateDefaultContext()
@@ -189,7 +192,7 @@ def main():
     print(f"   + fall monitor:                            {with_monitor * us:8.1f} µs  "
           f"(monitor {(with_monitor - loop) * us:+.1f})")
     print(f"   + loggers ({len(__import__('coman_drake.runs.experiments').runs.experiments.LOGGED)}"
-          f" signals every 5 ms):             {with_loggers * us:8.1f} µs  "
+          f" signals every 5 ms, one logger):  {with_loggers * us:8.1f} µs  "
           f"(loggers {(with_loggers - loop) * us:+.1f})")
     print(f"   RunExperiment (both, and the metrics):     {full * us:8.1f} µs  (RTF "
           f"{args.duration / full:.2f})")
