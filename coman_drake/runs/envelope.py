@@ -82,12 +82,13 @@ def Envelope(out_dir) -> dict:
               "axes": {}, "overall": {}}
     for field in grid:
         rates = SuccessRates(rows, spec.success, [field])
-        result["axes"][field] = {
-            config: {"values": [k[0] for k in r], "success_rate": [v[0] for v in r.values()],
-                     "runs": [v[1] for v in r.values()],
-                     "smallest_survivable": LargestSurvivable(r)[0],
-                     "largest_survivable": LargestSurvivable(r)[1]}
-            for config, r in rates.items()}
+        result["axes"][field] = {}
+        for config, r in rates.items():
+            smallest, largest = LargestSurvivable(r)
+            result["axes"][field][config] = {
+                "values": [k[0] for k in r], "success_rate": [v[0] for v in r.values()],
+                "runs": [v[1] for v in r.values()], "smallest_survivable": smallest,
+                "largest_survivable": largest}
     by_config = defaultdict(lambda: [0, 0])
     for row in rows:
         by_config[_Config(row)][0] += bool(spec.success(row))
