@@ -276,7 +276,8 @@ def AddComanOnPlatform(builder: DiagramBuilder, scenario: Scenario, meshcat=None
     realistic = not scenario.sensing.is_ideal()
     sensors = builder.AddNamedSystem("sensors", ComanSensors(plant, robot, platform, period,
                                                              support_from_estimate,
-                                                             measured_raw=realistic))
+                                                             measured_raw=realistic,
+        imu_latency_ticks=scenario.sensing.latency_compensation_ticks()))
     faults = None
     if realistic:
         # Realistic sensing (DESIGN §7): raw truth → SensorFaults (with a seeded Gaussian

@@ -94,3 +94,47 @@ def _cross(a, b):
 
 def _normalize(v):
     return v / np.sqrt(v @ v)
+
+
+def _LatencyTurn(M_WWaist, M_WFt, history, fz_l, fz_r, force_min_N=10.0):
+    """The rotation Δ (3×3, in W) that brings a late IMU attitude up to date by leg odometry.
+
+    The IMU reports the waist's attitude of n ticks ago, R_WWaist(t − n); the encoders give each
+    foot's orientation in the waist frame now and n ticks ago (``history``: the rows of
+    R_WaistFt(t − n), left then right). A foot at rest in W over those n ticks (flat on the
+    plate, or turning slowly about an edge) fixes R_WFt, so
+    R_WWaist(t) = R_WWaist(t − n) · R_WaistFt(t − n) · R_WaistFt(t)ᵀ. Each foot gives such a
+    correction, weighted by its normal force ``fz_l``, ``fz_r`` (N; a swinging foot, unloaded,
+    does not count; with less than ``force_min_N`` in all, both count equally); the blend is
+    projected back onto a rotation (SVD). Returned in W about the waist:
+    Δ = R_WWaist(t − n) · ΔR · R_WWaist(t − n)ᵀ, so the up-to-date kinematics are the late ones
+    turned by Δ about the waist origin (:func:`_TurnAboutWaist`).
+
+    ``M_WWaist`` and ``M_WFt`` are poses as 3 rows [R | p] computed with the late attitude.
+    """
+    R_W = np.array(M_WWaist)[:, :3]
+    weights = [max(f, 0.0) if math.isfinite(f) else 0.0 for f in (fz_l, fz_r)]
+    if sum(weights) < force_min_N:
+        weights = [1.0, 1.0]
+    blend = np.zeros((3, 3))
+    for k, (M, w) in enumerate(zip(M_WFt, weights)):
+        R_now = R_W.T @ np.array(M)[:, :3]  # R_WaistFt(t)
+        R_old = np.asarray(history[9 * k:9 * k + 9]).reshape(3, 3)
+        blend += w * (R_old @ R_now.T)
+    u, _, vt = np.linalg.svd(blend)
+    turn = u @ vt
+    if np.linalg.det(turn) < 0.0:  # (never for a blend of near-identity rotations)
+        turn = u @ np.diag([1.0, 1.0, -1.0]) @ vt
+    return R_W @ turn @ R_W.T
+
+
+def _TurnAboutWaist(turn, M_WWaist, M_WFt, com_W):
+    """The poses (3 rows [R | p]) and the COM (3), turned by ``turn`` about the waist origin."""
+    p_w = np.array([row[3] for row in M_WWaist])
+
+    def pose(M):
+        M = np.array(M)
+        return np.hstack([turn @ M[:, :3], (p_w + turn @ (M[:, 3] - p_w))[:, None]]).tolist()
+
+    com = (p_w + turn @ (np.asarray(com_W) - p_w)).tolist()
+    return pose(M_WWaist), [pose(M) for M in M_WFt], com

@@ -147,7 +147,12 @@ COMAN_SENSING = {
     # resolution < 0.1°, repeatability 0.2°; gyro range ±300°/s, bias stability ±0.2°/s,
     # noise density 0.03°/s/√Hz.
     "imu_bias_max_rad": 0.5 * _DEG,  # a per-run bias, uniform in ±0.5° (static accuracy)
-    "imu_noise_rad": 0.1 * _DEG,  # σ: the stated resolution/repeatability scale [D]
+    # The attitude is the AHRS's own filter output: gyro-integrated between the accelerometer's
+    # slow corrections, so its error over seconds is the gyro's angle random walk, σ·√t with
+    # σ = the noise density 0.03°/s/√Hz = 0.03°/√s [D], not a fresh error per sample (the
+    # resolution, < 0.1°, is the output's step; white noise of 0.1° per 1 ms tick was this
+    # preset's first form, README).
+    "imu_angle_random_walk_rad_per_sqrt_s": 0.03 * _DEG,
     "gyro_bias_max_rad_per_s": 0.2 * _DEG,  # bias stability
     # σ at the 333 Hz quaternion stream of the COMAN driver: 0.03°/s/√Hz · √(333/2 Hz) [D]
     "gyro_noise_rad_per_s": 0.03 * _DEG * math.sqrt(333.0 / 2.0),
@@ -188,7 +193,7 @@ def _coman_preset(seed: int) -> list:
     q_step = [c["encoder_quantization_rad"]] * 12 + [0.0] * 12
     return [
         _imperfection("imu_rpy", "bias", [bias[0], bias[1], 0.0]),
-        _imperfection("imu_rpy", "noise", [c["imu_noise_rad"]] * 2 + [0.0]),
+        _imperfection("imu_rpy", "drift", [c["imu_angle_random_walk_rad_per_sqrt_s"]] * 2 + [0.0]),
         _imperfection("imu_rpy", "delay", c["imu_delay_ticks"]),
         _imperfection("imu_rate", "bias", gyro_bias),
         _imperfection("imu_rate", "noise", c["gyro_noise_rad_per_s"]),
@@ -204,6 +209,9 @@ def _coman_preset(seed: int) -> list:
 
 #: Preset name → function of the seed returning its imperfections (start 0, to the end).
 PRESETS = {"ideal": lambda seed: [], "coman": _coman_preset}
+#: Preset name → the IMU latency (ticks) its documentation states, which the robot's software
+#: compensates by default (``SensingParams.imu_latency_compensation_ticks``).
+PRESET_IMU_LATENCY_TICKS = {"ideal": 0, "coman": COMAN_SENSING["imu_delay_ticks"]}
 
 
 @dataclasses.dataclass
@@ -215,11 +223,18 @@ class SensingParams:
             noise, resolution, range and rate from their datasheets, :data:`PRESETS`).
         seed: the seed of the sensor noise (an integer ≥ 0): a seed reproduces a run exactly.
         faults: timed faults added to the preset's imperfections (:class:`SensorFault`).
+        imu_latency_compensation_ticks: the IMU latency (ticks) the robot's software knows and
+            compensates: ``ComanSensors`` brings the late attitude up to date by the legs'
+            kinematics over those ticks (``_sensor_kinematics._LatencyTurn``; ours, not the
+            paper's). None (the default): the preset's documented latency (``coman``: 3 ticks,
+            :data:`COMAN_SENSING`; ``ideal``: 0) — a delay added as a fault is unknown to the
+            software and not compensated. An integer in [0, MAX_DELAY_TICKS] sets it.
     """
 
     preset: str = "ideal"
     seed: int = 0
     faults: typing.List[SensorFault] = dataclasses.field(default_factory=list)
+    imu_latency_compensation_ticks: typing.Optional[int] = None
 
     def validate(self, prefix: str = "sensing"):
         """Raises ValueError naming the first field out of its accepted range."""
@@ -227,6 +242,9 @@ class SensingParams:
         CheckInteger(prefix, "seed", self.seed, 0, 2**31 - 1)
         for i, fault in enumerate(self.faults):
             fault.validate(f"{prefix}.faults[{i}]")
+        if self.imu_latency_compensation_ticks is not None:
+            CheckInteger(prefix, "imu_latency_compensation_ticks",
+                         self.imu_latency_compensation_ticks, 0, MAX_DELAY_TICKS)
         faults = self.effective_faults()
         for channel in RAW_SLICES:  # one delay at a time per channel
             delays = [f for f in faults if f.channel == channel and f.kind == "delay"]
@@ -240,6 +258,16 @@ class SensingParams:
     def is_ideal(self) -> bool:
         """True when the sensors report the truth: the faults block is left out."""
         return not self.effective_faults()
+
+    def latency_compensation_ticks(self) -> int:
+        """The IMU latency the sensors compensate (ticks): the field, or the preset's; 0 with
+        ideal sensing (the sensors then read the plant itself).
+        """
+        if self.is_ideal():
+            return 0
+        if self.imu_latency_compensation_ticks is not None:
+            return int(self.imu_latency_compensation_ticks)
+        return PRESET_IMU_LATENCY_TICKS[self.preset]
 
     def effective_faults(self) -> list:
         """The preset's imperfections followed by the scenario's faults."""
@@ -396,6 +424,7 @@ def SeedSensingNoise(diagram, context, seed: int):
                             RandomGenerator(int(seed)))
 
 
-__all__ = ["COMAN_SENSING", "FAULT_KINDS", "MAX_DELAY_TICKS", "PRESETS", "PRESET_NAMES", "RAW_CHANNELS",
+__all__ = ["COMAN_SENSING", "FAULT_KINDS", "MAX_DELAY_TICKS", "PRESETS", "PRESET_IMU_LATENCY_TICKS",
+           "PRESET_NAMES", "RAW_CHANNELS",
            "RAW_SIZE", "RAW_SLICES", "SeedSensingNoise", "SensingParams", "SensorFault",
            "SensorFaults"]

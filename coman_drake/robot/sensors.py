@@ -32,15 +32,17 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 from coman_drake._internal import rows as _rows
 from coman_drake.robot._sensor_kinematics import (
     _cross,
+    _LatencyTurn,
     _normalize,
     _PlantIndices,
     _quat,
     _quat_float,
     _RobotKinematics,
     _rot,
+    _TurnAboutWaist,
 )
 from coman_drake.robot.model import ANKLE_TO_FT_M, ANKLE_TO_SOLE_M
-from coman_drake.robot.sensor_faults import RAW_SIZE, RAW_SLICES
+from coman_drake.robot.sensor_faults import MAX_DELAY_TICKS, RAW_SIZE, RAW_SLICES
 
 SENSOR_TO_SOLE_M = ANKLE_TO_SOLE_M - ANKLE_TO_FT_M  # 0.025 m (coman_facts.md §1, §4)
 #: Below this normal force (N) the COP is reported as [0, 0] (undefined).
@@ -103,7 +105,12 @@ def ComanSensors_(T):
         ``reaction_forces`` (abstract, per joint).
 
         Outputs (angles rad, lengths m, forces N, torques N·m; wrenches [τx, τy, τz, fx, fy, fz]):
-            ``imu_rpy`` (3): waist roll, pitch, yaw in W (the IMU's axes are the waist's).
+            ``imu_rpy`` (3): waist roll, pitch, yaw in W (the IMU's axes are the waist's). With
+                ``imu_latency_ticks`` = n > 0 (realistic sensing only): the IMU's reading, n
+                ticks old, brought up to date by leg odometry — each foot's orientation in the
+                waist frame now and n ticks ago, the loaded foot taken at rest in W
+                (``_sensor_kinematics._LatencyTurn``) — and every kinematic output derived from
+                that attitude. Ours, not the paper's.
             ``imu_angular_velocity`` (3): waist angular velocity in the waist frame (rad/s).
             ``joint_state`` (24): encoder angles then velocities of the 12 leg joints (actuator
                 order).
@@ -142,16 +149,26 @@ def ComanSensors_(T):
         """
 
         def _construct(self, plant, robot_instance, platform_instance, period_s=0.001,
-                       support_from_estimate=False, measured_raw=False, converter=None):
+                       support_from_estimate=False, measured_raw=False, imu_latency_ticks=0,
+                       converter=None):
             LeafSystem_[T].__init__(self, converter)
             self._plant_args = (plant, robot_instance, platform_instance, period_s,
-                                support_from_estimate, measured_raw)
+                                support_from_estimate, measured_raw, imu_latency_ticks)
             self._support_from_estimate = support_from_estimate
             if measured_raw and T is not float:
                 raise ValueError(
                     "ComanSensors(measured_raw=True) is float-only: the sensor faults block is "
                     "left out of the diagram that is linearised (build it with sensing: ideal)")
             self._measured = bool(measured_raw)
+            if isinstance(imu_latency_ticks, bool) or not isinstance(
+                    imu_latency_ticks, (int, np.integer)) or not \
+                    0 <= imu_latency_ticks <= MAX_DELAY_TICKS:
+                raise ValueError(f"ComanSensors.imu_latency_ticks = {imu_latency_ticks!r}: "
+                                 f"accepted: an integer in [0, {MAX_DELAY_TICKS}]")
+            if imu_latency_ticks and not self._measured:
+                raise ValueError("ComanSensors.imu_latency_ticks > 0 needs measured_raw=True "
+                                 "(the latency is the raw IMU channel's)")
+            self._latency = int(imu_latency_ticks)
             self._ix = _PlantIndices(plant, robot_instance, platform_instance)
             if T is float:
                 self._fast = _RobotKinematics(plant, robot_instance, self._ix)
@@ -168,6 +185,12 @@ def ComanSensors_(T):
             self._ft = self.DeclareDiscreteState(12)
             self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._sample_ft)
             self.DeclareInitializationDiscreteUpdateEvent(self._sample_ft)
+            if self._latency:
+                # The IMU latency compensation's history: each foot's orientation in the waist
+                # frame from the encoders (rows of R_WaistFt, 9 per foot), newest first.
+                self._history = self.DeclareDiscreteState(18 * self._latency)
+                self.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, self._shift_history)
+                self.DeclareInitializationDiscreteUpdateEvent(self._fill_history)
             kin_tickets = {self.input_port_ticket(p.get_index())
                            for p in (self._state, self._poses, self._velocities)}
             if support_from_estimate:
@@ -266,8 +289,11 @@ def ComanSensors_(T):
             """Names of the discrete state entries: both F/T wrenches [τ (N·m), f (N)] in their
             sensor frames, as sampled on the last tick.
             """
-            return tuple(f"ft_{side}_{c}" for side in "lr"
-                         for c in ("tx", "ty", "tz", "fx", "fy", "fz"))
+            names = [f"ft_{side}_{c}" for side in "lr" for c in ("tx", "ty", "tz", "fx", "fy", "fz")]
+            for k in range(self._latency):  # the IMU latency compensation's history
+                names += [f"R_waist_ft_{side}_{k + 1}_{i}{j}" for side in "lr" for i in range(3)
+                          for j in range(3)]
+            return tuple(names)
 
         def _make_calc(self, cache, a, n, key):
             b = a + n
@@ -294,6 +320,23 @@ def ComanSensors_(T):
                     v = vector(context)
                     output.SetFromVector(np.concatenate([v[i:j] for i, j in parts]))
             return calc
+
+        def _feet_in_waist(self, context):
+            """Rows of R_WaistFt for both feet (18), from the measured encoders."""
+            M_WWaist, M_WFt = (self._kin.Eval(context)[k] for k in ("M_WWaist", "M_WFt"))
+            return np.concatenate([np.array(_rows.TMul(M_WWaist, M)).reshape(-1) for M in M_WFt])
+
+        def _shift_history(self, context, discrete_state):
+            """Once per tick: this tick's foot orientations enter the history (newest first)."""
+            history = context.get_discrete_state(self._history).get_value()
+            new = np.concatenate([self._feet_in_waist(context), history[:-18]])
+            discrete_state.set_value(self._history, np.where(np.isfinite(new), new, history))
+
+        def _fill_history(self, context, discrete_state):
+            feet = self._feet_in_waist(context)
+            discrete_state.set_value(self._history, np.tile(
+                np.where(np.isfinite(feet), feet, np.eye(3).reshape(-1).tolist() * 2),
+                self._latency))
 
         def _sample_ft(self, context, discrete_state):
             ix = self._ix
@@ -501,6 +544,15 @@ def ComanSensors_(T):
             # The plate body frame is the F/T sensor frame; the sole frame is 0.025 m below it.
             M_WFt = [plant.EvalBodyPoseInWorld(plant_context, plate).GetAsMatrix34().tolist()
                      for plate in fk.plates]
+            com = plant.CalcCenterOfMassPositionInWorld(plant_context).tolist()
+            if self._latency and raw is not None and not lost and \
+                    np.all(np.isfinite(rpy_measured)):
+                history = context.get_discrete_state(self._history).get_value()
+                turn = _LatencyTurn(M_WWaist, M_WFt, history[18 * (self._latency - 1):],
+                                    raw[RAW_SLICES["ft_l"].start + 2],
+                                    raw[RAW_SLICES["ft_r"].start + 2])
+                M_WWaist, M_WFt, com = _TurnAboutWaist(turn, M_WWaist, M_WFt, com)
+                rpy = RollPitchYaw(RotationMatrix(np.array(M_WWaist)[:, :3])).vector()
             if lost:  # no kinematics without every encoder
                 M_WFt = [[[math.nan] * 4 for _ in range(3)] for _ in M_WFt]
             d = SENSOR_TO_SOLE_M
@@ -511,7 +563,6 @@ def ComanSensors_(T):
             vector = np.concatenate((
                 rpy, joint_state, _quat_float(_rows.TMul(M_WWaist, M_WFt[0])),
                 _quat_float(_rows.TMul(M_WWaist, M_WFt[1]))))
-            com = plant.CalcCenterOfMassPositionInWorld(plant_context).tolist()
             if lost:
                 com = [math.nan] * 3
             return {"vector": vector, "M_WWaist": M_WWaist, "M_WFt": M_WFt, "p_ft": p_ft,

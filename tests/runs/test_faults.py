@@ -200,3 +200,22 @@ def test_cli_faults_runs_a_small_suite_and_writes_its_table_and_figure(tmp_path,
     assert entry["largest_survived"] == 1000 and entry["all_survived"]
     assert (out / "faults.md").read_text().count("fz_spike_up") == 4  # summary + 3 rows
     assert (out / "faults.png").stat().st_size > 10_000
+
+
+def test_the_compensated_imu_latency_keeps_exp4_as_with_an_on_time_imu():
+    """exp4 for 3 s with the IMU (attitude and rate) 3 ticks late: compensated by leg odometry
+    (``imu_latency_compensation_ticks: 3``) the torso stays within 0.1° of the on-time run's
+    tilt; uncompensated it rocks several times as far (the README's mechanism: the late attitude
+    turns the kinematic COM and eq. 5 feeds it into the leg modes).
+    """
+    late = [SensorFault("imu_rpy", "delay", [3]), SensorFault("imu_rate", "delay", [3])]
+    tilt = {}
+    for name, faults, ticks in (("on_time", [SensorFault("imu_rpy", "bias", [0.0])], 0),
+                                ("late", late, 0), ("compensated", late, 3)):
+        scenario = _exp4(3.0, faults)
+        scenario.sensing.imu_latency_compensation_ticks = ticks
+        metrics, _ = RunExperiment(scenario)
+        assert not metrics["fell"] and metrics["nonfinite_command_ticks"] == 0, name
+        tilt[name] = metrics["torso_tilt_max_deg"]
+    assert abs(tilt["compensated"] - tilt["on_time"]) < 0.1, tilt
+    assert tilt["late"] > 2.0 * tilt["on_time"], tilt
