@@ -502,8 +502,10 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
     if ad.HasInputPort("support_weight_l"):
         if gait is None:
             raise ValueError("controller.admittance.single_support_authority = "
-                             f"{ctrl.admittance.single_support_authority}: below 1 it needs a "
-                             "support schedule (walking.enabled: true)")
+                             f"{ctrl.admittance.single_support_authority}, "
+                             "single_support_stiffness = "
+                             f"{ctrl.admittance.single_support_stiffness}: an authority below 1 "
+                             "or a one-foot K_s needs a support schedule (walking.enabled: true)")
         builder.Connect(gait.GetOutputPort("support_weight_l"),
                         ad.GetInputPort("support_weight_l"))
     for name in ("wrench_l", "wrench_r"):

@@ -150,6 +150,49 @@ def SoleClearance(log, side: str) -> np.ndarray:
     return out
 
 
+def TouchdownTiming(log, walk_start_s: float, walk_end_s: float, force_N: float = 30.0,
+                    after_s: float = 0.4) -> dict:
+    """When each foot landed, against the end of its planned swing (issue 16's analysis).
+
+    For every planned swing of a foot (the pattern's ``support_phase`` at the other foot's
+    stance) that ends within [``walk_start_s``, ``walk_end_s``], the touch-down is the first
+    sample after the swing's midpoint with that foot's F_z > ``force_N`` (N), looked for up to
+    ``after_s`` after the planned end; its lag is the touch-down time minus the planned end, s
+    (negative: the foot landed early). A foot landing early lands on a descending trajectory
+    and at a repeatable instant; one landing near the planned end meets the plate while its
+    planned height and speed go to zero together, where millimetres move the contact by tens of
+    milliseconds (README, "Why the stabiliser does not help on slopes").
+
+    Returns:
+        ``touchdown_lag_mean_ms`` and ``touchdown_lag_std_ms``: [left, right], ms (None for a
+        foot without a detected landing, and for a log without ``support_phase``).
+    """
+    if "support_phase" not in log:  # a log without the walking pattern's signals
+        return {"touchdown_lag_mean_ms": [None, None], "touchdown_lag_std_ms": [None, None]}
+    t = log["t"]
+    phase = np.asarray(log["support_phase"]).reshape(-1).round().astype(int)
+    means, stds = [], []
+    for side, other_stance in (("l", 2), ("r", 1)):
+        force = log[f"force_z_{side}"].reshape(-1)
+        swing = phase == other_stance
+        begins = np.flatnonzero(~swing[:-1] & swing[1:]) + 1
+        ends = np.flatnonzero(swing[:-1] & ~swing[1:])  # last sample of each swing
+        lags = []
+        for end in ends:
+            if not walk_start_s <= t[end] <= walk_end_s:
+                continue
+            before = begins[begins <= end]
+            if not len(before):
+                continue
+            mid = (before[-1] + end) // 2
+            window = np.flatnonzero((t > t[mid]) & (t <= t[end] + after_s) & (force > force_N))
+            if len(window):
+                lags.append(t[window[0]] - t[end])
+        means.append(float(np.mean(lags)) * 1e3 if lags else None)
+        stds.append(float(np.std(lags)) * 1e3 if lags else None)
+    return {"touchdown_lag_mean_ms": means, "touchdown_lag_std_ms": stds}
+
+
 def MeasuredSteps(log, force_min_N: float = 10.0, lift_min_m: float = 0.005,
                   reload_min_s: float = 0.1, unload_min_s: float = 0.05) -> dict:
     """Steps the plant took, from the F/T sensors and the soles' poses (not from any plan).
@@ -383,7 +426,9 @@ def WalkingMetrics(log, scenario: Scenario) -> dict:
         quantity) and ``cop_at_sole_edge_fraction`` (the share of loaded-foot samples, F_z >
         ``analysis.contact_force_min_N``, while walking whose COP in its sole frame lies within
         5 mm of the sole's edge, ``SOLE_X_RANGE_M`` × ``SOLE_Y_RANGE_M``: the foot rolling on
-        an edge; None without walking samples).
+        an edge; None without walking samples), ``touchdown_lag_mean_ms`` /
+        ``touchdown_lag_std_ms`` (:func:`TouchdownTiming` over the walking phase after each
+        foot's first landing, [left, right]).
     """
     p = scenario.walking.pattern
     t = log["t"]
@@ -438,10 +483,12 @@ def WalkingMetrics(log, scenario: Scenario) -> dict:
         "cop_at_sole_edge_fraction": edge,
         "grf_z_oscillation_N": oscillation,
         "grf_z_gait_amplitude_N": amplitude,
+        # From the second landing of each foot on (the first follows the start ramp).
+        **TouchdownTiming(log, p.walk_start_s() + 2.0 * p.step_time_s, p.walk_end_s()),
         "torso_roll_range_deg": [float(np.min(rpy[:, 0])), float(np.max(rpy[:, 0]))],
         "torso_pitch_range_deg": [float(np.min(rpy[:, 1])), float(np.max(rpy[:, 1]))],
     }
 
 
-__all__ = ["ComputeMetrics", "MeasuredSteps", "NetCop", "SettleTime", "SoleClearance",
+__all__ = ["ComputeMetrics", "MeasuredSteps", "NetCop", "SettleTime", "SoleClearance", "TouchdownTiming",
            "StrictJson", "SupportMargin", "SupportMargins", "WalkingMetrics"]

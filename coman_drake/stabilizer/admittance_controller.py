@@ -21,6 +21,7 @@ link sags forward beyond its reference).
 import copy
 import dataclasses
 import math
+import typing
 
 import numpy as np
 from pydrake.systems.framework import LeafSystem_
@@ -92,6 +93,17 @@ class AdmittanceParams:
             stiffness of the robot on both feet; on one foot the lateral stiffness is an order
             of magnitude lower and the sagittal about half, and with the full law the walking
             scenarios fell on the changing slopes (README, "Walking in place").
+        single_support_stiffness: K_s of the robot on one foot, [x, y], N·m/rad (> 0), or None
+            (the default, the paper: one K_s in every support phase). With it (and
+            ``single_support_damping``), ``measured_rate`` and ``measured`` only, eq. 5 is
+            scheduled on the support: K_s and B blend from ``physical_stiffness`` /
+            ``physical_damping`` (double support) to these (one foot) by s = |2w − 1| of the
+            walking pattern's planned weight share w on the left sole (input
+            ``support_weight_l``): K_s(s) = (1 − s) K_s,ds + s K_s,ss, likewise B. Not from the
+            paper (issue 16): the values come from an identification on one foot
+            (``analysis.walking_identification``), not from the evaluation runs.
+        single_support_damping: B of the robot on one foot, [x, y], N·m·s/rad (>= 0), or None;
+            given together with ``single_support_stiffness``.
     """
 
     desired_stiffness: list[float] = dataclasses.field(default_factory=lambda: [225.0, 110.0])
@@ -107,6 +119,8 @@ class AdmittanceParams:
     rate_filter_hz: float = 0.0
     filter_equilibrium_rate: bool = False
     single_support_authority: float = 1.0
+    single_support_stiffness: typing.Optional[list[float]] = None
+    single_support_damping: typing.Optional[list[float]] = None
 
     def __post_init__(self):
         self.validate()
@@ -151,6 +165,19 @@ class AdmittanceParams:
         if self.discretization not in DISCRETIZATIONS:
             raise ValueError(f"{name}.discretization = {self.discretization!r}: accepted values "
                              f"{', '.join(repr(d) for d in DISCRETIZATIONS)}")
+        if (self.single_support_stiffness is None) != (self.single_support_damping is None):
+            raise ValueError(f"{name}.single_support_stiffness = {self.single_support_stiffness!r}"
+                             f", single_support_damping = {self.single_support_damping!r}: give "
+                             "both (the one-foot K_s and B) or neither")
+        if self.single_support_stiffness is not None:
+            self.single_support_stiffness = CheckPair(
+                f"{name}.single_support_stiffness", self.single_support_stiffness, positive=True)
+            self.single_support_damping = CheckPair(
+                f"{name}.single_support_damping", self.single_support_damping, nonnegative=True)
+            if self.discretization not in ("measured_rate", "measured"):
+                raise ValueError(f"{name}.single_support_stiffness = "
+                                 f"{self.single_support_stiffness}: only with discretization "
+                                 "'measured' or 'measured_rate'")
         return self
 
 
@@ -296,7 +323,12 @@ def AdmittanceController_(T):
                     f"AdmittanceParams.single_support_authority = {self._ss_authority}: below 1 "
                     "only with discretization 'measured' or 'measured_rate' (elastic, enabled)")
             self._support_weight = None
-            if self._ss_authority < 1.0 and self._form != "disabled":
+            self._schedule = None
+            if p.single_support_stiffness is not None and self._form in ("measured_rate",
+                                                                          "measured"):
+                self._schedule = (tuple(p.single_support_stiffness),
+                                  tuple(p.single_support_damping))
+            if (self._ss_authority < 1.0 or self._schedule) and self._form != "disabled":
                 # The planned share of the weight on the left sole, [0, 1] (walking pattern).
                 self._support_weight = self.DeclareVectorInputPort("support_weight_l", 1)
             self._state_index = self.DeclareDiscreteState(n)
@@ -354,6 +386,27 @@ def AdmittanceController_(T):
                 for k in range(2):  # a non-finite COM measurement: its last value (as τ)
                     if not _IsFinite(qkin[k]):
                         qkin[k] = x[6 + k] if initialised else q0[k]
+            w = share = None
+            if self._support_weight is not None:
+                w = ReadInput(self._support_weight, context)[0]
+                w_value = float(w.value()) if hasattr(w, "value") else float(w)
+                if not math.isfinite(w_value):
+                    w = w_value = 0.5  # no usable support schedule: double support
+                if w_value < 0.0:
+                    w = 0.0 * w
+                elif w_value > 1.0:
+                    w = 0.0 * w + 1.0
+                share = 2.0 * w - 1.0 if w_value >= 0.5 else 1.0 - 2.0 * w  # s = |2w − 1|
+            coefficients = self._coefficients
+            if self._schedule is not None:
+                # K_s(s), B(s) between double support and one foot (single_support_stiffness),
+                # then the eq. 5 coefficients as in _construct.
+                coefficients = []
+                for k in range(2):
+                    Ks = (1.0 - share) * self._Ks[k] + share * self._schedule[0][k]
+                    B = (1.0 - share) * self._B[k] + share * self._schedule[1][k]
+                    coefficients.append((self._Kd[k] / Ks, (Ks - self._Kd[k]) / Ks,
+                                         (self._Bd[k] - B) / Ks, 1.0 / Ks))
             for k in range(2):
                 if form == "disabled":
                     continue
@@ -381,7 +434,7 @@ def AdmittanceController_(T):
                     # eq. 5: (K_d/K_s) q0 + ((K_s − K_d)/K_s) q̂ + ((B_d − B)/K_s)(q̇0 − q̂̇) − τ_g/K_s
                     theta[k] = c_q0 * q0[k] + c_q * qh + c_v * (q0_dot - qhat_dot) - tau_g * inv_Ks
                 elif form in ("measured_rate", "measured"):
-                    c_q0, c_q, c_v, inv_Ks = self._coefficients[k]
+                    c_q0, c_q, c_v, inv_Ks = coefficients[k]
                     if form == "measured":
                         qh = qkin[k]  # q measured by the kinematics
                     else:
@@ -403,20 +456,11 @@ def AdmittanceController_(T):
                         A = Kd * q0[k] + dB * q0_dot - tau[k] - tau_g  # eq. 12
                     theta[k] = c_A * A + c_theta * theta_prev  # eq. 10
 
-            if self._support_weight is not None:
+            if self._support_weight is not None and self._ss_authority < 1.0:
                 # Authority over the support (README, "Walking in place"): θ_d = q0 + g (θ_d − q0),
                 # g = g_ss + (1 − g_ss)(1 − |2w − 1|): 1 in double support (w = ½), g_ss on one
                 # foot (w = 0 or 1), where the identified K_s of eq. 5 no longer holds.
-                w = ReadInput(self._support_weight, context)[0]
-                w_value = float(w.value()) if hasattr(w, "value") else float(w)
-                if not math.isfinite(w_value):
-                    w = w_value = 0.5  # no usable support schedule: full authority
-                if w_value < 0.0:
-                    w = 0.0 * w
-                elif w_value > 1.0:
-                    w = 0.0 * w + 1.0
                 g_ss = self._ss_authority
-                share = 2.0 * w - 1.0 if w_value >= 0.5 else 1.0 - 2.0 * w  # |2w − 1|
                 g = g_ss + (1.0 - g_ss) * (1.0 - share)
                 theta = [q0[k] + g * (theta[k] - q0[k]) for k in range(2)]
             # Eq. 25: z_d = l·cos(atan2(sqrt(tan²θx + tan²θy), 1)) written as

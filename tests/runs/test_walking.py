@@ -181,3 +181,33 @@ def test_exp5_flat_stabiliser_reduces_the_grf_oscillation():
     # The gait-locked amplitude is the load transfer itself (about half the weight per foot),
     # the same with and without the stabiliser within 20 %.
     assert m["grf_z_gait_amplitude_N"] == pytest.approx(mb["grf_z_gait_amplitude_N"], rel=0.2)
+
+
+def test_touchdown_timing_measures_each_landing_against_the_planned_end_of_its_swing():
+    """Phases 0, 1 (left stance: the right foot swings), 0, 2 of 0.5 s each; the right foot
+    lands 40 ms before each of its planned swing ends, the left one alternately 10 and 50 ms
+    after (its swings end at 2, 4, 6, 8 s): mean −40 / +30 ms, std 0 / 20 ms.
+    """
+    from coman_drake.runs.metrics import TouchdownTiming
+    dt = 0.001
+    t = np.arange(0.0, 9.0, dt)
+    phase = np.array([0, 1, 0, 2])[((t + 1e-9) // 0.5).astype(int) % 4]
+    f_l, f_r = np.full(t.size, 80.0), np.full(t.size, 80.0)
+    ends = {"l": [], "r": []}
+    for k in range(16):
+        side = "r" if k % 4 == 1 else "l" if k % 4 == 3 else None
+        if side is None:
+            continue
+        begin, end = 0.5 * k, 0.5 * (k + 1)
+        lag = -0.04 if side == "r" else (0.01 if (k // 4) % 2 == 0 else 0.05)
+        force = f_r if side == "r" else f_l
+        force[(t >= begin) & (t < end + lag)] = 0.0
+        ends[side].append(end)
+    log = {"t": t, "support_phase": phase[:, None].astype(float),
+           "force_z_l": f_l[:, None], "force_z_r": f_r[:, None]}
+    m = TouchdownTiming(log, 1.0, 8.5)
+    assert m["touchdown_lag_mean_ms"][1] == pytest.approx(-40.0, abs=1.5)
+    assert m["touchdown_lag_std_ms"][1] == pytest.approx(0.0, abs=0.5)
+    assert m["touchdown_lag_mean_ms"][0] == pytest.approx(30.0, abs=1.5)
+    assert m["touchdown_lag_std_ms"][0] == pytest.approx(20.0, abs=0.5)
+    assert TouchdownTiming({"t": t}, 1.0, 7.5)["touchdown_lag_mean_ms"] == [None, None]

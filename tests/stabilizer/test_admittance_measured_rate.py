@@ -412,3 +412,42 @@ def test_a_nan_measurement_is_held_not_propagated(discretization):
         assert np.all(np.isfinite(x)) and np.all(np.isfinite(out["com_position"]))
         np.testing.assert_allclose(out["pendulum_angle"], out_ref["pendulum_angle"], atol=1e-15)
         np.testing.assert_allclose(x, x_ref, atol=1e-12)
+
+
+def _ThetaAfterTicks(block, w, q0):
+    context = block.CreateDefaultContext()
+    com = ComFromAngles(np.radians([3.0, 1.5]), 0.33)
+    for _ in range(3):
+        FixInputs(block, context, q0=q0, com=com + [0.001, 0.0, 0.0])
+        if block.HasInputPort("support_weight_l"):
+            block.GetInputPort("support_weight_l").FixValue(context, [w])
+        out, _ = Tick(block, context)
+        com = com + [0.001, -0.0005, 0.0]
+    return out["pendulum_angle"]
+
+
+@pytest.mark.parametrize("w, s", [(0.5, 0.0), (1.0, 1.0), (0.0, 1.0), (0.75, 0.5)])
+def test_single_support_stiffness_schedules_eq5_on_the_support(w, s):
+    """With a one-foot K_s and B the law is eq. 5 with K_s(s) = (1 − s) K_s,ds + s K_s,ss (and
+    B likewise), s = |2w − 1|: the paper's law in double support, the one-foot law on one foot.
+    """
+    ds_K, ds_B = AdmittanceParams().physical_stiffness, AdmittanceParams().physical_damping
+    ss_K, ss_B = [700.0, 90.0], [50.0, 1.0]
+    q0 = np.radians([1.0, -2.0])
+    scheduled = _Measured(single_support_stiffness=ss_K, single_support_damping=ss_B)
+    blended = _Measured(physical_stiffness=[(1 - s) * a + s * b for a, b in zip(ds_K, ss_K)],
+                        physical_damping=[(1 - s) * a + s * b for a, b in zip(ds_B, ss_B)])
+    np.testing.assert_allclose(_ThetaAfterTicks(scheduled, w, q0),
+                               _ThetaAfterTicks(blended, w, q0), rtol=1e-12, atol=1e-15)
+    if s > 0:  # and it is not the unscheduled law
+        assert not np.allclose(_ThetaAfterTicks(scheduled, w, q0), _ThetaAfterTicks(_Measured(), w, q0))
+
+
+def test_single_support_stiffness_is_validated():
+    with pytest.raises(ValueError, match="give both"):
+        AdmittanceParams(discretization="measured", single_support_stiffness=[700.0, 90.0])
+    with pytest.raises(ValueError, match=r"single_support_stiffness"):
+        AdmittanceParams(discretization="measured", single_support_stiffness=[-1.0, 90.0],
+                         single_support_damping=[1.0, 1.0])
+    with pytest.raises(ValueError, match="only with discretization 'measured'"):
+        AdmittanceParams(single_support_stiffness=[700.0, 90.0], single_support_damping=[1, 1])
