@@ -354,6 +354,18 @@ def test_equilibrium_rate_goes_through_the_rate_filter():
                                           rel=1e-9)
 
 
+def _ThetaAfterTicks(block, w, q0):
+    context = block.CreateDefaultContext()
+    com = ComFromAngles(np.radians([3.0, 1.5]), 0.33)
+    for _ in range(3):
+        FixInputs(block, context, q0=q0, com=com + [0.001, 0.0, 0.0])
+        if block.HasInputPort("support_weight_l"):
+            block.GetInputPort("support_weight_l").FixValue(context, [w])
+        out, _ = Tick(block, context)
+        com = com + [0.001, -0.0005, 0.0]
+    return out["pendulum_angle"]
+
+
 @pytest.mark.parametrize("w, g", [(0.5, 1.0), (1.0, 0.4), (0.0, 0.4), (0.75, 0.7)])
 def test_single_support_authority_scales_the_action(w, g):
     """θ_d = q0 + g (θ_law − q0), g = g_ss + (1 − g_ss)(1 − |2w − 1|), g_ss = 0.4."""
@@ -361,17 +373,7 @@ def test_single_support_authority_scales_the_action(w, g):
     scheduled = _Measured(single_support_authority=0.4)
     assert not full.HasInputPort("support_weight_l")
     q0 = np.radians([1.0, -2.0])
-    thetas = []
-    for block in (full, scheduled):
-        context = block.CreateDefaultContext()
-        com = ComFromAngles(np.radians([3.0, 1.5]), 0.33)
-        for _ in range(3):
-            FixInputs(block, context, q0=q0, com=com + [0.001, 0.0, 0.0])
-            if block.HasInputPort("support_weight_l"):
-                block.GetInputPort("support_weight_l").FixValue(context, [w])
-            out, _ = Tick(block, context)
-            com = com + [0.001, -0.0005, 0.0]
-        thetas.append(out["pendulum_angle"])
+    thetas = [_ThetaAfterTicks(block, w, q0) for block in (full, scheduled)]
     np.testing.assert_allclose(thetas[1], q0 + g * (thetas[0] - q0), rtol=1e-12, atol=1e-15)
 
 
@@ -412,18 +414,6 @@ def test_a_nan_measurement_is_held_not_propagated(discretization):
         assert np.all(np.isfinite(x)) and np.all(np.isfinite(out["com_position"]))
         np.testing.assert_allclose(out["pendulum_angle"], out_ref["pendulum_angle"], atol=1e-15)
         np.testing.assert_allclose(x, x_ref, atol=1e-12)
-
-
-def _ThetaAfterTicks(block, w, q0):
-    context = block.CreateDefaultContext()
-    com = ComFromAngles(np.radians([3.0, 1.5]), 0.33)
-    for _ in range(3):
-        FixInputs(block, context, q0=q0, com=com + [0.001, 0.0, 0.0])
-        if block.HasInputPort("support_weight_l"):
-            block.GetInputPort("support_weight_l").FixValue(context, [w])
-        out, _ = Tick(block, context)
-        com = com + [0.001, -0.0005, 0.0]
-    return out["pendulum_angle"]
 
 
 @pytest.mark.parametrize("w, s", [(0.5, 0.0), (1.0, 1.0), (0.0, 1.0), (0.75, 0.5)])
