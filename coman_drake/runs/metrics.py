@@ -151,7 +151,7 @@ def SoleClearance(log, side: str) -> np.ndarray:
 
 
 def TouchdownTiming(log, walk_start_s: float, walk_end_s: float, force_N: float = 30.0,
-                    after_s: float = 0.4) -> dict:
+                    after_s: float = 0.4, contact_N: float = 10.0) -> dict:
     """When each foot landed, against the end of its planned swing (issue 16's analysis).
 
     For every planned swing of a foot (the pattern's ``support_phase`` at the other foot's
@@ -161,23 +161,29 @@ def TouchdownTiming(log, walk_start_s: float, walk_end_s: float, force_N: float 
     (negative: the foot landed early). A foot landing early lands on a descending trajectory
     and at a repeatable instant; one landing near the planned end meets the plate while its
     planned height and speed go to zero together, where millimetres move the contact by tens of
-    milliseconds (README, "Why the stabiliser does not help on slopes").
+    milliseconds (README, "Why the stabiliser does not help on slopes"). The first contact
+    (F_z > ``contact_N``) is timed the same way; a landing *rebounds* when F_z falls back below
+    ``contact_N`` between the first contact and the firm one (F_z > ``force_N``).
 
     Returns:
-        ``touchdown_lag_mean_ms`` and ``touchdown_lag_std_ms``: [left, right], ms (None for a
-        foot without a detected landing, and for a log without ``support_phase``).
+        ``touchdown_lag_mean_ms`` and ``touchdown_lag_std_ms`` (the firm landing),
+        ``first_contact_lag_mean_ms`` and ``first_contact_lag_std_ms``: [left, right], ms;
+        ``touchdown_rebound_fraction``: [left, right], the share of landings that rebound
+        (None for a foot without a detected landing, and for a log without ``support_phase``).
     """
+    keys = ("touchdown_lag_mean_ms", "touchdown_lag_std_ms", "first_contact_lag_mean_ms",
+            "first_contact_lag_std_ms", "touchdown_rebound_fraction")
     if "support_phase" not in log:  # a log without the walking pattern's signals
-        return {"touchdown_lag_mean_ms": [None, None], "touchdown_lag_std_ms": [None, None]}
+        return {key: [None, None] for key in keys}
     t = log["t"]
     phase = np.asarray(log["support_phase"]).reshape(-1).round().astype(int)
-    means, stds = [], []
+    out = {key: [] for key in keys}
     for side, other_stance in (("l", 2), ("r", 1)):
         force = log[f"force_z_{side}"].reshape(-1)
         swing = phase == other_stance
         begins = np.flatnonzero(~swing[:-1] & swing[1:]) + 1
         ends = np.flatnonzero(swing[:-1] & ~swing[1:])  # last sample of each swing
-        lags = []
+        lags, firsts, rebounds = [], [], []
         for end in ends:
             if not walk_start_s <= t[end] <= walk_end_s:
                 continue
@@ -185,12 +191,20 @@ def TouchdownTiming(log, walk_start_s: float, walk_end_s: float, force_N: float 
             if not len(before):
                 continue
             mid = (before[-1] + end) // 2
-            window = np.flatnonzero((t > t[mid]) & (t <= t[end] + after_s) & (force > force_N))
-            if len(window):
-                lags.append(t[window[0]] - t[end])
-        means.append(float(np.mean(lags)) * 1e3 if lags else None)
-        stds.append(float(np.std(lags)) * 1e3 if lags else None)
-    return {"touchdown_lag_mean_ms": means, "touchdown_lag_std_ms": stds}
+            after = (t > t[mid]) & (t <= t[end] + after_s)
+            firm = np.flatnonzero(after & (force > force_N))
+            first = np.flatnonzero(after & (force > contact_N))
+            if len(firm) and len(first):
+                lags.append(t[firm[0]] - t[end])
+                firsts.append(t[first[0]] - t[end])
+                rebounds.append(bool(np.any(force[first[0]:firm[0] + 1] < contact_N)))
+        for key, values, scale in (("touchdown_lag_mean_ms", lags, 1e3),
+                                   ("first_contact_lag_mean_ms", firsts, 1e3),
+                                   ("touchdown_rebound_fraction", rebounds, 1.0)):
+            out[key].append(float(np.mean(values)) * scale if values else None)
+        for key, values in (("touchdown_lag_std_ms", lags), ("first_contact_lag_std_ms", firsts)):
+            out[key].append(float(np.std(values)) * 1e3 if values else None)
+    return out
 
 
 def MeasuredSteps(log, force_min_N: float = 10.0, lift_min_m: float = 0.005,
@@ -427,8 +441,9 @@ def WalkingMetrics(log, scenario: Scenario) -> dict:
         ``analysis.contact_force_min_N``, while walking whose COP in its sole frame lies within
         5 mm of the sole's edge, ``SOLE_X_RANGE_M`` × ``SOLE_Y_RANGE_M``: the foot rolling on
         an edge; None without walking samples), ``touchdown_lag_mean_ms`` /
-        ``touchdown_lag_std_ms`` (:func:`TouchdownTiming` over the walking phase after each
-        foot's first landing, [left, right]).
+        ``touchdown_lag_std_ms``, ``first_contact_lag_mean_ms`` / ``first_contact_lag_std_ms``
+        and ``touchdown_rebound_fraction`` (:func:`TouchdownTiming` over the walking phase after
+        each foot's first landing, [left, right]).
     """
     p = scenario.walking.pattern
     t = log["t"]

@@ -210,4 +210,13 @@ def test_touchdown_timing_measures_each_landing_against_the_planned_end_of_its_s
     assert m["touchdown_lag_std_ms"][1] == pytest.approx(0.0, abs=0.5)
     assert m["touchdown_lag_mean_ms"][0] == pytest.approx(30.0, abs=1.5)
     assert m["touchdown_lag_std_ms"][0] == pytest.approx(20.0, abs=0.5)
-    assert TouchdownTiming({"t": t}, 1.0, 7.5)["touchdown_lag_mean_ms"] == [None, None]
+    assert m["touchdown_rebound_fraction"] == [0.0, 0.0]
+    assert m["first_contact_lag_mean_ms"] == pytest.approx(m["touchdown_lag_mean_ms"], abs=1e-9)
+    # A rebound: the left foot, whose swing ends at 4 s and which lands firmly at 4.05 s,
+    # touches at 3.99 s (20 N for 10 ms) and lifts off again: first-contact lags 10, −10, 10, 50.
+    f_l[(t >= 3.99) & (t < 4.0)] = 20.0
+    rebound = TouchdownTiming(log, 1.0, 8.5)
+    assert rebound["touchdown_rebound_fraction"] == [0.25, 0.0]
+    assert rebound["touchdown_lag_mean_ms"][0] == pytest.approx(30.0, abs=1.5)
+    assert rebound["first_contact_lag_mean_ms"][0] == pytest.approx(15.0, abs=1.5)
+    assert all(v == [None, None] for v in TouchdownTiming({"t": t}, 1.0, 8.5).values())
