@@ -507,7 +507,8 @@ def main(argv=None) -> int:
     p = sub.add_parser("sweep", help="run a sweep spec (many runs) on Dask, rows to Parquet",
                        description=cmd_sweep.__doc__ + " The spec (YAML: base, duration_s, axes, "
                        "repeats, seed, baselines, success) is expanded into runs, each with a "
-                       "stable id; finished runs are skipped when the same spec is run again.")
+                       "stable id; finished runs are skipped when the same spec is run again "
+                       "(a run that raised, status 'error', is run again).")
     p.add_argument("spec", help="sweep spec YAML (e.g. coman_drake/runs/sweeps/*.yaml)")
     p.add_argument("--out", required=True, help="output directory (rows in OUT/runs/)")
     _AddClusterArguments(p)

@@ -371,9 +371,18 @@ def WriteRow(runs_dir: Path, row: dict) -> Path:
 
 
 def FinishedRunIds(out_dir) -> set:
-    """The run ids already written under ``out_dir/runs/``."""
+    """The run ids already written under ``out_dir/runs/`` whose run completed (``status``
+    "ok": it ran to its end or to a fall or divergence). A row with ``status`` "error" (the run
+    raised: a broken environment, a killed worker) is not finished, and a resumed sweep runs it
+    again, overwriting the row.
+    """
+    import pyarrow.parquet as pq
+
     runs_dir = Path(out_dir) / "runs"
-    return {p.stem for p in runs_dir.glob("*.parquet")} if runs_dir.is_dir() else set()
+    if not runs_dir.is_dir():
+        return set()
+    return {p.stem for p in runs_dir.glob("*.parquet")
+            if pq.read_table(p, columns=["status"]).column("status")[0].as_py() != "error"}
 
 
 def LoadSweepResults(out_dir):

@@ -148,6 +148,10 @@ axes:
             for r in LoadSweepResults(tmp_path).to_pylist()}
     assert rows[1.0]["status"] == "ok"
     assert rows[0.5]["status"] == "error" and "support schedule" in rows[0.5]["error"]
+    # The error row is not a finished run: resuming runs it again (and it fails again).
+    assert len(FinishedRunIds(tmp_path)) == 1
+    again = RunSweep(spec, tmp_path, workers=1)
+    assert again == {"total": 2, "skipped": 1, "done": 1, "failed": 1}
 
 
 def test_killed_sweep_resumes_without_loss_or_duplicates(tmp_path):
