@@ -274,9 +274,8 @@ def AddComanOnPlatform(builder: DiagramBuilder, scenario: Scenario, meshcat=None
     builder.Connect(waist_state.get_output_port(), pushes.GetInputPort("body_state"))
 
     realistic = not scenario.sensing.is_ideal()
-    sensors = builder.AddNamedSystem("sensors", ComanSensors(plant, robot, platform, period,
-                                                             support_from_estimate,
-                                                             measured_raw=realistic,
+    sensors = builder.AddNamedSystem("sensors", ComanSensors(
+        plant, robot, platform, period, support_from_estimate, measured_raw=realistic,
         imu_latency_ticks=scenario.sensing.latency_compensation_ticks()))
     faults = None
     if realistic:

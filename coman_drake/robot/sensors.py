@@ -323,8 +323,7 @@ def ComanSensors_(T):
 
         def _feet_in_waist(self, context):
             """Rows of R_WaistFt for both feet (18), from the measured encoders."""
-            M_WWaist, M_WFt = (self._kin.Eval(context)[k] for k in ("M_WWaist", "M_WFt"))
-            return np.concatenate([np.array(_rows.TMul(M_WWaist, M)).reshape(-1) for M in M_WFt])
+            return np.array(self._kin.Eval(context)["R_WaistFt"]).reshape(-1)
 
         def _shift_history(self, context, discrete_state):
             """Once per tick: this tick's foot orientations enter the history (newest first)."""
@@ -555,18 +554,20 @@ def ComanSensors_(T):
                 rpy = RollPitchYaw(RotationMatrix(np.array(M_WWaist)[:, :3])).vector()
             if lost:  # no kinematics without every encoder
                 M_WFt = [[[math.nan] * 4 for _ in range(3)] for _ in M_WFt]
+            # Each foot in the waist frame (rows): the foot orientation outputs, and the latency
+            # compensation's history (``_shift_history``) reads it from here.
+            R_WaistFt = [_rows.TMul(M_WWaist, M) for M in M_WFt]
             d = SENSOR_TO_SOLE_M
             p_ft = [[M[0][3], M[1][3], M[2][3]] for M in M_WFt]
             p_sole = [[M[0][3] - d * M[0][2], M[1][3] - d * M[1][2], M[2][3] - d * M[2][2]]
                       for M in M_WFt]
             joint_state = x[fk.joint_state] if raw is None else raw[RAW_SLICES["encoders"]]
-            vector = np.concatenate((
-                rpy, joint_state, _quat_float(_rows.TMul(M_WWaist, M_WFt[0])),
-                _quat_float(_rows.TMul(M_WWaist, M_WFt[1]))))
+            vector = np.concatenate((rpy, joint_state, _quat_float(R_WaistFt[0]),
+                                     _quat_float(R_WaistFt[1])))
             if lost:
                 com = [math.nan] * 3
             return {"vector": vector, "M_WWaist": M_WWaist, "M_WFt": M_WFt, "p_ft": p_ft,
-                    "p_sole": p_sole, "x": x, "com_W": com, "rpy": rpy}
+                    "p_sole": p_sole, "x": x, "com_W": com, "rpy": rpy, "R_WaistFt": R_WaistFt}
 
         def _support_float(self, context, kin):
             """Σ_B on plain floats: "R_BW" (rows: its axes in W), "p_WB", "com_B" and

@@ -158,12 +158,11 @@ def TouchdownTiming(log, walk_start_s: float, walk_end_s: float, force_N: float 
     stance) that ends within [``walk_start_s``, ``walk_end_s``], the touch-down is the first
     sample after the swing's midpoint with that foot's F_z > ``force_N`` (N), looked for up to
     ``after_s`` after the planned end; its lag is the touch-down time minus the planned end, s
-    (negative: the foot landed early). A foot landing early lands on a descending trajectory
-    and at a repeatable instant; one landing near the planned end meets the plate while its
-    planned height and speed go to zero together, where millimetres move the contact by tens of
-    milliseconds (README, "Why the stabiliser does not help on slopes"). The first contact
-    (F_z > ``contact_N``) is timed the same way; a landing *rebounds* when F_z falls back below
-    ``contact_N`` between the first contact and the firm one (F_z > ``force_N``).
+    (negative: the foot landed early). The first contact (F_z > ``contact_N``) is timed the
+    same way; a landing *rebounds* when F_z falls back below ``contact_N`` between the first
+    contact and the firm one (F_z > ``force_N``): the foot touched lightly and lifted again, and
+    its firm landing comes one rebound later (README, "Why the stabiliser does not help on
+    slopes").
 
     Returns:
         ``touchdown_lag_mean_ms`` and ``touchdown_lag_std_ms`` (the firm landing),
@@ -505,5 +504,5 @@ def WalkingMetrics(log, scenario: Scenario) -> dict:
     }
 
 
-__all__ = ["ComputeMetrics", "MeasuredSteps", "NetCop", "SettleTime", "SoleClearance", "TouchdownTiming",
-           "StrictJson", "SupportMargin", "SupportMargins", "WalkingMetrics"]
+__all__ = ["ComputeMetrics", "MeasuredSteps", "NetCop", "SettleTime", "SoleClearance",
+           "StrictJson", "SupportMargin", "SupportMargins", "TouchdownTiming", "WalkingMetrics"]

@@ -101,7 +101,7 @@ class AdmittanceParams:
             walking pattern's planned weight share w on the left sole (input
             ``support_weight_l``): K_s(s) = (1 − s) K_s,ds + s K_s,ss, likewise B. Not from the
             paper (issue 16): the values come from an identification on one foot
-            (``analysis.walking_identification``), not from the evaluation runs.
+            (``coman_drake.runs.walking_sysid``), not from the evaluation runs.
         single_support_damping: B of the robot on one foot, [x, y], N·m·s/rad (>= 0), or None;
             given together with ``single_support_stiffness``.
     """
