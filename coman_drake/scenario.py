@@ -101,7 +101,12 @@ class ControllerParams:
         terrain: terrain inclination estimator (eqs. 14-20); its flags give the paper's
             baselines (``use_contact_logic``, ``adapt_equilibrium``).
         admittance: admittance controller (eqs. 10-13, 24, 25); ``enabled: false`` is the
-            no-stabilisation baseline.
+            no-stabilisation baseline. Default: the ``measured`` discretisation with both of
+            eq. 5's rate terms (q̇ and q̇0) through a 2 Hz first-order low-pass
+            (``rate_filter_hz`` 2, ``filter_equilibrium_rate``). Ours, not the paper's: chosen on
+            exp2, seed 0, with the ``coman`` sensing preset, where the 12-bit encoders'
+            quantisation, differenced into q̇ at 5 Hz, kicked θ_d by ≈ 0.6° per encoder step and
+            the COP never settled (README, "Realistic sensing"). The walking scenarios set 5 Hz.
         ik: COM inverse kinematics.
         sag_compensation: add to the joint references the static deflection of the compliant
             joints under the robot's weight in the standing pose (a fixed offset, computed once
@@ -132,7 +137,8 @@ class ControllerParams:
     terrain: TerrainEstimatorParams = dataclasses.field(default_factory=TerrainEstimatorParams)
     admittance: AdmittanceParams = dataclasses.field(
         default_factory=lambda: AdmittanceParams(discretization="measured",
-                                                 rate_filter_hz=5.0))
+                                                 rate_filter_hz=2.0,
+                                                 filter_equilibrium_rate=True))
     ik: ComInverseKinematicsParams = dataclasses.field(default_factory=ComInverseKinematicsParams)
     sag_compensation: bool = True
     sag_slope_range_deg: float = 20.0

@@ -76,12 +76,13 @@ class AdmittanceParams:
             consistent and paper forms diverge and measured_rate rings at the SEA motors'
             resonance (README, "Discretisation of the admittance law").
         rate_filter_hz: first-order low-pass cut-off on the measured q̇ (``measured_rate`` and
-            ``measured``), Hz; 0 = no filter. Not from the paper (engineering choice, 5 Hz in the
-            closed loop, documented in the README).
+            ``measured``), Hz; 0 = no filter (this block's default). Not from the paper
+            (engineering choice): the scenarios' default is 2 Hz (chosen with realistic
+            sensing, ``coman_drake.scenario.ControllerParams``), the walking scenarios 5 Hz.
         filter_equilibrium_rate: ``measured_rate`` and ``measured`` only: pass q̇0 (the backward
             difference of the equilibrium) through the same low-pass as q̇, so the law's
-            (q̇0 − q̇) is one filtered rate. Off by default (the standing experiments). The
-            walking scenarios turn it on: there the estimate α̂ steps when the support foot
+            (q̇0 − q̇) is one filtered rate. Off in this block by default; on in the
+            scenarios' default (``ControllerParams``) and the walking scenarios. In walking the estimate α̂ steps when the support foot
             changes, and the raw q̇0 of a step through its first-order filter, a·Δ/T, kicked θ_d
             by (B_d − B)/K_s · a·Δ/T ≈ 11° per 1° step about y (README).
         single_support_authority: g_ss in [0, 1], ``measured_rate`` and ``measured`` only. 1
