@@ -449,7 +449,33 @@ def test_full_loop_autodiff_matches_finite_differences_on_every_system(full_loop
     assert r["autodiff_value_err"] < 1e-8
     assert r["autodiff_vs_fd_rel_err"] < 1e-4  # measured 3.7e-6
     for system, err in r["autodiff_vs_fd_rel_err_by_system"].items():
-        assert err < 1e-4, system  # measured: plant 7e-7, sensors 3.7e-6, SEA 1.2e-5, blocks <= 7e-9
+        if system != "actuators":
+            assert err < 1e-4, system  # measured: plant 1.7e-6, sensors 6.5e-6, blocks <= 9e-10
+    # The SEA rows (4.5e-4 overall) differ only in the α̂ column: the sag table (read at q0 = −α̂)
+    # is piecewise linear with a node at q0 = 0, the fixed point's α̂_x is 4.6e-7 rad from it, and
+    # the central difference of the block columns (h_blocks 1e-6) straddles the node, reading the
+    # mean of the two segments' slopes where AutoDiff reads the slope of the segment it is on.
+    labels, x0 = r["labels"], np.asarray(r["x0"])
+    A_ad, A_fd = np.asarray(r["A_autodiff"]), np.asarray(r["A_fd"])
+    kink = labels.index("terrain_estimator/alpha_hat_filtered_x")
+    sea = [i for i, name in enumerate(labels) if name.startswith("actuators/")]
+    others = [j for j in range(len(labels)) if j != kink]
+    assert np.linalg.norm((A_ad - A_fd)[np.ix_(sea, others)]) < 1e-6 * np.linalg.norm(
+        A_fd[np.ix_(sea, others)])  # measured 9.7e-10
+    h_blocks = r["fd_steps"]["h_blocks"]
+    assert 0.0 < abs(x0[kink]) < h_blocks  # the difference does straddle the node
+    # A central difference that stays on one segment (step a fifth of the distance) agrees.
+    from coman_drake.analysis.full_loop import QuietStanding, _DiscreteMap
+
+    diagram, context, _ = QuietStanding()
+    step = _DiscreteMap(diagram, context).Step
+    x_star = GetDiscreteState(context)
+    assert abs(x_star[kink] - x0[kink]) < 1e-12
+    e = np.zeros(x_star.size)
+    e[kink] = abs(x0[kink]) / 5.0
+    column = (step(x_star + e) - step(x_star - e)) / (2.0 * e[kink])
+    assert np.linalg.norm(column[sea] - A_ad[sea, kink]) < 1e-6 * np.linalg.norm(
+        A_ad[sea, kink])  # measured 5.8e-9
     # SAP's dead zone: the SEA motor velocities need a larger step than 1e-5 to move the solve.
     assert "actuators/motor_w_LKneeSag" in r["fd_steps"]["escalated_columns"]
     # What the differences miss, derived from SAP's tolerance and the largest step. A column is
@@ -486,8 +512,8 @@ def _SlowComMode(modes):
 #   - the inertia term I K_d/B_d²: +3 % (x), +12 % (y) with the lumped I = 2.7 kg·m² (faster);
 #     less for the real robot, whose slow mode keeps the torso upright (ankles and hips
 #     counter-rotate);
-#   - the 5 Hz low-pass on the measured q̇ (the scenario's rate_filter_hz): the law's damping
-#     grows by 1/(1 − |s|/ω_c), 6 % (x) and 8 % (y) at these poles (slower);
+#   - the 2 Hz low-pass on the measured rates (the scenario's rate_filter_hz): the law's damping
+#     grows by 1/(1 − |s|/ω_c), 15 % (x) and 21 % (y) at these poles (slower);
 #   - where the plant's own damping acts: eq. 5 subtracts the identified B assuming it acts on the
 #     link; acting across the spring (eq. 1) it would remove up to B from the rendered damping
 #     (the reduced model with eq. 1's damper: −2.48 about x, +49 %);
@@ -497,8 +523,9 @@ def _SlowComMode(modes):
 #     stands for the robot.
 # Band: s/(−K_d/B_d) in [0.8, 1.25] (±25 %, symmetric in log): a documented band around the
 # design, not a bound on each leftover (the damper's placement alone could exceed it about x;
-# that the full loop does not is part of what the test pins). Measured 1.16 (x) and 0.96 (y);
-# with K_d/B_d from 1.1 to 3.0 1/s and the filter at 2-10 Hz the ratio stayed in 0.86-1.20.
+# that the full loop does not is part of what the test pins). Measured 1.07 (x) and 0.85 (y)
+# with the 2 Hz filter (1.16 and 0.96 with the former 5 Hz); with K_d/B_d from 1.1 to 3.0 1/s and
+# the filter at 2-10 Hz the ratio stayed in 0.86-1.20 (measured with 5 Hz gains elsewhere).
 # Wrong gains in the controller fall outside: the two axes' gains swapped (0.71 sagittal, 2.8
 # lateral), the walking set (0.56 sagittal), B_d × 1.5 (0.60, 0.71), K_d about y × 1.4 (1.44);
 # an error under ~25 % does not (K_d about x × 0.75: 0.86), and K_d's action is checked more
@@ -535,10 +562,12 @@ def test_full_loop_slow_pole_scales_with_the_desired_stiffness(full_loop):
 
     The ratio s(c K_d)/s(K_d) of eq. 3's slow root is c = 4/3 for a massless plant and grows with
     the inertia: 1.350 (x) and 1.432 (y) with the lumped I = 2.7 kg·m². Most of what the full loop
-    adds (the plant's stiffness, the filter, the damper's placement) scales both poles alike and
-    cancels in the ratio; the gravity term does not. Band: that bracket widened by 3 % either way
-    (measured 1.349 and 1.414; with K_d × 0.75, 0.736 and 0.703 against [0.743, 0.75] and
-    [0.718, 0.75]). A K_d that did not reach the loop would leave the ratio at 1.
+    adds (the plant's stiffness, the damper's placement) scales both poles alike and cancels in
+    the ratio; the gravity term does not, nor the rate filter's lag, which adds more damping to a
+    faster pole (1/(1 − |s|/ω_c)) and pulls the ratio below c. Band: that bracket widened by 3 %
+    either way (measured with the 2 Hz filter 1.309 (x) and 1.339 (y); with K_d × 0.75, 0.753 and
+    0.729 against [0.743, 0.75] and [0.718, 0.75]; with 5 Hz: 1.349, 1.414, 0.736, 0.703). A K_d
+    that did not reach the loop would leave the ratio at 1.
     """
     c, period = 4.0 / 3.0, 0.001
     scenario = Scenario(duration_s=1.0)
@@ -574,22 +603,28 @@ def test_release_damping_matches_the_linearisation():
     assert r["damping_ratio"]["release"] > 1.0  # the standing gains over-damp the return
     lead = r["dominant_modes"][0]
     assert lead["axis"] == "sagittal" and lead["share"] > 0.5 and lead["frequency_hz"] == 0.0
-    assert lead["s"][0] == pytest.approx(r["slow_pole_per_s"]["release"], rel=0.2)
+    # The pole pair fitted to the release and to the linearised prediction agree (measured
+    # −0.660 / −0.650 1/s). It is a two-pole summary of a response that the 2 Hz rate filter
+    # makes a mix of modes (the lead real mode at −1.88 1/s, share 0.71, and a 2 Hz pair at
+    # ζ 0.39, share 0.24), so its slow pole is not any one mode's.
+    assert r["slow_pole_per_s"]["linearisation_fit"] == pytest.approx(
+        r["slow_pole_per_s"]["release"], rel=0.05)
+    assert lead["s"][0] < r["slow_pole_per_s"]["release"] < 0.0
     assert math.isfinite(r["damping_ratio"]["reduced"])
 
 
 def test_full_loop_gain_map_is_stable_at_the_standing_gains_and_grows_at_large_damping():
     """FullLoopGainMap (README, gains_y): about quiet standing the whole loop is stable at the
-    paper's standing K_d^y = 110, B_d^y = 50 and has a growing ~9 Hz mode at B_d^y = 150 (the
-    sweep's exp4 runs fall within 1 s there).
+    paper's standing K_d^y = 110, B_d^y = 50 and at B_d^y = 150 (the edge of the gains_y sweep's
+    grid; with the 5 Hz rate filter it grew there), and has a growing ~8 Hz mode at B_d^y = 300.
     """
     from coman_drake.analysis.full_loop import FullLoopGainMap
 
-    result = FullLoopGainMap([110.0], [50.0, 150.0], "y")
-    stable, growing = result["rho"][0, 0], result["rho"][1, 0]
-    assert stable < 1.0
-    assert 1.0005 < growing < 1.02
-    assert 5.0 < result["top_frequency_hz"][1, 0] < 15.0
+    result = FullLoopGainMap([110.0], [50.0, 150.0, 300.0], "y")
+    assert result["rho"][0, 0] < 1.0 and result["rho"][1, 0] < 1.0
+    growing = result["rho"][2, 0]
+    assert 1.0005 < growing < 1.02  # measured 1.0017
+    assert 5.0 < result["top_frequency_hz"][2, 0] < 15.0  # measured 8.4 Hz
 
 
 def test_the_linearised_loop_leaves_realistic_sensing_out():
