@@ -219,3 +219,24 @@ def test_the_compensated_imu_latency_keeps_exp4_as_with_an_on_time_imu():
         tilt[name] = metrics["torso_tilt_max_deg"]
     assert abs(tilt["compensated"] - tilt["on_time"]) < 0.1, tilt
     assert tilt["late"] > 2.0 * tilt["on_time"], tilt
+
+
+def test_exp2_settles_with_the_robots_sensing_and_the_default_rate_filter():
+    """Exp. II with the ``coman`` preset (seed 1, not the seed the filter was chosen on), 2 s
+    after the release: with the default (both of eq. 5's rates through 2 Hz) the COP settles
+    within 1 s (measured 0.63 s); with the former default (q̇ through 5 Hz, q̇0 unfiltered) the
+    quantised encoders keep it vibrating outside the settle band (README, "Realistic sensing").
+    """
+    settled = {}
+    for name, rate_hz, filter_q0 in (("default", None, None), ("former", 5.0, False)):
+        scenario = coman_drake.LoadExperiment("exp2")
+        scenario.duration_s = scenario.analysis.event_time_s + 2.0
+        scenario.sensing = dataclasses.replace(scenario.sensing, preset="coman", seed=1)
+        if rate_hz is not None:
+            scenario.controller.admittance.rate_filter_hz = rate_hz
+            scenario.controller.admittance.filter_equilibrium_rate = filter_q0
+        metrics, _ = RunExperiment(scenario.validate())
+        assert not metrics["fell"] and not metrics["diverged"], name
+        settled[name] = metrics["settle_time_s"] if metrics["settled"] else None
+    assert settled["default"] is not None and settled["default"] < 1.0, settled
+    assert settled["former"] is None or settled["former"] > 1.5, settled
