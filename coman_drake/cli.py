@@ -7,6 +7,7 @@
     coman-drake sweep SPEC --out DIR many runs over scenario fields on Dask, rows to Parquet
     coman-drake envelope DIR         success-rate maps and largest survivable values of a sweep
     coman-drake faults --out DIR     exp4 and a walking run under each sensor fault, graded
+    coman-drake walking DIR... --out OUT  walking families: stabilised vs baseline per case
 
 Run ``coman-drake COMMAND --help`` for the options of each command.
 """
@@ -32,6 +33,7 @@ from coman_drake.plotting import (
     PlotStabilityMaps,
     PlotSysId,
     PlotWalking,
+    PlotWalkingFamily,
 )
 from coman_drake.robot.sensor_faults import PRESET_NAMES
 from coman_drake.runs.envelope import Envelope
@@ -47,6 +49,7 @@ from coman_drake.runs.sweep import (
     RunSweep,
 )
 from coman_drake.runs.sysid import RunIdentification, SysIdParams
+from coman_drake.runs.walking_family import FormatWalkingReport, WalkingFamilyReport
 from coman_drake.scenario import DumpScenario, LoadScenario, Scenario, ScenarioError
 
 
@@ -418,6 +421,37 @@ def cmd_envelope(args):
     return 0
 
 
+def cmd_walking(args):
+    """Judges walking families (sweeps of walking scenarios run beside the no-stabiliser baseline)
+    as issue 16 asks: per case, the stabilised / baseline ratio of the vertical-force variability
+    and of the edge loading, the torso's ranges and both outcomes; per family, the acceptance
+    items. Writes OUT/walking.json, walking.md and walking.png.
+    """
+    reports = []
+    for d in args.dirs:
+        path = Path(d)
+        if not (path / "sweep.yaml").is_file():
+            raise ValueError(f"DIR {d!r}: no sweep.yaml (not a `coman-drake sweep` output)")
+        if not FinishedRunIds(path):
+            raise ValueError(f"DIR {d!r}: no finished runs under runs/")
+        name = ParseSweepSpec(path / "sweep.yaml").name
+        reports.append(WalkingFamilyReport(LoadSweepResults(path).to_pylist(), name=name))
+    out = _prepare_out(args.out)
+    _WriteJson(out / "walking.json", {"families": reports})
+    (out / "walking.md").write_text("\n".join(FormatWalkingReport(r) for r in reports))
+    PlotWalkingFamily(reports, out / "walking.png")
+    for r in reports:
+        s = r["summary"]
+        ratio = "–" if s["grf_ratio_median"] is None else f"{s['grf_ratio_median']:.2f}"
+        print(f"{r['name']}: {s['cases']} cases; lost where the baseline walks "
+              f"{s['fell_where_baseline_walks']}; GRF ratio median {ratio}; acceptance "
+              f"{'met' if s['met'] else 'missed'} ("
+              + ", ".join(k for k, ok in s["items"].items() if not ok) + " missed)"
+              * (not s["met"]))
+    print(f"wrote {out}/walking.json, walking.md, walking.png")
+    return 0
+
+
 def _existing_file(path: str, what: str) -> Path:
     if not Path(path).is_file():
         raise ValueError(f"{what} {path!r}: no such file")
@@ -526,6 +560,14 @@ def main(argv=None) -> int:
     p.add_argument("--axes", nargs=2, metavar=("X", "Y"),
                    help="the two grid axes of the map (default: the first two)")
     p.set_defaults(func=cmd_envelope)
+
+    p = sub.add_parser("walking", help="walking families: stabilised vs baseline, case by "
+                       "case, against issue 16's acceptance", description=cmd_walking.__doc__)
+    p.add_argument("dirs", nargs="+", metavar="DIR",
+                   help="--out directories of `coman-drake sweep` over walking specs "
+                   "(e.g. walking_train_*), one family each")
+    p.add_argument("--out", required=True, help="output directory")
+    p.set_defaults(func=cmd_walking)
 
     p = sub.add_parser("faults", help="the sensor-fault suite: exp4 and a walking run under each "
                        "fault class at graded severity", description=cmd_faults.__doc__ +

@@ -456,3 +456,66 @@ def PlotFullLoopGainMap(result, path, sweep_rows=None, success=None):
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     return path
+
+
+def PlotWalkingFamily(reports, path=None):
+    """Walking families (``runs.walking_family.WalkingFamilyReport``, one per family), case by case:
+    the stabilised / baseline ratio of ``grf_z_oscillation_N`` and of the edge-loading fraction
+    (log scale; grey line at 1, dotted at the acceptance's median 0.8), and the stabilised torso's
+    pitch and roll ranges (deg; dotted at ±5° and ±10°). A case where either run did not walk to
+    the end has no ratio: a red cross marks a stabilised fall, an open one a baseline fall.
+    Returns the Figure (saved to ``path`` if given).
+    """
+    reports = list(reports)
+    fig = Figure(figsize=(max(6.0, 0.32 * sum(len(r["cases"]) for r in reports) + 3.0), 8.0))
+    ax_r, ax_e, ax_t = fig.subplots(3, 1, sharex=True)
+    x0, ticks, labels = 0, [], []
+    for k, report in enumerate(reports):
+        colour = f"C{k}"
+        cases = report["cases"]
+        x = np.arange(x0, x0 + len(cases))
+        for xi, c in zip(x, cases):
+            if c["grf_ratio"] is not None:
+                ax_r.bar(xi, c["grf_ratio"], color=colour, width=0.7)
+            if c["edge_ratio"] is not None:
+                ax_e.bar(xi, c["edge_ratio"], color=colour, width=0.7)
+            for ax in (ax_r, ax_e):
+                if c["outcome"] != "walked":
+                    ax.plot(xi, 1.0, "x", color="red", ms=9, mew=2)
+                elif c["baseline_outcome"] != "walked":
+                    ax.plot(xi, 1.0, "o", mfc="none", color="red", ms=8)
+            for rng, dx, marker in ((c["torso_pitch_range_deg"], -0.15, "C0"),
+                                    (c["torso_roll_range_deg"], 0.15, "C3")):
+                if rng is not None:  # a fallen run's range (pale) includes the fall itself
+                    ax_t.plot([xi + dx, xi + dx], rng, color=marker, lw=3,
+                              alpha=1.0 if c["outcome"] == "walked" else 0.25)
+        ax_r.text(x0, 3.2, report["name"] or f"family {k}", fontsize=8, color=colour)
+        ticks += list(x)
+        labels += [str(c["seed"]) for c in cases]
+        x0 += len(cases) + 1
+    for ax in (ax_r, ax_e):
+        ax.set_yscale("log")
+        ax.set_ylim(0.2, 5.0)
+        ax.axhline(1.0, color="0.5", lw=0.8)
+        ax.axhline(0.8, color="0.5", lw=0.8, ls=":")
+        ax.set_yticks([0.25, 0.5, 0.8, 1.0, 2.0, 4.0])
+        ax.set_yticklabels(["0.25", "0.5", "0.8", "1", "2", "4"])
+        ax.minorticks_off()
+    ax_r.set_ylabel("GRF variability ratio\nstabilised / baseline (-)")
+    ax_e.set_ylabel("edge-loading ratio\nstabilised / baseline (-)")
+    for limit, colour in ((5.0, "C0"), (10.0, "C3")):
+        ax_t.axhline(limit, color=colour, lw=0.8, ls=":")
+        ax_t.axhline(-limit, color=colour, lw=0.8, ls=":")
+    ax_t.plot([], [], color="C0", lw=3, label="torso pitch range")
+    ax_t.plot([], [], color="C3", lw=3, label="torso roll range")
+    ax_t.legend(fontsize=7, loc="upper right")
+    ax_t.set_ylabel("stabilised torso (deg)")
+    ax_t.set_xticks(ticks)
+    ax_t.set_xticklabels(labels, fontsize=7)
+    ax_t.set_xlabel("case (seed); red x: the stabilised robot fell, red o: the baseline fell; "
+                    "pale: the range of a run that fell")
+    fig.suptitle("Walking families: stabilised against the paper's baseline, case by case")
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=110)
+    return fig

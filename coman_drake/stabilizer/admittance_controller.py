@@ -82,9 +82,10 @@ class AdmittanceParams:
         filter_equilibrium_rate: ``measured_rate`` and ``measured`` only: pass q̇0 (the backward
             difference of the equilibrium) through the same low-pass as q̇, so the law's
             (q̇0 − q̇) is one filtered rate. Off in this block by default; on in the
-            scenarios' default (``ControllerParams``) and the walking scenarios. In walking the estimate α̂ steps when the support foot
-            changes, and the raw q̇0 of a step through its first-order filter, a·Δ/T, kicked θ_d
-            by (B_d − B)/K_s · a·Δ/T ≈ 11° per 1° step about y (README).
+            scenarios' default (``ControllerParams``) and the walking scenarios. In walking the
+            estimate α̂ steps when the support foot changes, and the raw q̇0 of a step through
+            its first-order filter, a·Δ/T, kicked θ_d by (B_d − B)/K_s · a·Δ/T ≈ 11° per 1°
+            step about y (README).
         single_support_authority: g_ss in [0, 1], ``measured_rate`` and ``measured`` only. 1
             (default, the paper): the law acts the same in every support phase. Below 1 the
             block takes the walking pattern's planned weight share w on the left sole (input

@@ -1,0 +1,225 @@
+"""A walking family judged as issue 16 asks: each case stabilised beside its baseline.
+
+A walking family is a sweep (``coman_drake.runs.sweep``) of walking scenarios run with the paper's
+baseline beside every point (``baselines: [no_stabilizer]``), e.g. the shipped
+``walking_train_*`` and ``walking_heldout_*`` specs. :func:`WalkingFamilyReport` pairs every
+stabilised row with the baseline row of the same case (same seed and swept values) and measures,
+per case and over the family, what the issue's acceptance names:
+
+- no fall or divergence where the baseline walks;
+- measured steps (``steps``, counted on the plant) at least ``min_steps`` of the planned ones;
+- ``grf_z_oscillation_N`` stabilised ≤ baseline in at least ``grf_not_above_fraction`` of the
+  cases, and a median ratio stabilised / baseline at most ``median_grf_ratio_max``;
+- the torso's pitch within ±``torso_pitch_abs_max_deg`` and roll within
+  ±``torso_roll_abs_max_deg`` (the paper's figures, Figs. 16–18);
+- the edge-loading fraction (``cop_at_sole_edge_fraction``) not above the baseline's in the
+  median.
+
+The force and edge figures are compared only where both runs walked to the end (neither fell nor
+diverged): a run cut short by a fall has a variability over a different window. Such cases are
+listed with their outcome and counted against the acceptance's first item where the baseline
+walked.
+"""
+
+import dataclasses
+
+import numpy as np
+
+#: The sweep's configuration name of the stabilised rows (``baseline`` is None there).
+STABILISED = "stabilised"
+
+
+@dataclasses.dataclass(frozen=True)
+class WalkingAcceptance:
+    """Issue 16's acceptance thresholds (its text; the torso limits are the paper's figures)."""
+
+    min_steps: int = 20
+    grf_not_above_fraction: float = 0.9
+    median_grf_ratio_max: float = 0.8
+    torso_pitch_abs_max_deg: float = 5.0
+    torso_roll_abs_max_deg: float = 10.0
+
+
+def _CaseKey(row):
+    """A case: its seed and every swept value (the dotted scenario fields in the row)."""
+    swept = tuple(sorted((k, repr(v)) for k, v in row.items() if "." in k))
+    return (row.get("seed"), swept)
+
+
+def _Walked(row) -> bool:
+    return row.get("status") == "ok" and not row.get("fell") and not row.get("diverged")
+
+
+def _Outcome(row) -> str:
+    if row is None:
+        return "missing"
+    if row.get("status") != "ok":
+        return "error"
+    if row.get("diverged"):
+        return "diverged"
+    if row.get("fell"):
+        return f"fell at {row.get('fall_time_s'):.1f} s" if row.get("fall_time_s") is not None \
+            else "fell"
+    return "walked"
+
+
+def _Range(row, key):
+    value = row.get(key)
+    return None if value is None else [float(value[0]), float(value[1])]
+
+
+def PairWalkingRows(rows, baseline: str = "no_stabilizer"):
+    """The family's cases: one dict per stabilised row with its baseline row (or None).
+
+    Args:
+        rows: sweep rows (dicts, ``LoadSweepResults(DIR).to_pylist()``), stabilised rows with
+            ``baseline`` None and baseline rows with ``baseline`` = ``baseline``.
+        baseline: the baseline configuration to pair with.
+
+    Returns:
+        list of ``{"key", "seed", "values", "stabilised", "baseline"}``, ordered by seed.
+
+    Raises:
+        ValueError: no stabilised row, or two rows of one configuration for the same case.
+    """
+    by_case = {}
+    for row in rows:
+        config = row.get("baseline") or STABILISED
+        if config not in (STABILISED, baseline):
+            continue
+        case = by_case.setdefault(_CaseKey(row), {})
+        if config in case:
+            raise ValueError(f"two {config} rows for the case seed={row.get('seed')} "
+                             f"(run ids {case[config].get('run_id')}, {row.get('run_id')})")
+        case[config] = row
+    cases = []
+    for key, case in by_case.items():
+        if STABILISED not in case:
+            continue
+        stab = case[STABILISED]
+        cases.append({"key": key, "seed": stab.get("seed"),
+                      "values": {k: v for k, v in stab.items() if "." in k},
+                      "stabilised": stab, "baseline": case.get(baseline)})
+    if not cases:
+        raise ValueError("no stabilised walking row to report on (is this a walking sweep with "
+                         f"baseline {baseline!r} beside every point?)")
+    return sorted(cases, key=lambda c: (c["seed"] is None, c["seed"], c["key"]))
+
+
+def WalkingFamilyReport(rows, acceptance: WalkingAcceptance = WalkingAcceptance(),
+                        baseline: str = "no_stabilizer", name: str = ""):
+    """Issue 16's figures for one walking family (or several families' rows together).
+
+    Returns:
+        dict with ``name``, ``acceptance`` (the thresholds), ``cases`` (per case: ``seed``,
+        ``values``, ``outcome`` / ``baseline_outcome``, ``steps`` / ``steps_planned`` /
+        ``baseline_steps``, ``grf_z_oscillation_N`` [stabilised, baseline], ``grf_ratio``,
+        ``edge_fraction`` [stabilised, baseline], ``edge_ratio``, ``torso_pitch_range_deg``,
+        ``torso_roll_range_deg`` (stabilised), ``compared`` (both walked)) and ``summary``
+        (counts, fractions, medians and one boolean per acceptance item, ``met`` if all hold;
+        an item over no compared case is False).
+    """
+    cases = []
+    for pair in PairWalkingRows(rows, baseline):
+        s, b = pair["stabilised"], pair["baseline"]
+        compared = b is not None and _Walked(s) and _Walked(b)
+        grf = [s.get("grf_z_oscillation_N"), None if b is None else b.get("grf_z_oscillation_N")]
+        edge = [s.get("cop_at_sole_edge_fraction"),
+                None if b is None else b.get("cop_at_sole_edge_fraction")]
+        ratio = lambda v: (float(v[0]) / float(v[1])  # noqa: E731
+                           if compared and v[0] is not None and v[1] else None)
+        cases.append({
+            "seed": pair["seed"], "values": pair["values"],
+            "outcome": _Outcome(s), "baseline_outcome": _Outcome(b),
+            "steps": s.get("steps"), "steps_planned": s.get("steps_planned"),
+            "baseline_steps": None if b is None else b.get("steps"),
+            "grf_z_oscillation_N": grf, "grf_ratio": ratio(grf),
+            "edge_fraction": edge, "edge_ratio": ratio(edge),
+            "torso_pitch_range_deg": _Range(s, "torso_pitch_range_deg"),
+            "torso_roll_range_deg": _Range(s, "torso_roll_range_deg"),
+            "compared": compared,
+        })
+    a = acceptance
+    baseline_walks = [c for c in cases if c["baseline_outcome"] == "walked"]
+    lost = [c for c in baseline_walks if c["outcome"] != "walked"]
+    ratios = np.array([c["grf_ratio"] for c in cases if c["grf_ratio"] is not None])
+    compared = [c for c in cases if c["compared"]]
+    edge_s = [c["edge_fraction"][0] for c in compared if c["edge_fraction"][0] is not None]
+    edge_b = [c["edge_fraction"][1] for c in compared if c["edge_fraction"][1] is not None]
+    few_steps = [c for c in cases if c["steps"] is None or c["steps"] < a.min_steps]
+
+    def _within(c, key, limit):
+        r = c[key]
+        return r is not None and -limit <= r[0] and r[1] <= limit
+
+    torso_out = [c for c in cases if c["outcome"] == "walked" and not (
+        _within(c, "torso_pitch_range_deg", a.torso_pitch_abs_max_deg)
+        and _within(c, "torso_roll_range_deg", a.torso_roll_abs_max_deg))]
+    not_above = float(np.mean(ratios <= 1.0)) if ratios.size else None
+    median_ratio = float(np.median(ratios)) if ratios.size else None
+    summary = {
+        "cases": len(cases), "compared": len(compared),
+        "stabilised_walked": sum(c["outcome"] == "walked" for c in cases),
+        "baseline_walked": len(baseline_walks),
+        "fell_where_baseline_walks": len(lost),
+        "fewer_steps_than_min": len(few_steps),
+        "grf_not_above_fraction": not_above, "grf_ratio_median": median_ratio,
+        "grf_ratio_range": [float(ratios.min()), float(ratios.max())] if ratios.size else None,
+        "edge_fraction_median": [float(np.median(edge_s)) if edge_s else None,
+                                 float(np.median(edge_b)) if edge_b else None],
+        "torso_outside_limits": len(torso_out),
+    }
+    items = {
+        "no_fall_where_baseline_walks": not lost,
+        "steps": not few_steps,
+        "grf_not_above": not_above is not None and not_above >= a.grf_not_above_fraction,
+        "grf_median": median_ratio is not None and median_ratio <= a.median_grf_ratio_max,
+        "torso": not torso_out and summary["stabilised_walked"] > 0,
+        "edge_median": bool(edge_s and edge_b and np.median(edge_s) <= np.median(edge_b)),
+    }
+    summary["items"] = items
+    summary["met"] = all(items.values())
+    return {"name": name, "acceptance": dataclasses.asdict(a), "cases": cases,
+            "summary": summary}
+
+
+def FormatWalkingReport(report) -> str:
+    """The report as Markdown: the acceptance items, then one row per case."""
+    s, a = report["summary"], report["acceptance"]
+    f = lambda v, fmt="{:.2f}": "–" if v is None else fmt.format(v)  # noqa: E731
+    yes = lambda ok: "**met**" if ok else "**missed**"  # noqa: E731
+    it = s["items"]
+    lines = [f"## {report['name'] or 'walking family'}: {s['cases']} cases, "
+             f"{s['compared']} where both walked", "",
+             "| acceptance (issue 16) | measured | |", "|---|---|---|",
+             f"| no fall or divergence where the baseline walks | {s['fell_where_baseline_walks']}"
+             f" of {s['baseline_walked']} lost | {yes(it['no_fall_where_baseline_walks'])} |",
+             f"| measured steps >= {a['min_steps']} | {s['fewer_steps_than_min']} cases fewer |"
+             f" {yes(it['steps'])} |",
+             f"| GRF variability stabilised <= baseline in >= "
+             f"{a['grf_not_above_fraction']:.0%} | {f(s['grf_not_above_fraction'], '{:.0%}')} |"
+             f" {yes(it['grf_not_above'])} |",
+             f"| median GRF ratio <= {a['median_grf_ratio_max']} | {f(s['grf_ratio_median'])}"
+             f" (range {f(s['grf_ratio_range'] and s['grf_ratio_range'][0])}–"
+             f"{f(s['grf_ratio_range'] and s['grf_ratio_range'][1])}) | {yes(it['grf_median'])} |",
+             f"| torso pitch within ±{a['torso_pitch_abs_max_deg']:g}°, roll ±"
+             f"{a['torso_roll_abs_max_deg']:g}° | {s['torso_outside_limits']} walking cases "
+             f"outside | {yes(it['torso'])} |",
+             f"| edge loading median not above the baseline's | "
+             f"{f(s['edge_fraction_median'][0], '{:.0%}')} vs "
+             f"{f(s['edge_fraction_median'][1], '{:.0%}')} | {yes(it['edge_median'])} |", "",
+             "| seed | stabilised | baseline | steps | GRF N (stab / base) | ratio | edge "
+             "(stab / base) | torso pitch deg | torso roll deg |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for c in report["cases"]:
+        g, e = c["grf_z_oscillation_N"], c["edge_fraction"]
+        p, r = c["torso_pitch_range_deg"], c["torso_roll_range_deg"]
+        rng = lambda v: "–" if v is None else f"{v[0]:.1f}…{v[1]:.1f}"  # noqa: E731
+        lines.append(f"| {c['seed']} | {c['outcome']} | {c['baseline_outcome']} | "
+                     f"{c['steps']} / {c['baseline_steps']} | {f(g[0])} / {f(g[1])} | "
+                     f"{f(c['grf_ratio'])} | {f(e[0], '{:.0%}')} / {f(e[1], '{:.0%}')} | "
+                     f"{rng(p)} | {rng(r)} |")
+    return "\n".join(lines) + "\n"
+
+
+__all__ = ["FormatWalkingReport", "PairWalkingRows", "WalkingAcceptance", "WalkingFamilyReport"]

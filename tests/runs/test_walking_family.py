@@ -1,0 +1,128 @@
+"""runs.walking_family and `coman-drake walking`: issue 16's acceptance over a walking family."""
+
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+from coman_drake.cli import main
+from coman_drake.runs.sweep import WriteRow
+from coman_drake.runs.walking_family import (
+    FormatWalkingReport,
+    PairWalkingRows,
+    WalkingAcceptance,
+    WalkingFamilyReport,
+)
+
+SPECS = Path(__file__).resolve().parents[2] / "coman_drake" / "runs" / "sweeps"
+
+
+def _row(seed, baseline, grf, edge=0.3, fell=False, steps=24, pitch=(-2.0, 1.0), roll=(-1.0, 1.0),
+         step_time=1.0, status="ok"):
+    return {"run_id": f"{seed}-{baseline}-{step_time}", "seed": seed, "baseline": baseline,
+            "walking.pattern.step_time_s": step_time, "status": status, "fell": fell,
+            "fall_time_s": 3.0 if fell else None, "diverged": False, "steps": steps,
+            "steps_planned": 24, "grf_z_oscillation_N": grf, "cop_at_sole_edge_fraction": edge,
+            "torso_pitch_range_deg": list(pitch), "torso_roll_range_deg": list(roll)}
+
+
+def _family(ratios, edges=None):
+    """One case per ratio: the baseline's GRF 10 N, the stabilised 10·ratio."""
+    rows = []
+    for seed, ratio in enumerate(ratios):
+        edge_s, edge_b = (edges[seed] if edges else (0.3, 0.4))
+        rows += [_row(seed, None, 10.0 * ratio, edge_s), _row(seed, "no_stabilizer", 10.0, edge_b)]
+    return rows
+
+
+def test_cases_pair_by_seed_and_swept_values_and_ignore_other_baselines():
+    rows = [_row(0, None, 5.0, step_time=0.8), _row(0, "no_stabilizer", 10.0, step_time=0.8),
+            _row(0, None, 6.0, step_time=1.2), _row(0, "no_stabilizer", 3.0, step_time=1.2),
+            _row(0, "no_adaptation", 1.0, step_time=0.8)]
+    cases = PairWalkingRows(rows)
+    assert len(cases) == 2
+    by_time = {c["values"]["walking.pattern.step_time_s"]: c for c in cases}
+    assert by_time[0.8]["baseline"]["grf_z_oscillation_N"] == 10.0
+    assert by_time[1.2]["baseline"]["grf_z_oscillation_N"] == 3.0
+    report = WalkingFamilyReport(rows)
+    assert sorted(c["grf_ratio"] for c in report["cases"]) == [0.5, 2.0]
+
+
+def test_two_rows_of_one_case_or_no_stabilised_row_are_refused():
+    with pytest.raises(ValueError, match="two stabilised rows"):
+        PairWalkingRows([_row(0, None, 1.0), _row(0, None, 2.0) | {"run_id": "other"}])
+    with pytest.raises(ValueError, match="no stabilised walking row"):
+        PairWalkingRows([_row(0, "no_stabilizer", 1.0)])
+
+
+def test_the_acceptance_items_follow_the_issue_thresholds():
+    # Nine of ten at or below the baseline, median 0.7, edges lower: every item met.
+    report = WalkingFamilyReport(_family([0.5, 0.6, 0.6, 0.7, 0.7, 0.7, 0.7, 0.8, 0.9, 1.2]))
+    s = report["summary"]
+    assert s["grf_not_above_fraction"] == pytest.approx(0.9)
+    assert s["grf_ratio_median"] == pytest.approx(0.7)
+    assert s["met"] and all(s["items"].values())
+    # Median above 0.8: that item alone is missed.
+    s = WalkingFamilyReport(_family([0.9] * 9 + [0.5]))["summary"]
+    assert not s["items"]["grf_median"] and s["items"]["grf_not_above"] and not s["met"]
+    # Two of ten above the baseline (80 % < 90 %).
+    s = WalkingFamilyReport(_family([0.5] * 8 + [1.1, 1.2]))["summary"]
+    assert not s["items"]["grf_not_above"] and s["items"]["grf_median"]
+    # Edge loading above the baseline's in the median.
+    s = WalkingFamilyReport(_family([0.5] * 4, edges=[(0.5, 0.3)] * 4))["summary"]
+    assert not s["items"]["edge_median"]
+    assert s["edge_fraction_median"] == [0.5, 0.3]
+
+
+def test_a_fall_where_the_baseline_walks_fails_and_is_not_compared():
+    rows = _family([0.5, 0.5, 0.5])
+    rows[0] = _row(0, None, 2.0, fell=True, steps=6)
+    report = WalkingFamilyReport(rows)
+    s = report["summary"]
+    assert s["fell_where_baseline_walks"] == 1 and not s["items"]["no_fall_where_baseline_walks"]
+    assert s["fewer_steps_than_min"] == 1 and not s["items"]["steps"]
+    assert s["compared"] == 2 and report["cases"][0]["grf_ratio"] is None
+    assert report["cases"][0]["outcome"] == "fell at 3.0 s"
+    # Where the baseline falls too, the stabilised fall is not a loss (but still few steps).
+    rows[1] = _row(0, "no_stabilizer", 10.0, fell=True, steps=5)
+    s = WalkingFamilyReport(rows)["summary"]
+    assert s["fell_where_baseline_walks"] == 0 and s["baseline_walked"] == 2
+
+
+def test_torso_limits_are_the_papers():
+    rows = _family([0.5, 0.5])
+    rows[0] = _row(0, None, 5.0, pitch=(-5.5, 1.0))
+    assert not WalkingFamilyReport(rows)["summary"]["items"]["torso"]
+    rows[0] = _row(0, None, 5.0, pitch=(-4.9, 4.9), roll=(-9.9, 9.9))
+    assert WalkingFamilyReport(rows)["summary"]["items"]["torso"]
+    strict = WalkingAcceptance(torso_roll_abs_max_deg=5.0)
+    assert not WalkingFamilyReport(rows, strict)["summary"]["items"]["torso"]
+
+
+def test_markdown_lists_every_case_and_every_item():
+    report = WalkingFamilyReport(_family([0.5, 1.5]), name="fam")
+    text = FormatWalkingReport(report)
+    assert text.startswith("## fam: 2 cases, 2 where both walked")
+    assert text.count("**missed**") + text.count("**met**") == 6
+    assert "| 1 | walked | walked | 24 / 24 | 15.00 / 10.00 | 1.50 |" in text
+
+
+def test_cli_walking_writes_the_report_table_and_figure(tmp_path, capsys):
+    fam = tmp_path / "fam"
+    shutil.copy(SPECS / "walking_train_constant.yaml", fam.mkdir() or fam / "sweep.yaml")
+    for r in _family([0.5, 0.7, 1.1]):
+        WriteRow(fam / "runs", r)
+    assert main(["walking", str(fam), "--out", str(tmp_path / "out")]) == 0
+    out = capsys.readouterr().out
+    assert "walking_train_constant: 3 cases" in out and "GRF ratio median 0.70" in out
+    report = json.loads((tmp_path / "out" / "walking.json").read_text())["families"][0]
+    assert report["summary"]["grf_ratio_median"] == pytest.approx(0.7)
+    assert (tmp_path / "out" / "walking.png").stat().st_size > 10_000
+    assert "walking_train_constant" in (tmp_path / "out" / "walking.md").read_text()
+
+
+def test_cli_walking_refuses_a_directory_that_is_not_a_sweep(tmp_path, capsys):
+    assert main(["walking", str(tmp_path), "--out", str(tmp_path / "out")]) != 0
+    assert "no sweep.yaml" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
