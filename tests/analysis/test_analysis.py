@@ -615,8 +615,9 @@ def test_release_damping_matches_the_linearisation():
 
 def test_full_loop_gain_map_is_stable_at_the_standing_gains_and_grows_at_large_damping():
     """FullLoopGainMap (README, gains_y): about quiet standing the whole loop is stable at the
-    paper's standing K_d^y = 110, B_d^y = 50 and at B_d^y = 150 (the edge of the gains_y sweep's
-    grid; with the 5 Hz rate filter it grew there), and has a growing ~8 Hz mode at B_d^y = 300.
+    paper's standing K_d^y = 110, B_d^y = 50 and at B_d^y = 150 (with the former 5 Hz rate filter
+    it grew there), and has a growing ~8 Hz mode at B_d^y = 300 (the gains_y sweep's exp4 runs
+    fall there, README).
     """
     from coman_drake.analysis.full_loop import FullLoopGainMap
 

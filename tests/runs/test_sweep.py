@@ -222,7 +222,7 @@ def test_shipped_sweeps_expand():
     """Every shipped spec parses and expands (its scenarios valid) to the documented size."""
     from coman_drake.runs.sweep import SWEEP_DIR
     sizes = {"slope_amplitude_frequency": 5 * 4 * 2, "push_recovery": 3 * 4 * 2 * 2,
-             "gains_y": 5 * 5, "model_uncertainty": 40 * 2,
+             "gains_y": 5 * 8, "model_uncertainty": 40 * 2,
              # issue 16's held-out walking family: 8 draws, each beside --no-stabilizer
              "walking_heldout_constant": 8 * 2, "walking_heldout_ramp": 8 * 2,
              "walking_heldout_sinusoid": 8 * 2,
