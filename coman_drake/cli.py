@@ -443,11 +443,10 @@ def cmd_walking(args):
     for r in reports:
         s = r["summary"]
         ratio = "–" if s["grf_ratio_median"] is None else f"{s['grf_ratio_median']:.2f}"
+        missed = [k for k, ok in s["items"].items() if not ok]
+        verdict = "met" if s["met"] else f"missed ({', '.join(missed)})"
         print(f"{r['name']}: {s['cases']} cases; lost where the baseline walks "
-              f"{s['fell_where_baseline_walks']}; GRF ratio median {ratio}; acceptance "
-              f"{'met' if s['met'] else 'missed'} ("
-              + ", ".join(k for k, ok in s["items"].items() if not ok) + " missed)"
-              * (not s["met"]))
+              f"{s['fell_where_baseline_walks']}; GRF ratio median {ratio}; acceptance {verdict}")
     print(f"wrote {out}/walking.json, walking.md, walking.png")
     return 0
 

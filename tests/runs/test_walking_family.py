@@ -116,6 +116,7 @@ def test_cli_walking_writes_the_report_table_and_figure(tmp_path, capsys):
     assert main(["walking", str(fam), "--out", str(tmp_path / "out")]) == 0
     out = capsys.readouterr().out
     assert "walking_train_constant: 3 cases" in out and "GRF ratio median 0.70" in out
+    assert "acceptance missed (grf_not_above)" in out  # 1.1 of 3: 67 % at or below
     report = json.loads((tmp_path / "out" / "walking.json").read_text())["families"][0]
     assert report["summary"]["grf_ratio_median"] == pytest.approx(0.7)
     assert (tmp_path / "out" / "walking.png").stat().st_size > 10_000
