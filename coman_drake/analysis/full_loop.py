@@ -1,4 +1,4 @@
-"""The whole closed loop of Fig. 7 (plant, sensors, SEA, every block; 117 states with the package
+"""The whole closed loop of Fig. 7 (plant, sensors, SEA, every block; 119 states with the package
 defaults) at quiet standing: its fixed point (:func:`QuietStanding`), its AutoDiff Jacobian beside central finite
 differences (:func:`LinearizeFullLoop`, :func:`LinearizeFullLoopFD`), the neutral directions of
 the free robot and the dominant modes.
