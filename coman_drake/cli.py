@@ -384,13 +384,19 @@ def cmd_faults(args):
     return 0
 
 
+def _FinishedSweepDir(d: str) -> Path:
+    """``d`` as a Path, refused unless it is a `coman-drake sweep` output with finished runs."""
+    path = Path(d)
+    if not (path / "sweep.yaml").is_file():
+        raise ValueError(f"DIR {d!r}: no sweep.yaml (not a `coman-drake sweep` output)")
+    if not FinishedRunIds(path):
+        raise ValueError(f"DIR {d!r}: no finished runs under runs/")
+    return path
+
+
 def cmd_envelope(args):
     """Success-rate maps and curves of a finished (or partial) sweep; writes envelope.json."""
-    out = Path(args.dir)
-    if not (out / "sweep.yaml").is_file():
-        raise ValueError(f"DIR {args.dir!r}: no sweep.yaml (not a `coman-drake sweep` output)")
-    if not FinishedRunIds(out):
-        raise ValueError(f"DIR {args.dir!r}: no finished runs under runs/")
+    out = _FinishedSweepDir(args.dir)
     env = Envelope(out)
     spec = ParseSweepSpec(out / "sweep.yaml")
     rows = LoadSweepResults(out).to_pylist()
@@ -429,11 +435,7 @@ def cmd_walking(args):
     """
     reports = []
     for d in args.dirs:
-        path = Path(d)
-        if not (path / "sweep.yaml").is_file():
-            raise ValueError(f"DIR {d!r}: no sweep.yaml (not a `coman-drake sweep` output)")
-        if not FinishedRunIds(path):
-            raise ValueError(f"DIR {d!r}: no finished runs under runs/")
+        path = _FinishedSweepDir(d)
         name = ParseSweepSpec(path / "sweep.yaml").name
         reports.append(WalkingFamilyReport(LoadSweepResults(path).to_pylist(), name=name))
     out = _prepare_out(args.out)

@@ -25,8 +25,7 @@ import dataclasses
 
 import numpy as np
 
-#: The sweep's configuration name of the stabilised rows (``baseline`` is None there).
-STABILISED = "stabilised"
+from coman_drake.runs.envelope import STABILISED  # the configuration name of baseline-None rows
 
 
 @dataclasses.dataclass(frozen=True)
@@ -61,6 +60,21 @@ def _Outcome(row) -> str:
         return f"fell at {row.get('fall_time_s'):.1f} s" if row.get("fall_time_s") is not None \
             else "fell"
     return "walked"
+
+
+def _Ratio(pair, compared: bool):
+    """The ratio stabilised / baseline of a [stabilised, baseline] figure; None unless both walked."""
+    if not compared or pair[0] is None or not pair[1]:
+        return None
+    return float(pair[0]) / float(pair[1])
+
+
+def _Text(value, fmt="{:.2f}") -> str:
+    return "–" if value is None else fmt.format(value)
+
+
+def _RangeText(r) -> str:
+    return "–" if r is None else f"{r[0]:.1f}…{r[1]:.1f}"
 
 
 def _Range(row, key):
@@ -126,15 +140,13 @@ def WalkingFamilyReport(rows, acceptance: WalkingAcceptance = WalkingAcceptance(
         grf = [s.get("grf_z_oscillation_N"), None if b is None else b.get("grf_z_oscillation_N")]
         edge = [s.get("cop_at_sole_edge_fraction"),
                 None if b is None else b.get("cop_at_sole_edge_fraction")]
-        ratio = lambda v: (float(v[0]) / float(v[1])  # noqa: E731
-                           if compared and v[0] is not None and v[1] else None)
         cases.append({
             "seed": pair["seed"], "values": pair["values"],
             "outcome": _Outcome(s), "baseline_outcome": _Outcome(b),
             "steps": s.get("steps"), "steps_planned": s.get("steps_planned"),
             "baseline_steps": None if b is None else b.get("steps"),
-            "grf_z_oscillation_N": grf, "grf_ratio": ratio(grf),
-            "edge_fraction": edge, "edge_ratio": ratio(edge),
+            "grf_z_oscillation_N": grf, "grf_ratio": _Ratio(grf, compared),
+            "edge_fraction": edge, "edge_ratio": _Ratio(edge, compared),
             "torso_pitch_range_deg": _Range(s, "torso_pitch_range_deg"),
             "torso_roll_range_deg": _Range(s, "torso_roll_range_deg"),
             "compared": compared,
@@ -186,39 +198,37 @@ def WalkingFamilyReport(rows, acceptance: WalkingAcceptance = WalkingAcceptance(
 def FormatWalkingReport(report) -> str:
     """The report as Markdown: the acceptance items, then one row per case."""
     s, a = report["summary"], report["acceptance"]
-    f = lambda v, fmt="{:.2f}": "–" if v is None else fmt.format(v)  # noqa: E731
-    yes = lambda ok: "**met**" if ok else "**missed**"  # noqa: E731
-    it = s["items"]
+    f = _Text
+    it = {k: "**met**" if ok else "**missed**" for k, ok in s["items"].items()}
     lines = [f"## {report['name'] or 'walking family'}: {s['cases']} cases, "
              f"{s['compared']} where both walked", "",
              "| acceptance (issue 16) | measured | |", "|---|---|---|",
              f"| no fall or divergence where the baseline walks | {s['fell_where_baseline_walks']}"
-             f" of {s['baseline_walked']} lost | {yes(it['no_fall_where_baseline_walks'])} |",
+             f" of {s['baseline_walked']} lost | {it['no_fall_where_baseline_walks']} |",
              f"| measured steps >= {a['min_steps']} | {s['fewer_steps_than_min']} cases fewer |"
-             f" {yes(it['steps'])} |",
+             f" {it['steps']} |",
              f"| GRF variability stabilised <= baseline in >= "
              f"{a['grf_not_above_fraction']:.0%} | {f(s['grf_not_above_fraction'], '{:.0%}')} |"
-             f" {yes(it['grf_not_above'])} |",
+             f" {it['grf_not_above']} |",
              f"| median GRF ratio <= {a['median_grf_ratio_max']} | {f(s['grf_ratio_median'])}"
              f" (range {f(s['grf_ratio_range'] and s['grf_ratio_range'][0])}–"
-             f"{f(s['grf_ratio_range'] and s['grf_ratio_range'][1])}) | {yes(it['grf_median'])} |",
+             f"{f(s['grf_ratio_range'] and s['grf_ratio_range'][1])}) | {it['grf_median']} |",
              f"| torso pitch within ±{a['torso_pitch_abs_max_deg']:g}°, roll ±"
              f"{a['torso_roll_abs_max_deg']:g}° | {s['torso_outside_limits']} walking cases "
-             f"outside | {yes(it['torso'])} |",
+             f"outside | {it['torso']} |",
              f"| edge loading median not above the baseline's | "
              f"{f(s['edge_fraction_median'][0], '{:.0%}')} vs "
-             f"{f(s['edge_fraction_median'][1], '{:.0%}')} | {yes(it['edge_median'])} |", "",
+             f"{f(s['edge_fraction_median'][1], '{:.0%}')} | {it['edge_median']} |", "",
              "| seed | stabilised | baseline | steps | GRF N (stab / base) | ratio | edge "
              "(stab / base) | torso pitch deg | torso roll deg |",
              "|---|---|---|---|---|---|---|---|---|"]
     for c in report["cases"]:
         g, e = c["grf_z_oscillation_N"], c["edge_fraction"]
         p, r = c["torso_pitch_range_deg"], c["torso_roll_range_deg"]
-        rng = lambda v: "–" if v is None else f"{v[0]:.1f}…{v[1]:.1f}"  # noqa: E731
         lines.append(f"| {c['seed']} | {c['outcome']} | {c['baseline_outcome']} | "
                      f"{c['steps']} / {c['baseline_steps']} | {f(g[0])} / {f(g[1])} | "
                      f"{f(c['grf_ratio'])} | {f(e[0], '{:.0%}')} / {f(e[1], '{:.0%}')} | "
-                     f"{rng(p)} | {rng(r)} |")
+                     f"{_RangeText(p)} | {_RangeText(r)} |")
     return "\n".join(lines) + "\n"
 
 
