@@ -102,7 +102,8 @@ def RunExperiment(scenario: Scenario, meshcat=None, progress=None):
 
     Returns:
         (metrics, log): the metrics dict (DESIGN.md §5) and the log (every logged signal, with
-        ``t``; time series sampled every ``analysis.log_period_s``).
+        ``t``; time series sampled every ``analysis.log_period_s``; walking runs add
+        ``force_z_tick`` (N, 2: [left, right] F_z, N) sampled every control tick at ``t_tick``).
     """
     scenario.validate()
     period = scenario.analysis.log_period_s
@@ -122,6 +123,15 @@ def RunExperiment(scenario: Scenario, meshcat=None, progress=None):
             columns[name] = (start, start + port.size())
             start += port.size()
         loggers["all"] = LogVectorOutput(mux.get_output_port(), builder, period)
+        if parts.stabilizer.gait is not None:
+            # The vertical forces at every control tick as well: the walking metrics average
+            # them over each logging period (an impact lasts a tick or two, and a sample every
+            # log_period_s would catch it or not by chance; runs.metrics.PhaseAveragedForce).
+            ticks = builder.AddNamedSystem("logged_force_ticks", Multiplexer([1, 1]))
+            for i, side in enumerate("lr"):
+                builder.Connect(parts.coman.sensor(f"force_z_{side}"), ticks.get_input_port(i))
+            loggers["ticks"] = LogVectorOutput(ticks.get_output_port(), builder,
+                                               scenario.control_period_s)
         built["parts"] = parts
 
     diagram = MakeStabilizationDiagram(scenario, meshcat, prebuild=prebuild)
@@ -146,6 +156,9 @@ def RunExperiment(scenario: Scenario, meshcat=None, progress=None):
     data = loggers["all"].FindLog(context).data()
     log = {name: data[a:b].T.copy() for name, (a, b) in columns.items()}
     log["t"] = loggers["all"].FindLog(context).sample_times().copy()
+    if "ticks" in loggers:
+        log["force_z_tick"] = loggers["ticks"].FindLog(context).data().T.copy()
+        log["t_tick"] = loggers["ticks"].FindLog(context).sample_times().copy()
     counters = {
         "nonfinite_command_ticks": coman.actuators.NonfiniteCommandTicks(
             coman.actuators.GetMyContextFromRoot(context)),

@@ -417,6 +417,49 @@ def StrictJson(value):
     return out
 
 
+def PhaseAveragedForce(t, force, start_s: float, period_s: float, cycles: int,
+                       window_s: float) -> np.ndarray:
+    """A force averaged over windows at the same phases of every cycle: (cycles, bins), N.
+
+    Each cycle [start_s + c·period_s, start_s + (c + 1)·period_s) is cut into
+    ``bins = round(period_s / window_s)`` windows of equal width period_s / bins, and each
+    window's value is the force's mean over it: the impulse through the window divided by its
+    width. ``force`` is taken as held from each sample time to the next (the discrete plant's
+    output is constant over a tick), so with a tick-rate log the means are exact.
+
+    Why not one sample per window: an impact lasts a tick or two (1-2 ms at the 1 kHz control
+    rate) and carries hundreds of newtons. Sampled every ``log_period_s`` (5 ms), a sample
+    catches it or not depending on where the landing falls between two samples, which drifts
+    from cycle to cycle whenever the cycle is not a multiple of the log period (README, issue
+    16: on a training case the same run read 8.5-10.0 N depending only on the sampling offset).
+
+    Args:
+        t: sample times, s (uniformly spaced, increasing).
+        force: the samples, N.
+        start_s: the first cycle's start, s.
+        period_s: the cycle, s (> 0).
+        cycles: complete cycles to fold (>= 1, all inside the log).
+        window_s: the window width, s (> 0).
+    """
+    t = np.asarray(t, dtype=float)
+    force = np.asarray(force, dtype=float).reshape(-1)
+    if period_s <= 0 or window_s <= 0 or cycles < 1:
+        raise ValueError(f"PhaseAveragedForce: period_s = {period_s}, window_s = {window_s} "
+                         f"must be > 0 and cycles = {cycles} >= 1")
+    if len(t) < 2 or len(t) != len(force):
+        raise ValueError("PhaseAveragedForce: t and force need the same length, at least 2")
+    dt = float(np.median(np.diff(t)))
+    bins = max(1, int(round(period_s / window_s)))
+    width = period_s / bins
+    edges = np.concatenate([t, [t[-1] + dt]])
+    impulse = np.concatenate([[0.0], np.cumsum(force * np.diff(edges))])  # N·s at each edge
+    a = start_s + np.arange(cycles)[:, None] * period_s + np.arange(bins)[None, :] * width
+    if a[0, 0] < edges[0] - 1e-9 or a[-1, -1] + width > edges[-1] + 1e-9:
+        raise ValueError(f"PhaseAveragedForce: cycles [{a[0, 0]:.3f}, {a[-1, -1] + width:.3f}] s "
+                         f"reach outside the log [{edges[0]:.3f}, {edges[-1]:.3f}] s")
+    return (np.interp(a + width, edges, impulse) - np.interp(a, edges, impulse)) / width
+
+
 def WalkingMetrics(log, scenario: Scenario) -> dict:
     """The walking metrics of Exp. V.
 
@@ -429,10 +472,15 @@ def WalkingMetrics(log, scenario: Scenario) -> dict:
         the run or the fall: what was commanded, not what happened),
         ``grf_z_oscillation_N`` (the cycle-to-cycle variability of the vertical force: the
         standard deviation, over both feet and the walking phase, of the vertical GRF about its
-        cycle average — the force folded on the step-pair period 2T and averaged per phase bin
-        of one logging period, over the complete cycles walked; None if no full cycle ran),
-        ``grf_z_gait_amplitude_N`` (the gait-locked part: half the peak-to-peak of that cycle
-        average, mean of both feet, N; the load transfer the gait itself makes),
+        cycle average — the force folded on the step-pair period 2T, each cycle cut into
+        windows of one logging period at the same phases and the force averaged over each
+        window (:func:`PhaseAveragedForce`, from the tick-rate log ``force_z_tick`` where the
+        run has one), over the complete cycles walked; None if no full cycle ran),
+        ``grf_z_oscillation_sampled_N`` (the measure before 2026-12-18: one logged sample per
+        phase bin instead of the window's mean; it aliases the landing impacts and is kept
+        only to compare with earlier figures), ``grf_z_gait_amplitude_N`` (the gait-locked
+        part: half the peak-to-peak of that cycle average, mean of both feet, N; the load
+        transfer the gait itself makes),
         ``torso_roll_range_deg`` and ``torso_pitch_range_deg`` ([min, max] of the IMU roll and
         pitch, relative to upright, over the run), ``cop_x_range_m`` / ``cop_y_range_m``
         ([min, max] of the net COP of both feet in Σ_B while walking, m; the paper's Fig. 18
@@ -451,20 +499,35 @@ def WalkingMetrics(log, scenario: Scenario) -> dict:
     walking = (t >= p.walk_start_s()) & (t < min(p.walk_end_s(), t[-1]))
     walking &= t < p.walk_start_s() + period * np.floor((min(p.walk_end_s(), t[-1])
                                                           - p.walk_start_s()) / period)
-    oscillation = amplitude = None
-    if walking.any():
-        # One phase bin per logging period (the cycle is sampled at the same phases each time).
+    oscillation = amplitude = sampled = None
+    cycles = int(np.floor((min(p.walk_end_s(), t[-1]) - p.walk_start_s()) / period)) \
+        if len(t) else 0
+    if walking.any() and cycles >= 1:
+        # The force averaged over windows of one logging period at the same phases of every
+        # cycle, from the tick-rate log where the run has one (PhaseAveragedForce).
+        tick = "force_z_tick" in log and "t_tick" in log
+        residuals, amplitudes = [], []
+        for k, key in enumerate(("force_z_l", "force_z_r")):
+            ts, f = (log["t_tick"], log["force_z_tick"][:, k]) if tick else \
+                (t, log[key].reshape(-1))
+            avg = PhaseAveragedForce(ts, f, p.walk_start_s(), period, cycles,
+                                     scenario.analysis.log_period_s)
+            mean = avg.mean(axis=0)
+            residuals.append((avg - mean).ravel())
+            amplitudes.append(0.5 * (np.max(mean) - np.min(mean)))
+        oscillation = float(np.std(np.concatenate(residuals)))
+        amplitude = float(np.mean(amplitudes))
+        # The former measure, kept to compare with figures measured before 2026-12-18: one
+        # sample per phase bin of one logging period (aliases the impacts, see above).
         bins = max(8, int(round(period / np.median(np.diff(t)))))
         phase = np.floor(((t[walking] - p.walk_start_s()) % period) / period * bins).astype(int)
-        residuals, amplitudes = [], []
+        residuals = []
         for key in ("force_z_l", "force_z_r"):
             f = log[key].reshape(-1)[walking]
             mean = np.array([f[phase == b].mean() if np.any(phase == b) else np.nan
                              for b in range(bins)])
             residuals.append(f - mean[phase])
-            amplitudes.append(0.5 * (np.nanmax(mean) - np.nanmin(mean)))
-        oscillation = float(np.nanstd(np.concatenate(residuals)))
-        amplitude = float(np.mean(amplitudes))
+        sampled = float(np.nanstd(np.concatenate(residuals)))
     cop_x = cop_y = edge = None
     during = (t >= p.walk_start_s()) & (t < p.walk_end_s())
     if during.any():
@@ -496,6 +559,7 @@ def WalkingMetrics(log, scenario: Scenario) -> dict:
         "cop_y_range_m": cop_y,
         "cop_at_sole_edge_fraction": edge,
         "grf_z_oscillation_N": oscillation,
+        "grf_z_oscillation_sampled_N": sampled,
         "grf_z_gait_amplitude_N": amplitude,
         # From the second landing of each foot on (the first follows the start ramp).
         **TouchdownTiming(log, p.walk_start_s() + 2.0 * p.step_time_s, p.walk_end_s()),
@@ -504,5 +568,5 @@ def WalkingMetrics(log, scenario: Scenario) -> dict:
     }
 
 
-__all__ = ["ComputeMetrics", "MeasuredSteps", "NetCop", "SettleTime", "SoleClearance",
-           "StrictJson", "SupportMargin", "SupportMargins", "TouchdownTiming", "WalkingMetrics"]
+__all__ = ["ComputeMetrics", "MeasuredSteps", "NetCop", "PhaseAveragedForce", "SettleTime",
+           "SoleClearance", "StrictJson", "SupportMargin", "SupportMargins", "TouchdownTiming", "WalkingMetrics"]
