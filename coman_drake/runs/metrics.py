@@ -475,7 +475,7 @@ def WalkingMetrics(log, scenario: Scenario) -> dict:
         cycle average — the force folded on the step-pair period 2T, each cycle cut into
         windows of one logging period at the same phases and the force averaged over each
         window (:func:`PhaseAveragedForce`, from the tick-rate log ``force_z_tick`` where the
-        run has one), over the complete cycles walked; None if no full cycle ran),
+        run has one), over the complete cycles walked; None unless two full cycles ran),
         ``grf_z_oscillation_sampled_N`` (the measure before 2026-12-18: one logged sample per
         phase bin instead of the window's mean; it aliases the landing impacts and is kept
         only to compare with earlier figures), ``grf_z_gait_amplitude_N`` (the gait-locked
@@ -502,7 +502,7 @@ def WalkingMetrics(log, scenario: Scenario) -> dict:
     oscillation = amplitude = sampled = None
     cycles = int(np.floor((min(p.walk_end_s(), t[-1]) - p.walk_start_s()) / period)) \
         if len(t) else 0
-    if walking.any() and cycles >= 1:
+    if walking.any() and cycles >= 2:  # one cycle is its own average: no variability to see
         # The force averaged over windows of one logging period at the same phases of every
         # cycle, from the tick-rate log where the run has one (PhaseAveragedForce).
         tick = "force_z_tick" in log and "t_tick" in log

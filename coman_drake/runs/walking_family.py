@@ -128,6 +128,8 @@ def WalkingFamilyReport(rows, acceptance: WalkingAcceptance = WalkingAcceptance(
         dict with ``name``, ``acceptance`` (the thresholds), ``cases`` (per case: ``seed``,
         ``values``, ``outcome`` / ``baseline_outcome``, ``steps`` / ``steps_planned`` /
         ``baseline_steps``, ``grf_z_oscillation_N`` [stabilised, baseline], ``grf_ratio``,
+        ``grf_ratio_sampled`` (the same ratio of ``grf_z_oscillation_sampled_N``, the former
+        point-sampled measure, for comparison only; None for rows without it),
         ``edge_fraction`` [stabilised, baseline], ``edge_ratio``, ``torso_pitch_range_deg``,
         ``torso_roll_range_deg`` (stabilised), ``compared`` (both walked)) and ``summary``
         (counts, fractions, medians and one boolean per acceptance item, ``met`` if all hold;
@@ -138,6 +140,8 @@ def WalkingFamilyReport(rows, acceptance: WalkingAcceptance = WalkingAcceptance(
         s, b = pair["stabilised"], pair["baseline"]
         compared = b is not None and _Walked(s) and _Walked(b)
         grf = [s.get("grf_z_oscillation_N"), None if b is None else b.get("grf_z_oscillation_N")]
+        sampled = [s.get("grf_z_oscillation_sampled_N"),
+                   None if b is None else b.get("grf_z_oscillation_sampled_N")]
         edge = [s.get("cop_at_sole_edge_fraction"),
                 None if b is None else b.get("cop_at_sole_edge_fraction")]
         cases.append({
@@ -146,6 +150,7 @@ def WalkingFamilyReport(rows, acceptance: WalkingAcceptance = WalkingAcceptance(
             "steps": s.get("steps"), "steps_planned": s.get("steps_planned"),
             "baseline_steps": None if b is None else b.get("steps"),
             "grf_z_oscillation_N": grf, "grf_ratio": _Ratio(grf, compared),
+            "grf_ratio_sampled": _Ratio(sampled, compared),
             "edge_fraction": edge, "edge_ratio": _Ratio(edge, compared),
             "torso_pitch_range_deg": _Range(s, "torso_pitch_range_deg"),
             "torso_roll_range_deg": _Range(s, "torso_roll_range_deg"),
@@ -155,6 +160,7 @@ def WalkingFamilyReport(rows, acceptance: WalkingAcceptance = WalkingAcceptance(
     baseline_walks = [c for c in cases if c["baseline_outcome"] == "walked"]
     lost = [c for c in baseline_walks if c["outcome"] != "walked"]
     ratios = np.array([c["grf_ratio"] for c in cases if c["grf_ratio"] is not None])
+    sampled = [c["grf_ratio_sampled"] for c in cases if c["grf_ratio_sampled"] is not None]
     compared = [c for c in cases if c["compared"]]
     edge_s = [c["edge_fraction"][0] for c in compared if c["edge_fraction"][0] is not None]
     edge_b = [c["edge_fraction"][1] for c in compared if c["edge_fraction"][1] is not None]
@@ -177,6 +183,8 @@ def WalkingFamilyReport(rows, acceptance: WalkingAcceptance = WalkingAcceptance(
         "fewer_steps_than_min": len(few_steps),
         "grf_not_above_fraction": not_above, "grf_ratio_median": median_ratio,
         "grf_ratio_range": [float(ratios.min()), float(ratios.max())] if ratios.size else None,
+        # The former, point-sampled measure (runs.metrics.WalkingMetrics): for comparison only.
+        "grf_ratio_sampled_median": float(np.median(sampled)) if sampled else None,
         "edge_fraction_median": [float(np.median(edge_s)) if edge_s else None,
                                  float(np.median(edge_b)) if edge_b else None],
         "torso_outside_limits": len(torso_out),
@@ -212,7 +220,8 @@ def FormatWalkingReport(report) -> str:
              f" {it['grf_not_above']} |",
              f"| median GRF ratio <= {a['median_grf_ratio_max']} | {f(s['grf_ratio_median'])}"
              f" (range {f(s['grf_ratio_range'] and s['grf_ratio_range'][0])}–"
-             f"{f(s['grf_ratio_range'] and s['grf_ratio_range'][1])}) | {it['grf_median']} |",
+             f"{f(s['grf_ratio_range'] and s['grf_ratio_range'][1])}; the former sampled "
+             f"measure's median {f(s.get('grf_ratio_sampled_median'))}) | {it['grf_median']} |",
              f"| torso pitch within ±{a['torso_pitch_abs_max_deg']:g}°, roll ±"
              f"{a['torso_roll_abs_max_deg']:g}° | {s['torso_outside_limits']} walking cases "
              f"outside | {it['torso']} |",

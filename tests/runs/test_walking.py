@@ -9,7 +9,7 @@ from coman_drake.runs.experiments import (
     LoadExperiment,
     RunExperiment,
 )
-from coman_drake.runs.metrics import MeasuredSteps, WalkingMetrics
+from coman_drake.runs.metrics import MeasuredSteps, PhaseAveragedForce, WalkingMetrics
 from coman_drake.scenario import LoadScenario, Scenario, ScenarioError
 
 
@@ -83,6 +83,77 @@ def test_walking_metrics_on_a_synthetic_log():
                                                                        np.max(0.01 * np.sin(t))]))
 
 
+def _impact_walk_log(sc, spike_N):
+    """A walking log at 5 ms with a 1 ms tick log beside it: a periodic load transfer plus, in
+    every cycle at the same phase, a one-tick impact of ``spike_N`` on the left foot.
+    """
+    p = sc.walking.pattern
+    dt_tick = sc.control_period_s
+    t_tick = np.round(np.arange(0.0, p.total_duration_s(), dt_tick), 9)
+    cycle = 2.0 * p.step_time_s
+    f_l = 78.0 + 60.0 * np.sin(2 * np.pi * (t_tick - p.walk_start_s()) / cycle)
+    n_cycle = int(round(cycle / dt_tick))
+    k0 = int(round(p.walk_start_s() / dt_tick)) + n_cycle // 3
+    f_l[k0::n_cycle] += spike_N  # the impact: the same tick of every cycle
+    f_r = 156.0 - f_l + spike_N * (np.arange(t_tick.size) % n_cycle == (k0 % n_cycle))
+    every = int(round(sc.analysis.log_period_s / dt_tick))
+    t = t_tick[::every]
+    log = {"t": t, "imu_rpy": np.zeros((t.size, 3)),
+           "step_count": np.minimum(np.floor(np.maximum(t - p.walk_start_s(), 0) /
+                                             p.step_time_s), p.num_steps)[:, None],
+           "force_z_l": f_l[::every, None], "force_z_r": f_r[::every, None],
+           "force_z_tick": np.column_stack([f_l, f_r]), "t_tick": t_tick,
+           "cop_l": np.zeros((t.size, 2)), "cop_r": np.zeros((t.size, 2)),
+           "sensor_position_l": np.tile([0.0, 0.07, -0.065], (t.size, 1)),
+           "sensor_position_r": np.tile([0.0, -0.07, -0.065], (t.size, 1)),
+           "true_platform_pose_W": np.tile([1.0, 0, 0, 0, 0, 0, 0], (t.size, 1)),
+           "true_sole_pose_l_W": np.tile([1.0, 0, 0, 0, 0, 0.07, 0], (t.size, 1)),
+           "true_sole_pose_r_W": np.tile([1.0, 0, 0, 0, 0, -0.07, 0], (t.size, 1))}
+    return log
+
+
+def test_grf_oscillation_does_not_alias_an_identical_impact_in_every_cycle():
+    """The same one-tick impact in every cycle is no cycle-to-cycle variability. With a cycle of
+    1733 ticks (not a multiple of the 5 ms log period) one logged sample per bin catches the
+    impact in some cycles and not in others: the former measure reads 6 N, the
+    window mean of the tick log reads none (issue 16: the beat every 5 cycles on training
+    seed 3 was this).
+    """
+    sc = Scenario()
+    sc.walking.enabled = True
+    sc.walking.pattern.step_time_s = 0.8665
+    m = WalkingMetrics(_impact_walk_log(sc, 400.0), sc)
+    assert m["grf_z_oscillation_N"] < 1e-6
+    assert m["grf_z_oscillation_sampled_N"] > 5.0  # 6.1 N: 400 N in one bin of 347, 1 cycle in 5
+    # Without a tick log the same 5 ms samples give the sampled figure's aliasing back.
+    log = _impact_walk_log(sc, 400.0)
+    del log["force_z_tick"], log["t_tick"]
+    assert WalkingMetrics(log, sc)["grf_z_oscillation_N"] > 3.0
+    # Without the impact both measures agree that the force repeats.
+    m0 = WalkingMetrics(_impact_walk_log(sc, 0.0), sc)
+    assert m0["grf_z_oscillation_N"] < 1e-6 and m0["grf_z_oscillation_sampled_N"] < 0.5
+    assert m["grf_z_gait_amplitude_N"] > m0["grf_z_gait_amplitude_N"] == pytest.approx(60.0, rel=0.01)
+
+
+def test_phase_averaged_force_means_and_errors():
+    """Each window holds the force's mean over it (a tick-held signal, exactly); white noise at
+    the tick rate averages down by the square root of the ticks per window; bad input fails.
+    """
+    t = np.arange(0.0, 4.0, 0.001)
+    ramp = PhaseAveragedForce(t, t, 0.5, 1.0, 3, 0.25)  # f = t held over each tick
+    assert ramp.shape == (3, 4)
+    np.testing.assert_allclose(ramp[0], [0.6245, 0.8745, 1.1245, 1.3745], atol=1e-9)
+    noise = np.random.default_rng(0).normal(0.0, 4.0, t.size)
+    avg = PhaseAveragedForce(t, noise, 0.0, 1.0, 4, 0.005)
+    assert np.std(avg) == pytest.approx(4.0 / np.sqrt(5), rel=0.1)
+    with pytest.raises(ValueError, match="outside the log"):
+        PhaseAveragedForce(t, t, 0.5, 1.0, 4, 0.25)
+    with pytest.raises(ValueError, match="period_s"):
+        PhaseAveragedForce(t, t, 0.0, -1.0, 1, 0.25)
+    with pytest.raises(ValueError, match="same length"):
+        PhaseAveragedForce(t, t[:-1], 0.0, 1.0, 1, 0.25)
+
+
 @pytest.fixture(scope="module")
 def short_walk():
     sc = LoadExperiment("exp5")
@@ -97,8 +168,17 @@ def test_exp5_short_run_takes_steps_without_falling(short_walk):
     # Measured from the plant (unload, lift ≥ 5 mm, reload), as planned; each swing lifted.
     assert metrics["steps"] == metrics["steps_planned"] == 3
     assert metrics["swings"] == 3 and metrics["swing_clearance_min_m"] > 0.010
-    for key in ("grf_z_oscillation_N", "torso_roll_range_deg", "torso_pitch_range_deg"):
+    for key in ("torso_roll_range_deg", "torso_pitch_range_deg"):
         assert metrics[key] is not None
+    # One and a half step pairs: a single complete cycle is its own average, so there is no
+    # cycle-to-cycle variability to report (a fallen run's single cycle used to read 0.0 N).
+    assert metrics["grf_z_oscillation_N"] is None and metrics["grf_z_oscillation_sampled_N"] is None
+    # The tick-rate force log (for the GRF variability) holds the same forces as the 5 ms log.
+    every = int(round(sc.analysis.log_period_s / sc.control_period_s))
+    assert log["force_z_tick"].shape == (log["t_tick"].size, 2)
+    np.testing.assert_allclose(log["t_tick"][::every][:log["t"].size], log["t"], atol=1e-9)
+    np.testing.assert_allclose(log["force_z_tick"][::every][:log["t"].size, 0],
+                               log["force_z_l"][:, 0])
     # The weight shifts onto the stance sole and the swing sole rises: unloaded, at least 1 cm
     # (measured ~18 mm of the planned 2 cm; with the double-support sag offset on the swing leg
     # it rose 3-4 mm and still carried ~20 N, README).
@@ -178,6 +258,7 @@ def test_exp5_flat_stabiliser_reduces_the_grf_oscillation():
     assert not m["fell"] and not mb["fell"]
     assert m["steps"] == m["steps_planned"] and mb["steps"] == mb["steps_planned"]
     assert m["grf_z_oscillation_N"] < mb["grf_z_oscillation_N"]
+    assert m["grf_z_oscillation_sampled_N"] < mb["grf_z_oscillation_sampled_N"]
     # The gait-locked amplitude is the load transfer itself (about half the weight per foot),
     # the same with and without the stabiliser within 20 %.
     assert m["grf_z_gait_amplitude_N"] == pytest.approx(mb["grf_z_gait_amplitude_N"], rel=0.2)

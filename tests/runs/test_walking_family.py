@@ -47,6 +47,16 @@ def test_cases_pair_by_seed_and_swept_values_and_ignore_other_baselines():
     assert by_time[1.2]["baseline"]["grf_z_oscillation_N"] == 3.0
     report = WalkingFamilyReport(rows)
     assert sorted(c["grf_ratio"] for c in report["cases"]) == [0.5, 2.0]
+    # Rows without the former sampled measure have no sampled ratio; rows with it do, apart.
+    assert all(c["grf_ratio_sampled"] is None for c in report["cases"])
+    assert report["summary"]["grf_ratio_sampled_median"] is None
+    for r, sampled in zip(rows[:4], (6.0, 4.0, 9.0, 3.0)):
+        r["grf_z_oscillation_sampled_N"] = sampled
+    report = WalkingFamilyReport(rows)
+    assert sorted(c["grf_ratio_sampled"] for c in report["cases"]) == [1.5, 3.0]
+    assert sorted(c["grf_ratio"] for c in report["cases"]) == [0.5, 2.0]
+    assert report["summary"]["grf_ratio_sampled_median"] == pytest.approx(2.25)
+    assert "former sampled measure's median 2.25" in FormatWalkingReport(report)
 
 
 def test_two_rows_of_one_case_or_no_stabilised_row_are_refused():
