@@ -106,6 +106,16 @@ class AdmittanceParams:
             (``coman_drake.runs.walking_sysid``), not from the evaluation runs.
         single_support_damping: B of the robot on one foot, [x, y], N·m·s/rad (>= 0), or None;
             given together with ``single_support_stiffness``.
+        equilibrium_filter_hz: ``measured`` only: the cut-off, Hz, of a first-order low-pass
+            (the COM filter's form, ``filters.LowPassFilter``) through which q0 passes where
+            eq. 5 compares it with the measurement: θ_d = q0 + ((K_s − K_d)/K_s)(q − q0_m) +
+            ((B_d − B)/K_s)(q̇0_m − q̇) − τ_g/K_s, q0_m the filtered q0 and q̇0_m its backward
+            difference (through the rate filter as well with ``filter_equilibrium_rate``).
+            0 (the default, the paper): q0_m = q0, which is eq. 5 as written. Set it to the cut-off
+            of the filter the measured COM passes through (``controller.com_filter_hz``) so that
+            both sides of each deviation carry the same delay: a q0 that moves (the walking
+            pattern's sway) is then not read as a deviation by the filter's lag alone. Not from
+            the paper (issue 16).
     """
 
     desired_stiffness: list[float] = dataclasses.field(default_factory=lambda: [225.0, 110.0])
@@ -123,6 +133,7 @@ class AdmittanceParams:
     single_support_authority: float = 1.0
     single_support_stiffness: typing.Optional[list[float]] = None
     single_support_damping: typing.Optional[list[float]] = None
+    equilibrium_filter_hz: float = 0.0
 
     def __post_init__(self):
         self.validate()
@@ -167,6 +178,11 @@ class AdmittanceParams:
         if self.discretization not in DISCRETIZATIONS:
             raise ValueError(f"{name}.discretization = {self.discretization!r}: accepted values "
                              f"{', '.join(repr(d) for d in DISCRETIZATIONS)}")
+        self.equilibrium_filter_hz = CheckNumber(name, "equilibrium_filter_hz",
+                                                 self.equilibrium_filter_hz, 0.0, unit="Hz")
+        if self.equilibrium_filter_hz > 0.0 and self.discretization != "measured":
+            raise ValueError(f"{name}.equilibrium_filter_hz = {self.equilibrium_filter_hz}: only "
+                             f"with discretization 'measured' (is {self.discretization!r})")
         if (self.single_support_stiffness is None) != (self.single_support_damping is None):
             raise ValueError(f"{name}.single_support_stiffness = {self.single_support_stiffness!r}"
                              f", single_support_damping = {self.single_support_damping!r}: give "
@@ -299,6 +315,12 @@ def AdmittanceController_(T):
                 self._state_names += ("q0dot_filt_x", "q0dot_filt_y")
             fc = float(getattr(p, "rate_filter_hz", 0.0))
             self._rate_a = 1.0 - math.exp(-2.0 * math.pi * fc * period_s) if fc > 0 else 1.0
+            fe = float(getattr(p, "equilibrium_filter_hz", 0.0))
+            self._match = self._form == "measured" and fe > 0.0
+            if self._match:  # q0_m, eq. 5's q0 where it meets the filtered measurement
+                self._match_index = len(self._state_names)
+                self._match_a = 1.0 - math.exp(-2.0 * math.pi * fe * period_s)
+                self._state_names += ("q0_matched_x", "q0_matched_y")
             self._state_names += ("initialised",)
             n = len(self._state_names)
             self._num_states = n
@@ -381,6 +403,7 @@ def AdmittanceController_(T):
             qkin = [None, None]
             qdot_f = [0.0, 0.0]
             q0dot_f = [0.0, 0.0]
+            q0_m = [q0[0], q0[1]]
             if self._has_qkin:
                 c = ReadInput(self._com_measured, context).tolist()
                 atan2 = math.atan2 if T is float else np.arctan2
@@ -424,7 +447,12 @@ def AdmittanceController_(T):
                     qkin_prev = qkin[k]
                     qdot_prev = 0.0
                     q0dot_prev = 0.0
-                q0_dot = (q0[k] - q0_prev) * inv_T  # backward difference
+                if self._match:  # q0_m: q0 through the COM measurement's low-pass
+                    q0m_prev = x[self._match_index + k] if initialised else q0[k]
+                    q0_m[k] = q0m_prev + self._match_a * (q0[k] - q0m_prev)
+                    q0_dot = (q0_m[k] - q0m_prev) * inv_T  # backward difference of q0_m
+                else:
+                    q0_dot = (q0[k] - q0_prev) * inv_T  # backward difference
                 if self._filter_q0_dot:  # the same low-pass as the measured q̇ (q̇0 − q̇ alike)
                     q0_dot = q0dot_prev + self._rate_a * (q0_dot - q0dot_prev)
                     q0dot_f[k] = q0_dot
@@ -445,7 +473,12 @@ def AdmittanceController_(T):
                     qdot_f[k] = q_dot
                     tau_g = mgl * sin(qh + alpha[k])  # eq. 13
                     # eq. 5 with q̂ from eq. 7 and q̇ measured
-                    theta[k] = c_q0 * q0[k] + c_q * qh + c_v * (q0_dot - q_dot) - tau_g * inv_Ks
+                    if self._match:  # eq. 5 as q0 + c_q (q − q0_m) + ...: c_q0 + c_q = 1
+                        theta[k] = (q0[k] + c_q * (qh - q0_m[k]) + c_v * (q0_dot - q_dot)
+                                    - tau_g * inv_Ks)
+                    else:
+                        theta[k] = (c_q0 * q0[k] + c_q * qh + c_v * (q0_dot - q_dot)
+                                    - tau_g * inv_Ks)
                 else:
                     c_A, c_theta, Kd, dB, c_tau, c_taud, inv_Ks = self._coefficients[k]
                     if form == "paper":
@@ -479,6 +512,8 @@ def AdmittanceController_(T):
                 new_state += qkin + qdot_f
             if self._filter_q0_dot:
                 new_state += q0dot_f
+            if self._match:
+                new_state += q0_m
             new_state.append(1.0)
             if T is float:
                 return np.array(new_state + com)

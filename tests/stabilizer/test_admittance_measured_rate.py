@@ -441,3 +441,55 @@ def test_single_support_stiffness_is_validated():
                          single_support_damping=[1.0, 1.0])
     with pytest.raises(ValueError, match="only with discretization 'measured'"):
         AdmittanceParams(single_support_stiffness=[700.0, 90.0], single_support_damping=[1, 1])
+
+
+def test_matched_equilibrium_filter_reads_no_deviation_from_the_filters_lag():
+    """A q0 that moves (the walking sway) and a pendulum that follows it exactly, seen through
+    the COM measurement's 3 Hz low-pass: eq. 5 as written reads the filter's lag as a deviation
+    and acts on it; with ``equilibrium_filter_hz`` = that cut-off, q0 meets the measurement
+    through the same filter and θ_d = q0 − τ_g/K_s (no action but the gravity term). A constant
+    q0 gives the two forms the same fixed point.
+    """
+    fc, T = 3.0, WALK_PERIOD_S
+    a = 1.0 - math.exp(-2.0 * math.pi * fc * T)
+    p = AdmittanceParams()
+    Ks, mgl = np.array(p.physical_stiffness), p.mass_kg * p.gravity_mps2 * p.length_m
+    action = {}
+    for matched in (0.0, fc):
+        block = _Measured(filter_equilibrium_rate=True, equilibrium_filter_hz=matched)
+        if matched:
+            assert block.state_names()[-3:] == ("q0_matched_x", "q0_matched_y", "initialised")
+        context = block.CreateDefaultContext()
+        q_meas = np.zeros(2)
+        worst = 0.0
+        for i in range(2000):  # 2 s of a 0.5 Hz sway of 7° about x, 1° about y
+            t = i * T
+            q0 = np.radians([7.0, 1.0]) * math.sin(math.pi * t)
+            q_meas = q0 if i == 0 else q_meas + a * (q0 - q_meas)  # the COM filter's output
+            FixInputs(block, context, q0=tuple(q0), com=ComFromAngles(q_meas, L_COM))
+            out, _ = Tick(block, context)
+            gravity = mgl * np.sin(q_meas) / Ks  # eq. 13 at the measured q, α = 0
+            if t > 0.5:
+                worst = max(worst, np.max(np.abs(out["pendulum_angle"] - q0 + gravity)))
+        action[matched] = worst
+    assert action[fc] < 1e-9
+    assert action[0.0] > math.radians(0.5)  # the lag alone: ~0.8° about x at 0.5 Hz
+    # Constant inputs: both forms settle on the same θ_d (the fixed point of eq. 4).
+    thetas = []
+    for matched in (0.0, fc):
+        block = _Measured(filter_equilibrium_rate=True, equilibrium_filter_hz=matched)
+        context = block.CreateDefaultContext()
+        FixInputs(block, context, q0=(0.02, -0.01), com=ComFromAngles([0.015, -0.005], L_COM))
+        Tick(block, context)
+        FixInputs(block, context, q0=(0.03, -0.02), com=ComFromAngles([0.015, -0.005], L_COM))
+        for _ in range(3000):
+            out, _ = Tick(block, context)
+        thetas.append(out["pendulum_angle"])
+    np.testing.assert_allclose(thetas[0], thetas[1], atol=1e-12)
+
+
+def test_matched_equilibrium_filter_is_validated():
+    with pytest.raises(ValueError, match="equilibrium_filter_hz"):
+        AdmittanceParams(discretization="measured", equilibrium_filter_hz=-1.0)
+    with pytest.raises(ValueError, match="equilibrium_filter_hz = 3.0: only with discretization"):
+        AdmittanceParams(discretization="measured_rate", equilibrium_filter_hz=3.0)
