@@ -31,9 +31,13 @@ robot: {standing: {knee_rad: 0.8}}
 # The COM measurement the admittance law reads is low-passed at 3 Hz (controller.com_filter_hz;
 # unfiltered, the stance foot's heel-to-toe rocking fed back through it: on a constant −12° slope
 # the robot fell within its first step, with 10 Hz within three; with 3 Hz it walks on −20°).
+# eq. 5 compares q0 with the measurement through the same 3 Hz low-pass
+# (admittance.equilibrium_filter_hz = com_filter_hz; ours, issue 16): with q0 raw, the
+# filter's lag behind the pattern's sway was read as a deviation and the law acted on it.
 controller:
   com_filter_hz: 3.0
   terrain: {cutoff_hz: [2.0, 5.0], fresh_feet_only: true}
   admittance: {desired_stiffness: [800.0, 110.0], desired_damping: [400.0, 80.0],
                length_m: 0.3355, discretization: measured, rate_filter_hz: 5.0,
-               filter_equilibrium_rate: true, single_support_authority: 0.5}
+               filter_equilibrium_rate: true, single_support_authority: 0.5,
+               equilibrium_filter_hz: 3.0}
