@@ -22,6 +22,8 @@ def test_exp5_scenarios_load_with_the_papers_walking_gains():
         assert sc.controller.admittance.desired_stiffness == [800.0, 110.0]  # §3.5
         assert sc.controller.admittance.desired_damping == [400.0, 80.0]
         assert sc.controller.terrain.cutoff_hz[0] == 2.0  # lateral cut-off, §3.5
+        # Ours (issue 16): eq. 5 meets the measurement with q0 through the same COM filter.
+        assert sc.controller.admittance.equilibrium_filter_hz == sc.controller.com_filter_hz == 3.0
         assert sc.duration_s >= sc.walking.pattern.total_duration_s()
         assert sc.walking.pattern.num_steps >= 20
         if platform_axis is not None:
@@ -246,10 +248,13 @@ def test_exp5_sagittal_baseline_steps_are_measured():
         assert walking["steps"] == walking["steps_planned"]
 
 
-def test_exp5_flat_stabiliser_reduces_the_grf_oscillation():
+def test_exp5_flat_stabiliser_reduces_the_grf_oscillation_and_the_edge_loading():
     """Exp. V's headline (Fig. 16): on the flat platform the stabiliser lowers the cycle-to-cycle
     oscillation of the vertical GRF below the unstabilised baseline's, both walking every step
-    (the first 9 s: three complete step pairs).
+    (the first 9 s: three complete step pairs). It loads the sole edges less than the baseline
+    too, and that is the matched equilibrium filter's doing: with eq. 5's q0 raw (the former
+    walking law) the stabilised soles sit on an edge more often than the baseline's (README,
+    issue 16; measured 26 % / 30 %, former 40 %).
     """
     sc = LoadExperiment("exp5")
     sc.duration_s = 9.0
@@ -259,6 +264,13 @@ def test_exp5_flat_stabiliser_reduces_the_grf_oscillation():
     assert m["steps"] == m["steps_planned"] and mb["steps"] == mb["steps_planned"]
     assert m["grf_z_oscillation_N"] < mb["grf_z_oscillation_N"]
     assert m["grf_z_oscillation_sampled_N"] < mb["grf_z_oscillation_sampled_N"]
+    assert m["cop_at_sole_edge_fraction"] < mb["cop_at_sole_edge_fraction"]
+    raw = LoadExperiment("exp5")
+    raw.duration_s = 9.0
+    raw.controller.admittance.equilibrium_filter_hz = 0.0
+    mr, _ = RunExperiment(raw.validate())
+    assert not mr["fell"] and mr["steps"] == mr["steps_planned"]
+    assert mr["cop_at_sole_edge_fraction"] > mb["cop_at_sole_edge_fraction"]
     # The gait-locked amplitude is the load transfer itself (about half the weight per foot),
     # the same with and without the stabiliser within 20 %.
     assert m["grf_z_gait_amplitude_N"] == pytest.approx(mb["grf_z_gait_amplitude_N"], rel=0.2)
