@@ -496,12 +496,11 @@ def WalkingMetrics(log, scenario: Scenario) -> dict:
     t = log["t"]
     rpy = np.degrees(log["imu_rpy"])
     period = 2.0 * p.step_time_s
+    # The complete step pairs walked (until the end of the walk or of the log).
+    cycles = int(np.floor((min(p.walk_end_s(), t[-1]) - p.walk_start_s()) / period))
     walking = (t >= p.walk_start_s()) & (t < min(p.walk_end_s(), t[-1]))
-    walking &= t < p.walk_start_s() + period * np.floor((min(p.walk_end_s(), t[-1])
-                                                          - p.walk_start_s()) / period)
+    walking &= t < p.walk_start_s() + period * cycles
     oscillation = amplitude = sampled = None
-    cycles = int(np.floor((min(p.walk_end_s(), t[-1]) - p.walk_start_s()) / period)) \
-        if len(t) else 0
     if walking.any() and cycles >= 2:  # one cycle is its own average: no variability to see
         # The force averaged over windows of one logging period at the same phases of every
         # cycle, from the tick-rate log where the run has one (PhaseAveragedForce).
