@@ -460,6 +460,52 @@ def PhaseAveragedForce(t, force, start_s: float, period_s: float, cycles: int,
     return (np.interp(a + width, edges, impulse) - np.interp(a, edges, impulse)) / width
 
 
+def _GrfDrift(log, scenario: Scenario, folded, cycles: int) -> dict:
+    """Diagnostics of ``grf_z_oscillation_N``: how much of it is a slow drift (README, issue 16 D).
+
+    ``folded`` is the window-averaged F_z, (feet, cycles, windows), N, that the measure folds
+    (None: no complete cycles). The measure is the spread about *one* cycle average for the
+    whole walk, so whatever makes the cycles differ slowly — the plate's tilt scaling the
+    normal force by cos, the landings moving with the plate's angle, the pattern's start and
+    stop — counts as variability. These separate that from the irregularity between
+    neighbouring cycles; none of them enters the acceptance.
+
+    Returns:
+        ``grf_z_oscillation_per_cycle_N`` (per complete step pair, the RMS over both feet and
+        its windows of F_z about the cycle average, N; None without two cycles),
+        ``grf_z_oscillation_local_N`` (the RMS over both feet, the interior cycles and their
+        windows of c − (c₋₁ + c₊₁)/2, divided by √1.5 so that a cycle-to-cycle noise of σ
+        reads σ, as the measure would; a drift linear over three cycles reads 0; None with
+        fewer than three cycles) and ``grf_z_oscillation_plate_N`` (what the plate's tilt alone
+        would make: the cycle average of F_z / cos(tilt) scaled by each window's mean
+        cos(roll)·cos(pitch) of the plate, the normal force of a weight on a tilted plane, with
+        the measure taken of that; None without ``true_platform_angles`` in the log), N.
+    """
+    out = {"grf_z_oscillation_per_cycle_N": None, "grf_z_oscillation_local_N": None,
+           "grf_z_oscillation_plate_N": None}
+    if folded is None or cycles < 2:
+        return out
+    mean = folded.mean(axis=1, keepdims=True)
+    out["grf_z_oscillation_per_cycle_N"] = [
+        float(v) for v in np.sqrt(np.mean(np.square(folded - mean), axis=(0, 2)))]
+    if cycles >= 3:
+        local = folded[:, 1:-1] - 0.5 * (folded[:, :-2] + folded[:, 2:])
+        out["grf_z_oscillation_local_N"] = float(np.sqrt(np.mean(np.square(local)) / 1.5))
+    if "true_platform_angles" in log:
+        p = scenario.walking.pattern
+        angles = np.asarray(log["true_platform_angles"], dtype=float)
+        normal = np.cos(angles[:, 0]) * np.cos(angles[:, 1])  # the plate normal's z
+        cos = PhaseAveragedForce(log["t"], normal, p.walk_start_s(), 2.0 * p.step_time_s,
+                                 cycles, scenario.analysis.log_period_s)  # (cycles, windows)
+        # F_z / cos averaged per window ≈ the window's mean F_z over its mean cos (cos varies
+        # by < 0.1 % over a 5 ms window).
+        level = (folded / cos[None]).mean(axis=1, keepdims=True)  # (feet, 1, windows), N
+        plate = level * cos[None]
+        out["grf_z_oscillation_plate_N"] = float(np.std(plate - plate.mean(axis=1,
+                                                                           keepdims=True)))
+    return out
+
+
 def WalkingMetrics(log, scenario: Scenario) -> dict:
     """The walking metrics of Exp. V.
 
@@ -480,7 +526,9 @@ def WalkingMetrics(log, scenario: Scenario) -> dict:
         phase bin instead of the window's mean; it aliases the landing impacts and is kept
         only to compare with earlier figures), ``grf_z_gait_amplitude_N`` (the gait-locked
         part: half the peak-to-peak of that cycle average, mean of both feet, N; the load
-        transfer the gait itself makes),
+        transfer the gait itself makes), ``grf_z_oscillation_per_cycle_N``,
+        ``grf_z_oscillation_local_N`` and ``grf_z_oscillation_plate_N`` (diagnostics of how
+        much of the variability is a slow drift rather than an irregularity, :func:`_GrfDrift`),
         ``torso_roll_range_deg`` and ``torso_pitch_range_deg`` ([min, max] of the IMU roll and
         pitch, relative to upright, over the run), ``cop_x_range_m`` / ``cop_y_range_m``
         ([min, max] of the net COP of both feet in Σ_B while walking, m; the paper's Fig. 18
@@ -501,21 +549,24 @@ def WalkingMetrics(log, scenario: Scenario) -> dict:
     walking = (t >= p.walk_start_s()) & (t < min(p.walk_end_s(), t[-1]))
     walking &= t < p.walk_start_s() + period * cycles
     oscillation = amplitude = sampled = None
+    drift = _GrfDrift(log, scenario, None, cycles)
     if walking.any() and cycles >= 2:  # one cycle is its own average: no variability to see
         # The force averaged over windows of one logging period at the same phases of every
         # cycle, from the tick-rate log where the run has one (PhaseAveragedForce).
         tick = "force_z_tick" in log and "t_tick" in log
-        residuals, amplitudes = [], []
+        folded, amplitudes = [], []
         for k, key in enumerate(("force_z_l", "force_z_r")):
             ts, f = (log["t_tick"], log["force_z_tick"][:, k]) if tick else \
                 (t, log[key].reshape(-1))
-            avg = PhaseAveragedForce(ts, f, p.walk_start_s(), period, cycles,
-                                     scenario.analysis.log_period_s)
-            mean = avg.mean(axis=0)
-            residuals.append((avg - mean).ravel())
+            folded.append(PhaseAveragedForce(ts, f, p.walk_start_s(), period, cycles,
+                                             scenario.analysis.log_period_s))
+            mean = folded[-1].mean(axis=0)
             amplitudes.append(0.5 * (np.max(mean) - np.min(mean)))
-        oscillation = float(np.std(np.concatenate(residuals)))
+        folded = np.stack(folded)  # (feet, cycles, windows), N
+        residual = folded - folded.mean(axis=1, keepdims=True)
+        oscillation = float(np.std(residual))
         amplitude = float(np.mean(amplitudes))
+        drift = _GrfDrift(log, scenario, folded, cycles)
         # The former measure, kept to compare with figures measured before 2026-12-18: one
         # sample per phase bin of one logging period (aliases the impacts, see above).
         bins = max(8, int(round(period / np.median(np.diff(t)))))
@@ -560,6 +611,7 @@ def WalkingMetrics(log, scenario: Scenario) -> dict:
         "grf_z_oscillation_N": oscillation,
         "grf_z_oscillation_sampled_N": sampled,
         "grf_z_gait_amplitude_N": amplitude,
+        **drift,
         # From the second landing of each foot on (the first follows the start ramp).
         **TouchdownTiming(log, p.walk_start_s() + 2.0 * p.step_time_s, p.walk_end_s()),
         "torso_roll_range_deg": [float(np.min(rpy[:, 0])), float(np.max(rpy[:, 0]))],
