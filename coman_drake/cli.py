@@ -248,7 +248,9 @@ def cmd_run(args):
                   f"clearance min/mean {fmt(m['swing_clearance_min_m'], ' m')}/"
                   f"{fmt(m['swing_clearance_mean_m'], ' m')}), GRF z cycle-to-cycle oscillation "
                   f"{fmt(m['grf_z_oscillation_N'], ' N')} (gait amplitude "
-                  f"{fmt(m['grf_z_gait_amplitude_N'], ' N')}), torso roll range "
+                  f"{fmt(m['grf_z_gait_amplitude_N'], ' N')}; about the neighbouring step "
+                  f"pairs {fmt(m.get('grf_z_oscillation_local_N'), ' N')}, the plate's tilt "
+                  f"alone {fmt(m.get('grf_z_oscillation_plate_N'), ' N')}), torso roll range "
                   f"{[round(v, 2) for v in m['torso_roll_range_deg']]}°, pitch range "
                   f"{[round(v, 2) for v in m['torso_pitch_range_deg']]}°")
             cop_x = m.get("cop_x_range_m")

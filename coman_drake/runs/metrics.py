@@ -206,6 +206,73 @@ def TouchdownTiming(log, walk_start_s: float, walk_end_s: float, force_N: float 
     return out
 
 
+def LandingRegularity(log, walk_start_s: float, walk_end_s: float, contact_N: float = 10.0,
+                      impact_window_s: float = 0.005, after_s: float = 0.4) -> dict:
+    """How regular the landings are *given the plate's angle* (README, issue 16 D).
+
+    From the tick-rate F_z log, for every planned swing of a foot that ends within
+    [``walk_start_s``, ``walk_end_s``]: the first contact (the first tick after the swing's
+    midpoint, up to ``after_s`` after its planned end, with F_z > ``contact_N``), its lag
+    behind the planned end, ms, and the impact, the largest F_z over the ``impact_window_s``
+    from it, N. On a plate that turns, both move smoothly with the plate's angle (the swing sole
+    meets a plate at another angle); what a smooth function of the angle does not explain is
+    the irregularity. Each is fitted per foot by least squares on 1, roll, pitch, roll²,
+    pitch², roll·pitch of the plate at the planned end (on a still plate, the mean), and the
+    residual's standard deviation is returned (an axis the plate turned about by less than 1°
+    has no terms).
+
+    Returns:
+        ``landing_lag_residual_ms`` and ``landing_impact_residual_N`` ([left, right]: the
+        residuals' std), ``landing_impact_range_N`` ([left, right] of [min, max]); None per
+        foot with fewer than 8 landings, and for a log without ``force_z_tick``, ``t_tick``,
+        ``support_phase`` or ``true_platform_angles``.
+    """
+    keys = ("landing_lag_residual_ms", "landing_impact_residual_N", "landing_impact_range_N")
+    if not all(k in log for k in ("force_z_tick", "t_tick", "support_phase",
+                                  "true_platform_angles")):
+        return {key: [None, None] for key in keys}
+    t, ts = log["t"], log["t_tick"]
+    phase = np.asarray(log["support_phase"]).reshape(-1).round().astype(int)
+    angles = np.asarray(log["true_platform_angles"], dtype=float)
+    window = max(1, int(round(impact_window_s / float(np.median(np.diff(ts))))))
+    out = {key: [] for key in keys}
+    for k, other_stance in ((0, 2), (1, 1)):  # the left foot swings while the right stands
+        force = log["force_z_tick"][:, k]
+        swing = phase == other_stance
+        begins = np.flatnonzero(~swing[:-1] & swing[1:]) + 1
+        ends = np.flatnonzero(swing[:-1] & ~swing[1:])
+        rows = []
+        for end in ends:
+            before = begins[begins <= end]
+            if not len(before) or not walk_start_s <= t[end] <= walk_end_s:
+                continue
+            ticks = np.flatnonzero((ts > 0.5 * (t[before[-1]] + t[end]))
+                                   & (ts <= t[end] + after_s))
+            touch = ticks[force[ticks] > contact_N]
+            if len(touch):
+                first = touch[0]
+                roll, pitch = angles[end]
+                rows.append((1e3 * (ts[first] - t[end]), force[first:first + window].max(),
+                             roll, pitch))
+        if len(rows) < 8:
+            for key in keys:
+                out[key].append(None)
+            continue
+        lag, impact, roll, pitch = np.array(rows).T
+        # An axis the plate did not turn about (range under 1°) has no term: fitted on the
+        # numerical noise of a still plate, its terms would absorb the landings' irregularity.
+        turns = [np.ptp(a) > np.radians(1.0) for a in (roll, pitch)]
+        columns = [np.ones_like(roll)]
+        columns += [x for x, on in ((roll, turns[0]), (pitch, turns[1]), (roll ** 2, turns[0]),
+                                    (pitch ** 2, turns[1]), (roll * pitch, all(turns))) if on]
+        basis = np.column_stack(columns)
+        for key, y in (("landing_lag_residual_ms", lag), ("landing_impact_residual_N", impact)):
+            coef = np.linalg.lstsq(basis, y, rcond=None)[0]
+            out[key].append(float(np.std(y - basis @ coef)))
+        out["landing_impact_range_N"].append([float(impact.min()), float(impact.max())])
+    return out
+
+
 def MeasuredSteps(log, force_min_N: float = 10.0, lift_min_m: float = 0.005,
                   reload_min_s: float = 0.1, unload_min_s: float = 0.05) -> dict:
     """Steps the plant took, from the F/T sensors and the soles' poses (not from any plan).
@@ -538,7 +605,9 @@ def WalkingMetrics(log, scenario: Scenario) -> dict:
         an edge; None without walking samples), ``touchdown_lag_mean_ms`` /
         ``touchdown_lag_std_ms``, ``first_contact_lag_mean_ms`` / ``first_contact_lag_std_ms``
         and ``touchdown_rebound_fraction`` (:func:`TouchdownTiming` over the walking phase after
-        each foot's first landing, [left, right]).
+        each foot's first landing, [left, right]); ``landing_lag_residual_ms``,
+        ``landing_impact_residual_N`` and ``landing_impact_range_N`` (:func:`LandingRegularity`,
+        over the same landings: how regular they are given the plate's angle).
     """
     p = scenario.walking.pattern
     t = log["t"]
@@ -614,10 +683,11 @@ def WalkingMetrics(log, scenario: Scenario) -> dict:
         **drift,
         # From the second landing of each foot on (the first follows the start ramp).
         **TouchdownTiming(log, p.walk_start_s() + 2.0 * p.step_time_s, p.walk_end_s()),
+        **LandingRegularity(log, p.walk_start_s() + 2.0 * p.step_time_s, p.walk_end_s()),
         "torso_roll_range_deg": [float(np.min(rpy[:, 0])), float(np.max(rpy[:, 0]))],
         "torso_pitch_range_deg": [float(np.min(rpy[:, 1])), float(np.max(rpy[:, 1]))],
     }
 
 
-__all__ = ["ComputeMetrics", "MeasuredSteps", "NetCop", "PhaseAveragedForce", "SettleTime",
+__all__ = ["ComputeMetrics", "LandingRegularity", "MeasuredSteps", "NetCop", "PhaseAveragedForce", "SettleTime",
            "SoleClearance", "StrictJson", "SupportMargin", "SupportMargins", "TouchdownTiming", "WalkingMetrics"]

@@ -45,6 +45,13 @@ def _CaseKey(row):
     return (row.get("seed"), swept)
 
 
+def _MeanOfFeet(values):
+    """The mean of a [left, right] metric, None unless both are numbers."""
+    if values is None or len(values) != 2 or any(v is None for v in values):
+        return None
+    return float(np.mean(values))
+
+
 def _Walked(row) -> bool:
     return row.get("status") == "ok" and not row.get("fell") and not row.get("diverged")
 
@@ -130,6 +137,11 @@ def WalkingFamilyReport(rows, acceptance: WalkingAcceptance = WalkingAcceptance(
         ``baseline_steps``, ``grf_z_oscillation_N`` [stabilised, baseline], ``grf_ratio``,
         ``grf_ratio_sampled`` (the same ratio of ``grf_z_oscillation_sampled_N``, the former
         point-sampled measure, for comparison only; None for rows without it),
+        ``grf_z_oscillation_local_N`` [stabilised, baseline] and ``grf_local_ratio`` (the
+        variability about the neighbouring cycles, a diagnostic), ``grf_z_oscillation_plate_N``
+        [stabilised, baseline] (the part the plate's tilt alone makes),
+        ``landing_impact_residual_N`` [stabilised, baseline] (the landings' impact scatter
+        given the plate's angle, mean of both feet) and ``landing_impact_ratio``,
         ``edge_fraction`` [stabilised, baseline], ``edge_ratio``, ``torso_pitch_range_deg``,
         ``torso_roll_range_deg`` (stabilised), ``compared`` (both walked)) and ``summary``
         (counts, fractions, medians and one boolean per acceptance item, ``met`` if all hold;
@@ -144,6 +156,12 @@ def WalkingFamilyReport(rows, acceptance: WalkingAcceptance = WalkingAcceptance(
                    None if b is None else b.get("grf_z_oscillation_sampled_N")]
         edge = [s.get("cop_at_sole_edge_fraction"),
                 None if b is None else b.get("cop_at_sole_edge_fraction")]
+        local = [s.get("grf_z_oscillation_local_N"),
+                 None if b is None else b.get("grf_z_oscillation_local_N")]
+        plate = [s.get("grf_z_oscillation_plate_N"),
+                 None if b is None else b.get("grf_z_oscillation_plate_N")]
+        landing = [_MeanOfFeet(s.get("landing_impact_residual_N")),
+                   None if b is None else _MeanOfFeet(b.get("landing_impact_residual_N"))]
         cases.append({
             "seed": pair["seed"], "values": pair["values"],
             "outcome": _Outcome(s), "baseline_outcome": _Outcome(b),
@@ -151,6 +169,10 @@ def WalkingFamilyReport(rows, acceptance: WalkingAcceptance = WalkingAcceptance(
             "baseline_steps": None if b is None else b.get("steps"),
             "grf_z_oscillation_N": grf, "grf_ratio": _Ratio(grf, compared),
             "grf_ratio_sampled": _Ratio(sampled, compared),
+            "grf_z_oscillation_local_N": local, "grf_local_ratio": _Ratio(local, compared),
+            "grf_z_oscillation_plate_N": plate,
+            "landing_impact_residual_N": landing,
+            "landing_impact_ratio": _Ratio(landing, compared),
             "edge_fraction": edge, "edge_ratio": _Ratio(edge, compared),
             "torso_pitch_range_deg": _Range(s, "torso_pitch_range_deg"),
             "torso_roll_range_deg": _Range(s, "torso_roll_range_deg"),
@@ -161,6 +183,11 @@ def WalkingFamilyReport(rows, acceptance: WalkingAcceptance = WalkingAcceptance(
     lost = [c for c in baseline_walks if c["outcome"] != "walked"]
     ratios = np.array([c["grf_ratio"] for c in cases if c["grf_ratio"] is not None])
     sampled = [c["grf_ratio_sampled"] for c in cases if c["grf_ratio_sampled"] is not None]
+    local = [c["grf_local_ratio"] for c in cases if c["grf_local_ratio"] is not None]
+    landing = [c["landing_impact_ratio"] for c in cases if c["landing_impact_ratio"] is not None]
+    plate_share = [c["grf_z_oscillation_plate_N"][1] / c["grf_z_oscillation_N"][1]
+                   for c in cases if c["compared"] and c["grf_z_oscillation_plate_N"][1] is not None
+                   and c["grf_z_oscillation_N"][1]]
     compared = [c for c in cases if c["compared"]]
     edge_s = [c["edge_fraction"][0] for c in compared if c["edge_fraction"][0] is not None]
     edge_b = [c["edge_fraction"][1] for c in compared if c["edge_fraction"][1] is not None]
@@ -185,6 +212,14 @@ def WalkingFamilyReport(rows, acceptance: WalkingAcceptance = WalkingAcceptance(
         "grf_ratio_range": [float(ratios.min()), float(ratios.max())] if ratios.size else None,
         # The former, point-sampled measure (runs.metrics.WalkingMetrics): for comparison only.
         "grf_ratio_sampled_median": float(np.median(sampled)) if sampled else None,
+        # Diagnostics, not acceptance (runs.metrics._GrfDrift): the ratio of the variability
+        # about the neighbouring cycles, and the share of the baseline's variability that the
+        # plate's tilt alone makes (the normal force's cos), medians over the compared cases.
+        "grf_local_ratio_median": float(np.median(local)) if local else None,
+        "grf_plate_share_median": float(np.median(plate_share)) if plate_share else None,
+        # ... and of the landings' impact scatter about a smooth function of the plate's angle
+        # (runs.metrics.LandingRegularity, mean of both feet), stabilised / baseline.
+        "landing_impact_ratio_median": float(np.median(landing)) if landing else None,
         "edge_fraction_median": [float(np.median(edge_s)) if edge_s else None,
                                  float(np.median(edge_b)) if edge_b else None],
         "torso_outside_limits": len(torso_out),
@@ -228,6 +263,12 @@ def FormatWalkingReport(report) -> str:
              f"| edge loading median not above the baseline's | "
              f"{f(s['edge_fraction_median'][0], '{:.0%}')} vs "
              f"{f(s['edge_fraction_median'][1], '{:.0%}')} | {it['edge_median']} |", "",
+             f"Diagnostics (not acceptance items): the median ratio of the variability about "
+             f"the neighbouring cycles (a slow drift removed) {f(s.get('grf_local_ratio_median'))}"
+             f"; the plate tilt's part of the baseline's variability, median "
+             f"{f(s.get('grf_plate_share_median'), '{:.0%}')}; the median ratio of the "
+             f"landings' impact scatter given the plate's angle "
+             f"{f(s.get('landing_impact_ratio_median'))}.", "",
              "| seed | stabilised | baseline | steps | GRF N (stab / base) | ratio | edge "
              "(stab / base) | torso pitch deg | torso roll deg |",
              "|---|---|---|---|---|---|---|---|---|"]

@@ -9,7 +9,12 @@ from coman_drake.runs.experiments import (
     LoadExperiment,
     RunExperiment,
 )
-from coman_drake.runs.metrics import MeasuredSteps, PhaseAveragedForce, WalkingMetrics
+from coman_drake.runs.metrics import (
+    LandingRegularity,
+    MeasuredSteps,
+    PhaseAveragedForce,
+    WalkingMetrics,
+)
 from coman_drake.scenario import LoadScenario, Scenario, ScenarioError
 
 
@@ -136,6 +141,100 @@ def test_grf_oscillation_does_not_alias_an_identical_impact_in_every_cycle():
     assert m0["grf_z_oscillation_N"] < 1e-6 and m0["grf_z_oscillation_sampled_N"] < 0.5
     assert m["grf_z_gait_amplitude_N"] > m0["grf_z_gait_amplitude_N"] == pytest.approx(60.0, rel=0.01)
 
+
+
+def test_grf_drift_diagnostics_separate_a_slow_drift_from_cycle_to_cycle_noise():
+    """The acceptance measure reads any slow change between cycles as variability; the
+    diagnostics tell it apart (README, issue 16 D). A plate pitching steadily scales the normal
+    force by cos: the measure sees it, the plate part explains all of it and the neighbouring-
+    cycle measure, which removes a drift linear over three cycles, reads none. Cycle-to-cycle
+    noise instead is read alike by the measure and the neighbouring-cycle measure, and not at
+    all by the plate part.
+    """
+    sc = Scenario()
+    sc.walking.enabled = True
+    sc.walking.pattern.step_time_s = 0.8665
+    p = sc.walking.pattern
+    flat = _impact_walk_log(sc, 0.0)
+    t, t_tick = flat["t"], flat["t_tick"]
+    pitch = np.radians(20.0) * np.clip((t - p.walk_start_s()) / (p.walk_end_s() - p.walk_start_s()), 0, 1)
+    tilted = dict(flat, true_platform_angles=np.column_stack([np.zeros_like(t), pitch]))
+    cos = np.cos(np.interp(t_tick, t, pitch))
+    tilted["force_z_tick"] = flat["force_z_tick"] * cos[:, None]
+    m = WalkingMetrics(tilted, sc)
+    cycles = len(m["grf_z_oscillation_per_cycle_N"])
+    assert cycles == int((p.walk_end_s() - p.walk_start_s()) // (2 * p.step_time_s)) >= 3
+    assert m["grf_z_oscillation_N"] > 1.0  # 78 N mean, 0-20° of cos over the walk: 1.7 N
+    assert m["grf_z_oscillation_plate_N"] == pytest.approx(m["grf_z_oscillation_N"], rel=0.02)
+    assert m["grf_z_oscillation_local_N"] < 0.05 * m["grf_z_oscillation_N"]
+    # The first and last cycles sit furthest from the average cycle.
+    per = m["grf_z_oscillation_per_cycle_N"]
+    assert per[0] > per[cycles // 2] < per[-1]
+    # Flat plate, independent noise on every cycle: both measures read it, the plate none.
+    rng = np.random.default_rng(1)
+    noisy = dict(flat, true_platform_angles=np.zeros((t.size, 2)))
+    n_cycle = int(round(2 * p.step_time_s / sc.control_period_s))
+    jitter = np.repeat(rng.normal(0.0, 3.0, (t_tick.size // n_cycle + 1, 2)), n_cycle, axis=0)
+    noisy["force_z_tick"] = flat["force_z_tick"] + jitter[:t_tick.size]
+    m = WalkingMetrics(noisy, sc)
+    assert m["grf_z_oscillation_plate_N"] < 1e-9
+    assert m["grf_z_oscillation_local_N"] == pytest.approx(m["grf_z_oscillation_N"], rel=0.2)
+    # Without the plate's angles there is no plate part; with two cycles no neighbours.
+    assert WalkingMetrics(flat, sc)["grf_z_oscillation_plate_N"] is None
+
+
+def _landing_log(lag_ms, impact_N, pitch_rad, step_s=1.0, steps=24):
+    """Steps alternating left / right, each single support [0.15, 0.85) of a step; the swing
+    foot lands ``lag_ms[i]`` after its planned end with a one-tick ``impact_N[i]``, then
+    carries 80 N. 5 ms log, 1 ms ticks; the plate pitches by ``pitch_rad[i]`` at step i.
+    """
+    ts = np.round(np.arange(0.0, steps * step_s + 1.0, 0.001), 9)
+    t = ts[::5]
+    phase = np.zeros(t.size)
+    force = np.full((ts.size, 2), 80.0)
+    pitch = np.zeros(t.size)
+    for i in range(steps):
+        k = i % 2  # the left foot swings on even steps (support_phase 2: the right stands)
+        on = (t >= i * step_s + 0.15 * step_s) & (t < i * step_s + 0.85 * step_s)
+        phase[on] = 2 if k == 0 else 1
+        end = t[np.flatnonzero(on)[-1]]
+        touch = end + 1e-3 * lag_ms[i]
+        force[(ts >= i * step_s + 0.15 * step_s) & (ts < touch), k] = 0.0
+        force[np.searchsorted(ts, touch - 1e-9), k] = impact_N[i]
+        pitch[t >= i * step_s] = pitch_rad[i]
+    return {"t": t, "t_tick": ts, "force_z_tick": force, "support_phase": phase[:, None],
+            "true_platform_angles": np.column_stack([np.zeros(t.size), pitch])}
+
+
+def test_landing_regularity_is_measured_about_a_smooth_function_of_the_plate_angle():
+    """Landings whose lag and impact follow the plate's pitch smoothly are regular (residuals
+    ~0 however far they move); a random jitter on top is read as its own size; a still plate
+    gives the plain spread, not an overfit on the angles' noise.
+    """
+    steps = 24
+    pitch = np.radians(np.linspace(0.0, -20.0, steps))
+    deg = np.degrees(pitch)
+    lag = -100.0 + 1.1 * deg - 0.02 * deg ** 2  # -100 ms on flat ground, -130 ms at -20°
+    impact = 320.0 + 5.0 * deg  # 320 N to 220 N
+    m = LandingRegularity(_landing_log(lag, impact, pitch), 0.0, float(steps))
+    assert m["landing_lag_residual_ms"] == [pytest.approx(0.0, abs=0.5)] * 2
+    assert m["landing_impact_residual_N"] == [pytest.approx(0.0, abs=1e-6)] * 2
+    assert m["landing_impact_range_N"][0] == pytest.approx([220.0 + 5.0 * 20 / 23, 320.0], abs=1.0)
+    rng = np.random.default_rng(3)
+    jitter = rng.normal(0.0, 6.0, steps)
+    shocks = rng.normal(0.0, 40.0, steps)
+    m = LandingRegularity(_landing_log(lag + jitter, impact + shocks, pitch), 0.0, float(steps))
+    for k in range(2):  # 12 landings per foot, 6 terms fitted: the residual reads less
+        assert 2.0 < m["landing_lag_residual_ms"][k] < 8.0
+        assert 15.0 < m["landing_impact_residual_N"][k] < 50.0
+    still = _landing_log(lag + jitter, impact + shocks, 1e-7 * rng.normal(size=steps))
+    m = LandingRegularity(still, 0.0, float(steps))
+    for k in range(2):
+        assert m["landing_impact_residual_N"][k] == pytest.approx(
+            np.std((impact + shocks)[k::2]), rel=1e-6)
+    assert LandingRegularity(still, 0.0, 5.0)["landing_lag_residual_ms"] == [None, None]
+    del still["force_z_tick"]
+    assert LandingRegularity(still, 0.0, float(steps))["landing_impact_range_N"] == [None, None]
 
 def test_phase_averaged_force_means_and_errors():
     """Each window holds the force's mean over it (a tick-held signal, exactly); white noise at

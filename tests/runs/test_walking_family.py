@@ -59,6 +59,32 @@ def test_cases_pair_by_seed_and_swept_values_and_ignore_other_baselines():
     assert "former sampled measure's median 2.25" in FormatWalkingReport(report)
 
 
+
+def test_the_drift_diagnostics_are_reported_beside_the_acceptance_but_do_not_decide_it():
+    """The ratio about the neighbouring cycles and the plate tilt's share of the baseline's
+    variability are medians over the compared cases; a family that misses the median GRF
+    ratio stays missed whatever they read.
+    """
+    rows = _family([0.9, 0.95, 1.0])
+    assert WalkingFamilyReport(rows)["summary"]["grf_local_ratio_median"] is None
+    for k, r in enumerate(rows):  # stabilised, baseline alternate
+        stab = r["baseline"] is None
+        r["grf_z_oscillation_local_N"] = (1.0 + k) if stab else 4.0
+        r["grf_z_oscillation_plate_N"] = 2.0 if stab else 5.0 + k
+    report = WalkingFamilyReport(rows)
+    s = report["summary"]
+    assert [c["grf_local_ratio"] for c in report["cases"]] == [0.25, 0.75, 1.25]
+    assert s["grf_local_ratio_median"] == pytest.approx(0.75)
+    assert s["grf_plate_share_median"] == pytest.approx(0.8)  # baselines: 6, 8, 10 N of 10 N
+    assert not s["items"]["grf_median"] and not s["met"]
+    assert s["landing_impact_ratio_median"] is None  # no row has the landing measure
+    for k, r in enumerate(rows):
+        r["landing_impact_residual_N"] = [5.0, 7.0] if r["baseline"] is None else [20.0, 4.0 * k]
+    s = WalkingFamilyReport(rows)["summary"]
+    assert s["landing_impact_ratio_median"] == pytest.approx(6.0 / 16.0)  # baselines 12, 16, 20
+    text = FormatWalkingReport(report)
+    assert "neighbouring cycles (a slow drift removed) 0.75" in text and "median 80%" in text
+
 def test_two_rows_of_one_case_or_no_stabilised_row_are_refused():
     with pytest.raises(ValueError, match="two stabilised rows"):
         PairWalkingRows([_row(0, None, 1.0), _row(0, None, 2.0) | {"run_id": "other"}])
