@@ -66,6 +66,13 @@ class TerrainEstimatorParams:
             last touched down. A swing foot lands with the α_t it had when it lifted off, one
             step earlier; on a slope changing at 3.3°/s that value is ~3° stale, and averaging it
             in at heel strike stepped α̂ by ~1.6° (README, "Walking in place").
+        edge_hold_max_s: s, (0, inf] (ours; default inf, the paper): how long eq. 17 may hold a
+            loaded foot's α_t while its COP is outside the X∩Y band. A foot loaded (F) but out
+            of the band for longer than this counts as a probe again (α_t = α_f) until it
+            passes eq. 18 or unloads. The paper holds as long as it takes, which is right for a
+            foot rotating about its edge for a moment on still ground; on a plate that keeps
+            turning, both soles can sit on an edge for a second while the plate turns by 10°
+            and α̂ stays where it was (README, issue 16 C).
     """
 
     cop_x_range_m: list[float] = dataclasses.field(default_factory=lambda: [-0.03, 0.10])
@@ -75,6 +82,7 @@ class TerrainEstimatorParams:
     use_contact_logic: bool = True
     adapt_equilibrium: bool = True
     fresh_feet_only: bool = False
+    edge_hold_max_s: float = math.inf
 
     def __post_init__(self):
         self.validate()
@@ -104,6 +112,12 @@ class TerrainEstimatorParams:
         self.adapt_equilibrium = _CheckFlag(prefix + "adapt_equilibrium",
                                             self.adapt_equilibrium)
         self.fresh_feet_only = _CheckFlag(prefix + "fresh_feet_only", self.fresh_feet_only)
+        hold = self.edge_hold_max_s
+        if isinstance(hold, (bool, np.bool_)) or not isinstance(hold, (int, float, np.number)) \
+                or math.isnan(hold) or hold <= 0.0:
+            raise ValueError(f"{prefix}edge_hold_max_s = {hold!r}: must be a number of seconds; "
+                             "accepted range (0, inf] s (inf: the paper's eq. 17)")
+        self.edge_hold_max_s = float(hold)
         return self
 
 
@@ -251,7 +265,10 @@ def TerrainEstimator_(T):
             self._force_z_r = self.DeclareVectorInputPort("force_z_r", 1)
 
             self._fresh = p.fresh_feet_only
-            shift = 2 if self._fresh else 0  # the freshness flags extend the state
+            self._edge_hold = math.isfinite(p.edge_hold_max_s)
+            # The freshness flags and the edge timers extend the state.
+            shift = (2 if self._fresh else 0) + (2 if self._edge_hold else 0)
+            self._timers = _NUM_STATES + (2 if self._fresh else 0)
             n_states = _NUM_STATES + shift
             self._state_index = self.DeclareDiscreteState(n_states)
             self._tick = DeclareTickCache(self, "tick", _TICK_SIZE + shift, self._CalcTick, T)
@@ -275,12 +292,16 @@ def TerrainEstimator_(T):
 
         def state_names(self) -> tuple:
             """Names of the discrete state entries: α_t per foot, α̂ and α̂ filtered (rad, per
-            axis), then with ``fresh_feet_only`` the freshness flags of the left and right foot.
+            axis), then with ``fresh_feet_only`` the freshness flags of the left and right foot,
+            then with a finite ``edge_hold_max_s`` the time each foot has been loaded outside the
+            X∩Y band, s.
             """
             names = [f"{name}_{a}" for name in ("alpha_t_l", "alpha_t_r", "alpha_hat",
                                                 "alpha_hat_filtered") for a in "xy"]
             if self._fresh:
                 names += ["fresh_l", "fresh_r"]
+            if self._edge_hold:
+                names += ["edge_time_l", "edge_time_r"]
             return tuple(names)
 
         def _Contact(self, cop, force, value_of):
@@ -325,16 +346,28 @@ def TerrainEstimator_(T):
             loaded_l, valid_l = self._Contact(cop_l, f_l, value_of)
             loaded_r, valid_r = self._Contact(cop_r, f_r, value_of)
             logic = self._params.use_contact_logic
+            probe_l, probe_r = valid_l, valid_r
+            timers = []
+            if self._edge_hold:  # ours: a loaded foot held outside the band too long probes
+                edge = []
+                for k, (loaded, valid) in enumerate(((loaded_l, valid_l), (loaded_r, valid_r))):
+                    held = s[self._timers + k] + self._period_s if loaded and not valid \
+                        else self._zero
+                    # Half a tick of margin: the summed periods carry rounding.
+                    edge.append(value_of(held) > self._params.edge_hold_max_s
+                                + 0.5 * self._period_s)
+                    timers.append(held)
+                probe_l, probe_r = valid_l or edge[0], valid_r or edge[1]
             # α_t = α_f if X∩Y∩F (or always, without the contact logic), else hold (eq. 17).
-            if alpha_f_l is not None and (valid_l or not logic):
+            if alpha_f_l is not None and (probe_l or not logic):
                 alpha_t_l = alpha_f_l
-            if alpha_f_r is not None and (valid_r or not logic):
+            if alpha_f_r is not None and (probe_r or not logic):
                 alpha_t_r = alpha_f_r
 
             fresh = []
             if self._fresh:  # a loaded foot counts in eq. 19 once α_t was refreshed
-                fresh_l = loaded_l and (value_of(s[_FRESH]) > 0.5 or valid_l)
-                fresh_r = loaded_r and (value_of(s[_FRESH + 1]) > 0.5 or valid_r)
+                fresh_l = loaded_l and (value_of(s[_FRESH]) > 0.5 or probe_l)
+                fresh_r = loaded_r and (value_of(s[_FRESH + 1]) > 0.5 or probe_r)
                 loaded_l, loaded_r = fresh_l, fresh_r
                 one, zero = self._one, self._zero
                 fresh = [one if fresh_l else zero, one if fresh_r else zero]
@@ -361,7 +394,7 @@ def TerrainEstimator_(T):
             if alpha_f_r is None:
                 alpha_f_r = alpha_t_r
             one, zero = self._one, self._zero
-            return (alpha_t_l + alpha_t_r + alpha_hat + filtered + fresh + equilibrium
+            return (alpha_t_l + alpha_t_r + alpha_hat + filtered + fresh + timers + equilibrium
                     + alpha_f_l + alpha_f_r
                     + [one if valid_l else zero, one if valid_r else zero])
 

@@ -478,6 +478,10 @@ def test_zero_quaternion_is_no_measurement():
     ("cutoff_hz", [5.0, 5.0, 5.0]),
     ("use_contact_logic", 1),
     ("adapt_equilibrium", "yes"),
+    ("edge_hold_max_s", 0.0),
+    ("edge_hold_max_s", -0.1),
+    ("edge_hold_max_s", np.nan),
+    ("edge_hold_max_s", "long"),
 ])
 def test_bad_params_raise_naming_field(field, value):
     """An out-of-range parameter raises ValueError naming the field and the accepted values."""
@@ -597,7 +601,8 @@ def test_params_are_plain_yaml_friendly_dataclass():
     """The params dataclass has only the contract's fields, in order, each with a default."""
     fields = [f.name for f in dataclasses.fields(TerrainEstimatorParams)]
     assert fields == ["cop_x_range_m", "cop_y_range_m", "force_z_min_N", "cutoff_hz",
-                      "use_contact_logic", "adapt_equilibrium", "fresh_feet_only"]
+                      "use_contact_logic", "adapt_equilibrium", "fresh_feet_only",
+                      "edge_hold_max_s"]
 
 
 # --- the walking additions (README "Walking in place"); every expected value is recomputed
@@ -605,8 +610,9 @@ def test_params_are_plain_yaml_friendly_dataclass():
 # ---------------------------------------------------------------------------------------------
 # The estimator's fresh feet.
 
-def _Estimator(fresh):
-    params = TerrainEstimatorParams(cutoff_hz=[1000.0, 1000.0], fresh_feet_only=fresh)
+def _Estimator(fresh, edge_hold_max_s=math.inf):
+    params = TerrainEstimatorParams(cutoff_hz=[1000.0, 1000.0], fresh_feet_only=fresh,
+                                    edge_hold_max_s=edge_hold_max_s)
     block = TerrainEstimator(params, WALK_PERIOD_S)
     return block, block.CreateDefaultContext()
 
@@ -642,3 +648,56 @@ def test_a_landing_foot_counts_once_refreshed(fresh):
         assert raw == pytest.approx(0.5 * (new + old))  # the paper's average, stale α_t^r
     # Once the right foot is flat (valid), it counts again in both variants.
     assert _Estimate(block, context, new, new, 80.0, 80.0) == pytest.approx(new)
+
+
+@pytest.mark.parametrize("fresh", [False, True])
+def test_a_foot_held_on_its_edge_probes_again_after_edge_hold_max_s(fresh):
+    """The paper's eq. 17 holds α_t while the COP is outside the band, however long (default);
+    with ``edge_hold_max_s`` a foot loaded outside the band for longer than that is a probe
+    again (α_t = α_f) until it passes eq. 18 or unloads, and its timer restarts each time.
+    """
+    old, new, hold_s = 0.05, 0.10, 0.010  # 10 ticks of 1 ms
+    edge = (0.0, -0.05)  # the COP on the sole's inner lateral edge (Y is ±0.04 m)
+    for limit in (math.inf, hold_s):
+        block, context = _Estimator(fresh, limit)
+        _Estimate(block, context, old, old, 80.0, 80.0)  # both valid on the old slope
+        raws = [_Estimate(block, context, new, new, 80.0, 80.0, cop_l=edge, cop_r=edge)
+                for _ in range(30)]
+        if math.isinf(limit):
+            assert raws == [pytest.approx(old)] * 30  # held for the whole 30 ms
+            assert "edge_time_l" not in block.state_names()
+            continue
+        # Held for the first 10 ticks (the timer reaches 10 ms on the 10th), then probing.
+        assert raws[:10] == [pytest.approx(old)] * 10
+        assert raws[10:] == [pytest.approx(new)] * 20
+        names = block.state_names()
+        timers = context.get_discrete_state_vector().CopyToVector()[
+            [names.index("edge_time_l"), names.index("edge_time_r")]]
+        np.testing.assert_allclose(timers, 0.030, atol=1e-12)
+        # Back inside the band: valid, the timer restarts; unloaded: the timer restarts too.
+        _Estimate(block, context, new, new, 80.0, 0.0, cop_l=(0.0, 0.0), cop_r=edge)
+        timers = context.get_discrete_state_vector().CopyToVector()[
+            [names.index("edge_time_l"), names.index("edge_time_r")]]
+        np.testing.assert_allclose(timers, 0.0, atol=1e-12)
+        # A new slope under the edge-loaded foot is held again for 10 ticks.
+        raws = [_Estimate(block, context, 0.2, 0.2, 80.0, 0.0, cop_l=edge) for _ in range(12)]
+        assert raws[:10] == [pytest.approx(new)] * 10 and raws[11] == pytest.approx(0.2)
+
+
+def test_edge_hold_estimator_converts_to_autodiff_with_identical_values():
+    block, context = _Estimator(True, 0.005)
+    ad = block.ToAutoDiffXd()
+    ad_context = ad.CreateDefaultContext()
+    for k in range(8):
+        cop = (0.0, -0.05) if k > 1 else (0.0, 0.0)
+        for sys, ctx in ((block, context), (ad, ad_context)):
+            for name, value in (("imu_rpy", [0.0, 0.0, 0.0]), ("foot_orientation_l", _Foot(0.1 * k)),
+                                ("foot_orientation_r", _Foot(0.1 * k)), ("cop_l", cop),
+                                ("cop_r", cop), ("force_z_l", [80.0]), ("force_z_r", [80.0])):
+                sys.GetInputPort(name).FixValue(ctx, np.asarray(value, dtype=float))
+        z = block.EvalUniquePeriodicDiscreteUpdate(context).get_vector().CopyToVector()
+        z_ad = [v.value() for v in ad.EvalUniquePeriodicDiscreteUpdate(ad_context).get_vector()
+                .CopyToVector()]
+        np.testing.assert_array_equal(z, z_ad)
+        context.SetDiscreteState(z)
+        ad_context.SetDiscreteState(np.array([AutoDiffXd(v) for v in z]))
