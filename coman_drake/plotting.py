@@ -461,7 +461,9 @@ def PlotFullLoopGainMap(result, path, sweep_rows=None, success=None):
 def PlotWalkingFamily(reports, path=None):
     """Walking families (``runs.walking_family.WalkingFamilyReport``, one per family), case by case:
     the stabilised / baseline ratio of ``grf_z_oscillation_N`` and of the edge-loading fraction
-    (log scale; grey line at 1, dotted at the acceptance's median 0.8), and the stabilised torso's
+    (log scale; grey line at 1, dotted at the acceptance's median 0.8; a black tick: the ratio
+    of the variability about the neighbouring step pairs, ``grf_local_ratio``, a diagnostic that
+    a slow drift does not enter), and the stabilised torso's
     pitch and roll ranges (deg; dotted at ±5° and ±10°). A case where either run did not walk to
     the end has no ratio: a red cross marks a stabilised fall, an open one a baseline fall.
     Returns the Figure (saved to ``path`` if given).
@@ -477,6 +479,8 @@ def PlotWalkingFamily(reports, path=None):
         for xi, c in zip(x, cases):
             if c["grf_ratio"] is not None:
                 ax_r.bar(xi, c["grf_ratio"], color=colour, width=0.7)
+            if c.get("grf_local_ratio") is not None:  # the same with a slow drift removed
+                ax_r.plot([xi - 0.35, xi + 0.35], [c["grf_local_ratio"]] * 2, color="k", lw=2)
             if c["edge_ratio"] is not None:
                 ax_e.bar(xi, c["edge_ratio"], color=colour, width=0.7)
             for ax in (ax_r, ax_e):
@@ -502,6 +506,8 @@ def PlotWalkingFamily(reports, path=None):
         ax.set_yticklabels(["0.25", "0.5", "0.8", "1", "2", "4"])
         ax.minorticks_off()
     ax_r.set_ylabel("GRF variability ratio\nstabilised / baseline (-)")
+    ax_r.plot([], [], color="k", lw=2, label="about the neighbouring step pairs (diagnostic)")
+    ax_r.legend(fontsize=7, loc="upper right")
     ax_e.set_ylabel("edge-loading ratio\nstabilised / baseline (-)")
     for limit, colour in ((5.0, "C0"), (10.0, "C3")):
         ax_t.axhline(limit, color=colour, lw=0.8, ls=":")
