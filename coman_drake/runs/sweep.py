@@ -396,7 +396,18 @@ def LoadSweepResults(out_dir):
     files = sorted((Path(out_dir) / "runs").glob("*.parquet"))
     if not files:
         raise FileNotFoundError(f"{out_dir}: no finished runs under runs/")
-    return pa.concat_tables([pq.read_table(f) for f in files], promote_options="permissive")
+    tables = [pq.read_table(f) for f in files]
+    # A metric written as JSON text in one row (a nested list, _Cell) and as a flat list in
+    # another (e.g. [None, None] from a run that fell) is JSON text in every row.
+    text = {name for t in tables for name, kind in zip(t.column_names, t.schema.types)
+            if pa.types.is_string(kind)}
+    for k, t in enumerate(tables):
+        for name in text & set(t.column_names):
+            i = t.column_names.index(name)
+            if not pa.types.is_string(t.schema.types[i]):
+                values = [None if v is None else json.dumps(v) for v in t.column(i).to_pylist()]
+                tables[k] = t = t.set_column(i, name, pa.array(values, pa.string()))
+    return pa.concat_tables(tables, promote_options="permissive")
 
 
 def RunSweep(spec: SweepSpec, out_dir, workers: int = None, scheduler: str = None,

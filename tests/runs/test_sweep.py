@@ -19,6 +19,7 @@ from coman_drake.runs.sweep import (
     ParseSweepSpec,
     RunSweep,
     SweepError,
+    WriteRow,
 )
 
 #: A 2 × 2 grid... of which one axis is the baseline: amplitude × {stabilised, no adaptation}.
@@ -113,6 +114,20 @@ def test_bad_specs_are_refused_naming_the_field(text, field):
     with pytest.raises(SweepError, match=field.replace("[", r"\[").replace("]", r"\]")):
         ExpandSweep(ParseSweepSpec(text))
 
+
+
+def test_rows_load_together_when_a_nested_metric_is_flat_in_a_fallen_run(tmp_path):
+    """A metric that is a list of lists in one run (JSON text in its row) and [None, None] in a
+    run that fell (a list of nulls) loads as JSON text in every row, not as a type error.
+    """
+    WriteRow(tmp_path / "runs", {"run_id": "a", "landing_impact_range_N": [[12.0, 318.0], None],
+                                 "steps": 24})
+    WriteRow(tmp_path / "runs", {"run_id": "b", "landing_impact_range_N": [None, None],
+                                 "steps": 3})
+    rows = {r["run_id"]: r for r in LoadSweepResults(tmp_path).to_pylist()}
+    assert rows["a"]["landing_impact_range_N"] == "[[12.0, 318.0], null]"
+    assert rows["b"]["landing_impact_range_N"] == "[null, null]"
+    assert rows["b"]["steps"] == 3
 
 def test_local_cluster_runs_every_run_once_and_resumes(tmp_path):
     """A LocalCluster of 2 workers writes one row per run; a second call runs nothing; the
