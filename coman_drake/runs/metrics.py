@@ -150,6 +150,21 @@ def SoleClearance(log, side: str) -> np.ndarray:
     return out
 
 
+def _PlannedSwings(t, phase, other_stance: int, walk_start_s: float, walk_end_s: float):
+    """The planned swings of one foot (``support_phase`` == ``other_stance``, the other foot's
+    stance) that end within [``walk_start_s``, ``walk_end_s``]: (middle, last) sample indices.
+    """
+    swing = phase == other_stance
+    begins = np.flatnonzero(~swing[:-1] & swing[1:]) + 1
+    ends = np.flatnonzero(swing[:-1] & ~swing[1:])  # last sample of each swing
+    out = []
+    for end in ends:
+        before = begins[begins <= end]
+        if len(before) and walk_start_s <= t[end] <= walk_end_s:
+            out.append(((before[-1] + end) // 2, end))
+    return out
+
+
 def TouchdownTiming(log, walk_start_s: float, walk_end_s: float, force_N: float = 30.0,
                     after_s: float = 0.4, contact_N: float = 10.0) -> dict:
     """When each foot landed, against the end of its planned swing (issue 16's analysis).
@@ -179,17 +194,8 @@ def TouchdownTiming(log, walk_start_s: float, walk_end_s: float, force_N: float 
     out = {key: [] for key in keys}
     for side, other_stance in (("l", 2), ("r", 1)):
         force = log[f"force_z_{side}"].reshape(-1)
-        swing = phase == other_stance
-        begins = np.flatnonzero(~swing[:-1] & swing[1:]) + 1
-        ends = np.flatnonzero(swing[:-1] & ~swing[1:])  # last sample of each swing
         lags, firsts, rebounds = [], [], []
-        for end in ends:
-            if not walk_start_s <= t[end] <= walk_end_s:
-                continue
-            before = begins[begins <= end]
-            if not len(before):
-                continue
-            mid = (before[-1] + end) // 2
+        for mid, end in _PlannedSwings(t, phase, other_stance, walk_start_s, walk_end_s):
             after = (t > t[mid]) & (t <= t[end] + after_s)
             firm = np.flatnonzero(after & (force > force_N))
             first = np.flatnonzero(after & (force > contact_N))
@@ -238,16 +244,9 @@ def LandingRegularity(log, walk_start_s: float, walk_end_s: float, contact_N: fl
     out = {key: [] for key in keys}
     for k, other_stance in ((0, 2), (1, 1)):  # the left foot swings while the right stands
         force = log["force_z_tick"][:, k]
-        swing = phase == other_stance
-        begins = np.flatnonzero(~swing[:-1] & swing[1:]) + 1
-        ends = np.flatnonzero(swing[:-1] & ~swing[1:])
         rows = []
-        for end in ends:
-            before = begins[begins <= end]
-            if not len(before) or not walk_start_s <= t[end] <= walk_end_s:
-                continue
-            ticks = np.flatnonzero((ts > 0.5 * (t[before[-1]] + t[end]))
-                                   & (ts <= t[end] + after_s))
+        for mid, end in _PlannedSwings(t, phase, other_stance, walk_start_s, walk_end_s):
+            ticks = np.flatnonzero((ts > t[mid]) & (ts <= t[end] + after_s))
             touch = ticks[force[ticks] > contact_N]
             if len(touch):
                 first = touch[0]
