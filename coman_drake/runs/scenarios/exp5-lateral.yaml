@@ -35,12 +35,9 @@ robot: {standing: {knee_rad: 0.8}}
 # eq. 5 compares q0 with the measurement through the same 3 Hz low-pass
 # (admittance.equilibrium_filter_hz = com_filter_hz; ours, issue 16): with q0 raw, the
 # filter's lag behind the pattern's sway was read as a deviation and the law acted on it.
-# A loaded foot whose COP stays outside eq. 18's band for more than 0.1 s probes again
-# (controller.terrain.edge_hold_max_s; ours, issue 16, chosen on the training sinusoids): on a
-# plate that keeps turning both soles can sit on an edge while α̂ is held and the plate turns on.
 controller:
   com_filter_hz: 3.0
-  terrain: {cutoff_hz: [2.0, 5.0], fresh_feet_only: true, edge_hold_max_s: 0.1}
+  terrain: {cutoff_hz: [2.0, 5.0], fresh_feet_only: true}
   admittance: {desired_stiffness: [800.0, 110.0], desired_damping: [400.0, 80.0],
                length_m: 0.3355, discretization: measured, rate_filter_hz: 5.0,
                filter_equilibrium_rate: true, single_support_authority: 0.5,
