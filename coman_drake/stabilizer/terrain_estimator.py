@@ -72,7 +72,10 @@ class TerrainEstimatorParams:
             passes eq. 18 or unloads. The paper holds as long as it takes, which is right for a
             foot rotating about its edge for a moment on still ground; on a plate that keeps
             turning, both soles can sit on an edge for a second while the plate turns by 10°
-            and α̂ stays where it was (README, issue 16 C).
+            and α̂ stays where it was (README, issue 16 C). Tried at 0.1 s on the walking
+            training family and rejected: a foot on its edge is tilted against the plate, and
+            taking its α_f closes a loop through q0 (the baseline fell on 7 of the 16 constant
+            and ramp cases it walks without); no scenario sets it.
     """
 
     cop_x_range_m: list[float] = dataclasses.field(default_factory=lambda: [-0.03, 0.10])
