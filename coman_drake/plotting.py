@@ -506,6 +506,7 @@ def PlotWalkingFamily(reports, path=None):
         ax.set_yticklabels(["0.25", "0.5", "0.8", "1", "2", "4"])
         ax.minorticks_off()
     ax_r.set_ylabel("GRF variability ratio\nstabilised / baseline (-)")
+    ax_r.set_ylim(0.2, 9.0)  # room for the legend above the family names
     ax_r.plot([], [], color="k", lw=2, label="about the neighbouring step pairs (diagnostic)")
     ax_r.legend(fontsize=7, loc="upper right")
     ax_e.set_ylabel("edge-loading ratio\nstabilised / baseline (-)")
