@@ -164,7 +164,7 @@ def test_grf_drift_diagnostics_separate_a_slow_drift_from_cycle_to_cycle_noise()
     m = WalkingMetrics(tilted, sc)
     cycles = len(m["grf_z_oscillation_per_cycle_N"])
     assert cycles == int((p.walk_end_s() - p.walk_start_s()) // (2 * p.step_time_s)) >= 3
-    assert m["grf_z_oscillation_N"] > 1.0  # 78 N mean, 0-20° of cos over the walk: 1.7 N
+    assert m["grf_z_oscillation_N"] > 1.0  # 78 N mean, 0-20° of cos over the walk: 1.6 N
     assert m["grf_z_oscillation_plate_N"] == pytest.approx(m["grf_z_oscillation_N"], rel=0.02)
     assert m["grf_z_oscillation_local_N"] < 0.05 * m["grf_z_oscillation_N"]
     # The first and last cycles sit furthest from the average cycle.
