@@ -688,5 +688,6 @@ def WalkingMetrics(log, scenario: Scenario) -> dict:
     }
 
 
-__all__ = ["ComputeMetrics", "LandingRegularity", "MeasuredSteps", "NetCop", "PhaseAveragedForce", "SettleTime",
-           "SoleClearance", "StrictJson", "SupportMargin", "SupportMargins", "TouchdownTiming", "WalkingMetrics"]
+__all__ = ["ComputeMetrics", "LandingRegularity", "MeasuredSteps", "NetCop", "PhaseAveragedForce",
+           "SettleTime", "SoleClearance", "StrictJson", "SupportMargin", "SupportMargins",
+           "TouchdownTiming", "WalkingMetrics"]
