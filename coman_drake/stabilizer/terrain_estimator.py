@@ -139,15 +139,17 @@ def _identity(x):
 _FLOAT_OPS = (math.sin, math.cos, math.atan2, math.sqrt, _identity)
 _GENERIC_OPS = (np.sin, np.cos, np.arctan2, np.sqrt, _val)
 
-# Layout of the discrete state (one group of 8, or 10 with ``fresh_feet_only``) and of the
-# per-tick vector (state then outputs; the outputs' offsets below follow the 8-entry state and
-# shift by 2 with the freshness flags).
+# Layout of the discrete state (one group of 8, plus 2 freshness flags with ``fresh_feet_only``
+# and then 2 edge timers with a finite ``edge_hold_max_s``) and of the per-tick vector (state
+# then outputs; the outputs' offsets below follow the 8-entry state and shift by the 2 or 4
+# extra entries).
 _ALPHA_T_L = 0  # α_t^l (2), rad
 _ALPHA_T_R = 2  # α_t^r (2), rad
 _ALPHA_HAT = 4  # α̂_t (2), rad
 _FILTERED = 6  # α̂_t^filter (2), rad
 _NUM_STATES = 8
 _FRESH = 8  # with fresh_feet_only: α_t^l, α_t^r refreshed since touch-down, 0/1 (2)
+# then, with a finite edge_hold_max_s: the time each foot has been loaded outside the band, s (2)
 _EQUILIBRIUM = 8  # q0 (2), rad
 _ALPHA_F_L = 10  # α_f^l (2), rad
 _ALPHA_F_R = 12  # α_f^r (2), rad
