@@ -82,6 +82,7 @@ from coman_drake.stabilizer.sag_compensation import (
     SagTableSpec,
     SupportSagTables,
 )
+from coman_drake.stabilizer.swing_levelling import SwingSoleLevelling
 from coman_drake.stabilizer.terrain_estimator import TerrainEstimator
 
 
@@ -377,7 +378,8 @@ class StabilizerParts:
         foot_poses: the constant sole-pose sources of the IK while standing (empty list while
             walking).
         gait: the walking pattern, or None.
-        stance_anchor, com_filter: our extensions when the scenario enables them, else None.
+        stance_anchor, com_filter, swing_levelling: our extensions when the scenario enables
+            them, else None.
     """
 
     terrain_estimator: object
@@ -390,6 +392,7 @@ class StabilizerParts:
     gait: object = None
     stance_anchor: object = None
     com_filter: object = None
+    swing_levelling: object = None
 
 
 @dataclasses.dataclass
@@ -408,7 +411,8 @@ class StabilizationParts:
                  "pushes": c.pushes, "platform_motion": c.platform_source,
                  "terrain_estimator": s.terrain_estimator, "admittance": s.admittance,
                  "attitude": s.attitude, "com_ik": s.com_ik, "sag_offset": s.sag_offset,
-                 "gait": s.gait, "stance_anchor": s.stance_anchor, "com_filter": s.com_filter}
+                 "gait": s.gait, "stance_anchor": s.stance_anchor, "com_filter": s.com_filter,
+                 "swing_levelling": s.swing_levelling}
         return {name: system for name, system in named.items() if system is not None}
 
 
@@ -485,7 +489,7 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
     builder.Connect(te.GetOutputPort("terrain_inclination"),
                     ad.GetInputPort("terrain_inclination"))
     feet = StandingFootPoses(parts.standing_q)
-    gait = anchor = com_filter = None
+    gait = anchor = com_filter = levelling = None
     positions = {name: parts.sensor(name)
                  for name in ("com_B", "sensor_position_l", "sensor_position_r")}
     if scenario.walking.enabled:
@@ -537,10 +541,26 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
         builder.Connect(te.GetOutputPort("equilibrium"), q0.get_input_port(0))
         builder.Connect(gait.GetOutputPort("equilibrium_offset"), q0.get_input_port(1))
         builder.Connect(q0.get_output_port(), ad.GetInputPort("equilibrium"))
+        feet_out = gait
+        if ctrl.swing_levelling:  # ours: the swing sole levelled against the measured stance leg
+            feet_out = levelling = builder.AddNamedSystem("swing_levelling",
+                                                          SwingSoleLevelling(period))
+            for side in ("l", "r"):
+                builder.Connect(gait.GetOutputPort(f"foot_pose_{side}"),
+                                feet_out.GetInputPort(f"foot_pose_{side}"))
+                builder.Connect(parts.sensor(f"foot_orientation_{side}"),
+                                feet_out.GetInputPort(f"foot_orientation_{side}"))
+            builder.Connect(at.GetOutputPort("torso_orientation"),
+                            feet_out.GetInputPort("torso_orientation"))
+            builder.Connect(gait.GetOutputPort("swing_weights"),
+                            feet_out.GetInputPort("swing_weights"))
         for side in ("l", "r"):
-            builder.Connect(gait.GetOutputPort(f"foot_pose_{side}"),
+            builder.Connect(feet_out.GetOutputPort(f"foot_pose_{side}"),
                             ik.GetInputPort(f"foot_pose_{side}"))
     else:
+        if ctrl.swing_levelling:
+            raise ValueError("controller.swing_levelling = true levels the swing sole of a "
+                             "walking pattern: it needs walking.enabled: true")
         builder.Connect(te.GetOutputPort("equilibrium"), ad.GetInputPort("equilibrium"))
         for k, side in enumerate(("l", "r")):
             src = builder.AddNamedSystem(f"foot_pose_{side}", ConstantVectorSource(feet[k]))
@@ -557,7 +577,7 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
                         sag.GetInputPort("support_weight_l"))
     builder.Connect(sag.get_output_port(), add.get_input_port(1))
     return StabilizerParts(te, ad, at, ik, sag, parts.standing_q + _OffsetAtRest(sag), foot_sources, gait,
-                           anchor, com_filter)
+                           anchor, com_filter, levelling)
 
 
 def MakeStabilizationDiagram(scenario: Scenario, meshcat=None, *, prebuild=None,

@@ -129,6 +129,12 @@ class ControllerParams:
             0: unfiltered (the default). The walking scenarios use 3 Hz: in single support the
             stance foot rocks heel to toe, the measured q (COM in Σ_B, whose origin is on the
             soles) moves with it and, unfiltered, θ_d pushes the rocking on (README).
+        swing_levelling: while walking, turn each swing sole's IK target by the stance leg's
+            measured deflection (``coman_drake.stabilizer.swing_levelling``: the waist in the
+            encoders' kinematics against the commanded one), so the sole comes down level with
+            the stance sole instead of pitching with the torso. Ours, not the paper's; it acts
+            in the baseline runs too (it is part of the pattern's execution, not of the
+            admittance law). Default false.
         support_frame: how the sensors orient Σ_B: ``estimate`` (z along the normal of the
             estimated terrain α̂, so Σ_B stays on the terrain while the feet tilt about an edge
             during under-actuation) or ``feet`` (z along the mean sole normal).
@@ -145,6 +151,7 @@ class ControllerParams:
     sag_single_support: bool = True
     stance_anchor: bool = True
     com_filter_hz: float = 0.0
+    swing_levelling: bool = False
     support_frame: str = "estimate"
 
     def validate(self, prefix: str = "controller"):
@@ -155,6 +162,9 @@ class ControllerParams:
         if not 0.0 <= self.com_filter_hz <= 100.0:
             raise ValueError(f"{prefix}.com_filter_hz = {self.com_filter_hz}: accepted range "
                              "[0, 100] Hz (0: off)")
+        if not isinstance(self.swing_levelling, bool):
+            raise ValueError(f"{prefix}.swing_levelling = {self.swing_levelling!r}: must be true "
+                             "or false")
         if self.support_frame not in ("estimate", "feet"):
             raise ValueError(f"{prefix}.support_frame = {self.support_frame!r}: accepted values "
                              "['estimate', 'feet']")

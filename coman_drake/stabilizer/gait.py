@@ -280,6 +280,37 @@ def PlannedLeftSupportWeight(p: WalkInPlaceParams, t: float) -> float:
     return start + (end - start) * _SmoothStep((t - t0) / span)
 
 
+def PlannedSwingWeights(p: WalkInPlaceParams, t: float) -> tuple:
+    """How far each sole's swing-levelling is switched in at time t (s): (w_l, w_r) in [0, 1].
+
+    Ours, not the paper's (``coman_drake.stabilizer.swing_levelling``). For the foot that swings
+    in step k the weight rises from 0 at its lift-off to 1 at mid-swing (quintic smoothstep over
+    the first half of single support, while the foot is still high), stays 1 until the planned
+    touch-down, so the sole comes down levelled, and falls back to 0 over the double support
+    that follows (smoothstep over D), as the foot takes the weight and before the other foot
+    lifts. The stance foot's weight is 0: its orientation is never corrected (an ankle command
+    that followed the measured torso would cancel the leg's stiffness). 0 for both while
+    standing.
+    """
+    weights = [0.0, 0.0]
+    n = p.num_steps
+    t_walk = p.walk_start_s()
+    if n == 0 or t < t_walk:
+        return tuple(weights)
+    k_now = min(int(math.floor((t - t_walk) / p.step_time_s)), n - 1)
+    half_swing = 0.5 * p.single_support_s()
+    for k in (k_now - 1, k_now):  # this step's swing and the previous step's ramp-out
+        if k < 0:
+            continue
+        side = 0 if p.swing_side(k) == "left" else 1
+        t_off, t_down = p.lift_off_s(k), p.touch_down_s(k)
+        if t_off <= t < t_down:
+            weights[side] = _SmoothStep((t - t_off) / half_swing)
+        elif t_down <= t < t_down + p.double_support_s():
+            weights[side] = 1.0 - _SmoothStep((t - t_down) / p.double_support_s())
+    return tuple(weights)
+
+
 def WalkInPlaceSample(params: WalkInPlaceParams, standing_foot_poses, t_s: float) -> dict:
     """The walking-in-place pattern at time ``t_s`` (s), without a diagram.
 
@@ -293,8 +324,9 @@ def WalkInPlaceSample(params: WalkInPlaceParams, standing_foot_poses, t_s: float
         A dict with the block's output values: ``com_offset`` (3, m, Σ_B: [0, sway, 0]),
         ``foot_pose_l`` and ``foot_pose_r`` (7: the standing pose with z raised during that
         foot's swing), ``support_phase`` (float: DOUBLE_SUPPORT, LEFT_SUPPORT or RIGHT_SUPPORT),
-        ``step_count`` (int: steps whose touch-down has passed) and ``support_weight_l``
-        (float: :func:`PlannedLeftSupportWeight`).
+        ``step_count`` (int: steps whose touch-down has passed), ``support_weight_l``
+        (float: :func:`PlannedLeftSupportWeight`) and ``swing_weights`` (2:
+        :func:`PlannedSwingWeights`).
     """
     params.validate()
     return _SampleDict(params, _CheckFootPoses(standing_foot_poses), t_s)
@@ -309,7 +341,8 @@ def _SampleDict(p: WalkInPlaceParams, feet: np.ndarray, t_s) -> dict:
     foot_r[6] += lift_r
     return {"com_offset": np.array([0.0, sway, 0.0]), "foot_pose_l": foot_l,
             "foot_pose_r": foot_r, "support_phase": phase, "step_count": count,
-            "support_weight_l": PlannedLeftSupportWeight(p, t)}
+            "support_weight_l": PlannedLeftSupportWeight(p, t),
+            "swing_weights": np.array(PlannedSwingWeights(p, t))}
 
 
 def WalkInPlaceTrajectory(params: WalkInPlaceParams, standing_foot_poses, times_s) -> dict:
@@ -317,13 +350,14 @@ def WalkInPlaceTrajectory(params: WalkInPlaceParams, standing_foot_poses, times_
 
     Returns:
         A dict with ``t_s`` (n,), ``com_offset`` (n, 3), ``foot_pose_l`` and ``foot_pose_r``
-        (n, 7), ``support_phase``, ``step_count`` and ``support_weight_l`` (n,) arrays.
+        (n, 7), ``support_phase``, ``step_count`` and ``support_weight_l`` (n,) arrays, and
+        ``swing_weights`` (n, 2).
     """
     params.validate()
     feet = _CheckFootPoses(standing_foot_poses)
     samples = [_SampleDict(params, feet, t) for t in np.ravel(times_s)]
     keys = ("com_offset", "foot_pose_l", "foot_pose_r", "support_phase", "step_count",
-            "support_weight_l")
+            "support_weight_l", "swing_weights")
     result = {key: np.array([s[key] for s in samples]) for key in keys}
     result["t_s"] = np.array(np.ravel(times_s), dtype=float)
     return result
@@ -338,7 +372,8 @@ _SUPPORT_PHASE = 18  # (1)
 _STEP_COUNT = 19  # (1)
 _EQUILIBRIUM_OFFSET = 20  # (2), rad
 _SUPPORT_WEIGHT_L = 22  # (1)
-_TICK_SIZE = 23
+_SWING_WEIGHTS = 23  # (2)
+_TICK_SIZE = 25
 
 
 @TemplateSystem.define("WalkInPlacePattern_", T_list=[float, AutoDiffXd])
@@ -370,6 +405,9 @@ def WalkInPlacePattern_(T):
                 pattern's trajectory with the admittance offset superimposed (§3.5).
             support_weight_l (1): the planned share of the weight on the left sole, [0, 1]
                 (:func:`PlannedLeftSupportWeight`).
+            swing_weights (2): [w_l, w_r], how far each sole's swing-levelling is switched in,
+                [0, 1] (:func:`PlannedSwingWeights`; ours, read only with
+                ``controller.swing_levelling``).
 
         Discrete state (one group of 1, updated every ``period_s``): n, the number of ticks
         already taken (initially 0); each update stores n + 1. The outputs do not depend on
@@ -417,6 +455,8 @@ def WalkInPlacePattern_(T):
                                                          _EQUILIBRIUM_OFFSET, 2)
             self._support_weight_l = DeclareTickOutput(self, "support_weight_l", self._tick,
                                                        _SUPPORT_WEIGHT_L, 1)
+            self._swing_weights = DeclareTickOutput(self, "swing_weights", self._tick,
+                                                    _SWING_WEIGHTS, 2)
             DeclareTickUpdate(self, self._period_s, self._tick, self._state_index, _NEXT_TICK, 1)
 
         def _construct_copy(self, other, converter=None):
@@ -452,7 +492,8 @@ def WalkInPlacePattern_(T):
             z = math.sqrt(self._length_m ** 2 - sway ** 2)
             angles = [math.atan2(-sway, z), 0.0]  # eq. 25 inverted, with x = 0
             outputs = [0.0, sway, 0.0] + foot_l + foot_r + [phase, float(count)] + angles + [
-                PlannedLeftSupportWeight(self._params, t)]
+                PlannedLeftSupportWeight(self._params, t)] + list(
+                PlannedSwingWeights(self._params, t))
             if T is float:
                 return np.array([n + 1.0] + outputs)
             return np.array([n + 1.0] + [T(v) for v in outputs], dtype=object)
@@ -463,6 +504,7 @@ def WalkInPlacePattern_(T):
 WalkInPlacePattern = WalkInPlacePattern_[None]
 
 __all__ = ["DOUBLE_SUPPORT", "LEFT_SUPPORT", "LinearPendulumZmpAmplitude", "PlannedLeftSupportWeight",
+           "PlannedSwingWeights",
            "MIN_SINGLE_SUPPORT_TICKS", "RIGHT_SUPPORT", "SWING_SIDES", "WalkInPlacePattern",
            "WalkInPlacePattern_", "WalkInPlaceParams", "WalkInPlaceSample",
            "WalkInPlaceTrajectory"]
