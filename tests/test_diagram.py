@@ -120,10 +120,16 @@ def standing():
             "positions": plant_positions(diagram, context)}
 
 
-@pytest.fixture(scope="module")
-def walking():
-    """The walking-in-place closed loop of exp5 (sag tables: slower to build), built once."""
+@pytest.fixture(scope="module", params=["as shipped", "swing_levelling flipped"])
+def walking(request):
+    """The walking-in-place closed loop of exp5 (sag tables: slower to build), built once as
+    shipped and once with ``controller.swing_levelling`` the other way (both wirings checked).
+    """
     scenario = coman_drake.LoadExperiment("exp5")
+    if request.param != "as shipped":
+        controller = dataclasses.replace(scenario.controller,
+                                         swing_levelling=not scenario.controller.swing_levelling)
+        scenario = dataclasses.replace(scenario, controller=controller).validate()
     captured = {}
 
     def hook(builder, parts):
@@ -184,8 +190,20 @@ def test_walking_loop_feeds_gait_into_ik_and_admittance(walking):
     d, sc, parts = walking["diagram"], walking["scenario"], walking["parts"]
     assert sc.walking.enabled
     assert parts.stabilizer.gait is not None and parts.stabilizer.foot_poses == []
+    feet = "gait"
+    if sc.controller.swing_levelling:  # ours: gait → swing_levelling → com_ik
+        feet = "swing_levelling"
+        assert parts.stabilizer.swing_levelling is not None
+        for side in ("l", "r"):
+            assert source_of(d, feet, f"foot_pose_{side}") == ("gait", f"foot_pose_{side}")
+            assert source_of(d, feet, f"foot_orientation_{side}") == (
+                "sensors", f"foot_orientation_{side}")
+        assert source_of(d, feet, "torso_orientation") == ("attitude", "torso_orientation")
+        assert source_of(d, feet, "swing_weights") == ("gait", "swing_weights")
+    else:
+        assert not d.HasSubsystemNamed("swing_levelling")
     for side in ("l", "r"):
-        assert source_of(d, "com_ik", f"foot_pose_{side}") == ("gait", f"foot_pose_{side}")
+        assert source_of(d, "com_ik", f"foot_pose_{side}") == (feet, f"foot_pose_{side}")
         assert not d.HasSubsystemNamed(f"foot_pose_{side}")
     q0 = d.GetSubsystemByName("walking_equilibrium")
     assert isinstance(q0, Adder)
@@ -223,7 +241,8 @@ def test_walking_loop_feeds_gait_into_ik_and_admittance(walking):
     assert source_of(d, "actuators", "position_reference")[0] == "sag_compensation"
     checked = FIG7_BLOCKS + ("gait", "walking_equilibrium", "sag_compensation", "sag_offset",
                              "sensors")
-    checked += tuple(n for n in ("stance_anchor", "com_filter") if d.HasSubsystemNamed(n))
+    checked += tuple(n for n in ("stance_anchor", "com_filter", "swing_levelling")
+                     if d.HasSubsystemNamed(n))
     for name in checked:
         assert unconnected_inputs(d, name) == [], name
 
@@ -367,6 +386,15 @@ def test_single_support_authority_without_walking_is_refused():
         AddStabilizer(builder, parts, scenario)
     assert "0.5" in str(error.value)
     with pytest.raises(ValueError, match="single_support_authority"):
+        MakeStabilizationDiagram(scenario)
+
+
+def test_swing_levelling_without_walking_is_refused():
+    """controller.swing_levelling levels a walking pattern's swing sole: refused without one."""
+    base = coman_drake.Scenario()
+    controller = dataclasses.replace(base.controller, swing_levelling=True)
+    scenario = dataclasses.replace(base, controller=controller).validate()
+    with pytest.raises(ValueError, match="swing_levelling.*walking.enabled"):
         MakeStabilizationDiagram(scenario)
 
 

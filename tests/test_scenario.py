@@ -157,6 +157,8 @@ def test_wrong_structure_raises_scenario_error(text, path):
 # Out-of-range values.
 
 BAD_VALUES = [
+    ("controller: {swing_levelling: 1}\n",
+     r"controller\.swing_levelling = 1: must be true or false"),
     ("robot: {actuators: {spring_stiffness_Nm_per_rad: -1}}\n",
      r"robot\.actuators\.spring_stiffness_Nm_per_rad = -1.*accepted range \(0, inf\)"),
     ("control_period_s: 0\n", r"control_period_s = 0.*accepted range \(0, 0\.01\]"),

@@ -22,6 +22,7 @@ from coman_drake.stabilizer.gait import (
     RIGHT_SUPPORT,
     LinearPendulumZmpAmplitude,
     PlannedLeftSupportWeight,
+    PlannedSwingWeights,
     WalkInPlaceParams,
     WalkInPlacePattern,
     WalkInPlacePattern_,
@@ -32,7 +33,8 @@ from coman_drake.stabilizer.gait import (
 WALK_PERIOD_S = 0.001  # the control period of the walking-block tests, s
 
 OUTPUTS = (("com_offset", 3), ("foot_pose_l", 7), ("foot_pose_r", 7), ("support_phase", 1),
-           ("step_count", 1), ("equilibrium_offset", 2), ("support_weight_l", 1))
+           ("step_count", 1), ("equilibrium_offset", 2), ("support_weight_l", 1),
+           ("swing_weights", 2))
 SAMPLED = OUTPUTS[:5] + OUTPUTS[6:]  # the outputs WalkInPlaceSample also returns
 
 
@@ -439,3 +441,34 @@ def test_pattern_block_outputs_the_planned_weight():
         context.SetDiscreteState([float(n)])
         assert block.GetOutputPort("support_weight_l").Eval(context)[0] == pytest.approx(
             PlannedLeftSupportWeight(p, n * WALK_PERIOD_S))
+
+
+def test_swing_weights_rise_in_the_swing_hold_to_touch_down_and_fall_in_double_support():
+    """PlannedSwingWeights: only the swinging foot's weight is non-zero; 0 → 1 over the first half
+    of its swing, 1 at the planned touch-down, 1 → 0 over the double support that follows; 0 for
+    both while standing; continuous.
+    """
+    p = Pattern()
+    feet = np.tile([1.0, 0, 0, 0, 0, 0, 0], (2, 1))
+    t = np.arange(0.0, p.total_duration_s() + 0.5, 1e-3)
+    w = np.array([PlannedSwingWeights(p, s) for s in t])
+    assert np.all((w >= 0.0) & (w <= 1.0))
+    assert np.max(np.abs(np.diff(w, axis=0))) < 1e-2  # no jump (quintic smoothsteps)
+    assert np.all(np.min(w, axis=1) == 0.0)  # never both feet at once
+    standing = (t < p.walk_start_s()) | (t > p.walk_end_s() + p.double_support_s())
+    assert np.all(w[standing] == 0.0)
+    for k in range(p.num_steps):
+        side = 0 if p.swing_side(k) == "left" else 1
+        t_off, t_down = p.lift_off_s(k), p.touch_down_s(k)
+        half = 0.5 * p.single_support_s()
+        assert PlannedSwingWeights(p, t_off)[side] == 0.0
+        assert PlannedSwingWeights(p, t_off + 0.5 * half)[side] == pytest.approx(0.5)
+        assert PlannedSwingWeights(p, t_off + half)[side] == pytest.approx(1.0, abs=1e-9)
+        assert PlannedSwingWeights(p, t_down - 1e-6)[side] == 1.0
+        assert PlannedSwingWeights(p, t_down + 0.5 * p.double_support_s())[side] == \
+            pytest.approx(0.5)
+        assert PlannedSwingWeights(p, t_down + p.double_support_s())[side] == 0.0
+        # While the foot is up its weight is the one non-zero one, and its phase says so.
+        phase = WalkInPlaceSample(p, feet, t_off + half)["support_phase"]
+        assert phase == (RIGHT_SUPPORT if side == 0 else LEFT_SUPPORT)
+    assert all(PlannedSwingWeights(Pattern(num_steps=0), s) == (0.0, 0.0) for s in t[::100])
