@@ -61,7 +61,8 @@ LOGGED = (
     ("admittance", "resultant_torque"), ("com_ik", "ik_residual"), ("com_ik", "ik_status"),
 )
 
-#: Logged in walking runs as well (the pattern's plan).
+#: Logged in walking runs as well (the pattern's plan); with ``controller.swing_levelling`` also
+#: the correction's angle (``swing_levelling.levelling_angle``, rad, [l_sole, r_sole]).
 WALKING_LOGGED = (("gait", "com_offset"), ("gait", "support_phase"), ("gait", "step_count"),
                   ("gait", "foot_pose_l"), ("gait", "foot_pose_r"))
 
@@ -114,6 +115,8 @@ def RunExperiment(scenario: Scenario, meshcat=None, progress=None):
         # logging event per period instead of one per signal (columns split after the run).
         systems = parts.systems()
         logged = LOGGED + (WALKING_LOGGED if parts.stabilizer.gait is not None else ())
+        if parts.stabilizer.swing_levelling is not None:
+            logged += (("swing_levelling", "levelling_angle"),)
         ports = [parts.coman.sensor(name) if sys == "sensors" else
                  systems[sys].GetOutputPort(name) for sys, name in logged]
         mux = builder.AddNamedSystem("logged_signals", Multiplexer([p.size() for p in ports]))
