@@ -93,7 +93,8 @@ def SwingSoleLevelling_(T):
                 (2·atan2(|v|, w) of C^w; 0 where w = 0).
 
         Where a measured foot orientation or the commanded torso is not finite (a sensor fault,
-        DESIGN.md §7) or a quaternion is zero, that foot's target passes through unchanged.
+        DESIGN.md §7), a quaternion is zero, or a weight is outside (0, 1], that foot's target
+        passes through unchanged.
 
         Discrete state (16): the last tick vector (the DESIGN.md §3 pattern: one periodic
         update; the outputs do not depend on it).
@@ -153,12 +154,11 @@ def SwingSoleLevelling_(T):
                 w_value = _Value(w)
                 q_s = self._Normalized(target[:4])
                 q_o = self._Normalized(feet[stance][:4])
-                if (not w_value > 0.0 or torso is None or measured[stance] is None
-                        or q_s is None or q_o is None or not math.isfinite(w_value)):
+                if (not 0.0 < w_value <= 1.0 or torso is None or measured[stance] is None
+                        or q_s is None or q_o is None):
                     out += target
                     angles.append(0.0 * w)
                     continue
-                w = min(w, 1.0) if T is float else w
                 # Eq. E1: C = R_BC · R_WaO · R_BOᵀ (quaternions; the sign chosen with w ≥ 0).
                 c = _QuatMul(_QuatMul(torso, measured[stance]), _QuatConj(q_o))
                 if _Value(c[0]) < 0.0:
