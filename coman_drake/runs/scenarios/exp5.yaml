@@ -34,7 +34,12 @@ robot: {standing: {knee_rad: 0.8}}
 # eq. 5 compares q0 with the measurement through the same 3 Hz low-pass
 # (admittance.equilibrium_filter_hz = com_filter_hz; ours, issue 16): with q0 raw, the
 # filter's lag behind the pattern's sway was read as a deviation and the law acted on it.
+# The swing sole is commanded against the stance leg's measured deflection
+# (controller.swing_levelling; ours, issue 16 E, in the baseline too): without it the swing sole
+# pitched with the torso and landed heel first. Adopted by a rule written before the training
+# family was run with it (README).
 controller:
+  swing_levelling: true
   com_filter_hz: 3.0
   terrain: {cutoff_hz: [2.0, 5.0], fresh_feet_only: true}
   admittance: {desired_stiffness: [800.0, 110.0], desired_damping: [400.0, 80.0],
