@@ -353,7 +353,8 @@ def test_exp5_flat_stabiliser_reduces_the_grf_oscillation_and_the_edge_loading()
     (the first 9 s: three complete step pairs). It loads the sole edges less than the baseline
     too, and that is the matched equilibrium filter's doing: with eq. 5's q0 raw (the former
     walking law) the stabilised soles sit on an edge more often than the baseline's (README,
-    issue 16; measured 26 % / 30 %, former 40 %).
+    issue 16; measured with the swing-sole levelling 24 % / 25 %, former law 37 %; GRF 2.23 /
+    3.86 N).
     """
     sc = LoadExperiment("exp5")
     sc.duration_s = 9.0
