@@ -157,9 +157,9 @@ def SwingSoleLevelling_(T):
                 if (not 0.0 < w_value <= 1.0 or torso is None or measured[stance] is None
                         or q_s is None or q_o is None):
                     out += target
-                    angles.append(0.0 * w)
+                    angles.append(0.0 * w if math.isfinite(w_value) else 0.0)
                     continue
-                # Eq. E1: C = R_BC · R_WaO · R_BOᵀ (quaternions; the sign chosen with w ≥ 0).
+                # Eq. E1: C = R_BC · R_WaO · R_BOᵀ (quaternions; the sign with a scalar part ≥ 0).
                 c = _QuatMul(_QuatMul(torso, measured[stance]), _QuatConj(q_o))
                 if _Value(c[0]) < 0.0:
                     c = [-x for x in c]

@@ -138,6 +138,7 @@ def test_faulty_measurements_pass_the_target_through():
     for weight in (np.nan, 1.5, -0.5):  # outside (0, 1]: not a planned swing weight
         _, r, angle = _Run(block, feet, FLAT, [tilted, FLAT], [0.0, weight])
         np.testing.assert_array_equal(r, feet[1])
+        np.testing.assert_array_equal(angle, [0.0, 0.0])
     _, r, angle = _Run(block, feet, FLAT, [tilted, FLAT], [0.0, 1.0])
     assert angle[1] == pytest.approx(0.04)  # the same inputs, a valid weight: corrected
 
