@@ -143,7 +143,9 @@ def WalkingFamilyReport(rows, acceptance: WalkingAcceptance = WalkingAcceptance(
         ``landing_impact_residual_N`` [stabilised, baseline] (the landings' impact scatter
         given the plate's angle, mean of both feet) and ``landing_impact_ratio``,
         ``edge_fraction`` [stabilised, baseline], ``edge_ratio``, ``torso_pitch_range_deg``,
-        ``torso_roll_range_deg`` (stabilised), ``compared`` (both walked)) and ``summary``
+        ``torso_roll_range_deg`` (stabilised), ``baseline_torso_pitch_range_deg`` (a
+        diagnostic: the baseline's pitch, deg; not an acceptance item), ``compared`` (both
+        walked)) and ``summary``
         (counts, fractions, medians and one boolean per acceptance item, ``met`` if all hold;
         an item over no compared case is False).
     """
@@ -176,6 +178,8 @@ def WalkingFamilyReport(rows, acceptance: WalkingAcceptance = WalkingAcceptance(
             "edge_fraction": edge, "edge_ratio": _Ratio(edge, compared),
             "torso_pitch_range_deg": _Range(s, "torso_pitch_range_deg"),
             "torso_roll_range_deg": _Range(s, "torso_roll_range_deg"),
+            "baseline_torso_pitch_range_deg": (
+                None if b is None else _Range(b, "torso_pitch_range_deg")),
             "compared": compared,
         })
     a = acceptance
@@ -270,15 +274,16 @@ def FormatWalkingReport(report) -> str:
              f"landings' impact scatter given the plate's angle "
              f"{f(s.get('landing_impact_ratio_median'))}.", "",
              "| seed | stabilised | baseline | steps | GRF N (stab / base) | ratio | edge "
-             "(stab / base) | torso pitch deg | torso roll deg |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "(stab / base) | torso pitch deg | torso roll deg | baseline torso pitch deg |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for c in report["cases"]:
         g, e = c["grf_z_oscillation_N"], c["edge_fraction"]
         p, r = c["torso_pitch_range_deg"], c["torso_roll_range_deg"]
         lines.append(f"| {c['seed']} | {c['outcome']} | {c['baseline_outcome']} | "
                      f"{c['steps']} / {c['baseline_steps']} | {f(g[0])} / {f(g[1])} | "
                      f"{f(c['grf_ratio'])} | {f(e[0], '{:.0%}')} / {f(e[1], '{:.0%}')} | "
-                     f"{_RangeText(p)} | {_RangeText(r)} |")
+                     f"{_RangeText(p)} | {_RangeText(r)} | "
+                     f"{_RangeText(c['baseline_torso_pitch_range_deg'])} |")
     return "\n".join(lines) + "\n"
 
 

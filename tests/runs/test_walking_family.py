@@ -163,3 +163,20 @@ def test_cli_walking_refuses_a_directory_that_is_not_a_sweep(tmp_path, capsys):
     assert main(["walking", str(tmp_path), "--out", str(tmp_path / "out")]) != 0
     assert "no sweep.yaml" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+def test_the_baselines_torso_pitch_is_reported_but_does_not_decide_the_torso_item():
+    """The baseline's pitch range is a per-case diagnostic column (issue 16 E: a levelled
+    baseline that rocks); the torso item reads the stabilised runs only.
+    """
+    rows = [_row(0, None, 5.0), _row(0, "no_stabilizer", 10.0, pitch=(-7.0, 7.5)),
+            _row(1, None, 5.0), _row(1, "no_stabilizer", 10.0, fell=True, pitch=(-30.0, 2.0))]
+    report = WalkingFamilyReport(rows)
+    assert [c["baseline_torso_pitch_range_deg"] for c in report["cases"]] == [[-7.0, 7.5],
+                                                                              [-30.0, 2.0]]
+    assert report["summary"]["items"]["torso"]
+    text = FormatWalkingReport(report)
+    assert "baseline torso pitch deg" in text and "-7.0…7.5 |" in text
+    lone = WalkingFamilyReport([_row(2, None, 5.0)])
+    assert lone["cases"][0]["baseline_torso_pitch_range_deg"] is None
+    assert "| -2.0…1.0 | -1.0…1.0 | – |" in FormatWalkingReport(lone)
