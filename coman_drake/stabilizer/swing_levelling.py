@@ -143,10 +143,13 @@ def SwingSoleLevelling_(T):
 
         def _CalcTick(self, context):
             feet = [ReadInput(port, context).tolist() for port in self._feet]
+            weights = ReadInput(self._weights, context).tolist()
+            if T is float and weights[0] == 0.0 and weights[1] == 0.0:
+                # Both feet down or standing (most ticks): the targets pass through.
+                return np.array(feet[0] + feet[1] + [0.0, 0.0])
             torso = self._Normalized(ReadInput(self._torso, context).tolist())
             measured = [self._Normalized(ReadInput(port, context).tolist())
                         for port in self._measured]
-            weights = ReadInput(self._weights, context).tolist()
             out, angles = [], []
             for k in (0, 1):
                 target = feet[k]
