@@ -28,6 +28,11 @@ class BlockAccessors:
         return self._period_s
 
 
+def ScalarValue(v) -> float:
+    """The float value of a scalar: a float, or an AutoDiffXd's value (its derivatives dropped)."""
+    return v.value() if hasattr(v, "value") else float(v)
+
+
 def ReadState(context, index) -> np.ndarray:
     """Copy of the discrete state group ``index`` (works for float and AutoDiffXd)."""
     return context.get_discrete_state(index).CopyToVector()

@@ -28,11 +28,8 @@ from coman_drake._internal.systems import (
     DeclareTickUpdate,
     ReadInput,
     ReadState,
+    ScalarValue,
 )
-
-
-def _Value(v) -> float:
-    return v.value() if hasattr(v, "value") else float(v)
 
 
 @TemplateSystem.define("LowPassFilter_", T_list=[float, AutoDiffXd])
@@ -93,10 +90,10 @@ def LowPassFilter_(T):
         def _CalcTick(self, context):
             x = ReadState(context, self._state_index)
             u = ReadInput(self._u, context)
-            y_prev, started = x[:-1], _Value(x[-1]) > 0.5
+            y_prev, started = x[:-1], ScalarValue(x[-1]) > 0.5
             y = []
             for k in range(self._size):
-                if not math.isfinite(_Value(u[k])):
+                if not math.isfinite(ScalarValue(u[k])):
                     y.append(y_prev[k])
                 elif not started:
                     y.append(u[k])
@@ -182,11 +179,11 @@ def StanceAnchor_(T):
         def _CalcTick(self, context):
             x = ReadState(context, self._state_index)
             com, s_l, s_r = (ReadInput(port, context) for port in self._inputs)
-            phase_value = _Value(ReadInput(self._phase, context)[0])
+            phase_value = ScalarValue(ReadInput(self._phase, context)[0])
             phase = round(phase_value) if math.isfinite(phase_value) else _DOUBLE
             latched = [x[0:3], x[3:6]]
-            started = _Value(x[9]) > 0.5
-            if not all(math.isfinite(_Value(v)) for v in list(com) + list(s_l) + list(s_r)):
+            started = ScalarValue(x[9]) > 0.5
+            if not all(math.isfinite(ScalarValue(v)) for v in list(com) + list(s_l) + list(s_r)):
                 # A sensor fault (DESIGN.md §7: NaN encoders, or Σ_B without an IMU reading):
                 # the state is kept and the outputs carry the NaN to the admittance law, which
                 # holds its last reading.

@@ -45,14 +45,11 @@ from coman_drake._internal.systems import (
     DeclareTickOutput,
     DeclareTickUpdate,
     ReadInput,
+    ScalarValue,
 )
 
 # Tick vector: [foot_pose_l (7) | foot_pose_r (7) | levelling_angle (2)]; the state stores it.
 _TICK_SIZE = 16
-
-
-def _Value(x) -> float:
-    return x if isinstance(x, float) else float(x.value()) if hasattr(x, "value") else float(x)
 
 
 def _QuatMul(a, b):
@@ -135,7 +132,7 @@ def SwingSoleLevelling_(T):
 
         def _Normalized(self, q):
             norm_sq = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]
-            value = _Value(norm_sq)
+            value = ScalarValue(norm_sq)
             if not (math.isfinite(value) and value > 1e-12):
                 return None
             inv = 1.0 / self._sqrt(norm_sq)
@@ -154,7 +151,7 @@ def SwingSoleLevelling_(T):
             for k in (0, 1):
                 target = feet[k]
                 stance, w = 1 - k, weights[k]
-                w_value = _Value(w)
+                w_value = ScalarValue(w)
                 q_s = self._Normalized(target[:4])
                 q_o = self._Normalized(feet[stance][:4])
                 if (not 0.0 < w_value <= 1.0 or torso is None or measured[stance] is None
@@ -164,7 +161,7 @@ def SwingSoleLevelling_(T):
                     continue
                 # Eq. E1: C = R_BC · R_WaO · R_BOᵀ (quaternions; the sign with a scalar part ≥ 0).
                 c = _QuatMul(_QuatMul(torso, measured[stance]), _QuatConj(q_o))
-                if _Value(c[0]) < 0.0:
+                if ScalarValue(c[0]) < 0.0:
                     c = [-x for x in c]
                 # C^w by normalised linear interpolation between I and C, then eq. E2.
                 c_w = self._Normalized([1.0 - w + w * c[0], w * c[1], w * c[2], w * c[3]])
