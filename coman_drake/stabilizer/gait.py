@@ -22,6 +22,8 @@ t_w = ``start_time_s`` + ``start_ramp_s`` the start of walking)::
                                   single support from lift-off t_w + kT + D/2
                                   to touch-down t_w + (k+1)T − D/2, D/2 double support
     [t_w + NT, + stop_ramp_s)     the sway amplitude ramps out; both feet down
+                                  (``sway_stop`` "fade"; with "settle" the sway is already
+                                  at rest, see below)
     afterwards                    standing still (total_duration_s())
 
 Step k swings ``first_swing`` for even k and the other foot for odd k. The COM sway is
@@ -32,6 +34,27 @@ foot, at +y in Σ_B). The envelope e(t) rises from 0 to 1 over the start ramp an
 the stop ramp by the quintic smoothstep, so the COM offset is C² everywhere. The swing foot rises
 by h·64 s³(1 − s)³, s ∈ [0, 1] the fraction of single support elapsed: zero height, velocity and
 acceleration at lift-off and touch-down, height h = ``lift_height_m`` at mid-swing.
+
+How the sway stops (``sway_stop``, ours):
+
+- ``"fade"`` (the first round's pattern): the sinusoid runs on past the last step under the
+  envelope's ramp-out, so after the last landing the COM swings out once more (to about 0.8 A
+  for the default ramp) and back, with both feet down.
+- ``"settle"``: the sway comes to rest over the last stance foot and then glides to the
+  centre. From the COM's last extreme y_m = ±A, at the last step's mid single support
+  t_m = t_w + NT − T/2 (where the sinusoid's velocity is zero), the sway is
+  y = y_m·(1 − S((t − t_m)/τ)), τ = T/2 + ``stop_ramp_s``, S the quintic smoothstep: the COM
+  stays over the stance foot while the last swing foot comes down, and moves to the centre
+  with both feet down, reaching it at rest at t_w + NT + ``stop_ramp_s`` (the same
+  ``total_duration_s()``). It is monotone (no swing through the centre) and C¹ at t_m (the
+  sinusoid's acceleration −y_m·π²/T² there drops to zero: the LIPM ZMP steps from
+  y_m(1 + Ω²/ω²) back to y_m, still over the stance sole). After the last touch-down the
+  planned weight (:func:`PlannedLeftSupportWeight`) follows the COM back to 0.5 in
+  proportion, w = 0.5 + (w_stance − 0.5)·y(t)/y(t_td). With ``num_steps`` 0 there is no last
+  step and the sway fades as with ``"fade"``.
+
+The fade was the first round's stop; on a turning plate its swing through the centre with both
+feet down put both soles on their edges (README, issue 16 C); "settle" is the candidate for that.
 """
 
 import dataclasses
@@ -61,6 +84,9 @@ RIGHT_SUPPORT = 2.0
 #: Accepted values of ``WalkInPlaceParams.first_swing``.
 SWING_SIDES = ("left", "right")
 
+#: Accepted values of ``WalkInPlaceParams.sway_stop`` (module docstring).
+SWAY_STOPS = ("fade", "settle")
+
 #: A single support shorter than this many control ticks is refused (the lift would not be
 #: sampled).
 MIN_SINGLE_SUPPORT_TICKS = 4
@@ -89,6 +115,9 @@ class WalkInPlaceParams:
         stop_ramp_s: duration over which the sway ramps out after the last touch-down, s (0, 60].
         num_steps: N, number of steps (lifts, alternating feet), an int [0, 100000].
         first_swing: ``"right"`` or ``"left"``: the foot lifted first (step 0).
+        sway_stop: ``"fade"`` (default: the sway ramps out after the last step) or
+            ``"settle"`` (the sway comes to rest at the centre at the last step's end); ours,
+            see the module docstring.
     """
 
     step_time_s: float = 0.8
@@ -100,6 +129,7 @@ class WalkInPlaceParams:
     stop_ramp_s: float = 1.6
     num_steps: int = 20
     first_swing: str = "right"
+    sway_stop: str = "fade"
 
     def __post_init__(self):
         self.validate()
@@ -131,6 +161,9 @@ class WalkInPlaceParams:
         if self.first_swing not in SWING_SIDES:
             raise ValueError(f"{prefix}.first_swing = {self.first_swing!r}: accepted values "
                              f"{list(SWING_SIDES)}")
+        if self.sway_stop not in SWAY_STOPS:
+            raise ValueError(f"{prefix}.sway_stop = {self.sway_stop!r}: accepted values "
+                             f"{list(SWAY_STOPS)}")
 
     def double_support_s(self) -> float:
         """D, the double-support time of one step, s (half before, half after the lift)."""
@@ -212,6 +245,21 @@ def _CheckFootPoses(standing_foot_poses) -> np.ndarray:
     return poses
 
 
+def _Settling(p: WalkInPlaceParams, t: float) -> bool:
+    """True if the ``sway_stop`` "settle" glide sets the sway at time t (s): t ≥ t_m."""
+    return p.sway_stop == "settle" and p.num_steps > 0 \
+        and t >= p.walk_end_s() - 0.5 * p.step_time_s
+
+
+def _SettleSway(p: WalkInPlaceParams, t: float) -> float:
+    """The "settle" sway y_m·(1 − S((t − t_m)/τ)) at t ≥ t_m (s), m (module docstring)."""
+    sign = 1.0 if p.first_swing == "right" else -1.0
+    last_extreme_m = sign * p.sway_amplitude_m * (1.0 if p.num_steps % 2 else -1.0)  # y_m
+    settle_from_s = p.walk_end_s() - 0.5 * p.step_time_s  # t_m
+    return last_extreme_m * (1.0 - _SmoothStep((t - settle_from_s)
+                                               / (0.5 * p.step_time_s + p.stop_ramp_s)))
+
+
 def _Sample(p: WalkInPlaceParams, t: float):
     """The pattern at time t (s), unchecked: (sway y, lift l, lift r, phase, step count)."""
     t_walk = p.walk_start_s()
@@ -225,8 +273,11 @@ def _Sample(p: WalkInPlaceParams, t: float):
     else:
         envelope = 1.0 - _SmoothStep((t - t_end) / p.stop_ramp_s)
     sign = 1.0 if p.first_swing == "right" else -1.0  # COM toward the first stance foot
-    sway = sign * p.sway_amplitude_m * envelope * math.sin(math.pi * (t - t_walk)
-                                                           / p.step_time_s)
+    if _Settling(p, t):
+        sway = _SettleSway(p, t)
+    else:
+        sway = sign * p.sway_amplitude_m * envelope * math.sin(math.pi * (t - t_walk)
+                                                               / p.step_time_s)
     lift_l = lift_r = 0.0
     phase = DOUBLE_SUPPORT
     if t < t_walk:
@@ -252,13 +303,16 @@ def PlannedLeftSupportWeight(p: WalkInPlaceParams, t: float) -> float:
     0.5 while standing (before walking and after the stop); 1 (left stance) or 0 (right stance)
     through each single support; between, the weight moves by the quintic smoothstep: over each
     double support from one stance foot to the next, over the first half double support from 0.5
-    to the first stance foot, and over the last from the last stance foot back to 0.5. It is a
+    to the first stance foot, and over the last from the last stance foot back to 0.5 (with
+    ``sway_stop`` "settle", from the last touch-down in proportion to the gliding COM, back to
+    0.5 at ``total_duration_s()``; module docstring). It is a
     feed-forward schedule of the pattern (not measured): the support-aware sag compensation
     (``coman_drake.stabilizer.sag_compensation.SagCompensator``) blends its static offsets by it.
     """
     n = p.num_steps
     t_walk = p.walk_start_s()
-    if n == 0 or t < t_walk or t >= p.walk_end_s():
+    t_stop = p.total_duration_s() if p.sway_stop == "settle" else p.walk_end_s()
+    if n == 0 or t < t_walk or t >= t_stop:
         return 0.5
 
     def stance(k):  # the left sole's weight share while step k swings
@@ -273,6 +327,8 @@ def PlannedLeftSupportWeight(p: WalkInPlaceParams, t: float) -> float:
             t0, span = p.touch_down_s(k - 1), p.double_support_s()
     elif t < p.touch_down_s(k):
         return stance(k)
+    elif k == n - 1 and _Settling(p, t):  # after the last touch-down, following the glide
+        return 0.5 + (stance(k) - 0.5) * _SettleSway(p, t) / _SettleSway(p, p.touch_down_s(k))
     elif k == n - 1:  # after the last touch-down
         start, end, t0, span = stance(k), 0.5, p.touch_down_s(k), 0.5 * p.double_support_s()
     else:
@@ -505,6 +561,6 @@ WalkInPlacePattern = WalkInPlacePattern_[None]
 
 __all__ = ["DOUBLE_SUPPORT", "LEFT_SUPPORT", "LinearPendulumZmpAmplitude", "PlannedLeftSupportWeight",
            "PlannedSwingWeights",
-           "MIN_SINGLE_SUPPORT_TICKS", "RIGHT_SUPPORT", "SWING_SIDES", "WalkInPlacePattern",
+           "MIN_SINGLE_SUPPORT_TICKS", "RIGHT_SUPPORT", "SWAY_STOPS", "SWING_SIDES", "WalkInPlacePattern",
            "WalkInPlacePattern_", "WalkInPlaceParams", "WalkInPlaceSample",
            "WalkInPlaceTrajectory"]
