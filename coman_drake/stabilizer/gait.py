@@ -22,8 +22,8 @@ t_w = ``start_time_s`` + ``start_ramp_s`` the start of walking)::
                                   single support from lift-off t_w + kT + D/2
                                   to touch-down t_w + (k+1)T − D/2, D/2 double support
     [t_w + NT, + stop_ramp_s)     the sway amplitude ramps out; both feet down
-                                  (``sway_stop`` "fade"; with "brake" the sway is braked
-                                  to rest at the centre first, see below)
+                                  (``sway_stop`` "fade"; with "settle_step" one more step
+                                  is taken in it and the sway settles, see below)
     afterwards                    standing still (total_duration_s())
 
 Step k swings ``first_swing`` for even k and the other foot for odd k. The COM sway is
@@ -40,24 +40,27 @@ How the sway stops (``sway_stop``, ours):
 - ``"fade"`` (the first round's pattern): the sinusoid runs on past the last step under the
   envelope's ramp-out, so after the last landing the COM swings out once more (to about 0.8 A
   for the default ramp) and back, with both feet down.
-- ``"brake"``: the walking is the same up to its end t_e = t_w + NT, where the COM crosses
-  the centre (mid double support of the last step) with the sinusoid's velocity
-  v_0 = σAΩ(−1)^N, Ω = π/T, toward the foot that has just landed. From there it is braked to rest
-  at the centre: y = v_0·τ·H((t − t_e)/τ) for t_e ≤ t < t_e + τ and 0 afterwards, with
-  H(s) = s − 6s³ + 8s⁴ − 3s⁵ = s(1 − s)³(1 + 3s) (H(0) = 0, H'(0) = 1, H''(0) = 0 and H, H', H''
-  zero at 1: C² at both ends). τ is the shortest for which the linear inverted pendulum's ZMP asks
-  no more of the landed foot than the steady sway asks of a stance foot: the peak |ÿ| = M·|v_0|/τ
-  (M = max|H''| ≈ 3.94) is held to A(ω² + Ω²), ω² = g/l, which keeps the ZMP y − ÿ/ω² about
-  within the sway's own peak A(1 + Ω²/ω²) (:func:`LinearPendulumZmpAmplitude`):
-  τ = M·Ω/(ω² + Ω²), independent of A (:func:`BrakeTime`). The COM overshoots toward the landed
-  foot by max H·|v_0|·τ = (16/81)·|v_0|·τ and comes back (exp5: T = 1 s, A = 4 cm,
-  l = 0.3355 m: τ = 0.32 s, 7.9 mm; the fade swings out to about 0.8 A = 32 mm). l is the
-  block's ``pendulum_length_m``. Then both feet stand with the COM over their midpoint for the
-  rest of the stop ramp. With ``num_steps`` 0 the sway fades as with ``"fade"``.
+- ``"settle_step"``: the N steps are walked exactly as with "fade" (so what the walking
+  metrics measure, the walk up to t_e = t_w + NT, is the same), and the stop ramp begins with one
+  more step, N, lifted and landed like the others; from its mid single support
+  t_m = t_e + T/2, where the COM is at its extreme y_m = σA(−1)^N over the stance foot with zero
+  velocity, the sway glides to the centre, y = y_m·(1 − S((t − t_m)/τ)), τ = ``stop_ramp_s`` −
+  T/2, S the quintic smoothstep, reaching it at rest at t_e + ``stop_ramp_s`` (the same
+  ``total_duration_s()``). The COM is still over the stance foot as the last foot comes down
+  (about 0.8 A out on exp5's pattern) and then moves to the centre with both feet down,
+  monotonically (no swing through it). At t_m the sway is C¹ (the sinusoid's acceleration
+  −y_m·π²/T² drops to zero: the linear pendulum's ZMP steps from y_m(1 + Ω²/ω²) back to y_m,
+  still over the stance sole). The COM and feet references of the walk are the fade's; the
+  planned weight differs only over the walk's last half double support, where it moves on to
+  the stopping step's stance foot as between any two steps. After that step's touch-down it
+  (:func:`PlannedLeftSupportWeight`) follows the COM back to 0.5 in proportion,
+  w = 0.5 + (w_stance − 0.5)·y(t)/y(t_td). ``step_count`` counts the stopping step (N + 1 at
+  the end); the option needs ``stop_ramp_s`` > T. With ``num_steps`` 0 there is no walk to stop
+  and the sway fades as with "fade".
 
 The fade was the first round's stop; on a turning plate its swing through the centre with both
-feet down put both soles on their edges and starved the estimator (README, issue 16 C); "brake"
-is the candidate for that (README F).
+feet down put both soles on their lateral edges and starved the estimator (README, issue 16 C
+and F, where two other stops that were tried are described).
 """
 
 import dataclasses
@@ -88,11 +91,7 @@ RIGHT_SUPPORT = 2.0
 SWING_SIDES = ("left", "right")
 
 #: Accepted values of ``WalkInPlaceParams.sway_stop`` (module docstring).
-SWAY_STOPS = ("fade", "brake")
-
-_BRAKE_S = (192.0 - math.sqrt(10944.0)) / 360.0  # the root in [0, 1] of dH''/ds = −36 + 192s − 180s²
-#: M = max over [0, 1] of |H''(s)| = |−36s + 96s² − 60s³|, H the "brake" stop's curve (≈ 3.940).
-BRAKE_PEAK = abs(-36.0 * _BRAKE_S + 96.0 * _BRAKE_S ** 2 - 60.0 * _BRAKE_S ** 3)
+SWAY_STOPS = ("fade", "settle_step")
 
 #: A single support shorter than this many control ticks is refused (the lift would not be
 #: sampled).
@@ -120,12 +119,13 @@ class WalkInPlaceParams:
         start_ramp_s: duration over which the sway amplitude ramps in before the first lift
             (default 2T: one sway cycle), s (0, 60].
         stop_ramp_s: duration over which the sway ramps out after the last step (with
-            ``sway_stop`` "brake": after which the robot stands still again), s (0, 60].
+            ``sway_stop`` "settle_step": which holds the stopping step and the glide to the
+            centre; then it must exceed ``step_time_s``), s (0, 60].
         num_steps: N, number of steps (lifts, alternating feet), an int [0, 100000].
         first_swing: ``"right"`` or ``"left"``: the foot lifted first (step 0).
-        sway_stop: ``"fade"`` (default: the sway ramps out after the last step) or ``"brake"``
-            (the COM is braked to rest at the centre where the walk ends); ours, see the module
-            docstring.
+        sway_stop: ``"fade"`` (default: the sway ramps out after the last step) or
+            ``"settle_step"`` (one more step, from whose mid-swing the COM glides from over the
+            stance foot to the centre); ours, see the module docstring.
     """
 
     step_time_s: float = 0.8
@@ -172,6 +172,10 @@ class WalkInPlaceParams:
         if self.sway_stop not in SWAY_STOPS:
             raise ValueError(f"{prefix}.sway_stop = {self.sway_stop!r}: accepted values "
                              f"{list(SWAY_STOPS)}")
+        if self.sway_stop == "settle_step" and not self.stop_ramp_s > self.step_time_s:
+            raise ValueError(f"{prefix}.stop_ramp_s = {self.stop_ramp_s!r}: with sway_stop "
+                             f"'settle_step' it must exceed step_time_s = {self.step_time_s!r} s "
+                             "(the stopping step lies in the stop ramp)")
 
     def double_support_s(self) -> float:
         """D, the double-support time of one step, s (half before, half after the lift)."""
@@ -186,8 +190,12 @@ class WalkInPlaceParams:
         return self.start_time_s + self.start_ramp_s
 
     def walk_end_s(self) -> float:
-        """End of step N − 1 and start of the stop ramp, s."""
+        """End of step N − 1 and start of the stop ramp, s (the end of the measured walk)."""
         return self.walk_start_s() + self.num_steps * self.step_time_s
+
+    def steps_lifted(self) -> int:
+        """Steps the pattern lifts: N, or N + 1 with ``sway_stop`` "settle_step" (N > 0)."""
+        return self.num_steps + (1 if self.sway_stop == "settle_step" and self.num_steps else 0)
 
     def total_duration_s(self) -> float:
         """Time at which the stop ramp is complete and the robot stands still again, s."""
@@ -228,27 +236,19 @@ def _SmoothStep(x: float) -> float:
     return x * x * x * (10.0 + x * (-15.0 + 6.0 * x))
 
 
-def BrakeTime(params: WalkInPlaceParams, pendulum_length_m: float = 0.35,
-              gravity_mps2: float = 9.81) -> float:
-    """τ of the ``sway_stop`` "brake" stop, s: M·Ω/(ω² + Ω²), Ω = π/T, ω² = g/l.
-
-    The shortest braking time for which the linear inverted pendulum's peak COM acceleration
-    stays within the steady sway's A(ω² + Ω²) (module docstring); independent of the amplitude.
-    """
-    big_omega = math.pi / params.step_time_s
-    return BRAKE_PEAK * big_omega / (gravity_mps2 / pendulum_length_m + big_omega * big_omega)
+def _Settling(p: WalkInPlaceParams, t: float) -> bool:
+    """True if the "settle_step" glide sets the sway at time t (s): t ≥ t_m = t_e + T/2."""
+    return p.sway_stop == "settle_step" and p.num_steps > 0 \
+        and t >= p.walk_end_s() + 0.5 * p.step_time_s
 
 
-def _BrakeSway(p: WalkInPlaceParams, t: float, length_m: float) -> float:
-    """The "brake" sway v_0·τ·H((t − t_e)/τ) at t ≥ t_e (s), m (module docstring)."""
-    tau = BrakeTime(p, length_m)
-    s = (t - p.walk_end_s()) / tau
-    if s >= 1.0:
-        return 0.0
+def _SettleSway(p: WalkInPlaceParams, t: float) -> float:
+    """The "settle_step" sway y_m·(1 − S((t − t_m)/τ)) at t ≥ t_m (s), m (module docstring)."""
     sign = 1.0 if p.first_swing == "right" else -1.0
-    v0 = sign * p.sway_amplitude_m * math.pi / p.step_time_s * (-1.0 if p.num_steps % 2 else 1.0)
-    u = 1.0 - s
-    return v0 * tau * s * u * u * u * (1.0 + 3.0 * s)
+    last_extreme_m = sign * p.sway_amplitude_m * (-1.0 if p.num_steps % 2 else 1.0)  # y_m
+    settle_from_s = p.walk_end_s() + 0.5 * p.step_time_s  # t_m
+    return last_extreme_m * (1.0 - _SmoothStep((t - settle_from_s)
+                                               / (p.stop_ramp_s - 0.5 * p.step_time_s)))
 
 
 def _SwingBump(s: float) -> float:
@@ -276,24 +276,23 @@ def _CheckFootPoses(standing_foot_poses) -> np.ndarray:
     return poses
 
 
-def _Sample(p: WalkInPlaceParams, t: float, length_m: float = 0.35):
-    """The pattern at time t (s), unchecked: (sway y, lift l, lift r, phase, step count).
-
-    ``length_m``: the pendulum length l, m, of the "brake" stop (unused by "fade").
-    """
+def _Sample(p: WalkInPlaceParams, t: float):
+    """The pattern at time t (s), unchecked: (sway y, lift l, lift r, phase, step count)."""
     t_walk = p.walk_start_s()
     t_end = p.walk_end_s()
+    n_steps = p.steps_lifted()
+    t_steps_end = t_walk + n_steps * p.step_time_s
     if t <= p.start_time_s or t >= p.total_duration_s():
         envelope = 0.0
     elif t < t_walk:
         envelope = _SmoothStep((t - p.start_time_s) / p.start_ramp_s)
-    elif t <= t_end:
+    elif t <= t_end or p.steps_lifted() > p.num_steps:  # "settle_step": no fade
         envelope = 1.0
     else:
         envelope = 1.0 - _SmoothStep((t - t_end) / p.stop_ramp_s)
     sign = 1.0 if p.first_swing == "right" else -1.0  # COM toward the first stance foot
-    if p.sway_stop == "brake" and p.num_steps > 0 and t >= t_end:
-        sway = _BrakeSway(p, t, length_m)
+    if _Settling(p, t):
+        sway = _SettleSway(p, t)
     else:
         sway = sign * p.sway_amplitude_m * envelope * math.sin(math.pi * (t - t_walk)
                                                                / p.step_time_s)
@@ -301,10 +300,10 @@ def _Sample(p: WalkInPlaceParams, t: float, length_m: float = 0.35):
     phase = DOUBLE_SUPPORT
     if t < t_walk:
         count = 0
-    elif t >= t_end:
-        count = p.num_steps
+    elif t >= t_steps_end:
+        count = n_steps
     else:
-        k = min(int(math.floor((t - t_walk) / p.step_time_s)), p.num_steps - 1)
+        k = min(int(math.floor((t - t_walk) / p.step_time_s)), n_steps - 1)
         since_off = t - p.lift_off_s(k)
         count = k + 1 if t >= p.touch_down_s(k) else k
         if since_off >= 0.0 and count == k:  # single support of step k
@@ -322,13 +321,17 @@ def PlannedLeftSupportWeight(p: WalkInPlaceParams, t: float) -> float:
     0.5 while standing (before walking and after the stop); 1 (left stance) or 0 (right stance)
     through each single support; between, the weight moves by the quintic smoothstep: over each
     double support from one stance foot to the next, over the first half double support from 0.5
-    to the first stance foot, and over the last from the last stance foot back to 0.5. It is a
+    to the first stance foot, and over the last from the last stance foot back to 0.5 (with
+    ``sway_stop`` "settle_step", from the stopping step's touch-down in proportion to the
+    gliding COM, back to 0.5 at ``total_duration_s()``; module docstring). It is a
     feed-forward schedule of the pattern (not measured): the support-aware sag compensation
     (``coman_drake.stabilizer.sag_compensation.SagCompensator``) blends its static offsets by it.
     """
-    n = p.num_steps
+    n = p.steps_lifted()
     t_walk = p.walk_start_s()
-    if n == 0 or t < t_walk or t >= p.walk_end_s():
+    settling = p.sway_stop == "settle_step"
+    t_stop = p.total_duration_s() if settling else p.walk_end_s()
+    if n == 0 or t < t_walk or t >= t_stop:
         return 0.5
 
     def stance(k):  # the left sole's weight share while step k swings
@@ -343,6 +346,8 @@ def PlannedLeftSupportWeight(p: WalkInPlaceParams, t: float) -> float:
             t0, span = p.touch_down_s(k - 1), p.double_support_s()
     elif t < p.touch_down_s(k):
         return stance(k)
+    elif k == n - 1 and settling:  # after the stopping step's touch-down, following the glide
+        return 0.5 + (stance(k) - 0.5) * _SettleSway(p, t) / _SettleSway(p, p.touch_down_s(k))
     elif k == n - 1:  # after the last touch-down
         start, end, t0, span = stance(k), 0.5, p.touch_down_s(k), 0.5 * p.double_support_s()
     else:
@@ -363,7 +368,7 @@ def PlannedSwingWeights(p: WalkInPlaceParams, t: float) -> tuple:
     standing.
     """
     weights = [0.0, 0.0]
-    n = p.num_steps
+    n = p.steps_lifted()
     t_walk = p.walk_start_s()
     if n == 0 or t < t_walk:
         return tuple(weights)
@@ -381,8 +386,7 @@ def PlannedSwingWeights(p: WalkInPlaceParams, t: float) -> tuple:
     return tuple(weights)
 
 
-def WalkInPlaceSample(params: WalkInPlaceParams, standing_foot_poses, t_s: float,
-                      pendulum_length_m: float = 0.35) -> dict:
+def WalkInPlaceSample(params: WalkInPlaceParams, standing_foot_poses, t_s: float) -> dict:
     """The walking-in-place pattern at time ``t_s`` (s), without a diagram.
 
     Args:
@@ -390,8 +394,6 @@ def WalkInPlaceSample(params: WalkInPlaceParams, standing_foot_poses, t_s: float
         standing_foot_poses: (2, 7) standing poses of l_sole, r_sole in Σ_B,
             [qw, qx, qy, qz, x, y, z] (as ``coman_drake.diagram.StandingFootPoses`` returns).
         t_s: time, s (any finite value; before 0 and after the stop the robot stands).
-        pendulum_length_m: l, m, of the ``sway_stop`` "brake" stop (:func:`BrakeTime`; the
-            block's ``pendulum_length_m``).
 
     Returns:
         A dict with the block's output values: ``com_offset`` (3, m, Σ_B: [0, sway, 0]),
@@ -402,18 +404,13 @@ def WalkInPlaceSample(params: WalkInPlaceParams, standing_foot_poses, t_s: float
         :func:`PlannedSwingWeights`).
     """
     params.validate()
-    return _SampleDict(params, _CheckFootPoses(standing_foot_poses), t_s,
-                       _CheckLength(pendulum_length_m))
+    return _SampleDict(params, _CheckFootPoses(standing_foot_poses), t_s)
 
 
-def _CheckLength(pendulum_length_m) -> float:
-    return CheckNumber("", "pendulum_length_m", pendulum_length_m, 0.0, lo_open=True, unit="m")
-
-
-def _SampleDict(p: WalkInPlaceParams, feet: np.ndarray, t_s, length_m: float) -> dict:
-    """:func:`WalkInPlaceSample` for checked parameters, foot poses and pendulum length."""
+def _SampleDict(p: WalkInPlaceParams, feet: np.ndarray, t_s) -> dict:
+    """:func:`WalkInPlaceSample` for checked parameters and foot poses."""
     t = CheckNumber("", "t_s", t_s, unit="s")
-    sway, lift_l, lift_r, phase, count = _Sample(p, t, length_m)
+    sway, lift_l, lift_r, phase, count = _Sample(p, t)
     foot_l, foot_r = feet[0].copy(), feet[1].copy()
     foot_l[6] += lift_l
     foot_r[6] += lift_r
@@ -423,8 +420,7 @@ def _SampleDict(p: WalkInPlaceParams, feet: np.ndarray, t_s, length_m: float) ->
             "swing_weights": np.array(PlannedSwingWeights(p, t))}
 
 
-def WalkInPlaceTrajectory(params: WalkInPlaceParams, standing_foot_poses, times_s,
-                          pendulum_length_m: float = 0.35) -> dict:
+def WalkInPlaceTrajectory(params: WalkInPlaceParams, standing_foot_poses, times_s) -> dict:
     """:func:`WalkInPlaceSample` at every time of ``times_s`` (s), stacked for plotting.
 
     Returns:
@@ -434,8 +430,7 @@ def WalkInPlaceTrajectory(params: WalkInPlaceParams, standing_foot_poses, times_
     """
     params.validate()
     feet = _CheckFootPoses(standing_foot_poses)
-    length_m = _CheckLength(pendulum_length_m)
-    samples = [_SampleDict(params, feet, t, length_m) for t in np.ravel(times_s)]
+    samples = [_SampleDict(params, feet, t) for t in np.ravel(times_s)]
     keys = ("com_offset", "foot_pose_l", "foot_pose_r", "support_phase", "step_count",
             "support_weight_l", "swing_weights")
     result = {key: np.array([s[key] for s in samples]) for key in keys}
@@ -476,7 +471,8 @@ def WalkInPlacePattern_(T):
             foot_pose_r (7): the same for r_sole.
             support_phase (1): the planned support: 0 = DOUBLE_SUPPORT, 1 = LEFT_SUPPORT (right
                 foot swinging), 2 = RIGHT_SUPPORT (left foot swinging).
-            step_count (1): steps completed (touch-down passed) so far, 0 … num_steps.
+            step_count (1): steps completed (touch-down passed) so far, 0 … num_steps (… N + 1
+                with ``sway_stop`` "settle_step": the stopping step counts).
             equilibrium_offset (2): the pendulum angles [about x, about y] (rad) that place the
                 COM of a pendulum of length ``pendulum_length_m`` at ``com_offset`` (eq. 25
                 inverted: tan θx = −y/z, tan θy = x/z, z = sqrt(l² − x² − y²)). The diagram
@@ -557,7 +553,7 @@ def WalkInPlacePattern_(T):
 
         def Sample(self, t_s: float) -> dict:
             """:func:`WalkInPlaceSample` with this block's parameters at ``t_s`` (s)."""
-            return WalkInPlaceSample(self._params, self._feet, t_s, self._length_m)
+            return WalkInPlaceSample(self._params, self._feet, t_s)
 
         def _CalcTick(self, context):
             n = ReadState(context, self._state_index)[0]
@@ -565,7 +561,7 @@ def WalkInPlacePattern_(T):
             if not math.isfinite(n_value):
                 n_value = 0.0  # a corrupted counter: stand (outputs stay finite, DESIGN.md §7)
             t = round(n_value) * self._period_s
-            sway, lift_l, lift_r, phase, count = _Sample(self._params, t, self._length_m)
+            sway, lift_l, lift_r, phase, count = _Sample(self._params, t)
             foot_l, foot_r = self._feet[0].tolist(), self._feet[1].tolist()
             foot_l[6] += lift_l
             foot_r[6] += lift_r
@@ -583,7 +579,7 @@ def WalkInPlacePattern_(T):
 
 WalkInPlacePattern = WalkInPlacePattern_[None]
 
-__all__ = ["BRAKE_PEAK", "BrakeTime", "DOUBLE_SUPPORT", "LEFT_SUPPORT",
+__all__ = ["DOUBLE_SUPPORT", "LEFT_SUPPORT",
            "LinearPendulumZmpAmplitude", "MIN_SINGLE_SUPPORT_TICKS", "PlannedLeftSupportWeight",
            "PlannedSwingWeights", "RIGHT_SUPPORT", "SWAY_STOPS", "SWING_SIDES",
            "WalkInPlacePattern", "WalkInPlacePattern_", "WalkInPlaceParams", "WalkInPlaceSample",

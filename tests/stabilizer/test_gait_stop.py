@@ -1,9 +1,9 @@
 """Tests of the walking pattern's stop (``WalkInPlaceParams.sway_stop``; ours, issue 16 F).
 
 "fade" (the first round's stop) lets the sway run on under a ramp-out envelope after the last
-step, so the COM swings through the centre once more with both feet down; "brake" keeps the
-walk as it is up to its end t_e, where the COM crosses the centre, and brakes the COM to rest
-there within τ = M·Ω/(ω² + Ω²) (coman_drake.stabilizer.gait module docstring).
+step, so the COM swings through the centre once more with both feet down; "settle_step" walks
+the N steps unchanged, takes one more step in the stop ramp and, from that step's mid-swing,
+glides the COM from over the stance foot to the centre (coman_drake.stabilizer.gait docstring).
 """
 
 import math
@@ -14,9 +14,9 @@ from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from coman_drake.scenario import LoadScenario, ScenarioError
 from coman_drake.stabilizer.gait import (
-    BRAKE_PEAK,
+    DOUBLE_SUPPORT,
     SWAY_STOPS,
-    BrakeTime,
+    PlannedLeftSupportWeight,
     WalkInPlaceParams,
     WalkInPlacePattern,
     WalkInPlaceSample,
@@ -25,121 +25,169 @@ from coman_drake.stabilizer.gait import (
 
 FEET = np.array([[1.0, 0, 0, 0, 0.0, 0.0726, 0.0], [1.0, 0, 0, 0, 0.0, -0.0726, 0.0]])
 PERIOD_S = 0.001
-LENGTH_M = 0.3355  # exp5's pendulum length, m
-OMEGA_SQ = 9.81 / LENGTH_M  # ω² = g/l, 1/s²
 
 
 def Pattern(**kwargs):
-    """Five 0.6 s steps (about 4.9 s in all), braking by default."""
+    """Five 0.6 s steps (about 4.9 s in all), settling by default."""
     values = dict(step_time_s=0.6, double_support_fraction=0.25, lift_height_m=0.03,
-                  sway_amplitude_m=0.05, start_time_s=0.3, start_ramp_s=0.9, stop_ramp_s=0.7,
-                  num_steps=5, sway_stop="brake")
+                  sway_amplitude_m=0.05, start_time_s=0.3, start_ramp_s=0.9, stop_ramp_s=1.0,
+                  num_steps=5, sway_stop="settle_step")
     values.update(kwargs)
     return WalkInPlaceParams(**values)
 
 
 def Sway(p, t):
-    return WalkInPlaceTrajectory(p, FEET, t, LENGTH_M)["com_offset"][:, 1]
+    return WalkInPlaceTrajectory(p, FEET, t)["com_offset"][:, 1]
+
+
+def SettleFrom(p):
+    """t_m: the stopping step's mid single support, s."""
+    return p.walk_end_s() + 0.5 * p.step_time_s
 
 
 def test_default_is_the_fade_and_bad_values_name_the_field():
     assert WalkInPlaceParams().sway_stop == "fade"
-    assert SWAY_STOPS == ("fade", "brake")
-    with pytest.raises(ValueError, match=r"sway_stop = 'stop'.*accepted values.*'brake'"):
+    assert SWAY_STOPS == ("fade", "settle_step")
+    with pytest.raises(ValueError, match=r"sway_stop = 'stop'.*accepted values.*'settle_step'"):
         WalkInPlaceParams(sway_stop="stop")
+    with pytest.raises(ValueError, match=r"stop_ramp_s = 0\.6: with sway_stop 'settle_step' "
+                                         r"it must exceed step_time_s = 0\.6"):
+        Pattern(stop_ramp_s=0.6)
     with pytest.raises(ScenarioError, match=r"walking\.pattern\.sway_stop"):
-        LoadScenario("walking: {enabled: true, pattern: {sway_stop: settle}}")
-    with pytest.raises(ValueError, match="pendulum_length_m"):
-        WalkInPlaceSample(Pattern(), FEET, 1.0, pendulum_length_m=0.0)
-    assert yaml_load_typed(schema=WalkInPlaceParams, data=yaml_dump_typed(Pattern())).sway_stop \
-        == "brake"
-
-
-def test_brake_time_is_m_omega_over_omega_squared_sum():
-    """τ = M·Ω/(ω² + Ω²), M = max|H''| of H = s − 6s³ + 8s⁴ − 3s⁵ (checked on a grid)."""
-    s = np.linspace(0.0, 1.0, 200001)
-    assert BRAKE_PEAK == pytest.approx(np.max(np.abs(-36 * s + 96 * s ** 2 - 60 * s ** 3)),
-                                       rel=1e-8)
-    p = Pattern(step_time_s=1.0)
-    big_omega = math.pi
-    assert BrakeTime(p, LENGTH_M) == pytest.approx(BRAKE_PEAK * big_omega
-                                                   / (OMEGA_SQ + big_omega ** 2))
-    assert BrakeTime(p, LENGTH_M) == pytest.approx(0.317, abs=1e-3)  # exp5's step, README F
+        LoadScenario("walking: {enabled: true, pattern: {sway_stop: brake}}")
+    with pytest.raises(ScenarioError, match=r"walking\.pattern\.stop_ramp_s"):
+        LoadScenario("walking: {enabled: true, pattern: {sway_stop: settle_step, "
+                     "step_time_s: 1.0, stop_ramp_s: 0.9}}")
+    p = Pattern()
+    assert yaml_load_typed(schema=WalkInPlaceParams, data=yaml_dump_typed(p)).sway_stop == \
+        "settle_step"
+    assert p.steps_lifted() == 6 and Pattern(sway_stop="fade").steps_lifted() == 5
+    assert Pattern(num_steps=0).steps_lifted() == 0
 
 
 @pytest.mark.parametrize("first_swing, num_steps", [("right", 5), ("left", 5), ("right", 4),
                                                     ("left", 4)])
-def test_brake_is_the_fade_until_the_walk_ends(first_swing, num_steps):
-    """Every output is the same as with "fade" before t_e (the walk the metrics measure); the
-    lifts, phases, step counts and weights are the same throughout; the sway differs after.
+def test_the_walk_is_the_fades_and_the_stopping_step_is_a_step(first_swing, num_steps):
+    """Up to t_e every reference is the fade's (the planned weight differs only in the last
+    half double support, where it moves on to the stopping step's stance foot as between any two
+    steps); then one more step is lifted, by the next foot, and counted.
     """
-    brake = Pattern(first_swing=first_swing, num_steps=num_steps)
+    settle = Pattern(first_swing=first_swing, num_steps=num_steps)
     fade = Pattern(first_swing=first_swing, num_steps=num_steps, sway_stop="fade")
-    t = np.arange(0.0, brake.total_duration_s() + 0.5, 1e-3)
-    a = WalkInPlaceTrajectory(brake, FEET, t, LENGTH_M)
-    b = WalkInPlaceTrajectory(fade, FEET, t, LENGTH_M)
-    walking = t < brake.walk_end_s()
-    np.testing.assert_array_equal(a["com_offset"][walking], b["com_offset"][walking])
-    for key in ("foot_pose_l", "foot_pose_r", "support_phase", "step_count", "swing_weights",
-                "support_weight_l"):
-        np.testing.assert_array_equal(a[key], b[key])
-    assert np.max(np.abs(a["com_offset"][~walking, 1] - b["com_offset"][~walking, 1])) > 0.01
+    t = np.arange(0.0, settle.total_duration_s() + 0.5, 1e-3)
+    a, b = WalkInPlaceTrajectory(settle, FEET, t), WalkInPlaceTrajectory(fade, FEET, t)
+    walk = t < settle.walk_end_s()
+    for key in ("com_offset", "foot_pose_l", "foot_pose_r", "support_phase", "step_count",
+                "swing_weights"):
+        np.testing.assert_array_equal(a[key][walk], b[key][walk])
+    same = t < settle.touch_down_s(num_steps - 1)
+    np.testing.assert_array_equal(a["support_weight_l"][same], b["support_weight_l"][same])
+    # The stopping step: the foot after the last one lifts, to the same height, once.
+    side = settle.swing_side(num_steps)
+    assert side != settle.swing_side(num_steps - 1)
+    column = "foot_pose_l" if side == "left" else "foot_pose_r"
+    other = "foot_pose_r" if side == "left" else "foot_pose_l"
+    k = FEET[0 if side == "left" else 1, 6]
+    assert np.max(a[column][~walk, 6]) - k == pytest.approx(settle.lift_height_m, rel=1e-4)
+    np.testing.assert_array_equal(a[other][~walk], np.tile(a[other][0], (np.sum(~walk), 1)))
+    assert a["step_count"][-1] == num_steps + 1 and b["step_count"][-1] == num_steps
+    assert np.all(a["support_phase"][t >= settle.touch_down_s(num_steps)] == DOUBLE_SUPPORT)
+    assert np.max(np.abs(a["com_offset"][~walk, 1] - b["com_offset"][~walk, 1])) > 0.01
 
 
 @pytest.mark.parametrize("first_swing, num_steps", [("right", 5), ("left", 4)])
-def test_brake_stops_the_com_at_the_centre_within_tau(first_swing, num_steps):
-    """After t_e the COM moves on toward the foot that landed last by (16/81)|v_0|τ at most and
-    is back at the centre, at rest, at t_e + τ; the fade swings out farther.
+def test_the_com_glides_from_over_the_stance_foot_to_the_centre(first_swing, num_steps):
+    """From t_m the COM moves monotonically from y_m = ±A (over the stopping step's stance foot)
+    to 0, reaching it at rest at total_duration_s(); still > 0.75 A out at that step's
+    touch-down; the fade instead swings through the centre with both feet down.
     """
     p = Pattern(first_swing=first_swing, num_steps=num_steps)
-    t_e, tau = p.walk_end_s(), BrakeTime(p, LENGTH_M)
-    t = np.linspace(t_e, p.total_duration_s() + 0.5, 4000)
+    t_m, t_stop = SettleFrom(p), p.total_duration_s()
+    y_m = WalkInPlaceSample(p, FEET, t_m)["com_offset"][1]
+    assert abs(y_m) == pytest.approx(p.sway_amplitude_m)
+    stance = "right" if p.swing_side(num_steps) == "left" else "left"
+    assert np.sign(y_m) == (1.0 if stance == "left" else -1.0)  # l_sole at +y
+    t = np.linspace(t_m, t_stop + 0.5, 3000)
     y = Sway(p, t)
-    landed = p.swing_side(num_steps - 1)
-    toward = 1.0 if landed == "left" else -1.0  # l_sole at +y
-    v0 = p.sway_amplitude_m * math.pi / p.step_time_s
-    assert np.all(toward * y >= 0.0)
-    assert np.max(np.abs(y)) == pytest.approx(16.0 / 81.0 * v0 * tau, rel=1e-3)
-    np.testing.assert_array_equal(y[t >= t_e + tau], 0.0)
-    fade = Sway(Pattern(first_swing=first_swing, num_steps=num_steps, sway_stop="fade"), t)
-    assert np.max(np.abs(fade)) > 1.5 * np.max(np.abs(y))  # 37 mm against 19 mm here
+    assert np.all(y * np.sign(y_m) >= 0.0)
+    assert np.all(np.diff(np.abs(y)) <= 1e-15)
+    np.testing.assert_array_equal(y[t >= t_stop], 0.0)
+    assert abs(WalkInPlaceSample(p, FEET, p.touch_down_s(num_steps))["com_offset"][1]) > \
+        0.75 * p.sway_amplitude_m
+    fade = Pattern(first_swing=first_swing, num_steps=num_steps, sway_stop="fade")
+    y_fade = Sway(fade, np.linspace(p.walk_end_s(), t_stop, 500))
+    last_stance = -np.sign(y_m)  # the fade's last stance foot is the other one
+    assert np.min(y_fade * last_stance) < -0.3 * p.sway_amplitude_m  # swings through
 
 
-def test_brake_is_continuous_and_its_pendulum_zmp_stays_near_the_steady_peak():
-    """C²: the differences stay bounded and the acceleration starts and ends at zero; the linear
-    pendulum's ZMP y − ÿ/ω² stays within the steady peak A(1 + Ω²/ω²) plus the overshoot.
+def test_settle_step_is_continuous_in_position_and_velocity():
+    """First and second differences stay within the sinusoid's or the glide's bounds."""
+    p = Pattern()
+    dt = 5e-4
+    t = np.arange(p.walk_start_s(), p.total_duration_s() + 0.2, dt)
+    y = Sway(p, t)
+    a, w = p.sway_amplitude_m, math.pi / p.step_time_s
+    tau = p.stop_ramp_s - 0.5 * p.step_time_s
+    # |S'| <= 15/8, |S''| <= 10/√3 for the quintic smoothstep S.
+    v_max = max(a * w, a * 15.0 / (8.0 * tau))
+    a_max = max(a * w * w, a * 10.0 / (math.sqrt(3.0) * tau * tau))
+    assert np.max(np.abs(np.diff(y))) <= v_max * dt * 1.01
+    assert np.max(np.abs(np.diff(y, 2))) <= a_max * dt * dt * 1.01
+    w_l = np.array([PlannedLeftSupportWeight(p, s) for s in t])
+    # The planned weight does not jump: no faster than a double support's smoothstep, 15/(8D).
+    assert np.max(np.abs(np.diff(w_l))) <= 15.0 / (8.0 * p.double_support_s()) * dt * 1.01
+
+
+def test_the_pendulum_zmp_stays_over_the_stance_foot_to_the_landing():
+    """Linear inverted pendulum (COM 0.35 m): from t_m to the stopping step's touch-down the
+    ZMP y − ÿ/ω² lies between the COM's position at the landing and the steady peak
+    A(1 + Ω²/ω²), on the stance side.
     """
     p = Pattern()
     dt = 1e-4
-    t = np.arange(p.walk_end_s() - 0.2, p.total_duration_s(), dt)
-    y = Sway(p, t)
-    a, w = p.sway_amplitude_m, math.pi / p.step_time_s
-    accel = np.diff(y, 2) / dt ** 2
-    assert np.max(np.abs(np.diff(y))) <= a * w * dt * 1.01
-    assert np.max(np.abs(accel)) <= a * (OMEGA_SQ + w * w) * 1.01  # the bound τ is chosen for
-    assert np.max(np.abs(accel)) >= a * (OMEGA_SQ + w * w) * 0.95  # ... and is the shortest
-    zmp = y[1:-1] - accel / OMEGA_SQ
-    overshoot = np.max(np.abs(y[t >= p.walk_end_s()]))
-    assert np.max(np.abs(zmp)) <= a * (1.0 + w * w / OMEGA_SQ) + overshoot + 1e-4
+    t = np.arange(SettleFrom(p) + 2 * dt, p.touch_down_s(p.num_steps), dt)
+    y = Sway(p, np.r_[t[0] - dt, t, t[-1] + dt])
+    omega_sq = 9.81 / 0.35
+    zmp = y[1:-1] - np.diff(y, 2) / dt ** 2 / omega_sq
+    sign = np.sign(y[1])
+    w = math.pi / p.step_time_s
+    assert np.all(sign * zmp >= sign * y[-1] - 1e-9)
+    assert np.all(sign * zmp <= p.sway_amplitude_m * (1.0 + w * w / omega_sq))
 
 
-def test_without_steps_brake_fades_like_the_fade():
-    brake, fade = Pattern(num_steps=0), Pattern(num_steps=0, sway_stop="fade")
-    t = np.arange(0.0, brake.total_duration_s() + 0.3, 1e-3)
-    np.testing.assert_array_equal(Sway(brake, t), Sway(fade, t))
+@pytest.mark.parametrize("first_swing", ["right", "left"])
+def test_the_planned_weight_follows_the_glide_back_to_half(first_swing):
+    """After the stopping step's touch-down w − 0.5 = (w_stance − 0.5)·y(t)/y(t_td)."""
+    p = Pattern(first_swing=first_swing)
+    k = p.num_steps  # the stopping step
+    t_td, t_stop = p.touch_down_s(k), p.total_duration_s()
+    stance = 1.0 if p.swing_side(k) == "right" else 0.0
+    y_td = WalkInPlaceSample(p, FEET, t_td)["com_offset"][1]
+    t = np.arange(t_td, t_stop + 0.3, 1e-3)
+    w = np.array([PlannedLeftSupportWeight(p, s) for s in t])
+    np.testing.assert_allclose(w, 0.5 + (stance - 0.5) * Sway(p, t) / y_td, atol=1e-12)
+    assert PlannedLeftSupportWeight(p, t_td - 1e-4) == stance
+    assert np.all(w[t >= t_stop] == 0.5)
+    assert abs(PlannedLeftSupportWeight(p, t_td + 0.5 * p.double_support_s()) - 0.5) > 0.3
 
 
-def test_block_outputs_the_braking_sample_with_its_pendulum_length():
-    """The block's tick n outputs WalkInPlaceSample at n·period_s, with its own l."""
+def test_without_steps_settle_step_fades_like_the_fade():
+    settle, fade = Pattern(num_steps=0), Pattern(num_steps=0, sway_stop="fade")
+    t = np.arange(0.0, settle.total_duration_s() + 0.3, 1e-3)
+    np.testing.assert_array_equal(Sway(settle, t), Sway(fade, t))
+
+
+def test_block_outputs_the_settling_sample():
+    """The block's tick n outputs WalkInPlaceSample at n·period_s through the stop."""
     p = Pattern()
-    block = WalkInPlacePattern(p, PERIOD_S, FEET, pendulum_length_m=LENGTH_M)
+    block = WalkInPlacePattern(p, PERIOD_S, FEET)
     context = block.CreateDefaultContext()
-    for t_s in (p.walk_end_s() + 0.03, p.walk_end_s() + 0.1, p.walk_end_s() + 0.25):
+    for t_s in (p.walk_end_s() + 0.2, SettleFrom(p) + 0.1, p.total_duration_s() - 0.1):
         n = round(t_s / PERIOD_S)
         context.SetDiscreteState([float(n)])
-        sample = WalkInPlaceSample(p, FEET, n * PERIOD_S, pendulum_length_m=LENGTH_M)
-        np.testing.assert_allclose(block.GetOutputPort("com_offset").Eval(context),
-                                   sample["com_offset"], atol=1e-15)
-        assert abs(sample["com_offset"][1]) > 1e-4  # inside the brake
-        other = WalkInPlaceSample(p, FEET, n * PERIOD_S, pendulum_length_m=0.6)
-        assert abs(other["com_offset"][1] - sample["com_offset"][1]) > 1e-5  # l matters
+        sample = WalkInPlaceSample(p, FEET, n * PERIOD_S)
+        for port in ("com_offset", "foot_pose_l", "foot_pose_r", "step_count",
+                     "support_weight_l", "swing_weights"):
+            np.testing.assert_allclose(block.GetOutputPort(port).Eval(context),
+                                       np.ravel(sample[port]), atol=1e-15)
+        assert abs(sample["com_offset"][1]) > 1e-4  # inside the stop
