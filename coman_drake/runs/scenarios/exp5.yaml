@@ -15,7 +15,12 @@ walking:
   enabled: true
   pattern: {step_time_s: 1.0, double_support_fraction: 0.3, lift_height_m: 0.02,
             sway_amplitude_m: 0.04, start_time_s: 1.0, start_ramp_s: 1.6, stop_ramp_s: 1.6,
-            num_steps: 24}
+            num_steps: 24, sway_stop: settle_step}
+# The pattern stops with one more step, from whose mid-swing the COM glides from over the stance
+# foot to the centre (sway_stop: settle_step; ours, issue 16 F): with the former stop (fade) the
+# body swung through the centre with both feet down and, on a turning plate, both soles rolled
+# onto their edges and starved the estimator. Adopted by a rule written before the training
+# family was run with it (README).
 # Knees bent to 0.8 rad (standing: 0.4): with the straighter legs the COM IK cannot shift the COM
 # more than ~4.5 cm sideways at its height with both soles flat; at 0.8 rad 9 cm is reachable.
 # The pendulum length is that pose's COM height above Σ_B (0.3355 m, MakeComanPlant).
