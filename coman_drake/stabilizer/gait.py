@@ -286,7 +286,7 @@ def _Sample(p: WalkInPlaceParams, t: float):
         envelope = 0.0
     elif t < t_walk:
         envelope = _SmoothStep((t - p.start_time_s) / p.start_ramp_s)
-    elif t <= t_end or p.steps_lifted() > p.num_steps:  # "settle_step": no fade
+    elif t <= t_end or n_steps > p.num_steps:  # "settle_step": no fade
         envelope = 1.0
     else:
         envelope = 1.0 - _SmoothStep((t - t_end) / p.stop_ramp_s)

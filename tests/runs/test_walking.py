@@ -31,6 +31,11 @@ def test_exp5_scenarios_load_with_the_papers_walking_gains():
         assert sc.controller.admittance.equilibrium_filter_hz == sc.controller.com_filter_hz == 3.0
         assert sc.duration_s >= sc.walking.pattern.total_duration_s()
         assert sc.walking.pattern.num_steps >= 20
+        # Ours (issue 16 E, F): the swing sole levelled, and the stop's extra settling step
+        # (whose glide ends inside the run: total_duration_s() <= duration_s, above).
+        assert sc.controller.swing_levelling
+        assert sc.walking.pattern.sway_stop == "settle_step"
+        assert sc.walking.pattern.steps_lifted() == sc.walking.pattern.num_steps + 1
         if platform_axis is not None:
             motion = getattr(sc.platform, platform_axis)
             assert min(motion.angles_deg) == extreme_deg
