@@ -238,8 +238,7 @@ def _SmoothStep(x: float) -> float:
 
 def _Settling(p: WalkInPlaceParams, t: float) -> bool:
     """True if the "settle_step" glide sets the sway at time t (s): t ≥ t_m = t_e + T/2."""
-    return p.sway_stop == "settle_step" and p.num_steps > 0 \
-        and t >= p.walk_end_s() + 0.5 * p.step_time_s
+    return p.steps_lifted() > p.num_steps and t >= p.walk_end_s() + 0.5 * p.step_time_s
 
 
 def _SettleSway(p: WalkInPlaceParams, t: float) -> float:
@@ -329,7 +328,7 @@ def PlannedLeftSupportWeight(p: WalkInPlaceParams, t: float) -> float:
     """
     n = p.steps_lifted()
     t_walk = p.walk_start_s()
-    settling = p.sway_stop == "settle_step"
+    settling = n > p.num_steps  # "settle_step" with steps to stop
     t_stop = p.total_duration_s() if settling else p.walk_end_s()
     if n == 0 or t < t_walk or t >= t_stop:
         return 0.5
