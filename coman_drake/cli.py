@@ -34,6 +34,7 @@ from coman_drake.plotting import (
     PlotSysId,
     PlotWalking,
     PlotWalkingFamily,
+    PlotWalkingRates,
 )
 from coman_drake.robot.sensor_faults import PRESET_NAMES
 from coman_drake.runs.envelope import Envelope
@@ -433,17 +434,22 @@ def cmd_walking(args):
     """Judges walking families (sweeps of walking scenarios run beside the no-stabiliser baseline)
     as issue 16 asks: per case, the stabilised / baseline ratio of the vertical-force variability
     and of the edge loading, the torso's ranges and both outcomes; per family, the acceptance
-    items. Writes OUT/walking.json, walking.md and walking.png.
+    items. Writes OUT/walking.json, walking.md and walking.png, and walking_rates.png (each
+    case's outcome against the plate's peak rate about x and y, from the sweep specs).
     """
     reports = []
     for d in args.dirs:
         path = _FinishedSweepDir(d)
-        name = ParseSweepSpec(path / "sweep.yaml").name
-        reports.append(WalkingFamilyReport(LoadSweepResults(path).to_pylist(), name=name))
+        spec = ParseSweepSpec(path / "sweep.yaml")
+        reports.append(WalkingFamilyReport(LoadSweepResults(path).to_pylist(), name=spec.name,
+                                           spec=spec))
     out = _prepare_out(args.out)
     _WriteJson(out / "walking.json", {"families": reports})
     (out / "walking.md").write_text("\n".join(FormatWalkingReport(r) for r in reports))
     PlotWalkingFamily(reports, out / "walking.png")
+    rated = any(c["platform_peak_rate_deg_s"] is not None for r in reports for c in r["cases"])
+    if rated:
+        PlotWalkingRates(reports, out / "walking_rates.png")
     for r in reports:
         s = r["summary"]
         ratio = "–" if s["grf_ratio_median"] is None else f"{s['grf_ratio_median']:.2f}"
@@ -451,7 +457,8 @@ def cmd_walking(args):
         verdict = "met" if s["met"] else f"missed ({', '.join(missed)})"
         print(f"{r['name']}: {s['cases']} cases; lost where the baseline walks "
               f"{s['fell_where_baseline_walks']}; GRF ratio median {ratio}; acceptance {verdict}")
-    print(f"wrote {out}/walking.json, walking.md, walking.png")
+    written = "walking.json, walking.md, walking.png" + (", walking_rates.png" if rated else "")
+    print(f"wrote {out}/{written}")
     return 0
 
 

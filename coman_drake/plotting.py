@@ -526,3 +526,55 @@ def PlotWalkingFamily(reports, path=None):
     if path is not None:
         fig.savefig(path, dpi=110)
     return fig
+
+
+def PlotWalkingRates(reports, path=None):
+    """Walking families' outcomes against the plate's largest commanded rate.
+
+    One panel for the stabilised robot and one for the paper's baseline. Each case sits at the
+    plate's peak rate about x (roll) and about y (pitch), deg/s
+    (``platform_peak_rate_deg_s``, from the family's sweep spec). A green dot is a run that
+    walked to the end, a red cross one that fell or diverged, labelled with the steps the plant
+    made. Marker shapes tell the families apart. Cases without a rate are left out.
+
+    Returns:
+        the Figure (saved to ``path`` if given).
+
+    Raises:
+        ValueError: no case of any report has a rate (the report was made without the spec).
+    """
+    reports = list(reports)
+    cases = [(k, c) for k, r in enumerate(reports) for c in r["cases"]
+             if c.get("platform_peak_rate_deg_s") is not None]
+    if not cases:
+        raise ValueError("no case has platform_peak_rate_deg_s: make the reports with the "
+                         "families' sweep specs (WalkingFamilyReport(..., spec=...))")
+    markers = "osD^v<>"
+    fig = Figure(figsize=(11.0, 5.0))
+    axes = fig.subplots(1, 2, sharex=True, sharey=True)
+    for ax, (outcome, steps, title) in zip(axes, (("outcome", "steps", "stabilised"),
+                                                  ("baseline_outcome", "baseline_steps",
+                                                   "no stabiliser (the paper's baseline)"))):
+        for k, c in cases:
+            x, y = c["platform_peak_rate_deg_s"]
+            walked = c[outcome] == "walked"
+            ax.plot(x, y, markers[k % len(markers)] if walked else "x",
+                    color="green" if walked else "red", ms=7, mew=2,
+                    mfc="green" if walked else "none")
+            if not walked:
+                ax.annotate(f"{c[steps] if c[steps] is not None else '?'}", (x, y),
+                            textcoords="offset points", xytext=(5, 3), fontsize=7, color="red")
+        ax.set_title(title)
+        ax.set_xlabel("plate's peak rate about x, roll (deg/s)")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("plate's peak rate about y, pitch (deg/s)")
+    for k, r in enumerate(reports):
+        axes[1].plot([], [], markers[k % len(markers)], color="green",
+                     label=f"{r['name'] or f'family {k}'}: walked")
+    axes[1].plot([], [], "x", color="red", mew=2, label="fell (steps measured)")
+    axes[1].legend(fontsize=7, loc="lower right")
+    fig.suptitle("Walking families: outcome against how fast the plate turns")
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=110)
+    return fig

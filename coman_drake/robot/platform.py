@@ -138,6 +138,24 @@ class PlatformParams:
         p, pd = self.pitch.evaluate(t)
         return np.array([r, p, rd, pd])
 
+    def peak_rates_deg_s(self, duration_s: float, step_s: float = 0.001) -> list:
+        """The largest commanded angular rate of each axis over [0, duration_s], deg/s.
+
+        Sampled every ``step_s`` (s) from the profiles' exact rates (:meth:`AxisMotion.evaluate`),
+        so a sinusoid faded in over ``ramp_s`` counts the fade's own derivative too.
+
+        Returns:
+            [about x (roll), about y (pitch)], deg/s, each >= 0.
+
+        Raises:
+            ValueError: ``duration_s`` not a finite number >= 0, or ``step_s`` not > 0.
+        """
+        CheckNumber("peak_rates_deg_s", "duration_s", duration_s, 0.0)
+        CheckNumber("peak_rates_deg_s", "step_s", step_s, 0.0, lo_open=True)
+        times = np.append(np.arange(0.0, duration_s, step_s), duration_s)
+        rates = np.array([self.evaluate(t)[2:] for t in times])
+        return [float(v) for v in np.degrees(np.max(np.abs(rates), axis=0))]
+
 
 @TemplateSystem.define("PlatformMotionSource_")
 def PlatformMotionSource_(T):

@@ -26,6 +26,7 @@ import dataclasses
 import numpy as np
 
 from coman_drake.runs.envelope import STABILISED  # the configuration name of baseline-None rows
+from coman_drake.runs.sweep import ExpandSweep
 
 
 @dataclasses.dataclass(frozen=True)
@@ -43,6 +44,21 @@ def _CaseKey(row):
     """A case: its seed and every swept value (the dotted scenario fields in the row)."""
     swept = tuple(sorted((k, repr(v)) for k, v in row.items() if "." in k))
     return (row.get("seed"), swept)
+
+
+def PlatformPeakRates(spec) -> dict:
+    """Each stabilised case of a sweep spec: the plate's largest commanded rate, deg/s.
+
+    Args:
+        spec: the family's :class:`~coman_drake.runs.sweep.SweepSpec` (its ``sweep.yaml``).
+
+    Returns:
+        {case key (seed and swept values, as the rows carry them): [about x, about y], deg/s,
+        over the whole run (``PlatformParams.peak_rates_deg_s``)}.
+    """
+    return {_CaseKey({"seed": r.seed, **r.values}):
+            r.scenario.platform.peak_rates_deg_s(r.scenario.duration_s)
+            for r in ExpandSweep(spec) if r.baseline is None}
 
 
 def _MeanOfFeet(values):
@@ -128,8 +144,17 @@ def PairWalkingRows(rows, baseline: str = "no_stabilizer"):
 
 
 def WalkingFamilyReport(rows, acceptance: WalkingAcceptance = WalkingAcceptance(),
-                        baseline: str = "no_stabilizer", name: str = ""):
+                        baseline: str = "no_stabilizer", name: str = "", spec=None):
     """Issue 16's figures for one walking family (or several families' rows together).
+
+    Args:
+        rows: the family's sweep rows (:func:`PairWalkingRows`).
+        acceptance: the thresholds.
+        baseline: the baseline configuration each case is compared with.
+        name: the family's name, for the tables.
+        spec: optional, the family's sweep spec: each case then carries the plate's largest
+            commanded rate (:func:`PlatformPeakRates`); without it, or for a row the spec
+            does not draw, ``platform_peak_rate_deg_s`` is None.
 
     Returns:
         dict with ``name``, ``acceptance`` (the thresholds), ``cases`` (per case: ``seed``,
@@ -147,8 +172,10 @@ def WalkingFamilyReport(rows, acceptance: WalkingAcceptance = WalkingAcceptance(
         diagnostic: the baseline's pitch, deg; not an acceptance item), ``compared`` (both
         walked)) and ``summary``
         (counts, fractions, medians and one boolean per acceptance item, ``met`` if all hold;
-        an item over no compared case is False).
+        an item over no compared case is False); each case also has
+        ``platform_peak_rate_deg_s`` ([about x, about y], deg/s, or None; see ``spec``).
     """
+    rates = PlatformPeakRates(spec) if spec is not None else {}
     cases = []
     for pair in PairWalkingRows(rows, baseline):
         s, b = pair["stabilised"], pair["baseline"]
@@ -181,6 +208,7 @@ def WalkingFamilyReport(rows, acceptance: WalkingAcceptance = WalkingAcceptance(
             "baseline_torso_pitch_range_deg": (
                 None if b is None else _Range(b, "torso_pitch_range_deg")),
             "compared": compared,
+            "platform_peak_rate_deg_s": rates.get(pair["key"]),
         })
     a = acceptance
     baseline_walks = [c for c in cases if c["baseline_outcome"] == "walked"]
@@ -273,13 +301,16 @@ def FormatWalkingReport(report) -> str:
              f"{f(s.get('grf_plate_share_median'), '{:.0%}')}; the median ratio of the "
              f"landings' impact scatter given the plate's angle "
              f"{f(s.get('landing_impact_ratio_median'))}.", "",
-             "| seed | stabilised | baseline | steps | GRF N (stab / base) | ratio | edge "
-             "(stab / base) | torso pitch deg | torso roll deg | baseline torso pitch deg |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "| seed | plate's peak rate deg/s (x / y) | stabilised | baseline | steps | GRF N "
+             "(stab / base) | ratio | edge (stab / base) | torso pitch deg | torso roll deg | "
+             "baseline torso pitch deg |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for c in report["cases"]:
         g, e = c["grf_z_oscillation_N"], c["edge_fraction"]
         p, r = c["torso_pitch_range_deg"], c["torso_roll_range_deg"]
-        lines.append(f"| {c['seed']} | {c['outcome']} | {c['baseline_outcome']} | "
+        rate = c.get("platform_peak_rate_deg_s")
+        rate = "–" if rate is None else f"{rate[0]:.1f} / {rate[1]:.1f}"
+        lines.append(f"| {c['seed']} | {rate} | {c['outcome']} | {c['baseline_outcome']} | "
                      f"{c['steps']} / {c['baseline_steps']} | {f(g[0])} / {f(g[1])} | "
                      f"{f(c['grf_ratio'])} | {f(e[0], '{:.0%}')} / {f(e[1], '{:.0%}')} | "
                      f"{_RangeText(p)} | {_RangeText(r)} | "
@@ -287,4 +318,5 @@ def FormatWalkingReport(report) -> str:
     return "\n".join(lines) + "\n"
 
 
-__all__ = ["FormatWalkingReport", "PairWalkingRows", "WalkingAcceptance", "WalkingFamilyReport"]
+__all__ = ["FormatWalkingReport", "PairWalkingRows", "PlatformPeakRates", "WalkingAcceptance",
+           "WalkingFamilyReport"]

@@ -95,6 +95,32 @@ def test_ramp_profile_without_duration_is_a_step():
     assert motion.evaluate(1.0 + 1e-9) == (pytest.approx(3.0 * D2R), 0.0)
 
 
+def test_peak_rates_of_each_axis_over_the_run():
+    """peak_rates_deg_s: [about x, about y] in deg/s, the largest |rate| of each profile over
+    [0, duration_s]: 2π·A·f for a sinusoid, |target − offset|/ramp_s for a ramp, 0 held."""
+    sinusoid = AxisMotion(type="sinusoid", amplitude_deg=10.0, frequency_hz=0.2, start_s=0.0)
+    ramp = AxisMotion(type="ramp", offset_deg=1.0, target_deg=-5.0, start_s=1.0, ramp_s=3.0)
+    x, y = PlatformParams(roll=sinusoid, pitch=ramp).peak_rates_deg_s(10.0)
+    assert x == pytest.approx(2.0 * np.pi * 10.0 * 0.2, rel=1e-6)  # at t = 0 and 5 s, sampled
+    assert y == pytest.approx(2.0, rel=1e-12)
+    assert PlatformParams().peak_rates_deg_s(10.0) == [0.0, 0.0]
+    # The ramp has not started by 0.5 s, the sinusoid's rate is still at its peak near t = 0.
+    assert PlatformParams(roll=sinusoid, pitch=ramp).peak_rates_deg_s(0.5)[1] == 0.0
+    # A fade-in adds its own derivative: the peak is above 2π·A·f (here at the fade's end).
+    faded = AxisMotion(type="sinusoid", amplitude_deg=10.0, frequency_hz=0.2, ramp_s=2.0)
+    assert PlatformParams(pitch=faded).peak_rates_deg_s(10.0)[1] > 2.0 * np.pi * 10.0 * 0.2
+
+
+@pytest.mark.parametrize("kwargs, pattern", [
+    ({"duration_s": -1.0}, r"duration_s = -1.0"),
+    ({"duration_s": float("nan")}, r"duration_s = nan: must be a finite number"),
+    ({"duration_s": 1.0, "step_s": 0.0}, r"step_s = 0.0"),
+])
+def test_peak_rates_refuse_a_bad_window(kwargs, pattern):
+    with pytest.raises(ValueError, match=pattern):
+        PlatformParams().peak_rates_deg_s(**kwargs)
+
+
 def test_piecewise_linear_profile():
     """A piecewise-linear profile interpolates its knots, slope as rate, and holds outside."""
     motion = AxisMotion(type="piecewise_linear", times_s=[1.0, 2.0, 4.0],

@@ -7,7 +7,8 @@ from pathlib import Path
 import pytest
 
 from coman_drake.cli import main
-from coman_drake.runs.sweep import WriteRow
+from coman_drake.plotting import PlotWalkingRates
+from coman_drake.runs.sweep import ExpandSweep, ParseSweepSpec, WriteRow
 from coman_drake.runs.walking_family import (
     FormatWalkingReport,
     PairWalkingRows,
@@ -141,7 +142,7 @@ def test_markdown_lists_every_case_and_every_item():
     text = FormatWalkingReport(report)
     assert text.startswith("## fam: 2 cases, 2 where both walked")
     assert text.count("**missed**") + text.count("**met**") == 6
-    assert "| 1 | walked | walked | 24 / 24 | 15.00 / 10.00 | 1.50 |" in text
+    assert "| 1 | – | walked | walked | 24 / 24 | 15.00 / 10.00 | 1.50 |" in text
 
 
 def test_cli_walking_writes_the_report_table_and_figure(tmp_path, capsys):
@@ -157,6 +158,8 @@ def test_cli_walking_writes_the_report_table_and_figure(tmp_path, capsys):
     assert report["summary"]["grf_ratio_median"] == pytest.approx(0.7)
     assert (tmp_path / "out" / "walking.png").stat().st_size > 10_000
     assert "walking_train_constant" in (tmp_path / "out" / "walking.md").read_text()
+    # These rows' values are not the spec's draws: no rates, so no rates figure.
+    assert not (tmp_path / "out" / "walking_rates.png").exists()
 
 
 def test_cli_walking_refuses_a_directory_that_is_not_a_sweep(tmp_path, capsys):
@@ -180,3 +183,56 @@ def test_the_baselines_torso_pitch_is_reported_but_does_not_decide_the_torso_ite
     lone = WalkingFamilyReport([_row(2, None, 5.0)])
     assert lone["cases"][0]["baseline_torso_pitch_range_deg"] is None
     assert "| -2.0…1.0 | -1.0…1.0 | – |" in FormatWalkingReport(lone)
+
+
+def _spec_rows(spec, ratio=0.5):
+    """Rows for every case the spec draws (its own seeds and values), the baseline's GRF 10 N."""
+    rows = []
+    for run in ExpandSweep(spec):
+        grf = 10.0 * (ratio if run.baseline is None else 1.0)
+        rows.append({**_row(run.seed, run.baseline, grf), **run.values,
+                     "run_id": run.run_id})
+    return rows
+
+
+def test_each_case_carries_the_plates_peak_rate_drawn_by_the_spec():
+    """With the family's spec, each case has the plate's largest commanded rate, deg/s: on the
+    ramp family |target_deg|/ramp_s per axis (offset 0, and the ramp ends inside the run)."""
+    spec = ParseSweepSpec(SPECS / "walking_train_ramp.yaml")
+    rows = _spec_rows(spec)
+    report = WalkingFamilyReport(rows, spec=spec)
+    assert len(report["cases"]) == 8
+    for c in report["cases"]:
+        v = c["values"]
+        assert v["platform.roll.start_s"] + max(v["platform.roll.ramp_s"],
+                                                v["platform.pitch.ramp_s"]) < 34.0
+        expected = [abs(v[f"platform.{a}.target_deg"]) / v[f"platform.{a}.ramp_s"]
+                    for a in ("roll", "pitch")]
+        assert c["platform_peak_rate_deg_s"] == pytest.approx(expected, rel=1e-9)
+    text = FormatWalkingReport(report)
+    c = report["cases"][0]
+    rate = c["platform_peak_rate_deg_s"]
+    assert f"| {c['seed']} | {rate[0]:.1f} / {rate[1]:.1f} | walked |" in text
+    # Without the spec, or for a case the spec does not draw, there is no rate.
+    assert all(c["platform_peak_rate_deg_s"] is None
+               for c in WalkingFamilyReport(rows)["cases"])
+    assert all(c["platform_peak_rate_deg_s"] is None
+               for c in WalkingFamilyReport(_family([0.5, 0.7]), spec=spec)["cases"])
+
+
+def test_the_rates_figure_needs_rates():
+    with pytest.raises(ValueError, match="platform_peak_rate_deg_s"):
+        PlotWalkingRates([WalkingFamilyReport(_family([0.5, 0.7]))])
+
+
+def test_cli_walking_draws_the_outcomes_against_the_plates_rate(tmp_path, capsys):
+    fam = tmp_path / "fam"
+    shutil.copy(SPECS / "walking_train_ramp.yaml", fam.mkdir() or fam / "sweep.yaml")
+    spec = ParseSweepSpec(fam / "sweep.yaml")
+    for r in _spec_rows(spec):
+        WriteRow(fam / "runs", r)
+    assert main(["walking", str(fam), "--out", str(tmp_path / "out")]) == 0
+    assert "walking_rates.png" in capsys.readouterr().out
+    assert (tmp_path / "out" / "walking_rates.png").stat().st_size > 10_000
+    report = json.loads((tmp_path / "out" / "walking.json").read_text())["families"][0]
+    assert all(len(c["platform_peak_rate_deg_s"]) == 2 for c in report["cases"])
