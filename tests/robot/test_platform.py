@@ -97,7 +97,8 @@ def test_ramp_profile_without_duration_is_a_step():
 
 def test_peak_rates_of_each_axis_over_the_run():
     """peak_rates_deg_s: [about x, about y] in deg/s, the largest |rate| of each profile over
-    [0, duration_s]: 2π·A·f for a sinusoid, |target − offset|/ramp_s for a ramp, 0 held."""
+    [0, duration_s]: 2π·A·f for a sinusoid, |target − offset|/ramp_s for a ramp, 0 held.
+    """
     sinusoid = AxisMotion(type="sinusoid", amplitude_deg=10.0, frequency_hz=0.2, start_s=0.0)
     ramp = AxisMotion(type="ramp", offset_deg=1.0, target_deg=-5.0, start_s=1.0, ramp_s=3.0)
     x, y = PlatformParams(roll=sinusoid, pitch=ramp).peak_rates_deg_s(10.0)

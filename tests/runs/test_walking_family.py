@@ -197,7 +197,8 @@ def _spec_rows(spec, ratio=0.5):
 
 def test_each_case_carries_the_plates_peak_rate_drawn_by_the_spec():
     """With the family's spec, each case has the plate's largest commanded rate, deg/s: on the
-    ramp family |target_deg|/ramp_s per axis (offset 0, and the ramp ends inside the run)."""
+    ramp family |target_deg|/ramp_s per axis (offset 0, and the ramp ends inside the run).
+    """
     spec = ParseSweepSpec(SPECS / "walking_train_ramp.yaml")
     rows = _spec_rows(spec)
     report = WalkingFamilyReport(rows, spec=spec)
