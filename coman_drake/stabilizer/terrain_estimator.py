@@ -76,6 +76,16 @@ class TerrainEstimatorParams:
             training family and rejected: a foot on its edge is tilted against the plate, and
             taking its α_f closes a loop through q0 (the baseline fell on 7 of the 16 constant
             and ramp cases it walks without); no scenario sets it.
+        per_axis_bands: ``True`` (ours; default ``False``, the paper): eq. 17 refreshes each
+            axis of α_t on its own band: the inclination about x (roll) where Y∩F holds, the
+            inclination about y (pitch) where X∩F holds. A sole turning about one of its edges
+            turns about that edge's line, which lies in the plate: about a lateral edge (a line
+            along the sole's x) it rolls and keeps the plate's pitch, about the heel or the toe
+            it pitches and keeps the plate's roll. With ``fresh_feet_only`` the freshness and
+            eq. 19's choice of feet are per axis as well. Not with a finite
+            ``edge_hold_max_s``. Why: on a turning plate the soles sit on a lateral edge in
+            ~40 % of their loaded samples (README, issue 16 G), and eq. 18 as written then holds
+            the pitch too.
     """
 
     cop_x_range_m: list[float] = dataclasses.field(default_factory=lambda: [-0.03, 0.10])
@@ -86,6 +96,7 @@ class TerrainEstimatorParams:
     adapt_equilibrium: bool = True
     fresh_feet_only: bool = False
     edge_hold_max_s: float = math.inf
+    per_axis_bands: bool = False
 
     def __post_init__(self):
         self.validate()
@@ -121,6 +132,11 @@ class TerrainEstimatorParams:
             raise ValueError(f"{prefix}edge_hold_max_s = {hold!r}: must be a number of seconds; "
                              "accepted range (0, inf] s (inf: the paper's eq. 17)")
         self.edge_hold_max_s = float(hold)
+        self.per_axis_bands = _CheckFlag(prefix + "per_axis_bands", self.per_axis_bands)
+        if self.per_axis_bands and math.isfinite(self.edge_hold_max_s):
+            raise ValueError(f"{prefix}per_axis_bands = true with edge_hold_max_s = "
+                             f"{self.edge_hold_max_s}: use one of the two (edge_hold_max_s: inf "
+                             "with per_axis_bands)")
         return self
 
 
@@ -271,9 +287,12 @@ def TerrainEstimator_(T):
 
             self._fresh = p.fresh_feet_only
             self._edge_hold = math.isfinite(p.edge_hold_max_s)
-            # The freshness flags and the edge timers extend the state.
-            shift = (2 if self._fresh else 0) + (2 if self._edge_hold else 0)
-            self._timers = _NUM_STATES + (2 if self._fresh else 0)
+            self._per_axis = p.per_axis_bands
+            # The freshness flags (per foot, or per foot and axis with per_axis_bands) and the
+            # edge timers extend the state.
+            n_fresh = (4 if self._per_axis else 2) if self._fresh else 0
+            shift = n_fresh + (2 if self._edge_hold else 0)
+            self._timers = _NUM_STATES + n_fresh
             n_states = _NUM_STATES + shift
             self._state_index = self.DeclareDiscreteState(n_states)
             self._tick = DeclareTickCache(self, "tick", _TICK_SIZE + shift, self._CalcTick, T)
@@ -299,11 +318,14 @@ def TerrainEstimator_(T):
             """Names of the discrete state entries: α_t per foot, α̂ and α̂ filtered (rad, per
             axis), then with ``fresh_feet_only`` the freshness flags of the left and right foot,
             then with a finite ``edge_hold_max_s`` the time each foot has been loaded outside the
-            X∩Y band, s.
+            X∩Y band, s. With ``per_axis_bands`` the freshness flags are per foot and axis
+            (``fresh_l_x``, ``fresh_l_y``, ``fresh_r_x``, ``fresh_r_y``).
             """
             names = [f"{name}_{a}" for name in ("alpha_t_l", "alpha_t_r", "alpha_hat",
                                                 "alpha_hat_filtered") for a in "xy"]
-            if self._fresh:
+            if self._fresh and self._per_axis:
+                names += ["fresh_l_x", "fresh_l_y", "fresh_r_x", "fresh_r_y"]
+            elif self._fresh:
                 names += ["fresh_l", "fresh_r"]
             if self._edge_hold:
                 names += ["edge_time_l", "edge_time_r"]
@@ -320,6 +342,44 @@ def TerrainEstimator_(T):
             valid = (loaded and self._x_lo <= x <= self._x_hi  # X (eq. 18)
                      and self._y_lo <= y <= self._y_hi)  # Y (eq. 18)
             return loaded, valid
+
+        def _AxisProbes(self, cop, loaded, value_of) -> list:
+            """[about x, about y]: Y∩F and X∩F of eq. 18, the per-axis bands (per_axis_bands)."""
+            if not loaded:
+                return [False, False]
+            x, y = value_of(cop[0]), value_of(cop[1])
+            return [self._y_lo <= y <= self._y_hi, self._x_lo <= x <= self._x_hi]
+
+        def _CalcTickPerAxis(self, s, alpha_f_l, alpha_f_r, cop_l, cop_r, loaded_l, loaded_r,
+                             alpha_t_l, alpha_t_r, alpha_hat, value_of):
+            """Eqs. 17 and 19 with per-axis bands (``per_axis_bands``, ours): returns α_t^l,
+            α_t^r, α̂ and the freshness flags (4, with ``fresh_feet_only``; else empty)."""
+            logic = self._params.use_contact_logic
+            probes = (self._AxisProbes(cop_l, loaded_l, value_of),
+                      self._AxisProbes(cop_r, loaded_r, value_of))
+            alpha_t = [list(alpha_t_l), list(alpha_t_r)]
+            for k, alpha_f in enumerate((alpha_f_l, alpha_f_r)):
+                if alpha_f is not None:  # eq. 17, each axis on its own band
+                    for a in (0, 1):
+                        if probes[k][a] or not logic:
+                            alpha_t[k][a] = alpha_f[a]
+            use = [[loaded_l, loaded_l], [loaded_r, loaded_r]]
+            fresh = []
+            if self._fresh:  # a loaded foot counts in an axis of eq. 19 once it was refreshed
+                for k, loaded in enumerate((loaded_l, loaded_r)):
+                    for a in (0, 1):
+                        use[k][a] = loaded and (value_of(s[_FRESH + 2 * k + a]) > 0.5
+                                                or probes[k][a])
+                        fresh.append(self._one if use[k][a] else self._zero)
+            alpha_hat = list(alpha_hat)
+            for a in (0, 1):  # eq. 19 per axis; no foot for an axis: hold
+                if use[0][a] and use[1][a]:
+                    alpha_hat[a] = 0.5 * (alpha_t[0][a] + alpha_t[1][a])
+                elif use[0][a]:
+                    alpha_hat[a] = alpha_t[0][a]
+                elif use[1][a]:
+                    alpha_hat[a] = alpha_t[1][a]
+            return alpha_t[0], alpha_t[1], alpha_hat, fresh
 
         def _CalcTick(self, context):
             ops = self._ops
@@ -350,6 +410,12 @@ def TerrainEstimator_(T):
 
             loaded_l, valid_l = self._Contact(cop_l, f_l, value_of)
             loaded_r, valid_r = self._Contact(cop_r, f_r, value_of)
+            if self._per_axis:
+                alpha_t_l, alpha_t_r, alpha_hat, fresh = self._CalcTickPerAxis(
+                    s, alpha_f_l, alpha_f_r, cop_l, cop_r, loaded_l, loaded_r, alpha_t_l,
+                    alpha_t_r, alpha_hat, value_of)
+                return self._Outputs(alpha_t_l, alpha_t_r, alpha_hat, filtered, fresh, [],
+                                     alpha_f_l, alpha_f_r, valid_l, valid_r)
             logic = self._params.use_contact_logic
             probe_l, probe_r = valid_l, valid_r
             timers = []
@@ -386,6 +452,12 @@ def TerrainEstimator_(T):
             elif loaded_r:
                 alpha_hat = alpha_t_r
 
+            return self._Outputs(alpha_t_l, alpha_t_r, alpha_hat, filtered, fresh, timers,
+                                 alpha_f_l, alpha_f_r, valid_l, valid_r)
+
+        def _Outputs(self, alpha_t_l, alpha_t_r, alpha_hat, filtered, fresh, timers, alpha_f_l,
+                     alpha_f_r, valid_l, valid_r):
+            """The tick vector: the filter (eq. 20's input), q0 and the outputs."""
             # First-order low-pass per axis: y ← y + a·(α̂ − y).
             a_x, a_y = self._gain
             filtered = [filtered[0] + a_x * (alpha_hat[0] - filtered[0]),

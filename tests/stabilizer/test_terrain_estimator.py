@@ -602,7 +602,7 @@ def test_params_are_plain_yaml_friendly_dataclass():
     fields = [f.name for f in dataclasses.fields(TerrainEstimatorParams)]
     assert fields == ["cop_x_range_m", "cop_y_range_m", "force_z_min_N", "cutoff_hz",
                       "use_contact_logic", "adapt_equilibrium", "fresh_feet_only",
-                      "edge_hold_max_s"]
+                      "edge_hold_max_s", "per_axis_bands"]
 
 
 # --- the walking additions (README "Walking in place"); every expected value is recomputed
@@ -699,5 +699,111 @@ def test_edge_hold_estimator_converts_to_autodiff_with_identical_values():
         z_ad = [v.value() for v in ad.EvalUniquePeriodicDiscreteUpdate(ad_context).get_vector()
                 .CopyToVector()]
         np.testing.assert_array_equal(z, z_ad)
+        context.SetDiscreteState(z)
+        ad_context.SetDiscreteState(np.array([AutoDiffXd(v) for v in z]))
+
+
+# ---------------------------------------------------------------------------------------------
+# Per-axis bands (per_axis_bands, ours): eq. 17 refreshes each axis of α_t on its own band.
+
+def _Tilted(roll_rad, pitch_rad):
+    """Quaternion [w, x, y, z] of a sole rolled then pitched, R_y(pitch)·R_x(roll)."""
+    q = RollPitchYaw(roll_rad, pitch_rad, 0.0).ToQuaternion()
+    return [q.w(), q.x(), q.y(), q.z()]
+
+
+def _Alpha(tilt):
+    """Eq. 16 of a sole tilted by (roll, pitch) on a level IMU (the reference above)."""
+    return foot_inclination_ref([0.0, 0.0, 0.0], _Tilted(*tilt))
+
+
+def _Step(block, context, feet, forces, cops):
+    """One tick on a level IMU; returns the raw α̂ (eq. 19), [about x, about y]."""
+    for name, value in (("imu_rpy", [0.0, 0.0, 0.0]), ("foot_orientation_l", _Tilted(*feet[0])),
+                        ("foot_orientation_r", _Tilted(*feet[1])), ("cop_l", cops[0]),
+                        ("cop_r", cops[1]), ("force_z_l", [forces[0]]),
+                        ("force_z_r", [forces[1]])):
+        block.GetInputPort(name).FixValue(context, np.asarray(value, dtype=float))
+    raw = np.array(block.GetOutputPort("terrain_inclination_raw").Eval(context))
+    context.SetDiscreteState(block.EvalUniquePeriodicDiscreteUpdate(context).get_vector()
+                             .CopyToVector())
+    return raw
+
+
+@pytest.mark.parametrize("fresh", [False, True])
+def test_per_axis_bands_refresh_the_axis_whose_band_holds(fresh):
+    """A sole on a lateral edge (y outside Y, x inside X) refreshes its pitch and holds its roll;
+    on its heel (x outside X, y inside Y) it refreshes its roll and holds its pitch; the paper's
+    eq. 18 (per_axis_bands False) holds both; on a corner both are held either way."""
+    old, new = (0.02, 0.05), (0.06, 0.11)  # (roll, pitch) of the plate, rad
+    centre, lateral, heel, corner = (0.02, 0.0), (0.02, -0.05), (-0.05, 0.0), (-0.05, 0.05)
+    for per_axis in (False, True):
+        params = TerrainEstimatorParams(cutoff_hz=[1000.0, 1000.0], fresh_feet_only=fresh,
+                                        per_axis_bands=per_axis)
+        a_old, a_new = _Alpha(old), _Alpha(new)
+        for cop, expected in ((lateral, (a_old[0], a_new[1])), (heel, (a_new[0], a_old[1])),
+                              (corner, a_old)):
+            block = TerrainEstimator(params, WALK_PERIOD_S)
+            context = block.CreateDefaultContext()
+            _Step(block, context, (old, old), (80.0, 80.0), (centre, centre))
+            for _ in range(3):  # both soles on the new slope, their COPs at ``cop``
+                raw = _Step(block, context, (new, new), (80.0, 80.0), (cop, cop))
+            np.testing.assert_allclose(raw, expected if per_axis else a_old, atol=1e-12)
+
+
+def test_per_axis_bands_combine_each_axis_over_its_own_fresh_feet():
+    """Eq. 19 per axis with fresh_feet_only: a foot that landed on its lateral edge counts in the
+    pitch as soon as X∩F holds, and in the roll only once Y∩F has held since it landed."""
+    params = TerrainEstimatorParams(cutoff_hz=[1000.0, 1000.0], fresh_feet_only=True,
+                                    per_axis_bands=True)
+    block = TerrainEstimator(params, WALK_PERIOD_S)
+    context = block.CreateDefaultContext()
+    old, new = (0.02, 0.05), (0.06, 0.11)
+    _Step(block, context, (old, old), (80.0, 80.0), ((0.0, 0.0), (0.0, 0.0)))
+    for _ in range(3):  # the right foot lifts; the left, flat, on the new slope
+        _Step(block, context, (new, old), (150.0, 0.0), ((0.0, 0.0), (0.0, 0.0)))
+    # The right foot lands on the new slope on its lateral edge: fresh in pitch only.
+    raw = _Step(block, context, (new, (0.08, 0.2)), (100.0, 50.0), ((0.0, 0.0), (0.0, 0.05)))
+    a_new, a_land = _Alpha(new), _Alpha((0.08, 0.2))
+    np.testing.assert_allclose(raw, [a_new[0], 0.5 * (a_new[1] + a_land[1])], atol=1e-12)
+    names = block.state_names()
+    assert names[-4:] == ("fresh_l_x", "fresh_l_y", "fresh_r_x", "fresh_r_y")
+    flags = context.get_discrete_state_vector().CopyToVector()[len(names) - 4:]
+    np.testing.assert_array_equal(flags, [1.0, 1.0, 0.0, 1.0])
+    # Flat: it counts in both.
+    raw = _Step(block, context, (new, new), (80.0, 80.0), ((0.0, 0.0), (0.0, 0.0)))
+    np.testing.assert_allclose(raw, a_new, atol=1e-12)
+    # foot_valid stays the paper's X∩Y∩F per foot.
+    _Step(block, context, (new, new), (80.0, 80.0), ((0.0, 0.05), (0.0, 0.0)))
+    block.GetInputPort("cop_l").FixValue(context, np.array([0.0, 0.05]))
+    np.testing.assert_array_equal(block.GetOutputPort("foot_valid").Eval(context), [0.0, 1.0])
+
+
+def test_per_axis_bands_refuse_a_bounded_hold_and_a_non_bool():
+    with pytest.raises(ValueError, match="per_axis_bands = true with edge_hold_max_s"):
+        TerrainEstimatorParams(per_axis_bands=True, edge_hold_max_s=0.1)
+    with pytest.raises(ValueError, match="per_axis_bands"):
+        TerrainEstimatorParams(per_axis_bands=1)
+
+
+def test_per_axis_estimator_converts_to_autodiff_with_identical_values():
+    params = TerrainEstimatorParams(fresh_feet_only=True, per_axis_bands=True)
+    block = TerrainEstimator(params, WALK_PERIOD_S)
+    context = block.CreateDefaultContext()
+    ad = block.ToAutoDiffXd()
+    ad_context = ad.CreateDefaultContext()
+    for k in range(8):
+        cops = [(0.0, -0.05) if k % 3 else (0.0, 0.0), (-0.05, 0.0) if k > 4 else (0.0, 0.0)]
+        for sys, ctx in ((block, context), (ad, ad_context)):
+            for name, value in (("imu_rpy", [0.01, -0.02, 0.0]),
+                                ("foot_orientation_l", _Tilted(0.02 * k, 0.1 * k)),
+                                ("foot_orientation_r", _Tilted(-0.01 * k, 0.05 * k)),
+                                ("cop_l", cops[0]), ("cop_r", cops[1]), ("force_z_l", [80.0]),
+                                ("force_z_r", [80.0 if k != 3 else 0.0])):
+                sys.GetInputPort(name).FixValue(ctx, np.asarray(value, dtype=float))
+        z = block.EvalUniquePeriodicDiscreteUpdate(context).get_vector().CopyToVector()
+        z_ad = [v.value() for v in ad.EvalUniquePeriodicDiscreteUpdate(ad_context).get_vector()
+                .CopyToVector()]
+        np.testing.assert_allclose(z, z_ad, rtol=0, atol=1e-15)
         context.SetDiscreteState(z)
         ad_context.SetDiscreteState(np.array([AutoDiffXd(v) for v in z]))
