@@ -353,7 +353,8 @@ def TerrainEstimator_(T):
         def _CalcTickPerAxis(self, s, alpha_f_l, alpha_f_r, cop_l, cop_r, loaded_l, loaded_r,
                              alpha_t_l, alpha_t_r, alpha_hat, value_of):
             """Eqs. 17 and 19 with per-axis bands (``per_axis_bands``, ours): returns α_t^l,
-            α_t^r, α̂ and the freshness flags (4, with ``fresh_feet_only``; else empty)."""
+            α_t^r, α̂ and the freshness flags (4, with ``fresh_feet_only``; else empty).
+            """
             logic = self._params.use_contact_logic
             probes = (self._AxisProbes(cop_l, loaded_l, value_of),
                       self._AxisProbes(cop_r, loaded_r, value_of))

@@ -734,7 +734,8 @@ def _Step(block, context, feet, forces, cops):
 def test_per_axis_bands_refresh_the_axis_whose_band_holds(fresh):
     """A sole on a lateral edge (y outside Y, x inside X) refreshes its pitch and holds its roll;
     on its heel (x outside X, y inside Y) it refreshes its roll and holds its pitch; the paper's
-    eq. 18 (per_axis_bands False) holds both; on a corner both are held either way."""
+    eq. 18 (per_axis_bands False) holds both; on a corner both are held either way.
+    """
     old, new = (0.02, 0.05), (0.06, 0.11)  # (roll, pitch) of the plate, rad
     centre, lateral, heel, corner = (0.02, 0.0), (0.02, -0.05), (-0.05, 0.0), (-0.05, 0.05)
     for per_axis in (False, True):
@@ -753,7 +754,8 @@ def test_per_axis_bands_refresh_the_axis_whose_band_holds(fresh):
 
 def test_per_axis_bands_combine_each_axis_over_its_own_fresh_feet():
     """Eq. 19 per axis with fresh_feet_only: a foot that landed on its lateral edge counts in the
-    pitch as soon as X∩F holds, and in the roll only once Y∩F has held since it landed."""
+    pitch as soon as X∩F holds, and in the roll only once Y∩F has held since it landed.
+    """
     params = TerrainEstimatorParams(cutoff_hz=[1000.0, 1000.0], fresh_feet_only=True,
                                     per_axis_bands=True)
     block = TerrainEstimator(params, WALK_PERIOD_S)
