@@ -85,7 +85,10 @@ class TerrainEstimatorParams:
             eq. 19's choice of feet are per axis as well. Not with a finite
             ``edge_hold_max_s``. Why: on a turning plate the soles sit on a lateral edge in
             ~40 % of their loaded samples (README, issue 16 G), and eq. 18 as written then holds
-            the pitch too.
+            the pitch too. Run on the walking training family against a rule written before
+            (README, issue 16 H): the sinusoids' walked cases pitch 5.9° at most instead of
+            10.4°, but one baseline's pitch rose from 7.1° to 7.4°, over the rule's bound, so no
+            scenario sets it.
     """
 
     cop_x_range_m: list[float] = dataclasses.field(default_factory=lambda: [-0.03, 0.10])
