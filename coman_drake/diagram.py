@@ -483,7 +483,8 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
         builder.Connect(te.GetOutputPort("terrain_inclination"),
                         sensors.GetInputPort("support_inclination"))
     for name in ("imu_rpy", "foot_orientation_l", "foot_orientation_r", "cop_l", "cop_r",
-                 "force_z_l", "force_z_r"):
+                 "force_z_l", "force_z_r") + (("sole_position_l", "sole_position_r")
+                                              if ctrl.terrain.double_support_roll_probe else ()):
         builder.Connect(parts.sensor(name), te.GetInputPort(name))
     ad = builder.AddNamedSystem("admittance", AdmittanceController(ctrl.admittance, period))
     builder.Connect(te.GetOutputPort("terrain_inclination"),

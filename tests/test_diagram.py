@@ -441,3 +441,23 @@ def test_mass_scale_scales_the_simulated_robot_only(standing):
     ik_plant = diagram.GetSubsystemByName("com_ik")._plant
     assert ik_plant.CalcTotalMass(ik_plant.CreateDefaultContext()) == pytest.approx(
         robot_mass(nominal), rel=1e-12)
+
+
+def test_double_support_roll_probe_reads_the_sole_positions_from_the_sensors():
+    """controller.terrain.double_support_roll_probe: the estimator's sole-position ports are fed
+    by the sensors' (the paper's estimator has none), and the built loop evaluates.
+    """
+    base = coman_drake.Scenario()
+    terrain = dataclasses.replace(base.controller.terrain, double_support_roll_probe=True)
+    scenario = dataclasses.replace(base, controller=dataclasses.replace(
+        base.controller, terrain=terrain)).validate()
+    diagram = MakeStabilizationDiagram(scenario)
+    for side in "lr":
+        assert source_of(diagram, "terrain_estimator", f"sole_position_{side}") == (
+            "sensors", f"sole_position_{side}")
+    context = diagram.CreateDefaultContext()
+    SetInitialState(diagram, context, scenario)
+    te = diagram.GetSubsystemByName("terrain_estimator")
+    raw = te.GetOutputPort("terrain_inclination_raw").Eval(
+        te.GetMyContextFromRoot(context))
+    np.testing.assert_allclose(raw, [0.0, 0.0], atol=1e-6)  # flat, still platform

@@ -52,6 +52,7 @@ COP_FORCE_MIN_N = 1.0
 SENSOR_OUTPUTS = (
     ("imu_rpy", 3), ("imu_angular_velocity", 3), ("joint_state", 24),
     ("foot_orientation_l", 4), ("foot_orientation_r", 4),
+    ("sole_position_l", 3), ("sole_position_r", 3),
     ("cop_l", 2), ("cop_r", 2), ("force_z_l", 1), ("force_z_r", 1),
     ("wrench_l", 6), ("wrench_r", 6), ("sensor_position_l", 3), ("sensor_position_r", 3),
     ("support_pose_in_waist", 7), ("com_B", 3),
@@ -115,6 +116,8 @@ def ComanSensors_(T):
             ``joint_state`` (24): encoder angles then velocities of the 12 leg joints (actuator
                 order).
             ``foot_orientation_l``/``_r`` (4): sole frame in the waist frame, quaternion [w,x,y,z].
+            ``sole_position_l``/``_r`` (3): sole frame origin in the waist frame, m (the same
+                kinematics as the orientation).
             ``cop_l``/``_r`` (2): COP in the sole frame from the F/T wrench ([0, 0] when the
                 normal force is below COP_FORCE_MIN_N).
             ``force_z_l``/``_r`` (1): normal force in the sole frame, positive when loaded.
@@ -370,6 +373,8 @@ def ComanSensors_(T):
                 p_sole.append(X.translation() - SENSOR_TO_SOLE_M * R[:, 2])
             for R in R_ft:
                 out.append(_quat(R_WWaist.T @ R, T))
+            for p in p_sole:
+                out.append(R_WWaist.T @ (p - X_WWaist.translation()))
             # COM from the kinematics (IMU + link-side encoders; exact in simulation).
             com = np.zeros(3) * x[0]
             for b, m, c in zip(ix.bodies, ix.masses, ix.coms):
@@ -510,7 +515,8 @@ def ComanSensors_(T):
         def _kinematics_float(self, context, raw=None):
             """Kinematics from a robot-only plant (C++ forward kinematics; the platform pivots at
             the world origin, so the robot's poses equal those in the full plant): "vector" is
-            [imu_rpy (3), joint_state (24), foot_orientation_l (4), _r (4)]; "M_WWaist" and
+            [imu_rpy (3), joint_state (24), foot_orientation_l (4), _r (4), sole_position_l (3),
+            _r (3)]; "M_WWaist" and
             "M_WFt" (both plates) are poses as 3 rows [R | p].
 
             With ``raw`` (the measured raw vector, realistic sensing) the waist orientation is
@@ -562,8 +568,12 @@ def ComanSensors_(T):
             p_sole = [[M[0][3] - d * M[0][2], M[1][3] - d * M[1][2], M[2][3] - d * M[2][2]]
                       for M in M_WFt]
             joint_state = x[fk.joint_state] if raw is None else raw[RAW_SLICES["encoders"]]
+            # Each sole origin in the waist frame: R_WWaistᵀ·(p_sole − p_WWaist).
+            sole_in_waist = [[sum(M_WWaist[i][j] * (p[i] - M_WWaist[i][3]) for i in range(3))
+                              for j in range(3)] for p in p_sole]
             vector = np.concatenate((rpy, joint_state, _quat_float(R_WaistFt[0]),
-                                     _quat_float(R_WaistFt[1])))
+                                     _quat_float(R_WaistFt[1]), sole_in_waist[0],
+                                     sole_in_waist[1]))
             if lost:
                 com = [math.nan] * 3
             return {"vector": vector, "M_WWaist": M_WWaist, "M_WFt": M_WFt, "p_ft": p_ft,

@@ -89,6 +89,18 @@ class TerrainEstimatorParams:
             (README, issue 16 H): the sinusoids' walked cases pitch 5.9° at most instead of
             10.4°, but one baseline's pitch rose from 7.1° to 7.4°, over the rule's bound, so no
             scenario sets it.
+        double_support_roll_probe: ``True`` (ours; default ``False``, the paper): while both
+            feet are loaded (F) and eq. 18 holds a foot's α_t, that foot's inclination about x
+            is refreshed from the line between the two COPs instead: both COPs are contact
+            points, so both lie in the plate, even on a sole's edge. With the plate normal
+            n ∝ [tan α_y, −tan α_x, 1] (eq. 16 inverted) and Δ = c_l − c_r the left COP less the
+            right one in the yaw-free IMU frame (IMU, joint kinematics and the F/T COPs: the
+            paper's sensors), n·Δ = 0 gives α_x = atan2(Δ_z + tan(α̂_y)·Δ_x, Δ_y), with α̂_y the
+            held estimate. Eq. 19's α̂ about x is then the mean of the two feet's. Needs the
+            input ports ``sole_position_l``/``_r`` (declared only with this option); not with
+            ``per_axis_bands`` or a finite ``edge_hold_max_s``. Why: on a rolling plate both
+            soles sit on a lateral edge in double support, no foot passes eq. 18 and α̂ about x
+            stops while the plate rolls on (README, issue 16 C and G).
     """
 
     cop_x_range_m: list[float] = dataclasses.field(default_factory=lambda: [-0.03, 0.10])
@@ -100,6 +112,7 @@ class TerrainEstimatorParams:
     fresh_feet_only: bool = False
     edge_hold_max_s: float = math.inf
     per_axis_bands: bool = False
+    double_support_roll_probe: bool = False
 
     def __post_init__(self):
         self.validate()
@@ -140,6 +153,13 @@ class TerrainEstimatorParams:
             raise ValueError(f"{prefix}per_axis_bands = true with edge_hold_max_s = "
                              f"{self.edge_hold_max_s}: use one of the two (edge_hold_max_s: inf "
                              "with per_axis_bands)")
+        self.double_support_roll_probe = _CheckFlag(prefix + "double_support_roll_probe",
+                                                    self.double_support_roll_probe)
+        if self.double_support_roll_probe and (self.per_axis_bands
+                                               or math.isfinite(self.edge_hold_max_s)):
+            raise ValueError(f"{prefix}double_support_roll_probe = true with per_axis_bands = "
+                             f"{self.per_axis_bands}, edge_hold_max_s = {self.edge_hold_max_s}: "
+                             "it needs per_axis_bands: false and edge_hold_max_s: inf")
         return self
 
 
@@ -174,6 +194,13 @@ _ALPHA_F_L = 10  # α_f^l (2), rad
 _ALPHA_F_R = 12  # α_f^r (2), rad
 _VALID = 14  # X∩Y∩F for left, right (2)
 _TICK_SIZE = 16
+#: m: the two COPs must lie at least this far apart across the feet (half a sole's width,
+#: coman_facts.md §1) for the double-support roll probe; nearer, a 1 mm height error is > 1.1°.
+_LINE_MIN_DY_M = 0.05
+#: The probe's largest |Δ_x|/Δ_y: the held α̂_y enters its roll as Δ_x·(tan α_y − tan α̂_y)/Δ_y,
+#: so an error of 5° in the held pitch (the size seen on the training sinusoids) costs at most
+#: 1° of roll; a heel-to-toe COP line (|Δ_x|/Δ_y ~1.3 at a landing) would cost ~5°.
+_LINE_MAX_SLANT = 0.2
 
 
 def _Finite(values, value_of) -> bool:
@@ -212,6 +239,54 @@ def _FootInclination(c_r, s_r, c_p, s_p, q, ops):
     k_y = c_r * cy - s_r * cz
     k_z = -s_p * cx + c_p * (s_r * cy + c_r * cz)
     return [atan2(-k_y, k_z), atan2(k_x, k_z)]  # eq. (16)
+
+
+def _CopInWaist(q, p, cop, ops):
+    """The COP ``[x, y]`` of one sole frame (quaternion ``q`` ``[w, x, y, z]`` and origin ``p``
+    in the waist frame) as a point of the waist frame, m; None when ``q`` is unusable.
+    """
+    sqrt, value_of = ops[3], ops[4]
+    w, x, y, z = q
+    norm_sq = w * w + x * x + y * y + z * z
+    n2 = value_of(norm_sq)
+    if not (math.isfinite(n2) and n2 > 1e-12):
+        return None
+    norm = sqrt(norm_sq)
+    w, x, y, z = w / norm, x / norm, y / norm, z / norm
+    # p + R·[c_x, c_y, 0], with R's first two columns from the unit quaternion.
+    col0 = (1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y + w * z), 2.0 * (x * z - w * y))
+    col1 = (2.0 * (x * y - w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z + w * x))
+    return [p[i] + cop[0] * col0[i] + cop[1] * col1[i] for i in range(3)]
+
+
+def _LineRoll(cos_roll, sin_roll, cos_pitch, sin_pitch, cop_l_waist, cop_r_waist, alpha_hat_y,
+              ops):
+    """α_x (rad) of the plane through both COPs at the pitch ``alpha_hat_y`` (the double-support
+    roll probe, ours), or None when the COPs are too close across the feet or their line
+    runs too far along x (``_LINE_MIN_DY_M``, ``_LINE_MAX_SLANT``).
+
+    Args:
+        cos_roll: cos of the IMU's roll.
+        sin_roll: sin of the IMU's roll.
+        cos_pitch: cos of the IMU's pitch.
+        sin_pitch: sin of the IMU's pitch.
+        cop_l_waist: the left COP in the waist frame, m.
+        cop_r_waist: the right COP in the waist frame, m.
+        alpha_hat_y: the held estimate about y, rad.
+        ops: the elementary functions of the scalar type.
+    """
+    sin, cos, atan2, _, value_of = ops
+    d = [cop_l_waist[i] - cop_r_waist[i] for i in range(3)]
+    # Δ = R_IMU·(c_l − c_r), R_IMU = R_y(pitch)·R_x(roll) (eqs. 14, 15).
+    d_y = cos_roll * d[1] - sin_roll * d[2]
+    d_z1 = sin_roll * d[1] + cos_roll * d[2]
+    d_x = cos_pitch * d[0] + sin_pitch * d_z1
+    d_z = -sin_pitch * d[0] + cos_pitch * d_z1
+    if not (value_of(d_y) >= _LINE_MIN_DY_M and abs(value_of(d_x)) <= _LINE_MAX_SLANT
+            * value_of(d_y)):
+        return None
+    # n·Δ = 0, n ∝ [tan α_y, −tan α_x, 1] (eq. 16 inverted): tan α_x = (Δ_z + tan α_y·Δ_x)/Δ_y
+    return atan2(d_z * cos(alpha_hat_y) + sin(alpha_hat_y) * d_x, d_y * cos(alpha_hat_y))
 
 
 @TemplateSystem.define("TerrainEstimator_")
@@ -287,6 +362,10 @@ def TerrainEstimator_(T):
             self._cop_r = self.DeclareVectorInputPort("cop_r", 2)
             self._force_z_l = self.DeclareVectorInputPort("force_z_l", 1)
             self._force_z_r = self.DeclareVectorInputPort("force_z_r", 1)
+            self._line = p.double_support_roll_probe
+            if self._line:  # the double-support roll probe's sole origins (ours)
+                self._sole_position = [self.DeclareVectorInputPort(f"sole_position_{side}", 3)
+                                       for side in "lr"]
 
             self._fresh = p.fresh_feet_only
             self._edge_hold = math.isfinite(p.edge_hold_max_s)
@@ -438,6 +517,15 @@ def TerrainEstimator_(T):
                 alpha_t_l = alpha_f_l
             if alpha_f_r is not None and (probe_r or not logic):
                 alpha_t_r = alpha_f_r
+            line = False
+            if self._line and logic and loaded_l and loaded_r and not (probe_l and probe_r):
+                line_roll = self._LineRollOf(context, rpy, q_l, q_r, cop_l, cop_r, alpha_hat[1])
+                if line_roll is not None:  # ours: the roll of a held foot from the COP line
+                    line = True
+                    if not probe_l:
+                        alpha_t_l = [line_roll, alpha_t_l[1]]
+                    if not probe_r:
+                        alpha_t_r = [line_roll, alpha_t_r[1]]
 
             fresh = []
             if self._fresh:  # a loaded foot counts in eq. 19 once α_t was refreshed
@@ -455,9 +543,28 @@ def TerrainEstimator_(T):
                 alpha_hat = alpha_t_l
             elif loaded_r:
                 alpha_hat = alpha_t_r
+            if line:  # both feet carry this tick's roll: eq. 19's double-support mean about x
+                alpha_hat = [0.5 * (alpha_t_l[0] + alpha_t_r[0]), alpha_hat[1]]
 
             return self._Outputs(alpha_t_l, alpha_t_r, alpha_hat, filtered, fresh, timers,
                                  alpha_f_l, alpha_f_r, valid_l, valid_r)
+
+        def _LineRollOf(self, context, rpy, q_l, q_r, cop_l, cop_r, alpha_hat_y):
+            """The double-support roll probe (ours) from this tick's inputs, rad, or None when
+            a measurement it needs is not finite or the COPs' line is ill-conditioned.
+            """
+            ops = self._ops
+            sin, cos, value_of = ops[0], ops[1], ops[4]
+            p_l, p_r = (ReadInput(port, context).tolist() for port in self._sole_position)
+            if not (_Finite(rpy[:2], value_of) and _Finite(q_l + q_r + p_l + p_r, value_of)):
+                return None
+            c_l = _CopInWaist(q_l, p_l, cop_l, ops)
+            c_r = _CopInWaist(q_r, p_r, cop_r, ops)
+            if c_l is None or c_r is None:
+                return None
+            roll, pitch = rpy[0], rpy[1]
+            return _LineRoll(cos(roll), sin(roll), cos(pitch), sin(pitch), c_l, c_r,
+                             alpha_hat_y, ops)
 
         def _Outputs(self, alpha_t_l, alpha_t_r, alpha_hat, filtered, fresh, timers, alpha_f_l,
                      alpha_f_r, valid_l, valid_r):

@@ -137,3 +137,17 @@ def test_float_fast_path_equals_autodiff_path():
         a = ExtractValue(ad.GetOutputPort("coman." + name).Eval(actx)).ravel()
         f = d.GetOutputPort("coman." + name).Eval(ctx)
         np.testing.assert_allclose(a, f, atol=1e-9, err_msg=name)
+
+
+def test_sole_positions_in_the_waist_frame_match_the_true_sole_poses():
+    """``sole_position_l/_r`` (the double-support roll probe's input): the vector between them
+    is the true soles' in W turned into the waist frame (R_WWaist from a true sole pose and its
+    measured orientation), and each sole lies below its hip.
+    """
+    d, ctx = _stand(0.3, roll_deg=4.0, pitch_deg=-3.0)
+    p_l, p_r = _out(d, ctx, "sole_position_l"), _out(d, ctx, "sole_position_r")
+    pose_l, pose_r = _out(d, ctx, "true_sole_pose_l_W"), _out(d, ctx, "true_sole_pose_r_W")
+    R_WWaist = _quat_to_R(pose_l[:4]) @ _quat_to_R(_out(d, ctx, "foot_orientation_l")).T
+    np.testing.assert_allclose(p_l - p_r, R_WWaist.T @ (pose_l[4:] - pose_r[4:]), atol=1e-9)
+    assert p_l[1] == pytest.approx(0.0726, abs=0.01) and p_r[1] == pytest.approx(-0.0726, abs=0.01)
+    assert p_l[2] < -0.4 and p_r[2] < -0.4

@@ -602,7 +602,7 @@ def test_params_are_plain_yaml_friendly_dataclass():
     fields = [f.name for f in dataclasses.fields(TerrainEstimatorParams)]
     assert fields == ["cop_x_range_m", "cop_y_range_m", "force_z_min_N", "cutoff_hz",
                       "use_contact_logic", "adapt_equilibrium", "fresh_feet_only",
-                      "edge_hold_max_s", "per_axis_bands"]
+                      "edge_hold_max_s", "per_axis_bands", "double_support_roll_probe"]
 
 
 # --- the walking additions (README "Walking in place"); every expected value is recomputed
@@ -802,6 +802,145 @@ def test_per_axis_estimator_converts_to_autodiff_with_identical_values():
                                 ("foot_orientation_r", _Tilted(-0.01 * k, 0.05 * k)),
                                 ("cop_l", cops[0]), ("cop_r", cops[1]), ("force_z_l", [80.0]),
                                 ("force_z_r", [80.0 if k != 3 else 0.0])):
+                sys.GetInputPort(name).FixValue(ctx, np.asarray(value, dtype=float))
+        z = block.EvalUniquePeriodicDiscreteUpdate(context).get_vector().CopyToVector()
+        z_ad = [v.value() for v in ad.EvalUniquePeriodicDiscreteUpdate(ad_context).get_vector()
+                .CopyToVector()]
+        np.testing.assert_allclose(z, z_ad, rtol=0, atol=1e-15)
+        context.SetDiscreteState(z)
+        ad_context.SetDiscreteState(np.array([AutoDiffXd(v) for v in z]))
+
+
+# ---------------------------------------------------------------------------------------------
+# The double-support roll probe (double_support_roll_probe, ours): a held foot's roll from the
+# line through both COPs, which lie in the plate.
+
+def _PlateScene(plate_roll_rad, plate_pitch_rad, imu_rpy, edge_tilt_rad=(0.08, 0.06),
+                cops=((0.02, -0.05), (-0.005, -0.05)), stagger_m=0.0):
+    """Inputs of both feet standing on a plate R_P = R_y(pitch)·R_x(roll) under a waist tilted by
+    ``imu_rpy`` (yaw-free): each sole turned about its own x axis by ``edge_tilt_rad`` so it rests
+    on the edge through its COP ``cops`` (sole frame, m), the right foot ``stagger_m`` ahead. By
+    default the COPs are 2.5 cm apart along x, so the held pitch enters the probe's roll.
+    Returns (inputs by port name, the plate's α of eq. 16 [about x, about y]).
+    """
+    R_P = RollPitchYaw(0.0, plate_pitch_rad, 0.0).ToRotationMatrix().multiply(
+        RollPitchYaw(plate_roll_rad, 0.0, 0.0).ToRotationMatrix())
+    R_WaW = RollPitchYaw(*imu_rpy).ToRotationMatrix()  # waist in the (yaw-free) world
+    p_WWa = np.array([0.01, 0.0, 0.45])
+    u = {"imu_rpy": list(imu_rpy), "force_z_l": [60.0], "force_z_r": [90.0]}
+    for side, y_m, x_m, tilt, cop in (("l", 0.0726, 0.0, edge_tilt_rad[0], cops[0]),
+                                      ("r", -0.0726, stagger_m, edge_tilt_rad[1], cops[1])):
+        R_S = R_P.multiply(RollPitchYaw(tilt, 0.0, 0.0).ToRotationMatrix())
+        # The COP (a point of the sole plane) touches the plate at a point of the plate.
+        on_plate = R_P.multiply(np.array([x_m + cop[0], y_m + cop[1], 0.0]))
+        origin = on_plate - R_S.multiply(np.array([cop[0], cop[1], 0.0]))
+        q = R_WaW.inverse().multiply(R_S).ToQuaternion()
+        u[f"foot_orientation_{side}"] = [q.w(), q.x(), q.y(), q.z()]
+        u[f"sole_position_{side}"] = list(R_WaW.inverse().multiply(origin - p_WWa))
+        u[f"cop_{side}"] = list(cop)
+    n = R_P.matrix()[:, 2]
+    return u, np.array([math.atan2(-n[1], n[2]), math.atan2(n[0], n[2])])
+
+
+def _Probe(block, context, u):
+    """One tick with inputs ``u``; returns the raw α̂ (eq. 19)."""
+    for name, value in u.items():
+        if block.HasInputPort(name):  # the paper's estimator has no sole-position ports
+            block.GetInputPort(name).FixValue(context, np.asarray(value, dtype=float))
+    raw = np.array(block.GetOutputPort("terrain_inclination_raw").Eval(context))
+    context.SetDiscreteState(block.EvalUniquePeriodicDiscreteUpdate(context).get_vector()
+                             .CopyToVector())
+    return raw
+
+
+@pytest.mark.parametrize("fresh", [False, True])
+@pytest.mark.parametrize("imu_rpy", [(0.0, 0.0, 0.0), (0.07, -0.05, 0.0)])
+def test_double_support_roll_probe_reads_the_plate_from_two_edges(fresh, imu_rpy):
+    """Both soles flat and centred give the plate (eq. 19); the plate then rolls further while
+    both soles rest on a lateral edge: the paper holds α̂, the probe gives the new roll exactly
+    (the held pitch is the plate's, so the COPs' offset along x costs nothing), and the pitch
+    holds.
+    """
+    pitch = 0.09
+    for probe in (False, True):
+        params = TerrainEstimatorParams(cutoff_hz=[1000.0, 1000.0], fresh_feet_only=fresh,
+                                        double_support_roll_probe=probe)
+        block = TerrainEstimator(params, WALK_PERIOD_S)
+        context = block.CreateDefaultContext()
+        flat, alpha_old = _PlateScene(0.05, pitch, imu_rpy, edge_tilt_rad=(0.0, 0.0),
+                                      cops=((0.0, 0.0), (0.0, 0.0)))
+        np.testing.assert_allclose(_Probe(block, context, flat), alpha_old, atol=1e-12)
+        edges, alpha_new = _PlateScene(0.21, pitch, imu_rpy)
+        raw = _Probe(block, context, edges)
+        np.testing.assert_allclose(block.GetOutputPort("foot_valid").Eval(context), [0.0, 0.0])
+        np.testing.assert_allclose(alpha_new[1], alpha_old[1], atol=1e-15)  # R_y·R_x: same α_y
+        np.testing.assert_allclose(raw, alpha_new if probe else alpha_old, atol=1e-12)
+        state = context.get_discrete_state_vector().CopyToVector()
+        # Each held foot's α_t about x took the line's roll; about y it held.
+        np.testing.assert_allclose(state[[0, 2]], [raw[0]] * 2 if probe else
+                                   [alpha_old[0]] * 2, atol=1e-12)
+
+
+def test_double_support_roll_probe_leaves_a_valid_foot_and_single_support_alone():
+    """A foot that passes eq. 18 keeps its own α_f; in single support, or with the COPs nearer
+    than _LINE_MIN_DY_M across the feet, the probe does not act and eq. 17 holds.
+    """
+    params = TerrainEstimatorParams(cutoff_hz=[1000.0, 1000.0], double_support_roll_probe=True)
+    block = TerrainEstimator(params, WALK_PERIOD_S)
+    context = block.CreateDefaultContext()
+    flat, alpha_old = _PlateScene(0.05, 0.09, (0.0, 0.0, 0.0), edge_tilt_rad=(0.0, 0.0),
+                                  cops=((0.0, 0.0), (0.0, 0.0)))
+    _Probe(block, context, flat)
+    # The left sole flat and centred on the rolled plate, the right on its edge.
+    mixed, alpha_new = _PlateScene(0.2, 0.09, (0.0, 0.0, 0.0), edge_tilt_rad=(0.0, 0.1),
+                                   cops=((0.0, 0.0), (0.0, -0.05)))
+    raw = _Probe(block, context, mixed)
+    np.testing.assert_allclose(block.GetOutputPort("foot_valid").Eval(context), [1.0, 0.0])
+    np.testing.assert_allclose(raw, alpha_new, atol=1e-12)  # both: the plate's
+    # Single support on an edge: held (the right foot unloaded).
+    edges, _ = _PlateScene(0.3, 0.09, (0.0, 0.0, 0.0))
+    edges["force_z_r"] = [0.0]
+    np.testing.assert_allclose(_Probe(block, context, edges), alpha_new, atol=1e-12)
+    # The COPs only 4.5 cm apart across the feet (both on their inner edges): held.
+    inner, _ = _PlateScene(0.3, 0.09, (0.0, 0.0, 0.0), edge_tilt_rad=(0.08, -0.08),
+                           cops=((0.0, -0.05), (0.0, 0.05)), stagger_m=0.0)
+    np.testing.assert_allclose(_Probe(block, context, inner), alpha_new, atol=1e-12)
+    # A heel-to-toe COP line (|Δx|/Δy ≈ 1.3 > _LINE_MAX_SLANT): the held pitch would enter the
+    # roll with the line's slant, so the probe does not act.
+    slant, _ = _PlateScene(0.3, 0.09, (0.0, 0.0, 0.0), cops=((-0.06, -0.05), (0.13, -0.05)))
+    np.testing.assert_allclose(_Probe(block, context, slant), alpha_new, atol=1e-12)
+
+
+def test_double_support_roll_probe_ports_and_validation():
+    """The sole-position ports exist only with the probe; the probe refuses per-axis bands and
+    a bounded hold, and a non-bool.
+    """
+    paper = TerrainEstimator(TerrainEstimatorParams(), WALK_PERIOD_S)
+    assert not paper.HasInputPort("sole_position_l")
+    probe = TerrainEstimator(TerrainEstimatorParams(double_support_roll_probe=True), WALK_PERIOD_S)
+    for side in "lr":
+        assert probe.GetInputPort(f"sole_position_{side}").size() == 3
+    with pytest.raises(ValueError, match="double_support_roll_probe = true with per_axis_bands"):
+        TerrainEstimatorParams(double_support_roll_probe=True, per_axis_bands=True)
+    with pytest.raises(ValueError, match="edge_hold_max_s: inf"):
+        TerrainEstimatorParams(double_support_roll_probe=True, edge_hold_max_s=0.2)
+    with pytest.raises(ValueError, match="double_support_roll_probe"):
+        TerrainEstimatorParams(double_support_roll_probe="yes")
+
+
+def test_double_support_roll_probe_converts_to_autodiff_with_identical_values():
+    params = TerrainEstimatorParams(fresh_feet_only=True, double_support_roll_probe=True)
+    block = TerrainEstimator(params, WALK_PERIOD_S)
+    context = block.CreateDefaultContext()
+    ad = block.ToAutoDiffXd()
+    ad_context = ad.CreateDefaultContext()
+    for k in range(6):
+        u, _ = _PlateScene(0.03 * k, 0.02 * k, (0.02, -0.01, 0.0),
+                           edge_tilt_rad=(0.0, 0.0) if k in (0, 3) else (0.08, 0.06),
+                           cops=((0.0, 0.0), (0.0, 0.0)) if k in (0, 3)
+                           else ((0.02, -0.05), (-0.01, -0.05)))
+        for sys, ctx in ((block, context), (ad, ad_context)):
+            for name, value in u.items():
                 sys.GetInputPort(name).FixValue(ctx, np.asarray(value, dtype=float))
         z = block.EvalUniquePeriodicDiscreteUpdate(context).get_vector().CopyToVector()
         z_ad = [v.value() for v in ad.EvalUniquePeriodicDiscreteUpdate(ad_context).get_vector()
