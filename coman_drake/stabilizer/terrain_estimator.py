@@ -211,6 +211,18 @@ def _Finite(values, value_of) -> bool:
     return True
 
 
+def _UnitQuaternion(q, ops):
+    """``q`` ``[w, x, y, z]`` divided by its norm, or None when the norm is not finite or ~0."""
+    sqrt, value_of = ops[3], ops[4]
+    w, x, y, z = q
+    norm_sq = w * w + x * x + y * y + z * z
+    n2 = value_of(norm_sq)
+    if not (math.isfinite(n2) and n2 > 1e-12):
+        return None
+    norm = sqrt(norm_sq)
+    return w / norm, x / norm, y / norm, z / norm
+
+
 def _FootInclination(c_r, s_r, c_p, s_p, q, ops):
     """α_f = [about x, about y] (rad) of one sole, or None when the quaternion is unusable.
 
@@ -222,14 +234,11 @@ def _FootInclination(c_r, s_r, c_p, s_p, q, ops):
         q: ``[w, x, y, z]`` orientation of the sole frame in the waist frame (any norm > 0).
         ops: the elementary functions of the scalar type.
     """
-    _, _, atan2, sqrt, value_of = ops
-    w, x, y, z = q
-    norm_sq = w * w + x * x + y * y + z * z
-    n2 = value_of(norm_sq)
-    if not (math.isfinite(n2) and n2 > 1e-12):
+    atan2 = ops[2]
+    unit = _UnitQuaternion(q, ops)
+    if unit is None:
         return None
-    norm = sqrt(norm_sq)
-    w, x, y, z = w / norm, x / norm, y / norm, z / norm
+    w, x, y, z = unit
     # R_foot·e_z: third column of the rotation matrix of the unit quaternion [w, x, y, z].
     cx = 2.0 * (x * z + w * y)
     cy = 2.0 * (y * z - w * x)
@@ -245,14 +254,10 @@ def _CopInWaist(q, p, cop, ops):
     """The COP ``[x, y]`` of one sole frame (quaternion ``q`` ``[w, x, y, z]`` and origin ``p``
     in the waist frame) as a point of the waist frame, m; None when ``q`` is unusable.
     """
-    sqrt, value_of = ops[3], ops[4]
-    w, x, y, z = q
-    norm_sq = w * w + x * x + y * y + z * z
-    n2 = value_of(norm_sq)
-    if not (math.isfinite(n2) and n2 > 1e-12):
+    unit = _UnitQuaternion(q, ops)
+    if unit is None:
         return None
-    norm = sqrt(norm_sq)
-    w, x, y, z = w / norm, x / norm, y / norm, z / norm
+    w, x, y, z = unit
     # p + R·[c_x, c_y, 0], with R's first two columns from the unit quaternion.
     col0 = (1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y + w * z), 2.0 * (x * z - w * y))
     col1 = (2.0 * (x * y - w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z + w * x))
@@ -310,6 +315,8 @@ def TerrainEstimator_(T):
             cop_r (2): the same for the right foot, m.
             force_z_l (1): normal force on the left foot, N, positive when loaded.
             force_z_r (1): the same for the right foot, N.
+            sole_position_l (3), sole_position_r (3): each sole frame's origin in the waist
+                frame, m (forward kinematics); only with ``double_support_roll_probe``.
 
         Output ports:
             terrain_inclination (2): α̂_t^filter, the low-pass filtered estimate, rad.

@@ -882,8 +882,9 @@ def test_double_support_roll_probe_reads_the_plate_from_two_edges(fresh, imu_rpy
 
 
 def test_double_support_roll_probe_leaves_a_valid_foot_and_single_support_alone():
-    """A foot that passes eq. 18 keeps its own α_f; in single support, or with the COPs nearer
-    than _LINE_MIN_DY_M across the feet, the probe does not act and eq. 17 holds.
+    """A foot that passes eq. 18 keeps its own α_f; in single support, with the COPs nearer than
+    _LINE_MIN_DY_M across the feet, with their line slanted along x, or with a sole position
+    that is not finite, the probe does not act and eq. 17 holds.
     """
     params = TerrainEstimatorParams(cutoff_hz=[1000.0, 1000.0], double_support_roll_probe=True)
     block = TerrainEstimator(params, WALK_PERIOD_S)
@@ -909,6 +910,11 @@ def test_double_support_roll_probe_leaves_a_valid_foot_and_single_support_alone(
     # roll with the line's slant, so the probe does not act.
     slant, _ = _PlateScene(0.3, 0.09, (0.0, 0.0, 0.0), cops=((-0.06, -0.05), (0.13, -0.05)))
     np.testing.assert_allclose(_Probe(block, context, slant), alpha_new, atol=1e-12)
+    # A sole position that is not finite (an encoder lost): held, and the outputs stay finite.
+    lost, _ = _PlateScene(0.3, 0.09, (0.0, 0.0, 0.0))
+    lost["sole_position_r"] = [math.nan, 0.0, 0.0]
+    np.testing.assert_allclose(_Probe(block, context, lost), alpha_new, atol=1e-12)
+    assert np.all(np.isfinite(block.GetOutputPort("equilibrium").Eval(context)))
 
 
 def test_double_support_roll_probe_ports_and_validation():

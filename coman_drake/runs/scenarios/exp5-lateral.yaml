@@ -44,10 +44,15 @@ robot: {standing: {knee_rad: 0.8}}
 # (controller.swing_levelling; ours, issue 16 E, in the baseline too): without it the swing sole
 # pitched with the torso and landed heel first. Adopted by a rule written before the training
 # family was run with it (README).
+# While both feet carry load and eq. 18 holds a foot, that foot's roll is read from the line
+# through both COPs, which lie in the plate (controller.terrain.double_support_roll_probe; ours,
+# issue 16 I, in the baseline too): on a rolling plate both soles sit on a lateral edge and
+# eq. 17 froze the roll. Adopted on the training family; its rule's baseline-torso item was
+# missed by 0.02° within the run-to-run scatter, and the README says so beside the result.
 controller:
   swing_levelling: true
   com_filter_hz: 3.0
-  terrain: {cutoff_hz: [2.0, 5.0], fresh_feet_only: true}
+  terrain: {cutoff_hz: [2.0, 5.0], fresh_feet_only: true, double_support_roll_probe: true}
   admittance: {desired_stiffness: [800.0, 110.0], desired_damping: [400.0, 80.0],
                length_m: 0.3355, discretization: measured, rate_filter_hz: 5.0,
                filter_equilibrium_rate: true, single_support_authority: 0.5,
