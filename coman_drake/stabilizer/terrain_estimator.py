@@ -100,7 +100,9 @@ class TerrainEstimatorParams:
             input ports ``sole_position_l``/``_r`` (declared only with this option); not with
             ``per_axis_bands`` or a finite ``edge_hold_max_s``. Why: on a rolling plate both
             soles sit on a lateral edge in double support, no foot passes eq. 18 and α̂ about x
-            stops while the plate rolls on (README, issue 16 C and G).
+            stops while the plate rolls on (README, issue 16 C and G). On in exp5,
+            exp5-sagittal and exp5-lateral (README, issue 16 I: the training family and its
+            rule).
     """
 
     cop_x_range_m: list[float] = dataclasses.field(default_factory=lambda: [-0.03, 0.10])

@@ -717,17 +717,23 @@ def _Alpha(tilt):
     return foot_inclination_ref([0.0, 0.0, 0.0], _Tilted(*tilt))
 
 
-def _Step(block, context, feet, forces, cops):
-    """One tick on a level IMU; returns the raw α̂ (eq. 19), [about x, about y]."""
-    for name, value in (("imu_rpy", [0.0, 0.0, 0.0]), ("foot_orientation_l", _Tilted(*feet[0])),
-                        ("foot_orientation_r", _Tilted(*feet[1])), ("cop_l", cops[0]),
-                        ("cop_r", cops[1]), ("force_z_l", [forces[0]]),
-                        ("force_z_r", [forces[1]])):
-        block.GetInputPort(name).FixValue(context, np.asarray(value, dtype=float))
+def _Probe(block, context, u):
+    """One tick with the inputs ``u`` (by port name); returns the raw α̂ (eq. 19)."""
+    for name, value in u.items():
+        if block.HasInputPort(name):  # the paper's estimator has no sole-position ports
+            block.GetInputPort(name).FixValue(context, np.asarray(value, dtype=float))
     raw = np.array(block.GetOutputPort("terrain_inclination_raw").Eval(context))
     context.SetDiscreteState(block.EvalUniquePeriodicDiscreteUpdate(context).get_vector()
                              .CopyToVector())
     return raw
+
+
+def _Step(block, context, feet, forces, cops):
+    """One tick on a level IMU; returns the raw α̂ (eq. 19), [about x, about y]."""
+    return _Probe(block, context, {
+        "imu_rpy": [0.0, 0.0, 0.0], "foot_orientation_l": _Tilted(*feet[0]),
+        "foot_orientation_r": _Tilted(*feet[1]), "cop_l": cops[0], "cop_r": cops[1],
+        "force_z_l": [forces[0]], "force_z_r": [forces[1]]})
 
 
 @pytest.mark.parametrize("fresh", [False, True])
@@ -788,27 +794,39 @@ def test_per_axis_bands_refuse_a_bounded_hold_and_a_non_bool():
         TerrainEstimatorParams(per_axis_bands=1)
 
 
-def test_per_axis_estimator_converts_to_autodiff_with_identical_values():
-    params = TerrainEstimatorParams(fresh_feet_only=True, per_axis_bands=True)
+def _AssertAutoDiffMatches(params, inputs):
+    """The float estimator and its AutoDiffXd conversion give the same state, tick by tick,
+    over ``inputs`` (a sequence of {port name: value}); returns the last state (float).
+    """
     block = TerrainEstimator(params, WALK_PERIOD_S)
     context = block.CreateDefaultContext()
     ad = block.ToAutoDiffXd()
     ad_context = ad.CreateDefaultContext()
-    for k in range(8):
-        cops = [(0.0, -0.05) if k % 3 else (0.0, 0.0), (-0.05, 0.0) if k > 4 else (0.0, 0.0)]
+    for u in inputs:
         for sys, ctx in ((block, context), (ad, ad_context)):
-            for name, value in (("imu_rpy", [0.01, -0.02, 0.0]),
-                                ("foot_orientation_l", _Tilted(0.02 * k, 0.1 * k)),
-                                ("foot_orientation_r", _Tilted(-0.01 * k, 0.05 * k)),
-                                ("cop_l", cops[0]), ("cop_r", cops[1]), ("force_z_l", [80.0]),
-                                ("force_z_r", [80.0 if k != 3 else 0.0])):
-                sys.GetInputPort(name).FixValue(ctx, np.asarray(value, dtype=float))
+            for name, value in u.items():
+                if sys.HasInputPort(name):  # the paper's estimator has no sole-position ports
+                    sys.GetInputPort(name).FixValue(ctx, np.asarray(value, dtype=float))
         z = block.EvalUniquePeriodicDiscreteUpdate(context).get_vector().CopyToVector()
         z_ad = [v.value() for v in ad.EvalUniquePeriodicDiscreteUpdate(ad_context).get_vector()
                 .CopyToVector()]
         np.testing.assert_allclose(z, z_ad, rtol=0, atol=1e-15)
         context.SetDiscreteState(z)
         ad_context.SetDiscreteState(np.array([AutoDiffXd(v) for v in z]))
+    return z
+
+
+def test_per_axis_estimator_converts_to_autodiff_with_identical_values():
+    inputs = []
+    for k in range(8):
+        cops = [(0.0, -0.05) if k % 3 else (0.0, 0.0), (-0.05, 0.0) if k > 4 else (0.0, 0.0)]
+        inputs.append({"imu_rpy": [0.01, -0.02, 0.0],
+                       "foot_orientation_l": _Tilted(0.02 * k, 0.1 * k),
+                       "foot_orientation_r": _Tilted(-0.01 * k, 0.05 * k),
+                       "cop_l": cops[0], "cop_r": cops[1], "force_z_l": [80.0],
+                       "force_z_r": [80.0 if k != 3 else 0.0]})
+    _AssertAutoDiffMatches(TerrainEstimatorParams(fresh_feet_only=True, per_axis_bands=True),
+                           inputs)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -840,17 +858,6 @@ def _PlateScene(plate_roll_rad, plate_pitch_rad, imu_rpy, edge_tilt_rad=(0.08, 0
         u[f"cop_{side}"] = list(cop)
     n = R_P.matrix()[:, 2]
     return u, np.array([math.atan2(-n[1], n[2]), math.atan2(n[0], n[2])])
-
-
-def _Probe(block, context, u):
-    """One tick with inputs ``u``; returns the raw α̂ (eq. 19)."""
-    for name, value in u.items():
-        if block.HasInputPort(name):  # the paper's estimator has no sole-position ports
-            block.GetInputPort(name).FixValue(context, np.asarray(value, dtype=float))
-    raw = np.array(block.GetOutputPort("terrain_inclination_raw").Eval(context))
-    context.SetDiscreteState(block.EvalUniquePeriodicDiscreteUpdate(context).get_vector()
-                             .CopyToVector())
-    return raw
 
 
 @pytest.mark.parametrize("fresh", [False, True])
@@ -935,22 +942,13 @@ def test_double_support_roll_probe_ports_and_validation():
 
 
 def test_double_support_roll_probe_converts_to_autodiff_with_identical_values():
-    params = TerrainEstimatorParams(fresh_feet_only=True, double_support_roll_probe=True)
-    block = TerrainEstimator(params, WALK_PERIOD_S)
-    context = block.CreateDefaultContext()
-    ad = block.ToAutoDiffXd()
-    ad_context = ad.CreateDefaultContext()
-    for k in range(6):
-        u, _ = _PlateScene(0.03 * k, 0.02 * k, (0.02, -0.01, 0.0),
-                           edge_tilt_rad=(0.0, 0.0) if k in (0, 3) else (0.08, 0.06),
-                           cops=((0.0, 0.0), (0.0, 0.0)) if k in (0, 3)
-                           else ((0.02, -0.05), (-0.01, -0.05)))
-        for sys, ctx in ((block, context), (ad, ad_context)):
-            for name, value in u.items():
-                sys.GetInputPort(name).FixValue(ctx, np.asarray(value, dtype=float))
-        z = block.EvalUniquePeriodicDiscreteUpdate(context).get_vector().CopyToVector()
-        z_ad = [v.value() for v in ad.EvalUniquePeriodicDiscreteUpdate(ad_context).get_vector()
-                .CopyToVector()]
-        np.testing.assert_allclose(z, z_ad, rtol=0, atol=1e-15)
-        context.SetDiscreteState(z)
-        ad_context.SetDiscreteState(np.array([AutoDiffXd(v) for v in z]))
+    """Flat ticks and ticks on both lateral edges (where the probe acts: the paper's estimator
+    ends elsewhere) give the same values in float and AutoDiffXd.
+    """
+    inputs = [_PlateScene(0.03 * k, 0.02 * k, (0.02, -0.01, 0.0))[0] if k % 3 else
+              _PlateScene(0.03 * k, 0.02 * k, (0.02, -0.01, 0.0), edge_tilt_rad=(0.0, 0.0),
+                          cops=((0.0, 0.0), (0.0, 0.0)))[0] for k in range(6)]
+    z = _AssertAutoDiffMatches(TerrainEstimatorParams(fresh_feet_only=True,
+                                                      double_support_roll_probe=True), inputs)
+    z_paper = _AssertAutoDiffMatches(TerrainEstimatorParams(fresh_feet_only=True), inputs)
+    assert abs(z[4] - z_paper[4]) > 1e-3  # α̂ about x

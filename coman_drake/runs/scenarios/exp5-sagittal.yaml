@@ -47,8 +47,9 @@ robot: {standing: {knee_rad: 0.8}}
 # While both feet carry load and eq. 18 holds a foot, that foot's roll is read from the line
 # through both COPs, which lie in the plate (controller.terrain.double_support_roll_probe; ours,
 # issue 16 I, in the baseline too): on a rolling plate both soles sit on a lateral edge and
-# eq. 17 froze the roll. Adopted on the training family; its rule's baseline-torso item was
-# missed by 0.02° within the run-to-run scatter, and the README says so beside the result.
+# eq. 17 froze the roll. Adopted on the training family against its rule's baseline-torso item
+# as written (7.16° against 7.1°; without the probe 7.14°, the bound's own reference): a
+# judgement made after the run, within the scatter measured there, and said so in the README.
 controller:
   swing_levelling: true
   com_filter_hz: 3.0
