@@ -97,8 +97,9 @@ class TerrainEstimatorParams:
             right one in the yaw-free IMU frame (IMU, joint kinematics and the F/T COPs: the
             paper's sensors), n·Δ = 0 gives α_x = atan2(Δ_z + tan(α̂_y)·Δ_x, Δ_y), with α̂_y the
             held estimate. Eq. 19's α̂ about x is then the mean of the two feet's. Needs the
-            input ports ``sole_position_l``/``_r`` (declared only with this option); not with
-            ``per_axis_bands`` or a finite ``edge_hold_max_s``. Why: on a rolling plate both
+            input ports ``sole_position_l``/``_r`` (declared only with this option); not with a
+            finite ``edge_hold_max_s``. With ``per_axis_bands`` it acts where a loaded foot
+            fails Y (the roll's band), at this tick's α̂_y. Why: on a rolling plate both
             soles sit on a lateral edge in double support, no foot passes eq. 18 and α̂ about x
             stops while the plate rolls on (README, issue 16 C and G). On in exp5,
             exp5-sagittal and exp5-lateral (README, issue 16 I: the training family and its
@@ -157,11 +158,9 @@ class TerrainEstimatorParams:
                              "with per_axis_bands)")
         self.double_support_roll_probe = _CheckFlag(prefix + "double_support_roll_probe",
                                                     self.double_support_roll_probe)
-        if self.double_support_roll_probe and (self.per_axis_bands
-                                               or math.isfinite(self.edge_hold_max_s)):
-            raise ValueError(f"{prefix}double_support_roll_probe = true with per_axis_bands = "
-                             f"{self.per_axis_bands}, edge_hold_max_s = {self.edge_hold_max_s}: "
-                             "it needs per_axis_bands: false and edge_hold_max_s: inf")
+        if self.double_support_roll_probe and math.isfinite(self.edge_hold_max_s):
+            raise ValueError(f"{prefix}double_support_roll_probe = true with edge_hold_max_s = "
+                             f"{self.edge_hold_max_s}: it needs edge_hold_max_s: inf")
         return self
 
 
@@ -442,9 +441,11 @@ def TerrainEstimator_(T):
             return [self._y_lo <= y <= self._y_hi, self._x_lo <= x <= self._x_hi]
 
         def _CalcTickPerAxis(self, s, alpha_f_l, alpha_f_r, cop_l, cop_r, loaded_l, loaded_r,
-                             alpha_t_l, alpha_t_r, alpha_hat, value_of):
+                             alpha_t_l, alpha_t_r, alpha_hat, value_of, line_roll_of=None):
             """Eqs. 17 and 19 with per-axis bands (``per_axis_bands``, ours): returns α_t^l,
             α_t^r, α̂ and the freshness flags (4, with ``fresh_feet_only``; else empty).
+            ``line_roll_of(alpha_hat_y)``, with ``double_support_roll_probe``: the probe's roll
+            at this tick's pitch estimate, rad, or None.
             """
             logic = self._params.use_contact_logic
             probes = (self._AxisProbes(cop_l, loaded_l, value_of),
@@ -471,6 +472,14 @@ def TerrainEstimator_(T):
                     alpha_hat[a] = alpha_t[0][a]
                 elif use[1][a]:
                     alpha_hat[a] = alpha_t[1][a]
+            if line_roll_of is not None and logic and loaded_l and loaded_r and not (
+                    probes[0][0] and probes[1][0]):
+                roll = line_roll_of(alpha_hat[1])  # at this tick's pitch, refreshed or held
+                if roll is not None:  # a foot outside Y takes the COP line's roll (ours)
+                    for k in (0, 1):
+                        if not probes[k][0]:
+                            alpha_t[k][0] = roll
+                    alpha_hat[0] = 0.5 * (alpha_t[0][0] + alpha_t[1][0])  # eq. 19 about x
             return alpha_t[0], alpha_t[1], alpha_hat, fresh
 
         def _CalcTick(self, context):
@@ -503,9 +512,14 @@ def TerrainEstimator_(T):
             loaded_l, valid_l = self._Contact(cop_l, f_l, value_of)
             loaded_r, valid_r = self._Contact(cop_r, f_r, value_of)
             if self._per_axis:
+                line_roll_of = None
+                if self._line:
+                    def line_roll_of(alpha_hat_y):
+                        return self._LineRollOf(context, rpy, q_l, q_r, cop_l, cop_r,
+                                                alpha_hat_y)
                 alpha_t_l, alpha_t_r, alpha_hat, fresh = self._CalcTickPerAxis(
                     s, alpha_f_l, alpha_f_r, cop_l, cop_r, loaded_l, loaded_r, alpha_t_l,
-                    alpha_t_r, alpha_hat, value_of)
+                    alpha_t_r, alpha_hat, value_of, line_roll_of)
                 return self._Outputs(alpha_t_l, alpha_t_r, alpha_hat, filtered, fresh, [],
                                      alpha_f_l, alpha_f_r, valid_l, valid_r)
             logic = self._params.use_contact_logic

@@ -888,6 +888,28 @@ def test_double_support_roll_probe_reads_the_plate_from_two_edges(fresh, imu_rpy
                                    [alpha_old[0]] * 2, atol=1e-12)
 
 
+@pytest.mark.parametrize("fresh", [False, True])
+def test_double_support_roll_probe_with_per_axis_bands_uses_this_ticks_pitch(fresh):
+    """With per-axis bands, soles on their lateral edges refresh the pitch (X∩F) and the probe
+    then gives the roll at that pitch: the plate, both axes, though it rolled and pitched; with
+    per-axis bands alone the roll holds.
+    """
+    imu = (0.03, -0.04, 0.0)
+    for probe in (False, True):
+        params = TerrainEstimatorParams(cutoff_hz=[1000.0, 1000.0], fresh_feet_only=fresh,
+                                        per_axis_bands=True, double_support_roll_probe=probe)
+        block = TerrainEstimator(params, WALK_PERIOD_S)
+        context = block.CreateDefaultContext()
+        flat, alpha_old = _PlateScene(0.05, 0.09, imu, edge_tilt_rad=(0.0, 0.0),
+                                      cops=((0.0, 0.0), (0.0, 0.0)))
+        _Probe(block, context, flat)
+        # COPs 1.5 cm apart along the soles: on this plate their line's slant is ~0.14 < 0.2.
+        edges, alpha_new = _PlateScene(0.21, 0.16, imu, cops=((0.01, -0.05), (-0.005, -0.05)))
+        raw = _Probe(block, context, edges)
+        np.testing.assert_allclose(raw, alpha_new if probe else [alpha_old[0], alpha_new[1]],
+                                   atol=1e-12)
+
+
 def test_double_support_roll_probe_leaves_a_valid_foot_and_single_support_alone():
     """A foot that passes eq. 18 keeps its own α_f; in single support, with the COPs nearer than
     _LINE_MIN_DY_M across the feet, with their line slanted along x, or with a sole position
@@ -925,17 +947,15 @@ def test_double_support_roll_probe_leaves_a_valid_foot_and_single_support_alone(
 
 
 def test_double_support_roll_probe_ports_and_validation():
-    """The sole-position ports exist only with the probe; the probe refuses per-axis bands and
-    a bounded hold, and a non-bool.
+    """The sole-position ports exist only with the probe; the probe refuses a bounded hold and
+    a non-bool.
     """
     paper = TerrainEstimator(TerrainEstimatorParams(), WALK_PERIOD_S)
     assert not paper.HasInputPort("sole_position_l")
     probe = TerrainEstimator(TerrainEstimatorParams(double_support_roll_probe=True), WALK_PERIOD_S)
     for side in "lr":
         assert probe.GetInputPort(f"sole_position_{side}").size() == 3
-    with pytest.raises(ValueError, match="double_support_roll_probe = true with per_axis_bands"):
-        TerrainEstimatorParams(double_support_roll_probe=True, per_axis_bands=True)
-    with pytest.raises(ValueError, match="edge_hold_max_s: inf"):
+    with pytest.raises(ValueError, match="double_support_roll_probe = true with edge_hold"):
         TerrainEstimatorParams(double_support_roll_probe=True, edge_hold_max_s=0.2)
     with pytest.raises(ValueError, match="double_support_roll_probe"):
         TerrainEstimatorParams(double_support_roll_probe="yes")
@@ -952,3 +972,5 @@ def test_double_support_roll_probe_converts_to_autodiff_with_identical_values():
                                                       double_support_roll_probe=True), inputs)
     z_paper = _AssertAutoDiffMatches(TerrainEstimatorParams(fresh_feet_only=True), inputs)
     assert abs(z[4] - z_paper[4]) > 1e-3  # α̂ about x
+    _AssertAutoDiffMatches(TerrainEstimatorParams(fresh_feet_only=True, per_axis_bands=True,
+                                                  double_support_roll_probe=True), inputs)
