@@ -88,7 +88,8 @@ class TerrainEstimatorParams:
             the pitch too. Run on the walking training family against a rule written before
             (README, issue 16 H): the sinusoids' walked cases pitch 5.9° at most instead of
             10.4°, but one baseline's pitch rose from 7.1° to 7.4°, over the rule's bound, so no
-            scenario sets it.
+            scenario sets it. With ``double_support_roll_probe`` as well (README, issue 16 J) the
+            same baseline rose from 7.16° to 7.48°, and it stays off.
         double_support_roll_probe: ``True`` (ours; default ``False``, the paper): while both
             feet are loaded (F) and eq. 18 holds a foot's α_t, that foot's inclination about x
             is refreshed from the line between the two COPs instead: both COPs are contact
