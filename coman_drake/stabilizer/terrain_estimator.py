@@ -502,9 +502,10 @@ def TerrainEstimator_(T):
 
             # α_f per foot (eqs. 14-16); None when the orientation measurement is unusable.
             alpha_f_l = alpha_f_r = None
+            imu = None  # (cos, sin) of the IMU's roll and pitch, when finite
             if _Finite(rpy[:2], value_of):
                 roll, pitch = rpy[0], rpy[1]  # yaw dropped (eq. 14)
-                c_r, s_r, c_p, s_p = cos(roll), sin(roll), cos(pitch), sin(pitch)
+                c_r, s_r, c_p, s_p = imu = cos(roll), sin(roll), cos(pitch), sin(pitch)
                 if _Finite(q_l, value_of):
                     alpha_f_l = _FootInclination(c_r, s_r, c_p, s_p, q_l, ops)
                 if _Finite(q_r, value_of):
@@ -516,7 +517,7 @@ def TerrainEstimator_(T):
                 line_roll_of = None
                 if self._line:
                     def line_roll_of(alpha_hat_y):
-                        return self._LineRollOf(context, rpy, q_l, q_r, cop_l, cop_r,
+                        return self._LineRollOf(context, imu, q_l, q_r, cop_l, cop_r,
                                                 alpha_hat_y)
                 alpha_t_l, alpha_t_r, alpha_hat, fresh = self._CalcTickPerAxis(
                     s, alpha_f_l, alpha_f_r, cop_l, cop_r, loaded_l, loaded_r, alpha_t_l,
@@ -543,7 +544,7 @@ def TerrainEstimator_(T):
                 alpha_t_r = alpha_f_r
             line = False
             if self._line and logic and loaded_l and loaded_r and not (probe_l and probe_r):
-                line_roll = self._LineRollOf(context, rpy, q_l, q_r, cop_l, cop_r, alpha_hat[1])
+                line_roll = self._LineRollOf(context, imu, q_l, q_r, cop_l, cop_r, alpha_hat[1])
                 if line_roll is not None:  # ours: the roll of a held foot from the COP line
                     line = True
                     if not probe_l:
@@ -573,22 +574,20 @@ def TerrainEstimator_(T):
             return self._Outputs(alpha_t_l, alpha_t_r, alpha_hat, filtered, fresh, timers,
                                  alpha_f_l, alpha_f_r, valid_l, valid_r)
 
-        def _LineRollOf(self, context, rpy, q_l, q_r, cop_l, cop_r, alpha_hat_y):
+        def _LineRollOf(self, context, imu, q_l, q_r, cop_l, cop_r, alpha_hat_y):
             """The double-support roll probe (ours) from this tick's inputs, rad, or None when
-            a measurement it needs is not finite or the COPs' line is ill-conditioned.
+            a measurement it needs is not finite or the COPs' line is ill-conditioned. ``imu``:
+            (cos, sin) of the IMU's roll and pitch as ``_CalcTick`` computed them, or None.
             """
             ops = self._ops
-            sin, cos, value_of = ops[0], ops[1], ops[4]
             p_l, p_r = (ReadInput(port, context).tolist() for port in self._sole_position)
-            if not (_Finite(rpy[:2], value_of) and _Finite(q_l + q_r + p_l + p_r, value_of)):
+            if imu is None or not _Finite(q_l + q_r + p_l + p_r, ops[4]):
                 return None
             c_l = _CopInWaist(q_l, p_l, cop_l, ops)
             c_r = _CopInWaist(q_r, p_r, cop_r, ops)
             if c_l is None or c_r is None:
                 return None
-            roll, pitch = rpy[0], rpy[1]
-            return _LineRoll(cos(roll), sin(roll), cos(pitch), sin(pitch), c_l, c_r,
-                             alpha_hat_y, ops)
+            return _LineRoll(*imu, c_l, c_r, alpha_hat_y, ops)
 
         def _Outputs(self, alpha_t_l, alpha_t_r, alpha_hat, filtered, fresh, timers, alpha_f_l,
                      alpha_f_r, valid_l, valid_r):
