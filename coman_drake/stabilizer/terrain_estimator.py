@@ -105,6 +105,16 @@ class TerrainEstimatorParams:
             stops while the plate rolls on (README, issue 16 C and G). On in exp5,
             exp5-sagittal and exp5-lateral (README, issue 16 I: the training family and its
             rule).
+        double_support_edge_pitch: ``True`` (ours; default ``False``, the paper; needs
+            ``double_support_roll_probe`` and not ``per_axis_bands``): where the roll probe acts
+            (both feet loaded, the COP line well conditioned), a held foot whose COP lies within
+            the X band of eq. 18 also refreshes its inclination about y from its own α_f. Its
+            COP is off the Y band, so the sole rests on a lateral edge, a line along the sole's
+            x that lies in the plate, and the sole's pitch is the plate's (``per_axis_bands``'
+            argument, here only in double support, where both soles are loaded). With
+            ``fresh_feet_only`` the refresh does not make a stale foot fresh. Why: with the
+            probe the roll follows a turning plate in double support while the pitch is still
+            held (README, issue 16 I and K).
     """
 
     cop_x_range_m: list[float] = dataclasses.field(default_factory=lambda: [-0.03, 0.10])
@@ -117,6 +127,7 @@ class TerrainEstimatorParams:
     edge_hold_max_s: float = math.inf
     per_axis_bands: bool = False
     double_support_roll_probe: bool = False
+    double_support_edge_pitch: bool = False
 
     def __post_init__(self):
         self.validate()
@@ -162,6 +173,13 @@ class TerrainEstimatorParams:
         if self.double_support_roll_probe and math.isfinite(self.edge_hold_max_s):
             raise ValueError(f"{prefix}double_support_roll_probe = true with edge_hold_max_s = "
                              f"{self.edge_hold_max_s}: it needs edge_hold_max_s: inf")
+        self.double_support_edge_pitch = _CheckFlag(prefix + "double_support_edge_pitch",
+                                                    self.double_support_edge_pitch)
+        if self.double_support_edge_pitch and (self.per_axis_bands
+                                               or not self.double_support_roll_probe):
+            raise ValueError(f"{prefix}double_support_edge_pitch = true needs "
+                             "double_support_roll_probe: true and per_axis_bands: false (they "
+                             f"are {self.double_support_roll_probe} and {self.per_axis_bands})")
         return self
 
 
@@ -548,9 +566,9 @@ def TerrainEstimator_(T):
                 if line_roll is not None:  # ours: the roll of a held foot from the COP line
                     line = True
                     if not probe_l:
-                        alpha_t_l = [line_roll, alpha_t_l[1]]
+                        alpha_t_l = [line_roll, self._HeldPitch(alpha_t_l, alpha_f_l, cop_l)]
                     if not probe_r:
-                        alpha_t_r = [line_roll, alpha_t_r[1]]
+                        alpha_t_r = [line_roll, self._HeldPitch(alpha_t_r, alpha_f_r, cop_r)]
 
             fresh = []
             if self._fresh:  # a loaded foot counts in eq. 19 once α_t was refreshed
@@ -573,6 +591,16 @@ def TerrainEstimator_(T):
 
             return self._Outputs(alpha_t_l, alpha_t_r, alpha_hat, filtered, fresh, timers,
                                  alpha_f_l, alpha_f_r, valid_l, valid_r)
+
+        def _HeldPitch(self, alpha_t, alpha_f, cop):
+            """A held foot's α_t about y under the roll probe: held (eq. 17), or with
+            ``double_support_edge_pitch`` (ours) its own α_f about y where its COP lies within
+            the X band (the sole on a lateral edge, whose line lies in the plate).
+            """
+            if (self._params.double_support_edge_pitch and alpha_f is not None
+                    and self._x_lo <= self._ops[4](cop[0]) <= self._x_hi):
+                return alpha_f[1]
+            return alpha_t[1]
 
         def _LineRollOf(self, context, imu, q_l, q_r, cop_l, cop_r, alpha_hat_y):
             """The double-support roll probe (ours) from this tick's inputs, rad, or None when

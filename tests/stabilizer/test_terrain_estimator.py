@@ -602,7 +602,8 @@ def test_params_are_plain_yaml_friendly_dataclass():
     fields = [f.name for f in dataclasses.fields(TerrainEstimatorParams)]
     assert fields == ["cop_x_range_m", "cop_y_range_m", "force_z_min_N", "cutoff_hz",
                       "use_contact_logic", "adapt_equilibrium", "fresh_feet_only",
-                      "edge_hold_max_s", "per_axis_bands", "double_support_roll_probe"]
+                      "edge_hold_max_s", "per_axis_bands", "double_support_roll_probe",
+                      "double_support_edge_pitch"]
 
 
 # --- the walking additions (README "Walking in place"); every expected value is recomputed
@@ -974,3 +975,62 @@ def test_double_support_roll_probe_converts_to_autodiff_with_identical_values():
     assert abs(z[4] - z_paper[4]) > 1e-3  # α̂ about x
     _AssertAutoDiffMatches(TerrainEstimatorParams(fresh_feet_only=True, per_axis_bands=True,
                                                   double_support_roll_probe=True), inputs)
+
+
+# ---------------------------------------------------------------------------------------------
+# The double-support edge pitch (double_support_edge_pitch, ours): where the roll probe acts, a
+# held foot on a lateral edge (its COP within X) refreshes its pitch from its own α_f.
+
+@pytest.mark.parametrize("fresh", [False, True])
+def test_double_support_edge_pitch_refreshes_the_pitch_from_soles_on_a_lateral_edge(fresh):
+    """The plate rolls and pitches further while both soles rest on a lateral edge: with the
+    option α̂ about y is the plate's new pitch exactly (a sole turned about its own x axis keeps
+    the plate's pitch), without it the pitch holds; the roll is the probe's either way (read at
+    the held pitch); with the COPs at the heel (outside X) the pitch holds with the option too.
+    """
+    imu = (0.03, -0.04, 0.0)
+    flat, alpha_old = _PlateScene(0.05, 0.09, imu, edge_tilt_rad=(0.0, 0.0),
+                                  cops=((0.0, 0.0), (0.0, 0.0)))
+    results = {}
+    for edge_pitch in (False, True):
+        # COPs 1.5 cm / 0.5 cm apart along the soles: the line's slant stays below 0.2.
+        for cops in (((0.01, -0.05), (-0.005, -0.05)), ((-0.05, -0.05), (-0.045, -0.05))):
+            params = TerrainEstimatorParams(cutoff_hz=[1000.0, 1000.0], fresh_feet_only=fresh,
+                                            double_support_roll_probe=True,
+                                            double_support_edge_pitch=edge_pitch)
+            block = TerrainEstimator(params, WALK_PERIOD_S)
+            context = block.CreateDefaultContext()
+            _Probe(block, context, flat)
+            edges, alpha_new = _PlateScene(0.21, 0.16, imu, cops=cops)
+            raw = _Probe(block, context, edges)
+            np.testing.assert_allclose(block.GetOutputPort("foot_valid").Eval(context),
+                                       [0.0, 0.0])
+            results[edge_pitch, cops[0][0]] = raw
+            in_x = cops[0][0] > -0.03
+            expected_pitch = alpha_new[1] if edge_pitch and in_x else alpha_old[1]
+            assert raw[1] == pytest.approx(expected_pitch, abs=1e-12)
+            assert abs(alpha_new[1] - alpha_old[1]) > 0.05
+    for x in (0.01, -0.05):  # the roll: the probe's at the held pitch, with or without
+        assert results[True, x][0] == pytest.approx(results[False, x][0], abs=1e-15)
+
+
+def test_double_support_edge_pitch_validation_and_autodiff():
+    """It needs the roll probe and refuses per-axis bands and a non-bool; its AutoDiffXd
+    conversion gives the same values, and on edge ticks it differs from the probe alone.
+    """
+    with pytest.raises(ValueError, match="double_support_edge_pitch = true needs"):
+        TerrainEstimatorParams(double_support_edge_pitch=True)
+    with pytest.raises(ValueError, match="double_support_edge_pitch = true needs"):
+        TerrainEstimatorParams(double_support_roll_probe=True, per_axis_bands=True,
+                               double_support_edge_pitch=True)
+    with pytest.raises(ValueError, match="double_support_edge_pitch"):
+        TerrainEstimatorParams(double_support_roll_probe=True, double_support_edge_pitch=1)
+    inputs = [_PlateScene(0.03 * k, 0.02 * k, (0.02, -0.01, 0.0))[0] if k % 3 else
+              _PlateScene(0.03 * k, 0.02 * k, (0.02, -0.01, 0.0), edge_tilt_rad=(0.0, 0.0),
+                          cops=((0.0, 0.0), (0.0, 0.0)))[0] for k in range(6)]
+    z = _AssertAutoDiffMatches(TerrainEstimatorParams(
+        fresh_feet_only=True, double_support_roll_probe=True, double_support_edge_pitch=True),
+        inputs)
+    z_probe = _AssertAutoDiffMatches(TerrainEstimatorParams(
+        fresh_feet_only=True, double_support_roll_probe=True), inputs)
+    assert abs(z[5] - z_probe[5]) > 1e-3  # α̂ about y
