@@ -50,10 +50,15 @@ robot: {standing: {knee_rad: 0.8}}
 # eq. 17 froze the roll. Adopted on the training family against its rule's baseline-torso item
 # as written (7.16° against 7.1°; without the probe 7.14°, the bound's own reference): a
 # judgement made after the run, within the scatter measured there, and said so in the README.
+# Where the probe acts, a held foot whose COP is within the X band (on a lateral edge, whose
+# line lies in the plate) also refreshes its pitch from its own sole
+# (controller.terrain.double_support_edge_pitch; ours, issue 16 K, in the baseline too).
+# Adopted by a rule written before the training family was run with it (every item met).
 controller:
   swing_levelling: true
   com_filter_hz: 3.0
-  terrain: {cutoff_hz: [2.0, 5.0], fresh_feet_only: true, double_support_roll_probe: true}
+  terrain: {cutoff_hz: [2.0, 5.0], fresh_feet_only: true, double_support_roll_probe: true,
+            double_support_edge_pitch: true}
   admittance: {desired_stiffness: [800.0, 110.0], desired_damping: [400.0, 80.0],
                length_m: 0.3355, discretization: measured, rate_filter_hz: 5.0,
                filter_equilibrium_rate: true, single_support_authority: 0.5,
