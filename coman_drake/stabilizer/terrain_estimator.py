@@ -114,7 +114,8 @@ class TerrainEstimatorParams:
             argument, here only in double support, where both soles are loaded). With
             ``fresh_feet_only`` the refresh does not make a stale foot fresh. Why: with the
             probe the roll follows a turning plate in double support while the pitch is still
-            held (README, issue 16 I and K).
+            held (README, issue 16 I and K). On in exp5, exp5-sagittal and exp5-lateral (README,
+            issue 16 K: the training family and its rule).
     """
 
     cop_x_range_m: list[float] = dataclasses.field(default_factory=lambda: [-0.03, 0.10])
