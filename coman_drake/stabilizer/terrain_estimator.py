@@ -38,6 +38,13 @@ def _CheckRange(name: str, value) -> list:
     return [lower, upper]
 
 
+#: The estimator's filters on α̂ (``TerrainEstimatorParams.filter_type``).
+FILTER_TYPES = ("first_order", "tracking")
+#: ω/ω_c of the critically damped tracking filter whose −3 dB point is at ω_c:
+#: |H(ju)|² = (4u² + 1)/(1 + u²)² = 1/2 at u² = 3 + √10.
+_TRACKING_BANDWIDTH_RATIO = math.sqrt(3.0 + math.sqrt(10.0))
+
+
 def _CheckFlag(name: str, value) -> bool:
     """Validates an on/off switch: a bool (numpy bools accepted)."""
     if not isinstance(value, (bool, np.bool_)):
@@ -116,6 +123,14 @@ class TerrainEstimatorParams:
             probe the roll follows a turning plate in double support while the pitch is still
             held (README, issue 16 I and K). On in exp5, exp5-sagittal and exp5-lateral (README,
             issue 16 K: the training family and its rule).
+        filter_type: ``"first_order"`` (the paper: the first-order low-pass of Section 2.2 at
+            ``cutoff_hz``) or ``"tracking"`` (ours): a second-order tracking filter per axis
+            with the same −3 dB bandwidth, y' = v + 2ω(α̂ − y), v' = ω²(α̂ − y) (critically
+            damped, ω = 2π·cutoff_hz/√(3 + √10), at which |H| = 1/√2 at the cut-off). It
+            follows a ramp of α̂ without lag, where the first-order filter lags by
+            1/(2π·cutoff_hz) (32 ms at 5 Hz), and overshoots a step by 13.5 %. Why: on a
+            turning plate the first-order filter's lag is most of the estimate's (README,
+            issue 16 K). Adds the rate v (rad/s, 2) to the state.
     """
 
     cop_x_range_m: list[float] = dataclasses.field(default_factory=lambda: [-0.03, 0.10])
@@ -129,6 +144,7 @@ class TerrainEstimatorParams:
     per_axis_bands: bool = False
     double_support_roll_probe: bool = False
     double_support_edge_pitch: bool = False
+    filter_type: str = "first_order"
 
     def __post_init__(self):
         self.validate()
@@ -181,6 +197,9 @@ class TerrainEstimatorParams:
             raise ValueError(f"{prefix}double_support_edge_pitch = true needs "
                              "double_support_roll_probe: true and per_axis_bands: false (they "
                              f"are {self.double_support_roll_probe} and {self.per_axis_bands})")
+        if self.filter_type not in FILTER_TYPES:
+            raise ValueError(f"{prefix}filter_type = {self.filter_type!r}: accepted values "
+                             f"{list(FILTER_TYPES)}")
         return self
 
 
@@ -401,8 +420,13 @@ def TerrainEstimator_(T):
             # The freshness flags (per foot, or per foot and axis with per_axis_bands) and the
             # edge timers extend the state.
             n_fresh = (4 if self._per_axis else 2) if self._fresh else 0
-            shift = n_fresh + (2 if self._edge_hold else 0)
+            self._tracking = p.filter_type == "tracking"
+            # ... and, with the tracking filter (ours), its rate per axis.
+            shift = n_fresh + (2 if self._edge_hold else 0) + (2 if self._tracking else 0)
             self._timers = _NUM_STATES + n_fresh
+            self._rates = self._timers + (2 if self._edge_hold else 0)
+            self._omega = tuple(2.0 * math.pi * f / _TRACKING_BANDWIDTH_RATIO
+                                for f in p.cutoff_hz)
             n_states = _NUM_STATES + shift
             self._state_index = self.DeclareDiscreteState(n_states)
             self._tick = DeclareTickCache(self, "tick", _TICK_SIZE + shift, self._CalcTick, T)
@@ -429,7 +453,8 @@ def TerrainEstimator_(T):
             axis), then with ``fresh_feet_only`` the freshness flags of the left and right foot,
             then with a finite ``edge_hold_max_s`` the time each foot has been loaded outside the
             X∩Y band, s. With ``per_axis_bands`` the freshness flags are per foot and axis
-            (``fresh_l_x``, ``fresh_l_y``, ``fresh_r_x``, ``fresh_r_y``).
+            (``fresh_l_x``, ``fresh_l_y``, ``fresh_r_x``, ``fresh_r_y``). With ``filter_type``
+            "tracking", last, the tracking filter's rate per axis, rad/s.
             """
             names = [f"{name}_{a}" for name in ("alpha_t_l", "alpha_t_r", "alpha_hat",
                                                 "alpha_hat_filtered") for a in "xy"]
@@ -439,6 +464,8 @@ def TerrainEstimator_(T):
                 names += ["fresh_l", "fresh_r"]
             if self._edge_hold:
                 names += ["edge_time_l", "edge_time_r"]
+            if self._tracking:
+                names += ["alpha_hat_rate_x", "alpha_hat_rate_y"]
             return tuple(names)
 
         def _Contact(self, cop, force, value_of):
@@ -518,6 +545,8 @@ def TerrainEstimator_(T):
             alpha_t_r = s[_ALPHA_T_R:_ALPHA_T_R + 2]
             alpha_hat = s[_ALPHA_HAT:_ALPHA_HAT + 2]
             filtered = s[_FILTERED:_FILTERED + 2]
+            if self._tracking:  # the tracking filter's rate (ours), rad/s
+                filtered = filtered + s[self._rates:self._rates + 2]
 
             # α_f per foot (eqs. 14-16); None when the orientation measurement is unusable.
             alpha_f_l = alpha_f_r = None
@@ -620,11 +649,23 @@ def TerrainEstimator_(T):
 
         def _Outputs(self, alpha_t_l, alpha_t_r, alpha_hat, filtered, fresh, timers, alpha_f_l,
                      alpha_f_r, valid_l, valid_r):
-            """The tick vector: the filter (eq. 20's input), q0 and the outputs."""
-            # First-order low-pass per axis: y ← y + a·(α̂ − y).
-            a_x, a_y = self._gain
-            filtered = [filtered[0] + a_x * (alpha_hat[0] - filtered[0]),
-                        filtered[1] + a_y * (alpha_hat[1] - filtered[1])]
+            """The tick vector: the filter (eq. 20's input), q0 and the outputs. ``filtered``:
+            the last filtered α̂ (2), then with the tracking filter its rate (2).
+            """
+            rates = []
+            if self._tracking:  # ours: critically damped, semi-implicit Euler at the period
+                dt = self._period_s
+                out = []
+                for a in (0, 1):
+                    w, e = self._omega[a], alpha_hat[a] - filtered[a]
+                    rate = filtered[2 + a] + dt * w * w * e  # v' = ω²(α̂ − y)
+                    out.append(filtered[a] + dt * (rate + 2.0 * w * e))  # y' = v + 2ω(α̂ − y)
+                    rates.append(rate)
+                filtered = out
+            else:  # the paper's first-order low-pass per axis: y ← y + a·(α̂ − y)
+                a_x, a_y = self._gain
+                filtered = [filtered[0] + a_x * (alpha_hat[0] - filtered[0]),
+                            filtered[1] + a_y * (alpha_hat[1] - filtered[1])]
             if self._params.adapt_equilibrium:
                 equilibrium = [-filtered[0], -filtered[1]]  # eq. (20)
             else:
@@ -634,7 +675,8 @@ def TerrainEstimator_(T):
             if alpha_f_r is None:
                 alpha_f_r = alpha_t_r
             one, zero = self._one, self._zero
-            return (alpha_t_l + alpha_t_r + alpha_hat + filtered + fresh + timers + equilibrium
+            return (alpha_t_l + alpha_t_r + alpha_hat + filtered + fresh + timers + rates
+                    + equilibrium
                     + alpha_f_l + alpha_f_r
                     + [one if valid_l else zero, one if valid_r else zero])
 

@@ -603,7 +603,7 @@ def test_params_are_plain_yaml_friendly_dataclass():
     assert fields == ["cop_x_range_m", "cop_y_range_m", "force_z_min_N", "cutoff_hz",
                       "use_contact_logic", "adapt_equilibrium", "fresh_feet_only",
                       "edge_hold_max_s", "per_axis_bands", "double_support_roll_probe",
-                      "double_support_edge_pitch"]
+                      "double_support_edge_pitch", "filter_type"]
 
 
 # --- the walking additions (README "Walking in place"); every expected value is recomputed
@@ -1034,3 +1034,69 @@ def test_double_support_edge_pitch_validation_and_autodiff():
     z_probe = _AssertAutoDiffMatches(TerrainEstimatorParams(
         fresh_feet_only=True, double_support_roll_probe=True), inputs)
     assert abs(z[5] - z_probe[5]) > 1e-3  # α̂ about y
+
+
+# ---------------------------------------------------------------------------------------------
+# The tracking filter (filter_type "tracking", ours): a second-order filter on α̂ with the
+# first-order filter's −3 dB bandwidth and no lag on a ramp.
+
+def _FilterResponse(params, alpha_hat_of_t, duration_s):
+    """α̂^filter about y over time for a raw α̂ about y given by ``alpha_hat_of_t`` (both feet
+    flat and centred on a plate pitched by it, level IMU); returns (t, filtered, raw).
+    """
+    block = TerrainEstimator(params, WALK_PERIOD_S)
+    context = block.CreateDefaultContext()
+    ts, out, raw = [], [], []
+    for k in range(int(round(duration_s / WALK_PERIOD_S))):
+        t = k * WALK_PERIOD_S
+        pitch = alpha_hat_of_t(t)
+        r = _Step(block, context, ((0.0, pitch), (0.0, pitch)), (80.0, 80.0),
+                  ((0.0, 0.0), (0.0, 0.0)))
+        ts.append(t)
+        raw.append(r[1])
+        out.append(context.get_discrete_state_vector().CopyToVector()[_FILTERED_Y])
+    return np.array(ts), np.array(out), np.array(raw)
+
+
+_FILTERED_Y = 7  # α̂^filter about y in the state (state_names()[7])
+
+
+def test_tracking_filter_follows_a_ramp_without_lag_and_overshoots_a_step_by_13_percent():
+    """A ramp of 0.3 rad/s: the first-order filter settles 1/(2π f_c) behind (its lag), the
+    tracking filter on the ramp itself; a step of 0.05 rad: the first-order filter does not
+    overshoot, the tracking filter peaks 13.5 % above (critically damped, with the zero of
+    its proportional path) and settles; a sinusoid at the cut-off passes both at 1/√2 of its
+    amplitude.
+    """
+    f_c = 5.0
+    first = TerrainEstimatorParams(cutoff_hz=[f_c, f_c])
+    tracking = TerrainEstimatorParams(cutoff_hz=[f_c, f_c], filter_type="tracking")
+    assert TerrainEstimator(tracking, WALK_PERIOD_S).state_names()[_FILTERED_Y] == \
+        "alpha_hat_filtered_y"
+    assert TerrainEstimator(tracking, WALK_PERIOD_S).state_names()[-2:] == (
+        "alpha_hat_rate_x", "alpha_hat_rate_y")
+    rate = 0.3
+    for params, lag_s in ((first, 1.0 / (2.0 * math.pi * f_c)), (tracking, 0.0)):
+        t, y, raw = _FilterResponse(params, lambda t: rate * t, 1.5)
+        np.testing.assert_allclose(raw, rate * t, atol=1e-9)  # eq. 19: the plate itself
+        assert (raw[-1] - y[-1]) / rate == pytest.approx(lag_s, abs=2e-3)
+    step = 0.05
+    _, y1, _ = _FilterResponse(first, lambda t: step, 1.0)
+    _, y2, _ = _FilterResponse(tracking, lambda t: step, 1.0)
+    assert y1.max() <= step + 1e-12
+    assert y2.max() / step - 1.0 == pytest.approx(0.135, abs=0.01)
+    assert y2[-1] == pytest.approx(step, rel=1e-3)
+    for params in (first, tracking):  # the same −3 dB point
+        t, y, _ = _FilterResponse(params, lambda t: 0.05 * math.sin(2 * math.pi * f_c * t), 2.0)
+        late = t > 1.0
+        assert np.max(np.abs(y[late])) / 0.05 == pytest.approx(1 / math.sqrt(2), abs=0.02)
+
+
+def test_tracking_filter_validation_and_autodiff():
+    with pytest.raises(ValueError, match="filter_type = 'second'"):
+        TerrainEstimatorParams(filter_type="second")
+    inputs = [_PlateScene(0.03 * k, 0.02 * k, (0.02, -0.01, 0.0))[0] for k in range(6)]
+    z = _AssertAutoDiffMatches(TerrainEstimatorParams(
+        fresh_feet_only=True, double_support_roll_probe=True, double_support_edge_pitch=True,
+        filter_type="tracking"), inputs)
+    assert len(z) == 8 + 2 + 2 and z[-2] != 0.0  # the rates last (about x: the probe's roll)
