@@ -53,11 +53,16 @@ robot: {standing: {knee_rad: 0.8}}
 # line lies in the plate) also refreshes its pitch from its own sole
 # (controller.terrain.double_support_edge_pitch; ours, issue 16 K, in the baseline too).
 # Adopted by a rule written before the training family was run with it (every item met).
+# The estimate is smoothed by a second-order tracking filter with the paper's cut-offs as its
+# -3 dB points (controller.terrain.filter_type: tracking; ours, issue 16 L, in the baseline
+# too): the first-order filter lagged a turning plate by 1/(2 pi f_c). Adopted by a rule written
+# before the training family was run with it (every item met).
 controller:
   swing_levelling: true
   com_filter_hz: 3.0
   terrain: {cutoff_hz: [2.0, 5.0], fresh_feet_only: true, double_support_roll_probe: true,
-            double_support_edge_pitch: true}
+            double_support_edge_pitch: true,
+            filter_type: tracking}
   admittance: {desired_stiffness: [800.0, 110.0], desired_damping: [400.0, 80.0],
                length_m: 0.3355, discretization: measured, rate_filter_hz: 5.0,
                filter_equilibrium_rate: true, single_support_authority: 0.5,
