@@ -63,7 +63,8 @@ class TerrainEstimatorParams:
         force_z_min_N: F_z^min, N: a foot is loaded when its normal force exceeds this (set F of
             eq. 18, support phases of eq. 19).
         cutoff_hz: ``[about x, about y]`` cut-off frequencies, Hz, of the first-order low-pass
-            filters on α̂ (Section 3: 5 Hz standing; 2 Hz about x for walking).
+            filters on α̂ (Section 3: 5 Hz standing; 2 Hz about x for walking); with
+            ``filter_type`` "tracking" the −3 dB points of the tracking filters.
         use_contact_logic: ``False`` is the paper's naive baseline α_t = α_f (no X∩Y∩F test in
             eq. 17; eq. 19 still selects feet by their normal force).
         adapt_equilibrium: ``False`` outputs a zero equilibrium instead of eq. (20) (the
@@ -130,7 +131,8 @@ class TerrainEstimatorParams:
             follows a ramp of α̂ without lag, where the first-order filter lags by
             1/(2π·cutoff_hz) (32 ms at 5 Hz), and overshoots a step by 13.5 %. Why: on a
             turning plate the first-order filter's lag is most of the estimate's (README,
-            issue 16 K). Adds the rate v (rad/s, 2) to the state.
+            issue 16 K). Adds the rate v (rad/s, 2) to the state. On in exp5, exp5-sagittal and
+            exp5-lateral (README, issue 16 L: the training family and its rule).
     """
 
     cop_x_range_m: list[float] = dataclasses.field(default_factory=lambda: [-0.03, 0.10])
