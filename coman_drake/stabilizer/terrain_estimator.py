@@ -547,8 +547,8 @@ def TerrainEstimator_(T):
             alpha_t_r = s[_ALPHA_T_R:_ALPHA_T_R + 2]
             alpha_hat = s[_ALPHA_HAT:_ALPHA_HAT + 2]
             filtered = s[_FILTERED:_FILTERED + 2]
-            if self._tracking:  # the tracking filter's rate (ours), rad/s
-                filtered = filtered + s[self._rates:self._rates + 2]
+            # The tracking filter's rate (ours), rad/s; none with the paper's filter.
+            rates = s[self._rates:self._rates + 2] if self._tracking else []
 
             # α_f per foot (eqs. 14-16); None when the orientation measurement is unusable.
             alpha_f_l = alpha_f_r = None
@@ -572,7 +572,7 @@ def TerrainEstimator_(T):
                 alpha_t_l, alpha_t_r, alpha_hat, fresh = self._CalcTickPerAxis(
                     s, alpha_f_l, alpha_f_r, cop_l, cop_r, loaded_l, loaded_r, alpha_t_l,
                     alpha_t_r, alpha_hat, value_of, line_roll_of)
-                return self._Outputs(alpha_t_l, alpha_t_r, alpha_hat, filtered, fresh, [],
+                return self._Outputs(alpha_t_l, alpha_t_r, alpha_hat, filtered, rates, fresh, [],
                                      alpha_f_l, alpha_f_r, valid_l, valid_r)
             logic = self._params.use_contact_logic
             probe_l, probe_r = valid_l, valid_r
@@ -621,7 +621,7 @@ def TerrainEstimator_(T):
             if line:  # both feet carry this tick's roll: eq. 19's double-support mean about x
                 alpha_hat = [0.5 * (alpha_t_l[0] + alpha_t_r[0]), alpha_hat[1]]
 
-            return self._Outputs(alpha_t_l, alpha_t_r, alpha_hat, filtered, fresh, timers,
+            return self._Outputs(alpha_t_l, alpha_t_r, alpha_hat, filtered, rates, fresh, timers,
                                  alpha_f_l, alpha_f_r, valid_l, valid_r)
 
         def _HeldPitch(self, alpha_t, alpha_f, cop):
@@ -649,21 +649,20 @@ def TerrainEstimator_(T):
                 return None
             return _LineRoll(*imu, c_l, c_r, alpha_hat_y, ops)
 
-        def _Outputs(self, alpha_t_l, alpha_t_r, alpha_hat, filtered, fresh, timers, alpha_f_l,
-                     alpha_f_r, valid_l, valid_r):
+        def _Outputs(self, alpha_t_l, alpha_t_r, alpha_hat, filtered, rates, fresh, timers,
+                     alpha_f_l, alpha_f_r, valid_l, valid_r):
             """The tick vector: the filter (eq. 20's input), q0 and the outputs. ``filtered``:
-            the last filtered α̂ (2), then with the tracking filter its rate (2).
+            the last filtered α̂ (2); ``rates``: the tracking filter's last rate (2), or [].
             """
-            rates = []
             if self._tracking:  # ours: critically damped, semi-implicit Euler at the period
                 dt = self._period_s
-                out = []
+                out, new_rates = [], []
                 for a in (0, 1):
                     w, e = self._omega[a], alpha_hat[a] - filtered[a]
-                    rate = filtered[2 + a] + dt * w * w * e  # v' = ω²(α̂ − y)
+                    rate = rates[a] + dt * w * w * e  # v' = ω²(α̂ − y)
                     out.append(filtered[a] + dt * (rate + 2.0 * w * e))  # y' = v + 2ω(α̂ − y)
-                    rates.append(rate)
-                filtered = out
+                    new_rates.append(rate)
+                filtered, rates = out, new_rates
             else:  # the paper's first-order low-pass per axis: y ← y + a·(α̂ − y)
                 a_x, a_y = self._gain
                 filtered = [filtered[0] + a_x * (alpha_hat[0] - filtered[0]),
