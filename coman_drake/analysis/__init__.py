@@ -24,6 +24,10 @@ Modules:
       ``QuietStanding``, ``LinearizeFullLoop`` (AutoDiff beside ``LinearizeFullLoopFD``),
       ``NeutralDirections``, ``FullLoopModes``; ``FullLoopGainMap`` (its spectral radius over a
       (K_d, B_d) grid, beside a gains sweep).
+    - :mod:`.support_phases`: ``SupportPhaseModes``, the walking law's slowest mode per support
+      phase (both feet; one foot with the identified one-foot stiffness and damping, the paper's
+      law, the law scheduled on them, or its action scaled by an authority) and the one-foot
+      authority that returns the loop to rest fastest (issue 16 M).
     - :mod:`.release`: ``FitReleaseDamping``, a simulated release fitted with ``FitPolePair``
       beside the linearisation's prediction and the reduced model's (figure:
       :func:`coman_drake.plotting.PlotReleaseFit`).
@@ -74,6 +78,11 @@ from coman_drake.analysis.reduced_loop import (
 from coman_drake.analysis.release import FitPolePair, FitReleaseDamping
 from coman_drake.analysis.stability_maps import MAP_GRIDS, StabilityMap
 from coman_drake.analysis.state import GetDiscreteState, SetDiscreteState, StateAxes, StateLabels
+from coman_drake.analysis.support_phases import (
+    ONE_FOOT_DAMPING_NMS_PER_RAD,
+    ONE_FOOT_STIFFNESS_NM_PER_RAD,
+    SupportPhaseModes,
+)
 from coman_drake.analysis.wrong_action import FootTiltParams, MakeFootTiltLoop, WrongActionSpectralRadius
 
 __all__ = [
@@ -82,7 +91,9 @@ __all__ = [
     "FitPolePair", "FitReleaseDamping", "FootTiltParams", "FormatModes", "FullLoopModes",
     "GetDiscreteState", "LinearizeDiscrete", "LinearizeDiscreteFD", "LinearizeFullLoop",
     "LinearizeFullLoopFD", "MAP_DELAYS_TICKS", "MAP_GRIDS", "MAP_PERIODS_S", "MakeFootTiltLoop",
-    "MakeReducedLoop", "NEUTRAL_TOL", "NeutralDirections", "QuietStanding", "ReducedEigenvalues",
+    "MakeReducedLoop", "NEUTRAL_TOL", "NeutralDirections", "ONE_FOOT_DAMPING_NMS_PER_RAD",
+    "ONE_FOOT_STIFFNESS_NM_PER_RAD", "QuietStanding", "ReducedEigenvalues",
     "SetDiscreteState", "STANDING_GAINS", "StabilityMap", "StateAxes", "StateLabels",
+    "SupportPhaseModes",
     "WALKING_GAINS", "WrongActionSpectralRadius",
 ]

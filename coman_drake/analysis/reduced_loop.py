@@ -16,6 +16,7 @@ from coman_drake.analysis.linearization import Equilibrium, LinearizeDiscrete
 from coman_drake.analysis.reduced_model import ReducedPendulum, ReducedPendulumParams
 from coman_drake.analysis.state import StateAxes
 from coman_drake.stabilizer.admittance_controller import AdmittanceController, AdmittanceParams
+from coman_drake.stabilizer.filters import LowPassFilter
 
 _WRENCH_AXES = ("x", "y", None, None, None, None)
 _COM_AXES = ("y", "x", None)
@@ -26,7 +27,8 @@ _COM_AXES = ("y", "x", None)
 def MakeReducedLoop(pendulum_params: ReducedPendulumParams = None,
                     admittance_params: AdmittanceParams = None, period_s: float = 0.001,
                     sensor_delay_ticks: int = 0, equilibrium_rad=(0.0, 0.0),
-                    terrain_inclination_rad=None):
+                    terrain_inclination_rad=None, com_filter_hz: float = 0.0,
+                    support_weight_l: float = None):
     """The reduced model of Fig. 2 closed with the admittance controller, as a Diagram.
 
     ``ReducedPendulum`` ("pendulum") feeds its wrench, sensor positions and (for the measured forms)
@@ -45,6 +47,13 @@ def MakeReducedLoop(pendulum_params: ReducedPendulumParams = None,
         equilibrium_rad: q0 [x, y], rad.
         terrain_inclination_rad: α [x, y] given to the controller, rad; default the pendulum's
             ``slope_rad`` (the slope known exactly).
+        com_filter_hz: > 0: the measured COM reaches the controller through the first-order
+            low-pass of the walking diagram (``controller.com_filter_hz``, ``filters.
+            LowPassFilter``, "com_filter") at this cut-off, Hz; 0 (default): no filter.
+        support_weight_l: the walking pattern's planned weight share on the left sole, in
+            [0, 1], a constant for the controller's ``support_weight_l`` input (1 or 0: one
+            foot; 0.5: both). Needed exactly when the law declares that input (a
+            ``single_support_authority`` below 1 or a ``single_support_stiffness``).
 
     Returns:
         The Diagram (named "reduced_loop") with input port ``external_torque`` (2, N·m, on the
@@ -68,7 +77,21 @@ def MakeReducedLoop(pendulum_params: ReducedPendulumParams = None,
                                      ConstantVectorSource(np.asarray(alpha, dtype=float)))
     builder.Connect(equilibrium.get_output_port(), controller.GetInputPort("equilibrium"))
     builder.Connect(terrain.get_output_port(), controller.GetInputPort("terrain_inclination"))
-    _ConnectMeasurements(builder, pendulum, controller, period_s, sensor_delay_ticks)
+    if controller.HasInputPort("support_weight_l"):
+        if support_weight_l is None or not 0.0 <= float(support_weight_l) <= 1.0:
+            raise ValueError(f"support_weight_l = {support_weight_l!r}: the law takes the planned "
+                             "weight share on the left sole; accepted range [0, 1]")
+        weight = builder.AddNamedSystem("support_weight",
+                                        ConstantVectorSource([float(support_weight_l)]))
+        builder.Connect(weight.get_output_port(), controller.GetInputPort("support_weight_l"))
+    elif support_weight_l is not None:
+        raise ValueError(f"support_weight_l = {support_weight_l!r}: this law has no "
+                         "support_weight_l input (single_support_authority 1, no "
+                         "single_support_stiffness); pass None")
+    if not (np.isfinite(com_filter_hz) and com_filter_hz >= 0.0):
+        raise ValueError(f"com_filter_hz = {com_filter_hz!r}: accepted range [0, inf) Hz")
+    _ConnectMeasurements(builder, pendulum, controller, period_s, sensor_delay_ticks,
+                         com_filter_hz)
     builder.ExportInput(pendulum.GetInputPort("external_torque"), "external_torque")
     builder.ExportOutput(pendulum.GetOutputPort("angle"), "angle")
     for name in ("pendulum_angle", "resultant_torque", "com_position"):
@@ -78,8 +101,11 @@ def MakeReducedLoop(pendulum_params: ReducedPendulumParams = None,
     return diagram
 
 
-def _ConnectMeasurements(builder, pendulum, controller, period_s, delay_ticks):
-    """Wires pendulum -> controller (optionally through delay lines) and θ_d back."""
+def _ConnectMeasurements(builder, pendulum, controller, period_s, delay_ticks,
+                         com_filter_hz: float = 0.0):
+    """Wires pendulum -> controller (optionally through delay lines and the COM low-pass) and
+    θ_d back.
+    """
     wrench = pendulum.GetOutputPort("wrench_l")
     com = pendulum.GetOutputPort("com_measured")
     has_com = controller.HasInputPort("com_measured")
@@ -99,6 +125,10 @@ def _ConnectMeasurements(builder, pendulum, controller, period_s, delay_ticks):
     for side in ("l", "r"):
         builder.Connect(pendulum.GetOutputPort("sensor_position"),
                         controller.GetInputPort(f"sensor_position_{side}"))
+    if has_com and com_filter_hz > 0.0:
+        low_pass = builder.AddNamedSystem("com_filter", LowPassFilter(3, com_filter_hz, period_s))
+        builder.Connect(com, low_pass.get_input_port())
+        com = low_pass.get_output_port()
     if has_com:
         builder.Connect(com, controller.GetInputPort("com_measured"))
     builder.Connect(controller.GetOutputPort("pendulum_angle"),

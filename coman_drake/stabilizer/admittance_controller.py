@@ -86,7 +86,8 @@ class AdmittanceParams:
             estimate α̂ steps when the support foot changes, and the raw q̇0 of a step through
             its first-order filter, a·Δ/T, kicked θ_d by (B_d − B)/K_s · a·Δ/T ≈ 11° per 1°
             step about y (README).
-        single_support_authority: g_ss in [0, 1], ``measured_rate`` and ``measured`` only. 1
+        single_support_authority: g_ss in [0, 1], one number for both axes or ``[about x,
+            about y]``; ``measured_rate`` and ``measured`` only. 1
             (default, the paper): the law acts the same in every support phase. Below 1 the
             block takes the walking pattern's planned weight share w on the left sole (input
             ``support_weight_l``) and scales its action about the equilibrium,
@@ -94,7 +95,9 @@ class AdmittanceParams:
             support, g_ss on one foot. Not from the paper: the identified K_s of eq. 5 is the
             stiffness of the robot on both feet; on one foot the lateral stiffness is an order
             of magnitude lower and the sagittal about half, and with the full law the walking
-            scenarios fell on the changing slopes (README, "Walking in place").
+            scenarios fell on the changing slopes (README, "Walking in place"). Per axis, the
+            values that return the one-foot reduced loop to rest fastest are
+            ``analysis.support_phases.SupportPhaseModes``' ``best_authority`` (README, issue 16 M).
         single_support_stiffness: K_s of the robot on one foot, [x, y], N·m/rad (> 0), or None
             (the default, the paper: one K_s in every support phase). With it (and
             ``single_support_damping``), ``measured_rate`` and ``measured`` only, eq. 5 is
@@ -130,7 +133,7 @@ class AdmittanceParams:
     discretization: str = "consistent"
     rate_filter_hz: float = 0.0
     filter_equilibrium_rate: bool = False
-    single_support_authority: float = 1.0
+    single_support_authority: typing.Union[float, list[float]] = 1.0
     single_support_stiffness: typing.Optional[list[float]] = None
     single_support_damping: typing.Optional[list[float]] = None
     equilibrium_filter_hz: float = 0.0
@@ -173,8 +176,16 @@ class AdmittanceParams:
             setattr(self, field, bool(value))
         self.rate_filter_hz = CheckNumber(name, "rate_filter_hz", self.rate_filter_hz, 0.0,
                                           unit="Hz")
-        self.single_support_authority = CheckNumber(
-            name, "single_support_authority", self.single_support_authority, 0.0, 1.0)
+        if isinstance(self.single_support_authority, (list, tuple, np.ndarray)):
+            pair = CheckPair(f"{name}.single_support_authority", self.single_support_authority)
+            if not all(0.0 <= g <= 1.0 for g in pair):
+                raise ValueError(f"{name}.single_support_authority = "
+                                 f"{self.single_support_authority!r}: accepted range [0, 1] for "
+                                 "each axis")
+            self.single_support_authority = pair
+        else:
+            self.single_support_authority = CheckNumber(
+                name, "single_support_authority", self.single_support_authority, 0.0, 1.0)
         if self.discretization not in DISCRETIZATIONS:
             raise ValueError(f"{name}.discretization = {self.discretization!r}: accepted values "
                              f"{', '.join(repr(d) for d in DISCRETIZATIONS)}")
@@ -341,10 +352,12 @@ def AdmittanceController_(T):
                 # (IMU + link-side encoders), in Σ_B, m.
                 self._com_measured = self.DeclareVectorInputPort("com_measured", 3)
 
-            self._ss_authority = float(p.single_support_authority)
-            if self._ss_authority < 1.0 and self._form in ("consistent", "paper", "rigid"):
+            g_ss = p.single_support_authority  # per axis [x, y]
+            self._ss_authority = tuple(g_ss) if isinstance(g_ss, list) else (g_ss, g_ss)
+            self._scaled = min(self._ss_authority) < 1.0
+            if self._scaled and self._form in ("consistent", "paper", "rigid"):
                 raise ValueError(
-                    f"AdmittanceParams.single_support_authority = {self._ss_authority}: below 1 "
+                    f"AdmittanceParams.single_support_authority = {g_ss}: below 1 "
                     "only with discretization 'measured' or 'measured_rate' (elastic, enabled)")
             self._support_weight = None
             self._schedule = None
@@ -352,7 +365,7 @@ def AdmittanceController_(T):
                                                                           "measured"):
                 self._schedule = (tuple(p.single_support_stiffness),
                                   tuple(p.single_support_damping))
-            if (self._ss_authority < 1.0 or self._schedule) and self._form != "disabled":
+            if (self._scaled or self._schedule) and self._form != "disabled":
                 # The planned share of the weight on the left sole, [0, 1] (walking pattern).
                 self._support_weight = self.DeclareVectorInputPort("support_weight_l", 1)
             self._state_index = self.DeclareDiscreteState(n)
@@ -491,13 +504,12 @@ def AdmittanceController_(T):
                         A = Kd * q0[k] + dB * q0_dot - tau[k] - tau_g  # eq. 12
                     theta[k] = c_A * A + c_theta * theta_prev  # eq. 10
 
-            if self._support_weight is not None and self._ss_authority < 1.0:
+            if self._support_weight is not None and self._scaled:
                 # Authority over the support (README, "Walking in place"): θ_d = q0 + g (θ_d − q0),
-                # g = g_ss + (1 − g_ss)(1 − |2w − 1|): 1 in double support (w = ½), g_ss on one
-                # foot (w = 0 or 1), where the identified K_s of eq. 5 no longer holds.
-                g_ss = self._ss_authority
-                g = g_ss + (1.0 - g_ss) * (1.0 - share)
-                theta = [q0[k] + g * (theta[k] - q0[k]) for k in range(2)]
+                # g = g_ss + (1 − g_ss)(1 − |2w − 1|) per axis: 1 in double support (w = ½), g_ss
+                # on one foot (w = 0 or 1), where the identified K_s of eq. 5 no longer holds.
+                g = [g_ss + (1.0 - g_ss) * (1.0 - share) for g_ss in self._ss_authority]
+                theta = [q0[k] + g[k] * (theta[k] - q0[k]) for k in range(2)]
             # Eq. 25: z_d = l·cos(atan2(sqrt(tan²θx + tan²θy), 1)) written as
             # l / sqrt(1 + tan²θx + tan²θy) (cos(atan2(r, 1)) = 1/sqrt(1 + r²)), which is smooth
             # at θ_d = 0 (sqrt(r²) has an infinite derivative there under AutoDiff).
