@@ -506,7 +506,8 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
     if ad.HasInputPort("support_weight_l"):
         if gait is None:
             raise ValueError("controller.admittance.single_support_authority = "
-                             f"{ctrl.admittance.single_support_authority}, "
+                             f"{ctrl.admittance.single_support_authority} (_xy: "
+                             f"{ctrl.admittance.single_support_authority_xy}), "
                              "single_support_stiffness = "
                              f"{ctrl.admittance.single_support_stiffness}: an authority below 1 "
                              "or a one-foot K_s needs a support schedule (walking.enabled: true)")

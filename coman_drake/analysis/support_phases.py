@@ -108,7 +108,7 @@ def SupportPhaseModes(admittance_params: AdmittanceParams, com_filter_hz: float 
                if isinstance(inertia_kgm2, (list, tuple, np.ndarray)) else [inertia_kgm2] * 2)
     law = copy.deepcopy(admittance_params)
     law.single_support_authority, law.single_support_stiffness = 1.0, None
-    law.single_support_damping = None
+    law.single_support_damping = law.single_support_authority_xy = None
     law.validate()
     result = {}
     for k, axis in enumerate(AXES):  # each axis from the loop with its own inertia

@@ -86,8 +86,7 @@ class AdmittanceParams:
             estimate α̂ steps when the support foot changes, and the raw q̇0 of a step through
             its first-order filter, a·Δ/T, kicked θ_d by (B_d − B)/K_s · a·Δ/T ≈ 11° per 1°
             step about y (README).
-        single_support_authority: g_ss in [0, 1], one number for both axes or ``[about x,
-            about y]``; ``measured_rate`` and ``measured`` only. 1
+        single_support_authority: g_ss in [0, 1], ``measured_rate`` and ``measured`` only. 1
             (default, the paper): the law acts the same in every support phase. Below 1 the
             block takes the walking pattern's planned weight share w on the left sole (input
             ``support_weight_l``) and scales its action about the equilibrium,
@@ -95,9 +94,12 @@ class AdmittanceParams:
             support, g_ss on one foot. Not from the paper: the identified K_s of eq. 5 is the
             stiffness of the robot on both feet; on one foot the lateral stiffness is an order
             of magnitude lower and the sagittal about half, and with the full law the walking
-            scenarios fell on the changing slopes (README, "Walking in place"). Per axis, the
-            values that return the one-foot reduced loop to rest fastest are
-            ``analysis.support_phases.SupportPhaseModes``' ``best_authority`` (README, issue 16 M).
+            scenarios fell on the changing slopes (README, "Walking in place").
+        single_support_authority_xy: ``[about x, about y]``, each in [0, 1], or None (the
+            default: ``single_support_authority`` on both axes). Given, it replaces
+            ``single_support_authority`` with one g_ss per axis. The values that return the
+            one-foot reduced loop to rest fastest are ``analysis.support_phases.
+            SupportPhaseModes``' ``best_authority`` (README, issue 16 M).
         single_support_stiffness: K_s of the robot on one foot, [x, y], N·m/rad (> 0), or None
             (the default, the paper: one K_s in every support phase). With it (and
             ``single_support_damping``), ``measured_rate`` and ``measured`` only, eq. 5 is
@@ -133,7 +135,8 @@ class AdmittanceParams:
     discretization: str = "consistent"
     rate_filter_hz: float = 0.0
     filter_equilibrium_rate: bool = False
-    single_support_authority: typing.Union[float, list[float]] = 1.0
+    single_support_authority: float = 1.0
+    single_support_authority_xy: typing.Optional[list[float]] = None
     single_support_stiffness: typing.Optional[list[float]] = None
     single_support_damping: typing.Optional[list[float]] = None
     equilibrium_filter_hz: float = 0.0
@@ -176,16 +179,16 @@ class AdmittanceParams:
             setattr(self, field, bool(value))
         self.rate_filter_hz = CheckNumber(name, "rate_filter_hz", self.rate_filter_hz, 0.0,
                                           unit="Hz")
-        if isinstance(self.single_support_authority, (list, tuple, np.ndarray)):
-            pair = CheckPair(f"{name}.single_support_authority", self.single_support_authority)
+        self.single_support_authority = CheckNumber(
+            name, "single_support_authority", self.single_support_authority, 0.0, 1.0)
+        if self.single_support_authority_xy is not None:
+            pair = CheckPair(f"{name}.single_support_authority_xy",
+                             self.single_support_authority_xy)
             if not all(0.0 <= g <= 1.0 for g in pair):
-                raise ValueError(f"{name}.single_support_authority = "
-                                 f"{self.single_support_authority!r}: accepted range [0, 1] for "
-                                 "each axis")
-            self.single_support_authority = pair
-        else:
-            self.single_support_authority = CheckNumber(
-                name, "single_support_authority", self.single_support_authority, 0.0, 1.0)
+                raise ValueError(f"{name}.single_support_authority_xy = "
+                                 f"{self.single_support_authority_xy!r}: accepted range [0, 1] "
+                                 "for each axis")
+            self.single_support_authority_xy = pair
         if self.discretization not in DISCRETIZATIONS:
             raise ValueError(f"{name}.discretization = {self.discretization!r}: accepted values "
                              f"{', '.join(repr(d) for d in DISCRETIZATIONS)}")
@@ -352,7 +355,7 @@ def AdmittanceController_(T):
                 # (IMU + link-side encoders), in Σ_B, m.
                 self._com_measured = self.DeclareVectorInputPort("com_measured", 3)
 
-            g_ss = p.single_support_authority  # per axis [x, y]
+            g_ss = p.single_support_authority_xy or p.single_support_authority
             self._ss_authority = tuple(g_ss) if isinstance(g_ss, list) else (g_ss, g_ss)
             self._scaled = min(self._ss_authority) < 1.0
             if self._scaled and self._form in ("consistent", "paper", "rigid"):

@@ -381,7 +381,7 @@ def test_single_support_authority_scales_the_action(w, g):
 def test_single_support_authority_per_axis(w):
     """[g_x, g_y] scales each axis by its own g(w) (issue 16 M): axis k as the scalar g_k."""
     full = _Measured()
-    per_axis = _Measured(single_support_authority=[0.14, 0.34])
+    per_axis = _Measured(single_support_authority_xy=[0.14, 0.34])
     q0 = np.radians([1.0, -2.0])
     theta_full = _ThetaAfterTicks(full, w, q0)
     theta = _ThetaAfterTicks(per_axis, w, q0)
@@ -391,10 +391,10 @@ def test_single_support_authority_per_axis(w):
         scalar = _ThetaAfterTicks(_Measured(single_support_authority=g_ss), w, q0)
         assert theta[k] == pytest.approx(scalar[k], rel=1e-12)
     for bad in ([0.2, 1.2], [-0.1, 0.5], [0.2], [0.2, math.nan]):
-        with pytest.raises(ValueError, match="single_support_authority"):
-            AdmittanceParams(single_support_authority=bad)
-    assert AdmittanceParams(single_support_authority=(0.1, 1)).single_support_authority == \
-        [0.1, 1.0]
+        with pytest.raises(ValueError, match="single_support_authority_xy"):
+            AdmittanceParams(single_support_authority_xy=bad)
+    assert AdmittanceParams(single_support_authority_xy=(0.1, 1)).single_support_authority_xy \
+        == [0.1, 1.0]
 
 
 def test_single_support_authority_needs_a_measured_law():
