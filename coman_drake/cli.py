@@ -49,7 +49,7 @@ from coman_drake.runs.sweep import (
     ParseSweepSpec,
     RunSweep,
 )
-from coman_drake.runs.sysid import RunIdentification, SysIdParams
+from coman_drake.runs.sysid import PendulumInertia, RunIdentification, SysIdParams
 from coman_drake.runs.walking_family import FormatWalkingReport, WalkingFamilyReport
 from coman_drake.scenario import DumpScenario, LoadScenario, Scenario, ScenarioError
 
@@ -283,6 +283,13 @@ def cmd_linearize(args):
     # of eq. (1), see analysis.WrongActionSpectralRadius).
     result["wrong_action_tilt_mode"] = w["wrong_action_tilt_mode"]
     result["held_estimate_tilt_mode"] = w["held_estimate_tilt_mode"]
+    # The walking law per support phase on the reduced model (issue 16 M): exp5's law, the
+    # one-foot stiffness and damping identified on the training baselines, the walking pose's
+    # inertia from the model.
+    walk = LoadExperiment("exp5")
+    phases = analysis.SupportPhaseModes(walk.controller.admittance, walk.controller.com_filter_hz,
+                                        inertia_kgm2=list(PendulumInertia(walk)))
+    result["support_phases_exp5"] = phases
     if progress:
         progress("reduced model done; linearising the full closed loop")
     full = analysis.LinearizeFullLoop()
@@ -312,6 +319,13 @@ def cmd_linearize(args):
           f"{result['reduced']['y']['spectral_radius']:.5f}; wrong action "
           f"{result['wrong_action_spectral_radius']:.5f} vs held estimate "
           f"{result['held_estimate_spectral_radius']:.5f}")
+    best = phases["best_authority"]
+    print("exp5's law on one foot (reduced model): slowest decay "
+          + ", ".join(f"{a} {phases['single_support_paper'][a]['decay_rate_1_per_s']:.2f} 1/s"
+                      for a in ("x", "y"))
+          + f" (both feet: {phases['double_support']['x']['decay_rate_1_per_s']:.2f}, "
+          f"{phases['double_support']['y']['decay_rate_1_per_s']:.2f} 1/s); the fastest "
+          f"one-foot authority {best['x']:.2f} / {best['y']:.2f} about x / y")
     print(f"full loop ({full['state_dim']} states): spectral radius "
           f"{full['spectral_radius']:.10f} ({len(full['neutral_modes'])} neutral modes at 1), "
           f"{full['spectral_radius_excluding_neutral']:.8f} without them; AutoDiff vs FD "
@@ -536,8 +550,10 @@ def main(argv=None) -> int:
                        description=cmd_linearize.__doc__ + " The reduced model of Fig. 2 with the "
                        "paper's standing gains (eigenvalues beside the desired spring-damper's, "
                        "the wrong action of Fig. 5, stability maps over gains, periods and "
-                       "delays) and the whole closed loop about quiet standing (AutoDiff and "
-                       "finite differences).")
+                       "delays), exp5's walking law per support phase on it (both feet; one "
+                       "foot with the identified one-foot stiffness, and the one-foot authority "
+                       "that returns it to rest fastest) and the whole closed loop about quiet "
+                       "standing (AutoDiff and finite differences).")
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--discretization", default="measured",
                    choices=("consistent", "paper", "measured_rate", "measured"),

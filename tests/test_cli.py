@@ -46,6 +46,11 @@ def test_linearize_writes_json_and_maps(tmp_path):
     for key in ("state_dim", "spectral_radius", "dominant_modes", "autodiff_vs_fd_rel_err"):
         assert key in d["full"]
     assert d["full"]["state_dim"] > 90
+    phases = d["support_phases_exp5"]  # issue 16 M: exp5's law per support phase
+    for axis in ("x", "y"):
+        assert 0.0 < phases["best_authority"][axis] < 1.0
+        assert len(phases["single_support_authority"][axis]) == len(
+            phases["single_support_authority"]["authority"])
     for axis in ("x", "y"):
         assert (tmp_path / f"stability_maps_{axis}.png").stat().st_size > 10_000
 
