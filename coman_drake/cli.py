@@ -31,6 +31,7 @@ from coman_drake.plotting import (
     PlotExperiment,
     PlotFaultSuite,
     PlotStabilityMaps,
+    PlotSupportPhaseModes,
     PlotSysId,
     PlotWalking,
     PlotWalkingFamily,
@@ -290,6 +291,7 @@ def cmd_linearize(args):
     phases = analysis.SupportPhaseModes(walk.controller.admittance, walk.controller.com_filter_hz,
                                         inertia_kgm2=list(PendulumInertia(walk)))
     result["support_phases_exp5"] = phases
+    PlotSupportPhaseModes(phases, out / "support_phases.png")
     if progress:
         progress("reduced model done; linearising the full closed loop")
     full = analysis.LinearizeFullLoop()
@@ -331,7 +333,7 @@ def cmd_linearize(args):
           f"{full['spectral_radius_excluding_neutral']:.8f} without them; AutoDiff vs FD "
           f"relative error {full['autodiff_vs_fd_rel_err']:.3g}")
     print(f"wrote {out}/linearization.json, stability_maps_x.png, stability_maps_y.png, "
-          "full_loop_jacobians.npz")
+          "support_phases.png, full_loop_jacobians.npz")
     return 0
 
 

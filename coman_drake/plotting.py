@@ -305,7 +305,51 @@ def PlotReleaseFit(path, results):
     return path
 
 
-__all__ = ["PlotExperiment", "PlotReleaseFit", "PlotStabilityMaps", "PlotSysId", "PlotWalking"]
+__all__ = ["PlotExperiment", "PlotReleaseFit", "PlotStabilityMaps", "PlotSupportPhaseModes",
+           "PlotSysId", "PlotWalking"]
+
+
+def PlotSupportPhaseModes(result, path):
+    """Writes a PNG of ``analysis.SupportPhaseModes``: per axis, the one-foot loop's slowest mode
+    against the law's one-foot authority g, beside the double-support loop and the scheduled law.
+
+    Top row: the decay rate of the slowest mode, 1/s (higher: back to rest sooner), the grid's
+    fastest g marked; bottom row: its damping ratio (1 for a real mode). Horizontal lines: both
+    feet (the law matched to Fig. 3's plant) and one foot with the law scheduled on the one-foot
+    K_s and B.
+
+    Returns:
+        ``path``.
+    """
+    scan = result["single_support_authority"]
+    g = np.asarray(scan["authority"], dtype=float)
+    figure = Figure(figsize=(10.0, 5.6), layout="constrained")
+    panels = figure.subplots(2, 2, sharex=True)
+    for column, axis in enumerate(AXES):
+        decay = [m["decay_rate_1_per_s"] for m in scan[axis]]
+        zeta = [m["damping_ratio"] for m in scan[axis]]
+        top, bottom = panels[0][column], panels[1][column]
+        top.plot(g, decay, "o-", ms=3, label="one foot, the law's action × g")
+        best = result["best_authority"][axis]
+        top.axvline(best, color="tab:green", ls=":", label=f"fastest g = {best:.2f}")
+        for case, style, label in (("double_support", "--", "both feet (the law matched)"),
+                                   ("single_support_scheduled", "-.",
+                                    "one foot, the law scheduled on its K_s, B")):
+            top.axhline(result[case][axis]["decay_rate_1_per_s"], color="k", ls=style, lw=1.0,
+                        label=label)
+        name = "lateral (about x)" if axis == "x" else "sagittal (about y)"
+        top.set_title(f"{name}: slowest closed-loop mode", fontsize=9)
+        top.set_ylabel("decay rate [1/s]")
+        top.legend(fontsize=7)
+        bottom.plot(g, zeta, "o-", ms=3)
+        bottom.axvline(best, color="tab:green", ls=":")
+        bottom.set_ylim(-0.05, 1.05)
+        bottom.set_xlabel("one-foot authority g (g = 1: the paper's law) [-]")
+        bottom.set_ylabel("damping ratio [-]")
+    figure.suptitle("The walking law per support phase on the reduced model of Fig. 2 "
+                    "(one foot: the identified one-foot stiffness and damping)", fontsize=10)
+    figure.savefig(path, dpi=110)
+    return path
 
 
 def PlotEnvelopeMap(rows, success, axes_pair, path, title=""):
