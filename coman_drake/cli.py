@@ -453,20 +453,30 @@ def cmd_walking(args):
     items. Writes OUT/walking.json, walking.md and walking.png, and walking_rates.png (each
     case's outcome against the plate's peak rate about x and y, from the sweep specs).
     """
-    reports = []
+    reports, tagged = [], []
     for d in args.dirs:
         path = _FinishedSweepDir(d)
         spec = ParseSweepSpec(path / "sweep.yaml")
-        reports.append(WalkingFamilyReport(LoadSweepResults(path).to_pylist(), name=spec.name,
-                                           spec=spec))
+        rows = LoadSweepResults(path).to_pylist()
+        reports.append(WalkingFamilyReport(rows, name=spec.name, spec=spec))
+        # For the pooled reading, each row keeps its family in its case key (a dotted field).
+        tagged += [dict(r, **{"sweep.family": spec.name}) for r in rows]
+    # With several families, the same items over all their cases at once: a looser reading
+    # than the per-family one (a family's miss can hide in the pool), reported beside it.
+    pooled = (WalkingFamilyReport(tagged, name="all families pooled")
+              if len(reports) > 1 else None)
     out = _prepare_out(args.out)
-    _WriteJson(out / "walking.json", {"families": reports})
-    (out / "walking.md").write_text("\n".join(FormatWalkingReport(r) for r in reports))
+    _WriteJson(out / "walking.json", {"families": reports, "pooled": pooled})
+    text = "\n".join(FormatWalkingReport(r) for r in reports)
+    if pooled is not None:
+        text += ("\nThe cases of every family above judged together (a looser reading than "
+                 "per family):\n\n" + FormatWalkingReport(pooled))
+    (out / "walking.md").write_text(text)
     PlotWalkingFamily(reports, out / "walking.png")
     rated = any(c["platform_peak_rate_deg_s"] is not None for r in reports for c in r["cases"])
     if rated:
         PlotWalkingRates(reports, out / "walking_rates.png")
-    for r in reports:
+    for r in reports + ([pooled] if pooled is not None else []):
         s = r["summary"]
         ratio = "–" if s["grf_ratio_median"] is None else f"{s['grf_ratio_median']:.2f}"
         missed = [k for k, ok in s["items"].items() if not ok]

@@ -154,12 +154,34 @@ def test_cli_walking_writes_the_report_table_and_figure(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "walking_train_constant: 3 cases" in out and "GRF ratio median 0.70" in out
     assert "acceptance missed (grf_not_above)" in out  # 1.1 of 3: 67 % at or below
-    report = json.loads((tmp_path / "out" / "walking.json").read_text())["families"][0]
+    written = json.loads((tmp_path / "out" / "walking.json").read_text())
+    assert written["pooled"] is None  # one family: nothing to pool
+    report = written["families"][0]
     assert report["summary"]["grf_ratio_median"] == pytest.approx(0.7)
     assert (tmp_path / "out" / "walking.png").stat().st_size > 10_000
     assert "walking_train_constant" in (tmp_path / "out" / "walking.md").read_text()
     # These rows' values are not the spec's draws: no rates, so no rates figure.
     assert not (tmp_path / "out" / "walking_rates.png").exists()
+
+
+def test_cli_walking_pools_several_families(tmp_path, capsys):
+    """Two families: each judged alone, then all their cases together (the same seeds in both
+    families stay two cases).
+    """
+    for name, ratios in (("constant", [0.5, 0.7]), ("ramp", [0.9, 0.95])):
+        fam = tmp_path / name
+        shutil.copy(SPECS / f"walking_train_{name}.yaml", fam.mkdir() or fam / "sweep.yaml")
+        for r in _family(ratios):
+            WriteRow(fam / "runs", r)
+    assert main(["walking", str(tmp_path / "constant"), str(tmp_path / "ramp"), "--out",
+                 str(tmp_path / "out")]) == 0
+    out = capsys.readouterr().out
+    assert "walking_train_ramp: 2 cases" in out and "GRF ratio median 0.93" in out
+    assert "all families pooled: 4 cases" in out and "GRF ratio median 0.80" in out
+    pooled = json.loads((tmp_path / "out" / "walking.json").read_text())["pooled"]
+    assert pooled["summary"]["compared"] == 4
+    assert pooled["summary"]["grf_ratio_median"] == pytest.approx(0.8)
+    assert "## all families pooled: 4 cases" in (tmp_path / "out" / "walking.md").read_text()
 
 
 def test_cli_walking_refuses_a_directory_that_is_not_a_sweep(tmp_path, capsys):
