@@ -66,6 +66,8 @@ def MakeReducedLoop(pendulum_params: ReducedPendulumParams = None,
     if isinstance(sensor_delay_ticks, bool) or not (
             isinstance(sensor_delay_ticks, (int, np.integer)) and sensor_delay_ticks >= 0):
         raise ValueError(f"sensor_delay_ticks = {sensor_delay_ticks!r}: must be an integer in [0, inf)")
+    if not (np.isfinite(com_filter_hz) and com_filter_hz >= 0.0):
+        raise ValueError(f"com_filter_hz = {com_filter_hz!r}: accepted range [0, inf) Hz")
     alpha = pendulum_params.slope_rad if terrain_inclination_rad is None else terrain_inclination_rad
     builder = DiagramBuilder()
     pendulum = builder.AddNamedSystem("pendulum", ReducedPendulum(pendulum_params, period_s))
@@ -88,8 +90,6 @@ def MakeReducedLoop(pendulum_params: ReducedPendulumParams = None,
         raise ValueError(f"support_weight_l = {support_weight_l!r}: this law has no "
                          "support_weight_l input (single_support_authority 1, no "
                          "single_support_stiffness); pass None")
-    if not (np.isfinite(com_filter_hz) and com_filter_hz >= 0.0):
-        raise ValueError(f"com_filter_hz = {com_filter_hz!r}: accepted range [0, inf) Hz")
     _ConnectMeasurements(builder, pendulum, controller, period_s, sensor_delay_ticks,
                          com_filter_hz)
     builder.ExportInput(pendulum.GetInputPort("external_torque"), "external_torque")

@@ -110,10 +110,12 @@ def SupportPhaseModes(admittance_params: AdmittanceParams, com_filter_hz: float 
     law.single_support_authority, law.single_support_stiffness = 1.0, None
     law.single_support_damping = law.single_support_authority_xy = None
     law.validate()
-    result = {}
+    result, by_inertia = {}, {}
     for k, axis in enumerate(AXES):  # each axis from the loop with its own inertia
-        for case, modes in _Cases(law, com_filter_hz, one_foot_stiffness, one_foot_damping,
-                                  inertia[k], grid, period_s).items():
+        if inertia[k] not in by_inertia:  # one set of loops per distinct inertia
+            by_inertia[inertia[k]] = _Cases(law, com_filter_hz, one_foot_stiffness,
+                                            one_foot_damping, inertia[k], grid, period_s)
+        for case, modes in by_inertia[inertia[k]].items():
             result.setdefault(case, {})[axis] = modes[axis]
     scan = result.pop("single_support_authority")
     result["single_support_authority"] = {"authority": grid, **scan}
