@@ -40,7 +40,9 @@ from coman_drake.stabilizer.admittance_controller import AdmittanceParams
 
 #: The robot's stiffness on one foot about the Σ_B origin, [about x, about y], N·m/rad: the
 #: medians of the identification on the eight walking training baselines (README, issue 16,
-#: "Earlier analysis" item 4; ``runs.walking_sysid.IdentifySupportStiffness``).
+#: "Earlier analysis" item 4; ``runs.walking_sysid.IdentifySupportStiffness``), the values
+#: issue 16 M was run with. Identified again on the current baselines (2026-12-24): 747 / 89,
+#: with which the fastest one-foot authority is 0.20 / 0.34 instead of 0.14 / 0.34 (README, M).
 ONE_FOOT_STIFFNESS_NM_PER_RAD = (731.0, 94.0)
 #: Its damping on one foot, [about x, about y], N·m·s/rad (the same fit; the sagittal median was
 #: negative and is clipped to 0 there).
