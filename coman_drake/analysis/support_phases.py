@@ -3,7 +3,7 @@
 Eq. 5 renders the desired spring-damper (K_d, B_d) exactly when its K_s and B are the robot's
 (eq. 4). They are Fig. 3's, identified on both feet; while walking, one foot carries the robot
 half of the time, and the identification per support phase (:mod:`coman_drake.runs.
-walking_sysid`, README issue 16, "Earlier analysis" item 4) found a quarter of Fig. 3's
+walking_sysid`; README issue 16, "Earlier analysis" item 4, and N) found a quarter of Fig. 3's
 stiffness laterally and under half sagittally on one foot, with less damping. This module closes
 the reduced pendulum (``ReducedPendulum``, with the phase's identified stiffness and damping) with
 the walking scenarios' law (``AdmittanceController`` in the measured form, its rate and
@@ -39,14 +39,13 @@ from coman_drake.analysis.state import StateAxes
 from coman_drake.stabilizer.admittance_controller import AdmittanceParams
 
 #: The robot's stiffness on one foot about the Σ_B origin, [about x, about y], N·m/rad: the
-#: medians of the identification on the eight walking training baselines (README, issue 16,
-#: "Earlier analysis" item 4; ``runs.walking_sysid.IdentifySupportStiffness``), the values
-#: issue 16 M was run with. Identified again on the current baselines (2026-12-24): 747 / 89,
-#: with which the fastest one-foot authority is 0.20 / 0.34 instead of 0.14 / 0.34 (README, M).
-ONE_FOOT_STIFFNESS_NM_PER_RAD = (731.0, 94.0)
-#: Its damping on one foot, [about x, about y], N·m·s/rad (the same fit; the sagittal median was
-#: negative and is clipped to 0 there).
-ONE_FOOT_DAMPING_NMS_PER_RAD = (44.0, 0.0)
+#: medians of the identification (``runs.walking_sysid.IdentifySupportStiffness``) on the eight
+#: walking training baselines (constant slopes, seeds 0-7) of the shipped controller, 2026-12-24
+#: (README, issue 16 N; ranges 637-834 / 76-92). Issue 16 M used those of 2026-12-17, 731 / 94.
+ONE_FOOT_STIFFNESS_NM_PER_RAD = (747.0, 89.0)
+#: Its damping on one foot, [about x, about y], N·m·s/rad (the same fit; the sagittal median,
+#: −0.9, is clipped to 0). M used 44 / 0.
+ONE_FOOT_DAMPING_NMS_PER_RAD = (34.9, 0.0)
 #: The authority grid of :func:`SupportPhaseModes`, [0, 1] in steps of 0.02.
 AUTHORITY_GRID = tuple(round(0.02 * k, 2) for k in range(51))
 #: The COM low-pass's states, [x, y, z, started]: the COM's x moves with the angle about y.

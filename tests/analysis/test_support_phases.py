@@ -110,3 +110,17 @@ def test_support_phase_modes_validation():
         MakeReducedLoop(admittance_params=law, support_weight_l=1.0)
     with pytest.raises(ValueError, match="com_filter_hz"):
         MakeReducedLoop(admittance_params=law, com_filter_hz=-1.0)
+
+
+def test_the_walking_scenarios_one_foot_authority_is_the_analysis_optimum():
+    """exp5, exp5-sagittal and exp5-lateral ship single_support_authority_xy = the one-foot
+    authority that SupportPhaseModes finds with the module's identified one-foot plant and the
+    walking pose's inertia from the model (issue 16 N): the number comes from the analysis."""
+    from coman_drake.runs.experiments import LoadExperiment
+    from coman_drake.runs.sysid import PendulumInertia
+    for name in ("exp5", "exp5-sagittal", "exp5-lateral"):
+        walk = LoadExperiment(name)
+        best = SupportPhaseModes(walk.controller.admittance, walk.controller.com_filter_hz,
+                                 inertia_kgm2=list(PendulumInertia(walk)))["best_authority"]
+        assert walk.controller.admittance.single_support_authority_xy == pytest.approx(
+            [best["x"], best["y"]])

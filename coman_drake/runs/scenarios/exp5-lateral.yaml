@@ -58,6 +58,12 @@ robot: {standing: {knee_rad: 0.8}}
 # -3 dB points (controller.terrain.filter_type: tracking; ours, issue 16 L, in the baseline
 # too): the first-order filter lagged a turning plate by 1/(2 pi f_c). Adopted by a rule written
 # before the training family was run with it (every item met).
+# On one foot the law acts with 20 % of its authority about x and 34 % about y
+# (admittance.single_support_authority_xy; ours, issue 16 N, replacing the 50 % of
+# single_support_authority on both axes): the authority that returns the walking law's one-foot
+# loop to rest fastest on the reduced model (analysis.support_phases.SupportPhaseModes), with the
+# one-foot stiffness and damping identified on the training baselines and the model's inertia.
+# Adopted by a rule written before the training family was run with it (every item met).
 controller:
   swing_levelling: true
   com_filter_hz: 3.0
@@ -67,6 +73,7 @@ controller:
   admittance: {desired_stiffness: [800.0, 110.0], desired_damping: [400.0, 80.0],
                length_m: 0.3355, discretization: measured, rate_filter_hz: 5.0,
                filter_equilibrium_rate: true, single_support_authority: 0.5,
+               single_support_authority_xy: [0.20, 0.34],
                equilibrium_filter_hz: 3.0}
 platform:
   roll: {type: piecewise_linear, times_s: [0.0, 4.0, 10.0, 14.0, 20.0],
