@@ -115,7 +115,8 @@ def test_support_phase_modes_validation():
 def test_the_walking_scenarios_one_foot_authority_is_the_analysis_optimum():
     """exp5, exp5-sagittal and exp5-lateral ship single_support_authority_xy = the one-foot
     authority that SupportPhaseModes finds with the module's identified one-foot plant and the
-    walking pose's inertia from the model (issue 16 N): the number comes from the analysis."""
+    walking pose's inertia from the model (issue 16 N): the number comes from the analysis.
+    """
     from coman_drake.runs.experiments import LoadExperiment
     from coman_drake.runs.sysid import PendulumInertia
     for name in ("exp5", "exp5-sagittal", "exp5-lateral"):
