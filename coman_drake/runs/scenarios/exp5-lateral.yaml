@@ -29,8 +29,9 @@ robot: {standing: {knee_rad: 0.8}}
 # Walking-only settings of ours (README, "Walking in place"), not the paper's: the law's q̇0 goes
 # through the same 5 Hz low-pass as its measured q̇ (the estimate steps when the support foot
 # changes, and a raw q̇0 kicked θ_d by ~11° per 1°); the law acts fully in double support and with
-# 50 % authority on one foot (single_support_authority; the identified K_s of eq. 5 is that of
-# both feet; README has the sweep); eq. 19 averages only the feet whose α_t was refreshed since
+# reduced authority on one foot (the identified K_s of eq. 5 is that of both feet: first 50 %,
+# single_support_authority, from a sweep on these runs; since issue 16 N the per-axis values
+# below, single_support_authority_xy, from the reduced model); eq. 19 averages only the feet whose α_t was refreshed since
 # they touched down (controller.terrain.fresh_feet_only: a landing foot's α_t is one step old).
 # The joint references follow the planned support (controller.sag_single_support) and Σ_B stays
 # on the stance sole in single support (controller.stance_anchor), both on by default.
