@@ -30,8 +30,9 @@ robot: {standing: {knee_rad: 0.8}}
 # changes, and a raw q̇0 kicked θ_d by ~11° per 1°); the law acts fully in double support and with
 # reduced authority on one foot (the identified K_s of eq. 5 is that of both feet: first 50 %,
 # single_support_authority, from a sweep on these runs; since issue 16 N the per-axis values
-# below, single_support_authority_xy, from the reduced model); eq. 19 averages only the feet whose α_t was refreshed since
-# they touched down (controller.terrain.fresh_feet_only: a landing foot's α_t is one step old).
+# below, single_support_authority_xy, from the reduced model); eq. 19 averages only the feet
+# whose α_t was refreshed since they touched down (controller.terrain.fresh_feet_only: a landing
+# foot's α_t is one step old).
 # The joint references follow the planned support (controller.sag_single_support) and Σ_B stays
 # on the stance sole in single support (controller.stance_anchor), both on by default.
 # The COM measurement the admittance law reads is low-passed at 3 Hz (controller.com_filter_hz;
