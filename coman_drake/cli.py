@@ -51,7 +51,11 @@ from coman_drake.runs.sweep import (
     RunSweep,
 )
 from coman_drake.runs.sysid import PendulumInertia, RunIdentification, SysIdParams
-from coman_drake.runs.walking_family import FormatWalkingReport, WalkingFamilyReport
+from coman_drake.runs.walking_family import (
+    FormatWalkingReport,
+    PooledWalkingReport,
+    WalkingFamilyReport,
+)
 from coman_drake.scenario import DumpScenario, LoadScenario, Scenario, ScenarioError
 
 
@@ -453,18 +457,15 @@ def cmd_walking(args):
     items. Writes OUT/walking.json, walking.md and walking.png, and walking_rates.png (each
     case's outcome against the plate's peak rate about x and y, from the sweep specs).
     """
-    reports, tagged = [], []
+    reports, families = [], []
     for d in args.dirs:
         path = _FinishedSweepDir(d)
         spec = ParseSweepSpec(path / "sweep.yaml")
         rows = LoadSweepResults(path).to_pylist()
         reports.append(WalkingFamilyReport(rows, name=spec.name, spec=spec))
-        # For the pooled reading, each row keeps its family in its case key (a dotted field).
-        tagged += [dict(r, **{"sweep.family": spec.name}) for r in rows]
-    # With several families, the same items over all their cases at once: a looser reading
-    # than the per-family one (a family's miss can hide in the pool), reported beside it.
-    pooled = (WalkingFamilyReport(tagged, name="all families pooled")
-              if len(reports) > 1 else None)
+        families.append((spec.name, rows))
+    # With several families, also all their cases at once, beside the per-family reading.
+    pooled = PooledWalkingReport(families) if len(families) > 1 else None
     out = _prepare_out(args.out)
     _WriteJson(out / "walking.json", {"families": reports, "pooled": pooled})
     text = "\n".join(FormatWalkingReport(r) for r in reports)

@@ -270,6 +270,24 @@ def WalkingFamilyReport(rows, acceptance: WalkingAcceptance = WalkingAcceptance(
             "summary": summary}
 
 
+def PooledWalkingReport(families, acceptance: WalkingAcceptance = WalkingAcceptance(),
+                        baseline: str = "no_stabilizer") -> dict:
+    """Issue 16's figures over the cases of several families at once: a looser reading than per
+    family (one family's miss can hide in the pool), reported beside it.
+
+    Args:
+        families: ``[(name, rows), …]``, each family's name and sweep rows; a case keeps its
+            family in its key (the same seed in two families is two cases).
+        acceptance: the thresholds (as :func:`WalkingFamilyReport`).
+        baseline: the baseline configuration each case is compared with.
+
+    Returns:
+        :func:`WalkingFamilyReport`'s dict, named "all families pooled".
+    """
+    rows = [dict(r, **{"sweep.family": name}) for name, family in families for r in family]
+    return WalkingFamilyReport(rows, acceptance, baseline, name="all families pooled")
+
+
 def FormatWalkingReport(report) -> str:
     """The report as Markdown: the acceptance items, then one row per case."""
     s, a = report["summary"], report["acceptance"]
@@ -318,5 +336,5 @@ def FormatWalkingReport(report) -> str:
     return "\n".join(lines) + "\n"
 
 
-__all__ = ["FormatWalkingReport", "PairWalkingRows", "PlatformPeakRates", "WalkingAcceptance",
-           "WalkingFamilyReport"]
+__all__ = ["FormatWalkingReport", "PairWalkingRows", "PlatformPeakRates", "PooledWalkingReport",
+           "WalkingAcceptance", "WalkingFamilyReport"]
