@@ -99,7 +99,8 @@ class AdmittanceParams:
             default: ``single_support_authority`` on both axes). Given, it replaces
             ``single_support_authority`` with one g_ss per axis. The values that return the
             one-foot reduced loop to rest fastest are ``analysis.support_phases.
-            SupportPhaseModes``' ``best_authority`` (README, issue 16 M).
+            SupportPhaseModes``' ``best_authority``; exp5, exp5-sagittal and exp5-lateral set
+            them, [0.20, 0.34] (README, issue 16 M and N: the rule on the training family).
         single_support_stiffness: K_s of the robot on one foot, [x, y], N·m/rad (> 0), or None
             (the default, the paper: one K_s in every support phase). With it (and
             ``single_support_damping``), ``measured_rate`` and ``measured`` only, eq. 5 is
@@ -360,7 +361,8 @@ def AdmittanceController_(T):
             self._scaled = min(self._ss_authority) < 1.0
             if self._scaled and self._form in ("consistent", "paper", "rigid"):
                 raise ValueError(
-                    f"AdmittanceParams.single_support_authority = {g_ss}: below 1 "
+                    f"AdmittanceParams.single_support_authority"
+                    f"{'_xy' if p.single_support_authority_xy else ''} = {g_ss}: below 1 "
                     "only with discretization 'measured' or 'measured_rate' (elastic, enabled)")
             self._support_weight = None
             self._schedule = None
