@@ -525,8 +525,11 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
             builder.Connect(com, com_filter.get_input_port())
             com = com_filter.get_output_port()
         builder.Connect(com, ad.GetInputPort("com_measured"))
-    at = builder.AddNamedSystem("attitude", AttitudeCompensation(period))
+    at = builder.AddNamedSystem("attitude", AttitudeCompensation(
+        period, ctrl.torso_feedback_gain_xy, ctrl.torso_feedback_filter_hz))
     builder.Connect(te.GetOutputPort("equilibrium"), at.GetInputPort("equilibrium"))
+    if at.HasInputPort("imu_rpy"):  # ours: IMU feedback on the waist attitude
+        builder.Connect(parts.sensor("imu_rpy"), at.GetInputPort("imu_rpy"))
     ik = builder.AddNamedSystem("com_ik", ComInverseKinematics(MakeComanPlant(), period,
                                                               ctrl.ik))
     builder.Connect(at.GetOutputPort("torso_orientation"), ik.GetInputPort("torso_orientation"))

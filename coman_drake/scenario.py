@@ -13,7 +13,7 @@ import numpy as np
 import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
-from coman_drake._internal.systems import CheckNumber
+from coman_drake._internal.systems import CheckNumber, CheckPair
 from coman_drake.robot.disturbances import PendulumParams, Push
 from coman_drake.robot.model import StandingPose
 from coman_drake.robot.platform import PlatformParams
@@ -135,6 +135,14 @@ class ControllerParams:
             the stance sole instead of pitching with the torso. Ours, not the paper's; it acts
             in the baseline runs too (it is part of the pattern's execution, not of the
             admittance law). Default false.
+        torso_feedback_gain_xy: [about x (roll), about y (pitch)], dimensionless, each in
+            [0, 5]: a proportional loop on the IMU's measured waist roll and pitch that turns the
+            attitude compensation's waist command against them
+            (``coman_drake.stabilizer.attitude_compensation``). Ours, not the paper's (its §3.5
+            leaves IMU feedback on the torso to future work); it acts in the baseline runs too
+            (the attitude compensation is not part of the admittance law). Default [0, 0]: off.
+        torso_feedback_filter_hz: cut-off (Hz, (0, 100]) of the low-pass on the measured roll
+            and pitch that loop reads. Default 5.
         support_frame: how the sensors orient Σ_B: ``estimate`` (z along the normal of the
             estimated terrain α̂, so Σ_B stays on the terrain while the feet tilt about an edge
             during under-actuation) or ``feet`` (z along the mean sole normal).
@@ -152,6 +160,8 @@ class ControllerParams:
     stance_anchor: bool = True
     com_filter_hz: float = 0.0
     swing_levelling: bool = False
+    torso_feedback_gain_xy: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0])
+    torso_feedback_filter_hz: float = 5.0
     support_frame: str = "estimate"
 
     def validate(self, prefix: str = "controller"):
@@ -165,6 +175,13 @@ class ControllerParams:
         if not isinstance(self.swing_levelling, bool):
             raise ValueError(f"{prefix}.swing_levelling = {self.swing_levelling!r}: must be true "
                              "or false")
+        gains = CheckPair(f"{prefix}.torso_feedback_gain_xy", self.torso_feedback_gain_xy,
+                          nonnegative=True)
+        if max(gains) > 5.0:
+            raise ValueError(f"{prefix}.torso_feedback_gain_xy = {self.torso_feedback_gain_xy}: "
+                             "accepted range [0, 5] per axis")
+        CheckNumber(prefix, "torso_feedback_filter_hz", self.torso_feedback_filter_hz, 0.0,
+                    100.0, lo_open=True, unit="Hz")
         if self.support_frame not in ("estimate", "feet"):
             raise ValueError(f"{prefix}.support_frame = {self.support_frame!r}: accepted values "
                              "['estimate', 'feet']")
