@@ -305,7 +305,14 @@ def cmd_linearize(args):
         "autodiff_vs_fd_rel_err_by_system", "jacobian_source", "autodiff_workarounds",
         "dominant_modes", "sagittal_modes", "lateral_modes")}
     if progress:
-        progress("full loop done; fitting a simulated release against the linearisation")
+        progress("full loop done; the IMU torso feedback's gain limit (issue 16 O)")
+    # The IMU torso loop's gain limit per axis on the full loop about quiet standing with exp5's
+    # controller (issue 16 O): the shipped pitch gain is half of it (a gain margin of 2).
+    standing = analysis.StandingLoopScenario(walk)
+    result["torso_feedback_exp5"] = {
+        axis: analysis.TorsoFeedbackGainLimit(standing, axis) for axis in ("x", "y")}
+    if progress:
+        progress("fitting a simulated release against the linearisation")
     fit = analysis.FitReleaseDamping()
     result["full"]["release_fit"] = {k: fit[k] for k in (
         "damping_ratio", "damping_ratio_rel_err", "slow_pole_per_s")}
@@ -332,6 +339,13 @@ def cmd_linearize(args):
           + f" (both feet: {phases['double_support']['x']['decay_rate_1_per_s']:.2f}, "
           f"{phases['double_support']['y']['decay_rate_1_per_s']:.2f} 1/s); the fastest "
           f"one-foot authority {best['x']:.2f} / {best['y']:.2f} about x / y")
+    torso = result["torso_feedback_exp5"]
+    print("IMU torso feedback, full loop about quiet standing with exp5's controller: gain limit "
+          + ", ".join(f"{a} {torso[a]['limit']:.2f} ({torso[a]['unstable_mode']['frequency_hz']:.1f}"
+                      " Hz)" if torso[a]["limit"] is not None else f"{a} above 5"
+                      for a in ("x", "y"))
+          + f"; half of it (gain margin {analysis.GAIN_MARGIN:g}): "
+          + " / ".join(f"{torso[a]['recommended']:.2f}" for a in ("x", "y")))
     print(f"full loop ({full['state_dim']} states): spectral radius "
           f"{full['spectral_radius']:.10f} ({len(full['neutral_modes'])} neutral modes at 1), "
           f"{full['spectral_radius_excluding_neutral']:.8f} without them; AutoDiff vs FD "

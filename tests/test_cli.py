@@ -51,6 +51,9 @@ def test_linearize_writes_json_and_maps(tmp_path):
         assert 0.0 < phases["best_authority"][axis] < 1.0
         assert len(phases["single_support_authority"][axis]) == len(
             phases["single_support_authority"]["authority"])
+    torso = d["torso_feedback_exp5"]  # issue 16 O: the IMU torso loop's gain limit
+    assert 2.5 < torso["y"]["limit"] < 2.6 and 4.4 < torso["x"]["limit"] < 4.5
+    assert torso["y"]["recommended"] == torso["y"]["limit"] / 2
     for axis in ("x", "y"):
         assert (tmp_path / f"stability_maps_{axis}.png").stat().st_size > 10_000
     assert (tmp_path / "support_phases.png").stat().st_size > 10_000

@@ -83,6 +83,12 @@ from coman_drake.analysis.support_phases import (
     ONE_FOOT_STIFFNESS_NM_PER_RAD,
     SupportPhaseModes,
 )
+from coman_drake.analysis.torso_feedback import (
+    GAIN_MARGIN,
+    StandingLoopScenario,
+    TorsoFeedbackGainLimit,
+    TorsoFeedbackRadius,
+)
 from coman_drake.analysis.wrong_action import FootTiltParams, MakeFootTiltLoop, WrongActionSpectralRadius
 
 __all__ = [
@@ -94,6 +100,7 @@ __all__ = [
     "MakeReducedLoop", "NEUTRAL_TOL", "NeutralDirections", "ONE_FOOT_DAMPING_NMS_PER_RAD",
     "ONE_FOOT_STIFFNESS_NM_PER_RAD", "QuietStanding", "ReducedEigenvalues",
     "SetDiscreteState", "STANDING_GAINS", "StabilityMap", "StateAxes", "StateLabels",
-    "SupportPhaseModes",
+    "SupportPhaseModes", "GAIN_MARGIN", "StandingLoopScenario", "TorsoFeedbackGainLimit",
+    "TorsoFeedbackRadius",
     "WALKING_GAINS", "WrongActionSpectralRadius",
 ]

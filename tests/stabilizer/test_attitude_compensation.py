@@ -165,3 +165,118 @@ def test_jacobian_smooth_at_zero():
     ad = AttitudeCompensation(0.001).ToAutoDiffXd()
     J = ExtractGradient(AutoDiffOutputs(ad, np.zeros(2), np.array([1.0, 0, 0, 0])))[4:, :2]
     np.testing.assert_allclose(J, [[0, 0], [0.5, 0], [0, 0.5], [0, 0]], atol=1e-15)
+
+
+# --- IMU feedback on the waist attitude (ours, issue 16 O) ---------------------------------
+
+
+def FeedbackTick(system, context, q0, rpy):
+    """One tick of the feedback block: (output quaternion, updated state)."""
+    system.GetInputPort("equilibrium").FixValue(context, np.asarray(q0, dtype=float))
+    system.GetInputPort("imu_rpy").FixValue(context, np.asarray(rpy, dtype=float))
+    out = system.GetOutputPort("torso_orientation").Eval(context).copy()
+    state = system.EvalUniquePeriodicDiscreteUpdate(context).get_vector().CopyToVector()
+    return out, state
+
+
+def test_feedback_off_by_default_and_ports_with_it_on():
+    """Gains 0 keep the paper's block (one input, 4 states); a gain > 0 adds `imu_rpy` (3) and
+    the filtered roll and pitch (2 states, rad).
+    """
+    off = AttitudeCompensation(0.001, [0.0, 0.0])
+    assert off.num_input_ports() == 1 and off.num_discrete_state_groups() == 1
+    assert len(off.state_names()) == 4
+    on = AttitudeCompensation(0.001, [0.0, 1.2], 5.0)
+    assert [on.get_input_port(i).get_name() for i in range(2)] == ["equilibrium", "imu_rpy"]
+    assert on.GetInputPort("imu_rpy").size() == 3
+    assert on.state_names()[4:] == ("roll_filtered_rad", "pitch_filtered_rad")
+    np.testing.assert_array_equal(on.CreateDefaultContext().get_discrete_state_vector()
+                                  .CopyToVector(), [1, 0, 0, 0, 0, 0])
+
+
+def test_feedback_filter_is_first_order_at_the_cut_off():
+    """The filtered roll and pitch follow e_k = e_{k-1} + a (rpy_k − e_{k-1}),
+    a = 1 − exp(−2π f_c T); the yaw is not read.
+    """
+    period_s, cut_off_hz = 0.001, 5.0
+    system = AttitudeCompensation(period_s, [0.5, 1.0], cut_off_hz)
+    context = system.CreateDefaultContext()
+    a = 1.0 - math.exp(-2.0 * math.pi * cut_off_hz * period_s)
+    e = np.zeros(2)
+    for k in range(50):
+        rpy = [0.02 * math.sin(0.1 * k), -0.03, 0.7 * k]
+        _, state = FeedbackTick(system, context, [0.0, 0.0], rpy)
+        e = e + a * (np.array(rpy[:2]) - e)
+        np.testing.assert_allclose(state[4:], e, atol=1e-15)
+        context.SetDiscreteState(state)
+
+
+def test_feedback_turns_the_waist_against_the_measured_pitch_and_roll():
+    """In the steady state (filter settled on a constant rpy) the output is the feed-forward
+    quaternion turned by −k_y pitch about y after −k_x roll about x, on the Σ_B side.
+    """
+    kx, ky = 0.7, 1.3
+    system = AttitudeCompensation(0.001, [kx, ky], 5.0)
+    context = system.CreateDefaultContext()
+    roll, pitch = 0.03, -0.05
+    q0 = [0.1, -0.2]
+    context.SetDiscreteState([1, 0, 0, 0, roll, pitch])  # the filter already at rpy
+    out, state = FeedbackTick(system, context, q0, [roll, pitch, 0.4])
+    np.testing.assert_allclose(state[4:], [roll, pitch], atol=1e-15)
+    paper = AttitudeCompensation(0.001)
+    R_ff = RotationMatrix(Quaternion(Orientation(paper, paper.CreateDefaultContext(), q0)))
+    expected = (RotationMatrix.MakeYRotation(-ky * pitch) @ RotationMatrix.MakeXRotation(-kx * roll)
+                @ R_ff).matrix()
+    np.testing.assert_allclose(RotationMatrix(Quaternion(out)).matrix(), expected, atol=1e-14)
+    assert np.linalg.norm(out) == pytest.approx(1.0, abs=1e-15)
+
+
+def test_feedback_sign_reduces_a_pitched_waist():
+    """A waist pitched forward (+y) is commanded back (−y): the loop opposes the error."""
+    system = AttitudeCompensation(0.001, [0.0, 1.0], 5.0)
+    context = system.CreateDefaultContext()
+    context.SetDiscreteState([1, 0, 0, 0, 0.0, 0.1])
+    out, _ = FeedbackTick(system, context, [0.0, 0.0], [0.0, 0.1, 0.0])
+    np.testing.assert_allclose(out, [math.cos(0.05), 0.0, -math.sin(0.05), 0.0], atol=1e-15)
+
+
+@pytest.mark.parametrize("gain_xy, cut_off_hz, match", [
+    ([-0.1, 0.0], 5.0, "feedback_gain_xy"), ([0.0, 5.5], 5.0, r"feedback_gain_xy.*\[0, 5\]"),
+    ([0.0], 5.0, "feedback_gain_xy"), ([0.0, 1.0], 0.0, "feedback_filter_hz"),
+    ([0.0, 1.0], 150.0, r"feedback_filter_hz.*\(0, 100\]")])
+def test_feedback_bad_parameters_raise(gain_xy, cut_off_hz, match):
+    """A negative or too large gain, a wrong length or a cut-off out of (0, 100] Hz is refused."""
+    with pytest.raises(ValueError, match=match):
+        AttitudeCompensation(0.001, gain_xy, cut_off_hz)
+
+
+def test_feedback_autodiff_matches_finite_differences():
+    """With the feedback on, AutoDiffXd gives the float values and a Jacobian equal to central
+    finite differences over [q0, imu_rpy, state].
+    """
+    rng = np.random.default_rng(24)
+    system = AttitudeCompensation(0.001, [0.6, 1.28], 5.0)
+    ad = system.ToAutoDiffXd()
+    context = system.CreateDefaultContext()
+
+    def Float(z):
+        context.SetDiscreteState(z[5:])
+        out, state = FeedbackTick(system, context, z[:2], z[2:5])
+        return np.concatenate([state, out])
+
+    for _ in range(4):
+        z = np.concatenate([rng.uniform(-0.3, 0.3, 5), rng.standard_normal(4),
+                            rng.uniform(-0.1, 0.1, 2)])
+        seeded = InitializeAutoDiff(z).ravel()
+        ad_context = ad.CreateDefaultContext()
+        ad_context.SetDiscreteState(seeded[5:])
+        ad.GetInputPort("equilibrium").FixValue(ad_context, seeded[:2])
+        ad.GetInputPort("imu_rpy").FixValue(ad_context, seeded[2:5])
+        out = np.concatenate([
+            ad.EvalUniquePeriodicDiscreteUpdate(ad_context).get_vector().CopyToVector(),
+            ad.GetOutputPort("torso_orientation").Eval(ad_context)])
+        np.testing.assert_allclose(ExtractValue(out).ravel(), Float(z), atol=1e-15)
+        h = 1e-6
+        J_fd = np.column_stack([(Float(z + h * e) - Float(z - h * e)) / (2 * h)
+                                for e in np.eye(len(z))])
+        np.testing.assert_allclose(ExtractGradient(out), J_fd, atol=1e-8)

@@ -1,0 +1,71 @@
+"""Tests of coman_drake.analysis.torso_feedback: the IMU torso loop's gain limit on the full
+closed loop about quiet standing (issue 16 O), and the shipped gain it gives.
+"""
+
+import pytest
+
+from coman_drake.analysis.torso_feedback import (
+    GAIN_MARGIN,
+    StandingLoopScenario,
+    TorsoFeedbackGainLimit,
+    TorsoFeedbackRadius,
+)
+from coman_drake.diagram import MakeStabilizationDiagram
+from coman_drake.runs.experiments import LoadExperiment
+
+
+@pytest.fixture(scope="module")
+def standing():
+    return StandingLoopScenario(LoadExperiment("exp5"))
+
+
+def test_standing_loop_scenario_keeps_the_controller_and_drops_the_pattern(standing):
+    """The walking pattern and what needs it are off; the plate is still and flat; the law's
+    gains and filters and the torso feedback are the walking scenario's.
+    """
+    walk = LoadExperiment("exp5")
+    assert not standing.walking.enabled and not standing.controller.swing_levelling
+    assert standing.controller.admittance.single_support_authority_xy is None
+    for axis in (standing.platform.roll, standing.platform.pitch):
+        assert axis.type == "constant" and axis.offset_deg == 0.0
+    assert standing.controller.admittance.desired_stiffness == \
+        walk.controller.admittance.desired_stiffness
+    assert standing.controller.com_filter_hz == walk.controller.com_filter_hz
+    assert standing.controller.torso_feedback_gain_xy == walk.controller.torso_feedback_gain_xy
+
+
+def test_the_feedback_block_reads_the_imu_in_the_diagram(standing):
+    """With a gain the attitude block's imu_rpy input is wired to the sensors (the diagram
+    builds; an unconnected input would fail in the simulation's first tick).
+    """
+    standing.controller.torso_feedback_gain_xy = [0.0, 1.0]
+    diagram = MakeStabilizationDiagram(standing)
+    attitude = diagram.GetSubsystemByName("attitude")
+    assert attitude.HasInputPort("imu_rpy")
+    context = diagram.CreateDefaultContext()
+    attitude.GetInputPort("imu_rpy").Eval(attitude.GetMyContextFromRoot(context))
+    standing.controller.torso_feedback_gain_xy = [0.0, 0.0]
+
+
+def test_pitch_gain_limit_and_margin(standing):
+    """The pitch loop is stable at half its limit and grows at ≈ 8 Hz above it; the limit found
+    by a coarse bisection lies in the bracket the fine one gives (2.54-2.58).
+    """
+    assert TorsoFeedbackRadius(standing, [0.0, 1.28])["spectral_radius"] < 1.0
+    above = TorsoFeedbackRadius(standing, [0.0, 2.8])
+    assert above["spectral_radius"] > 1.0
+    assert 6.0 < above["frequency_hz"] < 10.0 and above["damping_ratio"] < 0.0
+    r = TorsoFeedbackGainLimit(standing, "y", gain_max=3.0, tolerance=0.2)
+    lo, hi = r["bracket"]
+    assert hi - lo <= 0.2 and lo < 2.56 < hi + 0.05
+    assert r["recommended"] == pytest.approx(r["limit"] / GAIN_MARGIN)
+    assert [e[1] < 1.0 for e in r["evaluations"]] == [e[0] <= lo for e in r["evaluations"]]
+
+
+def test_gain_limit_validation(standing):
+    with pytest.raises(ValueError, match="axis"):
+        TorsoFeedbackGainLimit(standing, "z")
+    with pytest.raises(ValueError, match="gain_max"):
+        TorsoFeedbackGainLimit(standing, "y", gain_max=6.0)
+    with pytest.raises(ValueError, match="tolerance"):
+        TorsoFeedbackGainLimit(standing, "y", gain_max=1.0, tolerance=2.0)
