@@ -69,3 +69,18 @@ def test_gain_limit_validation(standing):
         TorsoFeedbackGainLimit(standing, "y", gain_max=6.0)
     with pytest.raises(ValueError, match="tolerance"):
         TorsoFeedbackGainLimit(standing, "y", gain_max=1.0, tolerance=2.0)
+
+
+def test_the_walking_scenarios_pitch_gain_is_half_the_limit():
+    """exp5, exp5-sagittal and exp5-lateral ship k_y at half the pitch limit (a gain margin of 2,
+    to the bisection's 0.02) and no roll feedback: the loop at twice the shipped gain less 0.04 is
+    stable, at twice plus 0.04 it grows.
+    """
+    gains = {name: LoadExperiment(name).controller.torso_feedback_gain_xy
+             for name in ("exp5", "exp5-sagittal", "exp5-lateral")}
+    assert len({tuple(g) for g in gains.values()}) == 1
+    kx, ky = gains["exp5"]
+    assert kx == 0.0 and ky > 0.0
+    standing = StandingLoopScenario(LoadExperiment("exp5"))
+    assert TorsoFeedbackRadius(standing, [0.0, GAIN_MARGIN * ky - 0.04])["spectral_radius"] < 1.0
+    assert TorsoFeedbackRadius(standing, [0.0, GAIN_MARGIN * ky + 0.04])["spectral_radius"] > 1.0

@@ -66,8 +66,15 @@ robot: {standing: {knee_rad: 0.8}}
 # loop to rest fastest on the reduced model (analysis.support_phases.SupportPhaseModes), with the
 # one-foot stiffness and damping identified on the training baselines and the model's inertia.
 # Adopted by a rule written before the training family was run with it (every item met).
+# The waist command is turned against the IMU's measured pitch with a gain of 1.28
+# (controller.torso_feedback_gain_xy; ours, issue 16 O, in the baseline too: it is part of
+# the attitude compensation): half the gain at which the full loop about quiet standing goes
+# unstable (2.56, a 7.75 Hz waist mode; analysis.torso_feedback), a gain margin of 2. The roll
+# is left at 0 (within its limits everywhere). Adopted by a rule written before the training
+# family was run with it (every item met).
 controller:
   swing_levelling: true
+  torso_feedback_gain_xy: [0.0, 1.28]
   com_filter_hz: 3.0
   terrain: {cutoff_hz: [2.0, 5.0], fresh_feet_only: true, double_support_roll_probe: true,
             double_support_edge_pitch: true,
