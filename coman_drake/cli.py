@@ -33,6 +33,7 @@ from coman_drake.plotting import (
     PlotStabilityMaps,
     PlotSupportPhaseModes,
     PlotSysId,
+    PlotTorsoFeedbackLimits,
     PlotWalking,
     PlotWalkingFamily,
     PlotWalkingRates,
@@ -311,6 +312,8 @@ def cmd_linearize(args):
     standing = analysis.StandingLoopScenario(walk)
     result["torso_feedback_exp5"] = {
         axis: analysis.TorsoFeedbackGainLimit(standing, axis) for axis in ("x", "y")}
+    PlotTorsoFeedbackLimits(result["torso_feedback_exp5"], out / "torso_feedback.png",
+                            walk.controller.torso_feedback_gain_xy)
     if progress:
         progress("fitting a simulated release against the linearisation")
     fit = analysis.FitReleaseDamping()
@@ -351,7 +354,7 @@ def cmd_linearize(args):
           f"{full['spectral_radius_excluding_neutral']:.8f} without them; AutoDiff vs FD "
           f"relative error {full['autodiff_vs_fd_rel_err']:.3g}")
     print(f"wrote {out}/linearization.json, stability_maps_x.png, stability_maps_y.png, "
-          "support_phases.png, full_loop_jacobians.npz")
+          "support_phases.png, torso_feedback.png, full_loop_jacobians.npz")
     return 0
 
 

@@ -306,7 +306,7 @@ def PlotReleaseFit(path, results):
 
 
 __all__ = ["PlotExperiment", "PlotReleaseFit", "PlotStabilityMaps", "PlotSupportPhaseModes",
-           "PlotSysId", "PlotWalking"]
+           "PlotSysId", "PlotTorsoFeedbackLimits", "PlotWalking"]
 
 
 def PlotSupportPhaseModes(result, path):
@@ -348,6 +348,48 @@ def PlotSupportPhaseModes(result, path):
         bottom.set_ylabel("damping ratio [-]")
     figure.suptitle("The walking law per support phase on the reduced model of Fig. 2 "
                     "(one foot: the identified one-foot stiffness and damping)", fontsize=10)
+    figure.savefig(path, dpi=110)
+    return path
+
+
+def PlotTorsoFeedbackLimits(limits, path, shipped_gain_xy=None):
+    """Writes a PNG of ``analysis.TorsoFeedbackGainLimit`` per axis: the full loop's spectral
+    radius per tick (neutral modes excluded) against the IMU torso feedback's gain, at every
+    gain the bisection evaluated, with the limit, half of it and the shipped gain marked.
+
+    Args:
+        limits: ``{"x": result, "y": result}`` of ``TorsoFeedbackGainLimit``.
+        path: the PNG to write.
+        shipped_gain_xy: optional [k_x, k_y] a scenario ships, drawn as a dotted line.
+
+    Returns:
+        ``path``.
+    """
+    figure = Figure(figsize=(10.0, 3.6), layout="constrained")
+    panels = figure.subplots(1, 2)
+    for column, axis in enumerate(AXES):
+        result, ax = limits[axis], panels[column]
+        points = sorted(result["evaluations"])
+        k = [p[0] for p in points]
+        ax.plot(k, [p[1] - 1.0 for p in points], "o-", ms=3, label="full loop, quiet standing")
+        ax.axhline(0.0, color="k", lw=0.8)
+        if result["limit"] is not None:
+            mode = result["unstable_mode"]
+            ax.axvline(result["limit"], color="tab:red", ls="--",
+                       label=f"limit {result['limit']:.2f} ({mode['frequency_hz']:.1f} Hz mode)")
+        ax.axvline(result["recommended"], color="tab:green", ls="-.",
+                   label=f"half the limit {result['recommended']:.2f}")
+        if shipped_gain_xy is not None:
+            ax.axvline(shipped_gain_xy[column], color="tab:purple", ls=":",
+                       label=f"shipped {shipped_gain_xy[column]:.2f}")
+        name = "roll (about x)" if axis == "x" else "pitch (about y)"
+        ax.set_title(f"{name}", fontsize=9)
+        ax.set_xlim(left=0.0)
+        ax.set_xlabel("IMU torso feedback gain k [-]")
+        ax.set_ylabel("spectral radius − 1 [per tick]")
+        ax.legend(fontsize=7)
+    figure.suptitle("The IMU torso feedback's gain limit: the whole closed loop linearised about "
+                    "quiet standing with exp5's controller", fontsize=10)
     figure.savefig(path, dpi=110)
     return path
 

@@ -57,6 +57,7 @@ def test_linearize_writes_json_and_maps(tmp_path):
     for axis in ("x", "y"):
         assert (tmp_path / f"stability_maps_{axis}.png").stat().st_size > 10_000
     assert (tmp_path / "support_phases.png").stat().st_size > 10_000
+    assert (tmp_path / "torso_feedback.png").stat().st_size > 10_000
 
 
 # ---------------------------------------------------------------------------------------------
