@@ -29,6 +29,7 @@ from coman_drake._internal.systems import (
     DeclareTickUpdate,
     ReadInput,
     ReadState,
+    ScalarValue,
 )
 
 
@@ -67,6 +68,7 @@ def AttitudeCompensation_(T):
         reduces a slow waist error by 1/(1 + k) where the joints follow the command. Σ_B's axes
         are the estimated terrain's; for a correction of a few degrees on a plate tilted by α the
         difference from turning about W's axes is of order (correction × α), second order.
+        A non-finite roll or pitch reading is held at its last filtered value.
 
         Args:
             period_s: control period, s (the one periodic discrete update).
@@ -120,7 +122,10 @@ def AttitudeCompensation_(T):
             if self._feedback:
                 rpy = ReadInput(self._imu_rpy, context).tolist()
                 last = ReadState(context, self._state_index).tolist()[4:6]
-                e = [last[i] + self._alpha * (rpy[i] - last[i]) for i in range(2)]
+                # A non-finite reading (a sensor fault is data, DESIGN.md §7) is held at the
+                # last filtered value.
+                e = [last[i] + self._alpha * (rpy[i] - last[i])
+                     if math.isfinite(ScalarValue(rpy[i])) else last[i] for i in range(2)]
                 half_x, half_y = -0.5 * self._gain_xy[0] * e[0], -0.5 * self._gain_xy[1] * e[1]
                 turn = _Multiply([self._cos(half_y), 0.0, self._sin(half_y), 0.0],
                                  [self._cos(half_x), self._sin(half_x), 0.0, 0.0])

@@ -280,3 +280,17 @@ def test_feedback_autodiff_matches_finite_differences():
         J_fd = np.column_stack([(Float(z + h * e) - Float(z - h * e)) / (2 * h)
                                 for e in np.eye(len(z))])
         np.testing.assert_allclose(ExtractGradient(out), J_fd, atol=1e-8)
+
+
+def test_feedback_holds_a_non_finite_reading():
+    """A NaN or inf roll or pitch (an IMU dropout) leaves that channel's filtered value as it
+    was; the other channel still updates and the output stays finite.
+    """
+    system = AttitudeCompensation(0.001, [1.0, 1.0], 5.0)
+    context = system.CreateDefaultContext()
+    context.SetDiscreteState([1, 0, 0, 0, 0.01, -0.02])
+    out, state = FeedbackTick(system, context, [0.0, 0.1], [float("nan"), 0.05, float("nan")])
+    assert state[4] == 0.01 and state[5] != -0.02
+    assert np.all(np.isfinite(out))
+    out, state = FeedbackTick(system, context, [0.0, 0.1], [0.0, float("inf"), 0.0])
+    assert state[5] == -0.02 and np.all(np.isfinite(out))
