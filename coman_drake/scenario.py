@@ -20,6 +20,7 @@ from coman_drake.robot.platform import PlatformParams
 from coman_drake.robot.sensor_faults import SensingParams
 from coman_drake.robot.series_elastic_actuators import SeaParams
 from coman_drake.stabilizer.admittance_controller import AdmittanceParams
+from coman_drake.stabilizer.attitude_compensation import FEEDBACK_GAIN_MAX
 from coman_drake.stabilizer.com_inverse_kinematics import ComInverseKinematicsParams
 from coman_drake.stabilizer.gait import WalkInPlaceParams
 from coman_drake.stabilizer.terrain_estimator import TerrainEstimatorParams
@@ -177,9 +178,9 @@ class ControllerParams:
                              "or false")
         gains = CheckPair(f"{prefix}.torso_feedback_gain_xy", self.torso_feedback_gain_xy,
                           nonnegative=True)
-        if max(gains) > 5.0:
+        if max(gains) > FEEDBACK_GAIN_MAX:
             raise ValueError(f"{prefix}.torso_feedback_gain_xy = {self.torso_feedback_gain_xy}: "
-                             "accepted range [0, 5] per axis")
+                             f"accepted range [0, {FEEDBACK_GAIN_MAX:g}] per axis")
         CheckNumber(prefix, "torso_feedback_filter_hz", self.torso_feedback_filter_hz, 0.0,
                     100.0, lo_open=True, unit="Hz")
         if self.support_frame not in ("estimate", "feet"):

@@ -21,6 +21,7 @@ from coman_drake.analysis.common import AxisIndex
 from coman_drake.analysis.full_loop import LinearizeFullLoop
 from coman_drake.robot.platform import PlatformParams
 from coman_drake.scenario import Scenario
+from coman_drake.stabilizer.attitude_compensation import FEEDBACK_GAIN_MAX
 
 #: Gain margin (dimensionless) the recommended gain keeps below the limit: 2, i.e. 6 dB.
 GAIN_MARGIN = 2.0
@@ -65,7 +66,7 @@ def TorsoFeedbackRadius(scenario: Scenario, gain_xy, settle_s: float = 1.0) -> d
             "damping_ratio": float(mode.get("damping_ratio", np.nan))}
 
 
-def TorsoFeedbackGainLimit(scenario: Scenario, axis: str, gain_max: float = 5.0,
+def TorsoFeedbackGainLimit(scenario: Scenario, axis: str, gain_max: float = FEEDBACK_GAIN_MAX,
                            tolerance: float = 0.05, settle_s: float = 1.0) -> dict:
     """The largest stable gain of one axis (the other axis' gain 0), by bisection.
 
@@ -85,8 +86,8 @@ def TorsoFeedbackGainLimit(scenario: Scenario, axis: str, gain_max: float = 5.0,
     """
     k = AxisIndex(axis)
     name = "xy"[k]
-    if not 0.0 < gain_max <= 5.0:
-        raise ValueError(f"gain_max = {gain_max}: accepted range (0, 5]")
+    if not 0.0 < gain_max <= FEEDBACK_GAIN_MAX:
+        raise ValueError(f"gain_max = {gain_max}: accepted range (0, {FEEDBACK_GAIN_MAX:g}]")
     if not 0.0 < tolerance < gain_max:
         raise ValueError(f"tolerance = {tolerance}: accepted range (0, gain_max)")
 

@@ -32,6 +32,11 @@ from coman_drake._internal.systems import (
     ScalarValue,
 )
 
+#: Upper end of the IMU feedback's accepted gain per axis (dimensionless); the full loop about quiet
+#: standing goes unstable at 2.56 (pitch) and 4.43 (roll) with exp5's controller
+#: (``coman_drake.analysis.torso_feedback``).
+FEEDBACK_GAIN_MAX = 5.0
+
 
 @TemplateSystem.define("AttitudeCompensation_")
 def AttitudeCompensation_(T):
@@ -42,13 +47,15 @@ def AttitudeCompensation_(T):
 
         Input ports:
             equilibrium (2): q0 [about x, about y] in Σ_B, rad (eq. 20).
+            imu_rpy (3; only with IMU feedback, below): waist roll, pitch, yaw in W, rad.
 
         Output ports (value of the current tick):
             torso_orientation (4): quaternion [w, x, y, z] of the waist in Σ_B, R_torso of eq. 22.
 
         Discrete state (updated every ``period_s``): the last output quaternion (4), initially the
         identity. It only follows the DESIGN.md §3 pattern (one periodic update per block); the
-        output does not depend on it.
+        output does not depend on it. With IMU feedback, two more entries (the filtered roll and
+        pitch, below), which the output does depend on.
 
         Computation. Eq. 21: b_z = cos(atan2(sqrt(tan²q0x + tan²q0y), 1)) = 1/sqrt(1 + tan²q0x +
         tan²q0y), b_x = b_z tan q0y, b_y = b_z tan(−q0x). With a = [0, 0, 1], a·b = b_z and
@@ -83,9 +90,9 @@ def AttitudeCompensation_(T):
             LeafSystem_[T].__init__(self, converter)
             self._period_s = CheckPeriod(period_s)
             self._gain_xy = CheckPair("feedback_gain_xy", feedback_gain_xy, nonnegative=True)
-            if max(self._gain_xy) > 5.0:
+            if max(self._gain_xy) > FEEDBACK_GAIN_MAX:
                 raise ValueError(f"feedback_gain_xy = {list(feedback_gain_xy)}: accepted range "
-                                 "[0, 5] per axis")
+                                 f"[0, {FEEDBACK_GAIN_MAX:g}] per axis")
             self._filter_hz = CheckNumber("", "feedback_filter_hz", feedback_filter_hz,
                                           0.0, 100.0, lo_open=True)
             self._feedback = max(self._gain_xy) > 0.0
@@ -159,4 +166,4 @@ def _Multiply(p, q):
 
 AttitudeCompensation = AttitudeCompensation_[None]
 
-__all__ = ["AttitudeCompensation", "AttitudeCompensation_"]
+__all__ = ["AttitudeCompensation", "AttitudeCompensation_", "FEEDBACK_GAIN_MAX"]
