@@ -104,6 +104,16 @@ def DeclareTickUpdate(system, period_s: float, tick, state_index, start: int, si
     system.DeclarePeriodicDiscreteUpdateEvent(period_s, 0.0, update)
 
 
+def QuaternionProduct(a, b):
+    """Hamilton product a ⊗ b of quaternions given as lists [w, x, y, z] (any scalar type)."""
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return [aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw]
+
+
 def CheckPeriod(period_s) -> float:
     """Validates a control period (s): finite and > 0."""
     try:

@@ -27,6 +27,7 @@ from coman_drake._internal.systems import (
     DeclareTickCache,
     DeclareTickOutput,
     DeclareTickUpdate,
+    QuaternionProduct,
     ReadInput,
     ReadState,
     ScalarValue,
@@ -134,9 +135,9 @@ def AttitudeCompensation_(T):
                 e = [last[i] + self._alpha * (rpy[i] - last[i])
                      if math.isfinite(ScalarValue(rpy[i])) else last[i] for i in range(2)]
                 half_x, half_y = -0.5 * self._gain_xy[0] * e[0], -0.5 * self._gain_xy[1] * e[1]
-                turn = _Multiply([self._cos(half_y), 0.0, self._sin(half_y), 0.0],
-                                 [self._cos(half_x), self._sin(half_x), 0.0, 0.0])
-                quaternion = _Multiply(turn, quaternion) + e
+                turn = QuaternionProduct([self._cos(half_y), 0.0, self._sin(half_y), 0.0],
+                                         [self._cos(half_x), self._sin(half_x), 0.0, 0.0])
+                quaternion = QuaternionProduct(turn, quaternion) + e
             if T is float:
                 return np.array(quaternion)
             return np.array(quaternion, dtype=object)
@@ -154,14 +155,6 @@ def AttitudeCompensation_(T):
             return [w * scale, -b_y * scale, b_x * scale, 0.0 * scale]
 
     return Impl
-
-
-def _Multiply(p, q):
-    """Hamilton product p ⊗ q of quaternions given as lists [w, x, y, z] (any scalar type)."""
-    return [p[0] * q[0] - p[1] * q[1] - p[2] * q[2] - p[3] * q[3],
-            p[0] * q[1] + p[1] * q[0] + p[2] * q[3] - p[3] * q[2],
-            p[0] * q[2] - p[1] * q[3] + p[2] * q[0] + p[3] * q[1],
-            p[0] * q[3] + p[1] * q[2] - p[2] * q[1] + p[3] * q[0]]
 
 
 AttitudeCompensation = AttitudeCompensation_[None]

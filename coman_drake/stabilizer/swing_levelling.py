@@ -44,22 +44,13 @@ from coman_drake._internal.systems import (
     DeclareTickCache,
     DeclareTickOutput,
     DeclareTickUpdate,
+    QuaternionProduct,
     ReadInput,
     ScalarValue,
 )
 
 # Tick vector: [foot_pose_l (7) | foot_pose_r (7) | levelling_angle (2)]; the state stores it.
 _TICK_SIZE = 16
-
-
-def _QuatMul(a, b):
-    """Hamilton product a ⊗ b of quaternions [w, x, y, z] (lists of scalars)."""
-    aw, ax, ay, az = a
-    bw, bx, by, bz = b
-    return [aw * bw - ax * bx - ay * by - az * bz,
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw]
 
 
 def _QuatConj(a):
@@ -160,12 +151,12 @@ def SwingSoleLevelling_(T):
                     angles.append(0.0 * w if math.isfinite(w_value) else 0.0)
                     continue
                 # Eq. E1: C = R_BC · R_WaO · R_BOᵀ (quaternions; the sign with a scalar part ≥ 0).
-                c = _QuatMul(_QuatMul(torso, measured[stance]), _QuatConj(q_o))
+                c = QuaternionProduct(QuaternionProduct(torso, measured[stance]), _QuatConj(q_o))
                 if ScalarValue(c[0]) < 0.0:
                     c = [-x for x in c]
                 # C^w by normalised linear interpolation between I and C, then eq. E2.
                 c_w = self._Normalized([1.0 - w + w * c[0], w * c[1], w * c[2], w * c[3]])
-                q_new = _QuatMul(c_w, q_s)
+                q_new = QuaternionProduct(c_w, q_s)
                 out += q_new + target[4:]
                 v = self._sqrt(c_w[1] * c_w[1] + c_w[2] * c_w[2] + c_w[3] * c_w[3] + 1e-30)
                 angles.append(2.0 * self._atan2(v, c_w[0]))
