@@ -2,6 +2,8 @@
 closed loop about quiet standing (issue 16 O), and the shipped gain it gives.
 """
 
+import copy
+
 import pytest
 
 from coman_drake.analysis.torso_feedback import (
@@ -38,13 +40,13 @@ def test_the_feedback_block_reads_the_imu_in_the_diagram(standing):
     """With a gain the attitude block's imu_rpy input is wired to the sensors (the diagram
     builds; an unconnected input would fail in the simulation's first tick).
     """
-    standing.controller.torso_feedback_gain_xy = [0.0, 1.0]
-    diagram = MakeStabilizationDiagram(standing)
+    scenario = copy.deepcopy(standing)
+    scenario.controller.torso_feedback_gain_xy = [0.0, 1.0]
+    diagram = MakeStabilizationDiagram(scenario)
     attitude = diagram.GetSubsystemByName("attitude")
     assert attitude.HasInputPort("imu_rpy")
     context = diagram.CreateDefaultContext()
     attitude.GetInputPort("imu_rpy").Eval(attitude.GetMyContextFromRoot(context))
-    standing.controller.torso_feedback_gain_xy = [0.0, 0.0]
 
 
 def test_pitch_gain_limit_and_margin(standing):
