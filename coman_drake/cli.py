@@ -345,7 +345,8 @@ def cmd_linearize(args):
     torso = result["torso_feedback_exp5"]
     print("IMU torso feedback, full loop about quiet standing with exp5's controller: gain limit "
           + ", ".join(f"{a} {torso[a]['limit']:.2f} ({torso[a]['unstable_mode']['frequency_hz']:.1f}"
-                      " Hz)" if torso[a]["limit"] is not None else f"{a} above 5"
+                      " Hz)" if torso[a]["limit"] is not None
+                      else f"{a} above {analysis.FEEDBACK_GAIN_MAX:g}"
                       for a in ("x", "y"))
           + f"; half of it (gain margin {analysis.GAIN_MARGIN:g}): "
           + " / ".join(f"{torso[a]['recommended']:.2f}" for a in ("x", "y")))
@@ -582,8 +583,9 @@ def main(argv=None) -> int:
                        "the wrong action of Fig. 5, stability maps over gains, periods and "
                        "delays), exp5's walking law per support phase on it (both feet; one "
                        "foot with the identified one-foot stiffness, and the one-foot authority "
-                       "that returns it to rest fastest) and the whole closed loop about quiet "
-                       "standing (AutoDiff and finite differences).")
+                       "that returns it to rest fastest), the whole closed loop about quiet "
+                       "standing (AutoDiff and finite differences) and, on it, the gain limit "
+                       "of the IMU torso feedback per axis.")
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--discretization", default="measured",
                    choices=("consistent", "paper", "measured_rate", "measured"),

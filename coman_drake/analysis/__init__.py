@@ -84,6 +84,7 @@ from coman_drake.analysis.support_phases import (
     SupportPhaseModes,
 )
 from coman_drake.analysis.torso_feedback import (
+    FEEDBACK_GAIN_MAX,
     GAIN_MARGIN,
     StandingLoopScenario,
     TorsoFeedbackGainLimit,
@@ -100,7 +101,7 @@ __all__ = [
     "MakeReducedLoop", "NEUTRAL_TOL", "NeutralDirections", "ONE_FOOT_DAMPING_NMS_PER_RAD",
     "ONE_FOOT_STIFFNESS_NM_PER_RAD", "QuietStanding", "ReducedEigenvalues",
     "SetDiscreteState", "STANDING_GAINS", "StabilityMap", "StateAxes", "StateLabels",
-    "SupportPhaseModes", "GAIN_MARGIN", "StandingLoopScenario", "TorsoFeedbackGainLimit",
+    "SupportPhaseModes", "FEEDBACK_GAIN_MAX", "GAIN_MARGIN", "StandingLoopScenario", "TorsoFeedbackGainLimit",
     "TorsoFeedbackRadius",
     "WALKING_GAINS", "WrongActionSpectralRadius",
 ]

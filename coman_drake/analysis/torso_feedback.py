@@ -118,5 +118,5 @@ def TorsoFeedbackGainLimit(scenario: Scenario, axis: str, gain_max: float = FEED
             "recommended": limit / GAIN_MARGIN, "evaluations": evaluations}
 
 
-__all__ = ["GAIN_MARGIN", "StandingLoopScenario", "TorsoFeedbackGainLimit",
+__all__ = ["FEEDBACK_GAIN_MAX", "GAIN_MARGIN", "StandingLoopScenario", "TorsoFeedbackGainLimit",
            "TorsoFeedbackRadius"]
