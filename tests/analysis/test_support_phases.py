@@ -125,3 +125,26 @@ def test_the_walking_scenarios_one_foot_authority_is_the_analysis_optimum():
                                  inertia_kgm2=list(PendulumInertia(walk)))["best_authority"]
         assert walk.controller.admittance.single_support_authority_xy == pytest.approx(
             [best["x"], best["y"]])
+
+
+def test_the_com_filter_candidates_carry_their_own_one_foot_authority():
+    """Issue 16 P ran the training family with the COM filter at 2, 4.5 and 6 Hz, each with the
+    equilibrium filter matched to it and the one-foot authority SupportPhaseModes gives for it
+    (README, P): those authorities are the analysis's, and the shipped 3 Hz scenarios keep the
+    equilibrium filter matched to their COM filter.
+    """
+    import copy
+
+    from coman_drake.runs.experiments import LoadExperiment
+    from coman_drake.runs.sysid import PendulumInertia
+    walk = LoadExperiment("exp5")
+    inertia = list(PendulumInertia(walk))
+    for cutoff_hz, expected in ((2.0, [0.12, 0.32]), (4.5, [0.22, 0.36]), (6.0, [0.30, 0.38])):
+        law = copy.deepcopy(walk.controller.admittance)
+        law.equilibrium_filter_hz = cutoff_hz
+        best = SupportPhaseModes(law, cutoff_hz, inertia_kgm2=inertia)["best_authority"]
+        assert [best["x"], best["y"]] == pytest.approx(expected), cutoff_hz
+    for name in ("exp5", "exp5-sagittal", "exp5-lateral"):
+        ctrl = LoadExperiment(name).controller
+        assert ctrl.com_filter_hz == 3.0
+        assert ctrl.admittance.equilibrium_filter_hz == ctrl.com_filter_hz

@@ -38,6 +38,9 @@ robot: {standing: {knee_rad: 0.8}}
 # The COM measurement the admittance law reads is low-passed at 3 Hz (controller.com_filter_hz;
 # unfiltered, the stance foot's heel-to-toe rocking fed back through it: on a constant −12° slope
 # the robot fell within its first step, with 10 Hz within three; with 3 Hz it walks on −20°).
+# 3 Hz was chosen on issue 16's training family (README, P: against 2, 4.5 and 6 Hz, each
+# with its matched equilibrium filter and its reduced-model one-foot authority, by a rule
+# written before the runs; none lowered the training GRF ratio's median by 0.02).
 # eq. 5 compares q0 with the measurement through the same 3 Hz low-pass
 # (admittance.equilibrium_filter_hz = com_filter_hz; ours, issue 16): with q0 raw, the
 # filter's lag behind the pattern's sway was read as a deviation and the law acted on it.
