@@ -7,7 +7,7 @@
     coman-drake sweep SPEC --out DIR many runs over scenario fields on Dask, rows to Parquet
     coman-drake envelope DIR         success-rate maps and largest survivable values of a sweep
     coman-drake faults --out DIR     exp4 and a walking run under each sensor fault, graded
-    coman-drake walking DIR... --out OUT  walking families: stabilised vs baseline per case
+    coman-drake walking DIR... --out OUT  walking families (and --runs): stabilised vs baseline
 
 Run ``coman-drake COMMAND --help`` for the options of each command.
 """
@@ -55,6 +55,7 @@ from coman_drake.runs.sysid import PendulumInertia, RunIdentification, SysIdPara
 from coman_drake.runs.walking_family import (
     FormatWalkingReport,
     PooledWalkingReport,
+    RunCaseRows,
     WalkingFamilyReport,
 )
 from coman_drake.scenario import DumpScenario, LoadScenario, Scenario, ScenarioError
@@ -474,7 +475,12 @@ def cmd_walking(args):
     and of the edge loading, the torso's ranges and both outcomes; per family, the acceptance
     items. Writes OUT/walking.json, walking.md and walking.png, and walking_rates.png (each
     case's outcome against the plate's peak rate about x and y, from the sweep specs).
+    With ``--runs``, single `coman-drake run` outputs of walking scenarios (each with its
+    no-stabilizer baseline beside it, e.g. exp5, exp5-sagittal, exp5-lateral) form one more
+    group, judged on its own and in the pooled reading with the families.
     """
+    if not args.dirs and not args.runs:
+        raise ValueError("walking: give at least one sweep DIR or one --runs RUN_DIR")
     reports, families = [], []
     for d in args.dirs:
         path = _FinishedSweepDir(d)
@@ -482,6 +488,29 @@ def cmd_walking(args):
         rows = LoadSweepResults(path).to_pylist()
         reports.append(WalkingFamilyReport(rows, name=spec.name, spec=spec))
         families.append((spec.name, rows))
+    if args.runs:
+        rows, names = [], []
+        for d in args.runs:
+            path = Path(d)
+            if not (path / "metrics.json").is_file():
+                raise ValueError(f"--runs {d!r}: no metrics.json (not a `coman-drake run` output)")
+            try:
+                metrics = json.loads((path / "metrics.json").read_text())
+            except json.JSONDecodeError as e:
+                raise ValueError(f"--runs {d!r}: metrics.json is not JSON ({e})") from None
+            scenario = (LoadScenario(path / "scenario.yaml")
+                        if (path / "scenario.yaml").is_file() else None)
+            try:
+                case = RunCaseRows(metrics, scenario=scenario)
+            except ValueError as e:
+                raise ValueError(f"--runs {d!r}: {e}") from None
+            if case[0]["run.name"] in names:
+                raise ValueError(f"--runs {d!r}: a second run of {case[0]['run.name']!r}")
+            names.append(case[0]["run.name"])
+            rows += case
+        name = "runs: " + ", ".join(names)
+        reports.append(WalkingFamilyReport(rows, name=name))
+        families.append((name, rows))
     # With several families, also all their cases at once, beside the per-family reading.
     pooled = PooledWalkingReport(families) if len(families) > 1 else None
     out = _prepare_out(args.out)
@@ -621,9 +650,13 @@ def main(argv=None) -> int:
 
     p = sub.add_parser("walking", help="walking families: stabilised vs baseline, case by "
                        "case, against issue 16's acceptance", description=cmd_walking.__doc__)
-    p.add_argument("dirs", nargs="+", metavar="DIR",
+    p.add_argument("dirs", nargs="*", metavar="DIR",
                    help="--out directories of `coman-drake sweep` over walking specs "
                    "(e.g. walking_train_*), one family each")
+    p.add_argument("--runs", nargs="+", default=[], metavar="RUN_DIR",
+                   help="--out directories of `coman-drake run` of walking scenarios with their "
+                   "baseline beside them (e.g. exp5, exp5-sagittal, exp5-lateral): one more "
+                   "group, also in the pooled reading")
     p.add_argument("--out", required=True, help="output directory")
     p.set_defaults(func=cmd_walking)
 

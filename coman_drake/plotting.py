@@ -21,6 +21,7 @@ from coman_drake.analysis.reduced_model import ReducedPendulumParams  # noqa: E4
 from coman_drake.analysis.stability_maps import MAP_GRIDS, StabilityMap  # noqa: E402
 from coman_drake.runs.envelope import STABILISED, SuccessRates  # noqa: E402
 from coman_drake.runs.metrics import NetCop  # noqa: E402
+from coman_drake.runs.walking_family import CaseLabel  # noqa: E402
 from coman_drake.stabilizer.admittance_controller import AdmittanceParams  # noqa: E402
 
 
@@ -581,7 +582,7 @@ def PlotWalkingFamily(reports, path=None):
                               alpha=1.0 if c["outcome"] == "walked" else 0.25)
         ax_r.text(x0, 3.2, report["name"] or f"family {k}", fontsize=8, color=colour)
         ticks += list(x)
-        labels += [str(c["seed"]) for c in cases]
+        labels += [CaseLabel(c) for c in cases]  # the seed, or a single run's name
         x0 += len(cases) + 1
     for ax in (ax_r, ax_e):
         ax.set_yscale("log")
@@ -605,8 +606,12 @@ def PlotWalkingFamily(reports, path=None):
     ax_t.set_ylabel("stabilised torso (deg)")
     ax_t.set_xticks(ticks)
     ax_t.set_xticklabels(labels, fontsize=7)
-    ax_t.set_xlabel("case (seed); red x: the stabilised robot fell, red o: the baseline fell; "
-                    "pale: the range of a run that fell")
+    for tick in ax_t.get_xticklabels():  # a single run's name is longer than a seed
+        if len(tick.get_text()) > 5:
+            tick.set_rotation(30)
+            tick.set_horizontalalignment("right")
+    ax_t.set_xlabel("case (seed, or a single run); red x: the stabilised robot fell, red o: the "
+                    "baseline fell; pale: the range of a run that fell")
     fig.suptitle("Walking families: stabilised against the paper's baseline, case by case")
     fig.tight_layout()
     if path is not None:

@@ -15,6 +15,11 @@ per case and over the family, what the issue's acceptance names:
 - the edge-loading fraction (``cop_at_sole_edge_fraction``) not above the baseline's in the
   median.
 
+A single ``coman-drake run`` of a walking scenario with its baseline beside it (e.g. the shipped
+exp5, exp5-sagittal and exp5-lateral) is one case too: :func:`RunCaseRows` turns its
+``metrics.json`` into the two rows of that case, so the shipped runs can be judged with a family
+or beside it.
+
 The force and edge figures are compared only where both runs walked to the end (neither fell nor
 diverged): a run cut short by a fall has a variability over a different window. Such cases are
 listed with their outcome and counted against the acceptance's first item where the baseline
@@ -27,6 +32,9 @@ import numpy as np
 
 from coman_drake.runs.envelope import STABILISED  # the configuration name of baseline-None rows
 from coman_drake.runs.sweep import ExpandSweep
+
+#: The swept-value key that names the case of a single run (:func:`RunCaseRows`).
+RUN_NAME_KEY = "run.name"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -59,6 +67,13 @@ def PlatformPeakRates(spec) -> dict:
     return {_CaseKey({"seed": r.seed, **r.values}):
             r.scenario.platform.peak_rates_deg_s(r.scenario.duration_s)
             for r in ExpandSweep(spec) if r.baseline is None}
+
+
+def CaseLabel(case) -> str:
+    """A report case's label: its seed, or for a single run (:func:`RunCaseRows`) its name."""
+    if case.get("seed") is not None:
+        return str(case["seed"])
+    return str(case.get("values", {}).get(RUN_NAME_KEY, "–"))
 
 
 def _MeanOfFeet(values):
@@ -143,6 +158,52 @@ def PairWalkingRows(rows, baseline: str = "no_stabilizer"):
     return sorted(cases, key=lambda c: (c["seed"] is None, c["seed"], c["key"]))
 
 
+def RunCaseRows(metrics: dict, baseline: str = "no_stabilizer", scenario=None) -> list:
+    """One ``coman-drake run`` of a walking scenario as the two rows of one case.
+
+    Args:
+        metrics: the run's ``metrics.json``: the stabilised run's metrics with the baseline's
+            under ``"baseline"`` (``coman-drake run exp5 --out DIR``, without
+            ``--no-baseline``).
+        baseline: the baseline configuration the run must carry beside it (its metrics'
+            ``name`` is the scenario's name with ``-no-stabilizer``, as ``ApplyBaseline`` names
+            it).
+        scenario: optional, the run's :class:`~coman_drake.scenario.Scenario`
+            (``scenario.yaml``): the case then carries the plate's largest commanded rate.
+
+    Returns:
+        ``[stabilised_row, baseline_row]``: sweep-like rows (``status`` "ok", ``seed`` None,
+        ``baseline`` None / ``baseline``) whose case key is the run's name (``run.name``), for
+        :func:`WalkingFamilyReport` and :func:`PooledWalkingReport`; with ``scenario``, the
+        stabilised row also has ``platform_peak_rate_deg_s`` ([about x, about y], deg/s).
+
+    Raises:
+        ValueError: not a walking run (no measured steps), or no baseline of that name beside it.
+    """
+    if not isinstance(metrics, dict) or not isinstance(metrics.get("name"), str):
+        raise ValueError("a run's metrics.json: a dict with the scenario's 'name'")
+    name = metrics["name"]
+    expected = f"{name}-{baseline.replace('_', '-')}"
+    base = metrics.get("baseline")
+    if not isinstance(base, dict) or base.get("name") != expected:
+        found = base.get("name") if isinstance(base, dict) else None
+        raise ValueError(f"run {name!r}: no {baseline} baseline beside it (metrics.json "
+                         f"'baseline' named {found!r}, expected {expected!r}; run it without "
+                         "--no-baseline)")
+    if metrics.get("steps_planned") is None or base.get("steps_planned") is None:
+        raise ValueError(f"run {name!r}: not a walking run (no measured steps in metrics.json)")
+    rows = []
+    for config, m in ((None, metrics), (baseline, base)):
+        row = {k: v for k, v in m.items() if k != "baseline"}
+        row.update({RUN_NAME_KEY: name, "baseline": config, "seed": None, "status": "ok",
+                    "run_id": f"{name}-{config or STABILISED}"})
+        rows.append(row)
+    if scenario is not None:
+        rows[0]["platform_peak_rate_deg_s"] = [
+            float(v) for v in scenario.platform.peak_rates_deg_s(scenario.duration_s)]
+    return rows
+
+
 def WalkingFamilyReport(rows, acceptance: WalkingAcceptance = WalkingAcceptance(),
                         baseline: str = "no_stabilizer", name: str = "", spec=None):
     """Issue 16's figures for one walking family (or several families' rows together).
@@ -154,7 +215,8 @@ def WalkingFamilyReport(rows, acceptance: WalkingAcceptance = WalkingAcceptance(
         name: the family's name, for the tables.
         spec: optional, the family's sweep spec: each case then carries the plate's largest
             commanded rate (:func:`PlatformPeakRates`); without it, or for a row the spec
-            does not draw, ``platform_peak_rate_deg_s`` is None.
+            does not draw, ``platform_peak_rate_deg_s`` is None (unless the stabilised row
+            carries it, as :func:`RunCaseRows` rows do).
 
     Returns:
         dict with ``name``, ``acceptance`` (the thresholds), ``cases`` (per case: ``seed``,
@@ -208,7 +270,8 @@ def WalkingFamilyReport(rows, acceptance: WalkingAcceptance = WalkingAcceptance(
             "baseline_torso_pitch_range_deg": (
                 None if b is None else _Range(b, "torso_pitch_range_deg")),
             "compared": compared,
-            "platform_peak_rate_deg_s": rates.get(pair["key"]),
+            "platform_peak_rate_deg_s": rates.get(pair["key"],
+                                                  s.get("platform_peak_rate_deg_s")),
         })
     a = acceptance
     baseline_walks = [c for c in cases if c["baseline_outcome"] == "walked"]
@@ -272,8 +335,10 @@ def WalkingFamilyReport(rows, acceptance: WalkingAcceptance = WalkingAcceptance(
 
 def PooledWalkingReport(families, acceptance: WalkingAcceptance = WalkingAcceptance(),
                         baseline: str = "no_stabilizer") -> dict:
-    """Issue 16's figures over the cases of several families at once: a looser reading than per
-    family (one family's miss can hide in the pool), reported beside it.
+    """Issue 16's figures over the cases of several families at once, reported beside the
+    per-family reading: the issue's acceptance names one set of cases ("the held-out family and
+    exp5, exp5-sagittal and exp5-lateral"), which this reading takes whole; one group's miss can
+    hide in the pool, so the per-family figures are always given with it.
 
     Args:
         families: ``[(name, rows), …]``, each family's name and sweep rows; a case keeps its
@@ -328,7 +393,7 @@ def FormatWalkingReport(report) -> str:
         p, r = c["torso_pitch_range_deg"], c["torso_roll_range_deg"]
         rate = c.get("platform_peak_rate_deg_s")
         rate = "–" if rate is None else f"{rate[0]:.1f} / {rate[1]:.1f}"
-        lines.append(f"| {c['seed']} | {rate} | {c['outcome']} | {c['baseline_outcome']} | "
+        lines.append(f"| {CaseLabel(c)} | {rate} | {c['outcome']} | {c['baseline_outcome']} | "
                      f"{c['steps']} / {c['baseline_steps']} | {f(g[0])} / {f(g[1])} | "
                      f"{f(c['grf_ratio'])} | {f(e[0], '{:.0%}')} / {f(e[1], '{:.0%}')} | "
                      f"{_RangeText(p)} | {_RangeText(r)} | "
@@ -337,4 +402,4 @@ def FormatWalkingReport(report) -> str:
 
 
 __all__ = ["FormatWalkingReport", "PairWalkingRows", "PlatformPeakRates", "PooledWalkingReport",
-           "WalkingAcceptance", "WalkingFamilyReport"]
+           "RUN_NAME_KEY", "CaseLabel", "RunCaseRows", "WalkingAcceptance", "WalkingFamilyReport"]

@@ -12,6 +12,7 @@ from coman_drake.runs.sweep import ExpandSweep, ParseSweepSpec, WriteRow
 from coman_drake.runs.walking_family import (
     FormatWalkingReport,
     PairWalkingRows,
+    RunCaseRows,
     WalkingAcceptance,
     WalkingFamilyReport,
 )
@@ -259,3 +260,75 @@ def test_cli_walking_draws_the_outcomes_against_the_plates_rate(tmp_path, capsys
     assert (tmp_path / "out" / "walking_rates.png").stat().st_size > 10_000
     report = json.loads((tmp_path / "out" / "walking.json").read_text())["families"][0]
     assert all(len(c["platform_peak_rate_deg_s"]) == 2 for c in report["cases"])
+
+
+def _run_metrics(name, grf, base_grf, fell=False, edge=(0.25, 0.3)):
+    """A `coman-drake run` metrics.json of a walking scenario with its baseline beside it."""
+    def one(label, g, e, f):
+        return {"name": label, "fell": f, "fall_time_s": 9.0 if f else None, "diverged": False,
+                "steps": 5 if f else 25, "steps_planned": 25, "grf_z_oscillation_N": g,
+                "cop_at_sole_edge_fraction": e, "torso_pitch_range_deg": [-1.0, 0.5],
+                "torso_roll_range_deg": [-0.7, 0.6]}
+    metrics = one(name, grf, edge[0], fell)
+    metrics["baseline"] = one(f"{name}-no-stabilizer", base_grf, edge[1], False)
+    return metrics
+
+
+def test_a_single_walking_run_is_one_case_named_by_its_scenario():
+    rows = RunCaseRows(_run_metrics("exp5-lateral", 4.0, 5.0))
+    assert [r["baseline"] for r in rows] == [None, "no_stabilizer"]
+    report = WalkingFamilyReport(rows + RunCaseRows(_run_metrics("exp5", 1.0, 4.0)))
+    by_name = {c["values"]["run.name"]: c for c in report["cases"]}
+    assert by_name["exp5-lateral"]["grf_ratio"] == pytest.approx(0.8)
+    assert by_name["exp5"]["grf_ratio"] == pytest.approx(0.25)
+    assert report["summary"]["grf_ratio_median"] == pytest.approx(0.525)
+    assert "| exp5-lateral | – | walked | walked | 25 / 25 | 4.00 / 5.00 | 0.80 |" in \
+        FormatWalkingReport(report)
+    # A stabilised fall where the baseline walks is a lost case, not a ratio.
+    fell = WalkingFamilyReport(RunCaseRows(_run_metrics("exp5", 1.0, 4.0, fell=True)))
+    assert fell["summary"]["fell_where_baseline_walks"] == 1
+    assert fell["cases"][0]["grf_ratio"] is None
+
+
+def test_a_run_without_its_baseline_or_without_walking_is_refused():
+    alone = _run_metrics("exp5", 1.0, 4.0)
+    del alone["baseline"]
+    with pytest.raises(ValueError, match="no no_stabilizer baseline beside it"):
+        RunCaseRows(alone)
+    other = _run_metrics("exp5", 1.0, 4.0)
+    other["baseline"]["name"] = "exp5-no-adaptation"
+    with pytest.raises(ValueError, match="expected 'exp5-no-stabilizer'"):
+        RunCaseRows(other)
+    standing = _run_metrics("exp4", 1.0, 4.0)
+    standing["steps_planned"] = None
+    with pytest.raises(ValueError, match="not a walking run"):
+        RunCaseRows(standing)
+
+
+def test_cli_walking_judges_runs_alone_and_pooled_with_a_family(tmp_path, capsys):
+    """--runs: the runs form one more group, judged alone and in the pooled reading."""
+    fam = tmp_path / "fam"
+    shutil.copy(SPECS / "walking_train_constant.yaml", fam.mkdir() or fam / "sweep.yaml")
+    for r in _family([0.5, 0.6, 0.7]):
+        WriteRow(fam / "runs", r)
+    dirs = []
+    for name, grf in (("exp5", 1.0), ("exp5-sagittal", 3.6), ("exp5-lateral", 3.7)):
+        d = tmp_path / name
+        d.mkdir()
+        (d / "metrics.json").write_text(json.dumps(_run_metrics(name, grf, 4.0)))
+        dirs.append(str(d))
+    assert main(["walking", str(fam), "--runs", *dirs, "--out", str(tmp_path / "out")]) == 0
+    out = capsys.readouterr().out
+    assert "runs: exp5, exp5-sagittal, exp5-lateral: 3 cases" in out
+    assert "GRF ratio median 0.90; acceptance missed (grf_median)" in out  # 0.25, 0.9, 0.925
+    assert "all families pooled: 6 cases" in out and "GRF ratio median 0.65" in out
+    written = json.loads((tmp_path / "out" / "walking.json").read_text())
+    assert written["families"][1]["summary"]["items"]["grf_median"] is False
+    assert written["pooled"]["summary"]["met"] is True
+    # Runs alone, without a family, are a report too; a directory without metrics.json is not.
+    assert main(["walking", "--runs", dirs[0], "--out", str(tmp_path / "out2")]) == 0
+    capsys.readouterr()
+    assert main(["walking", "--runs", str(fam), "--out", str(tmp_path / "out3")]) != 0
+    assert "no metrics.json" in capsys.readouterr().err
+    assert main(["walking", "--out", str(tmp_path / "out4")]) != 0
+    assert "at least one sweep DIR or one --runs" in capsys.readouterr().err
