@@ -54,6 +54,7 @@ from coman_drake.runs.sweep import (
 from coman_drake.runs.sysid import PendulumInertia, RunIdentification, SysIdParams
 from coman_drake.runs.walking_family import (
     FormatWalkingReport,
+    RUN_NAME_KEY,
     PooledWalkingReport,
     RunCaseRows,
     WalkingFamilyReport,
@@ -504,9 +505,9 @@ def cmd_walking(args):
                 case = RunCaseRows(metrics, scenario=scenario)
             except ValueError as e:
                 raise ValueError(f"--runs {d!r}: {e}") from None
-            if case[0]["run.name"] in names:
-                raise ValueError(f"--runs {d!r}: a second run of {case[0]['run.name']!r}")
-            names.append(case[0]["run.name"])
+            if case[0][RUN_NAME_KEY] in names:
+                raise ValueError(f"--runs {d!r}: a second run of {case[0][RUN_NAME_KEY]!r}")
+            names.append(case[0][RUN_NAME_KEY])
             rows += case
         name = "runs: " + ", ".join(names)
         reports.append(WalkingFamilyReport(rows, name=name))
