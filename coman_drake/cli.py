@@ -53,8 +53,8 @@ from coman_drake.runs.sweep import (
 )
 from coman_drake.runs.sysid import PendulumInertia, RunIdentification, SysIdParams
 from coman_drake.runs.walking_family import (
-    FormatWalkingReport,
     RUN_NAME_KEY,
+    FormatWalkingReport,
     PooledWalkingReport,
     RunCaseRows,
     WalkingFamilyReport,
