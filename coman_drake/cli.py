@@ -488,7 +488,7 @@ def cmd_walking(args):
         spec = ParseSweepSpec(path / "sweep.yaml")
         rows = LoadSweepResults(path).to_pylist()
         reports.append(WalkingFamilyReport(rows, name=spec.name, spec=spec))
-        families.append((spec.name, rows))
+        families.append((spec.name, rows, spec))
     if args.runs:
         rows, names = [], []
         for d in args.runs:

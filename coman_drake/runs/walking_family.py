@@ -341,15 +341,25 @@ def PooledWalkingReport(families, acceptance: WalkingAcceptance = WalkingAccepta
     hide in the pool, so the per-family figures are always given with it.
 
     Args:
-        families: ``[(name, rows), …]``, each family's name and sweep rows; a case keeps its
-            family in its key (the same seed in two families is two cases).
+        families: ``[(name, rows), …]`` or ``[(name, rows, spec), …]``, each family's name, sweep
+            rows and optionally its sweep spec (its cases then keep the plate's peak rate, as
+            in :func:`WalkingFamilyReport`); a case keeps its family in its key (the same seed
+            in two families is two cases).
         acceptance: the thresholds (as :func:`WalkingFamilyReport`).
         baseline: the baseline configuration each case is compared with.
 
     Returns:
         :func:`WalkingFamilyReport`'s dict, named "all families pooled".
     """
-    rows = [dict(r, **{"sweep.family": name}) for name, family in families for r in family]
+    rows = []
+    for name, family, *spec in families:
+        rates = PlatformPeakRates(spec[0]) if spec and spec[0] is not None else {}
+        for r in family:
+            row = dict(r, **{"sweep.family": name})
+            rate = rates.get(_CaseKey(r)) if r.get("baseline") is None else None
+            if rate is not None:  # the key changes with the family: the rate travels in the row
+                row["platform_peak_rate_deg_s"] = rate
+            rows.append(row)
     return WalkingFamilyReport(rows, acceptance, baseline, name="all families pooled")
 
 

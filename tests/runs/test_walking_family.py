@@ -332,3 +332,23 @@ def test_cli_walking_judges_runs_alone_and_pooled_with_a_family(tmp_path, capsys
     assert "no metrics.json" in capsys.readouterr().err
     assert main(["walking", "--out", str(tmp_path / "out4")]) != 0
     assert "at least one sweep DIR or one --runs" in capsys.readouterr().err
+
+
+def test_the_pooled_reading_keeps_each_cases_plate_rate(tmp_path, capsys):
+    """Pooling adds the family to a case's key; the plate's peak rate drawn by the family's spec
+    stays with the case (and a single run's rate from its scenario).
+    """
+    dirs = []
+    for name in ("constant", "ramp"):
+        fam = tmp_path / name
+        shutil.copy(SPECS / f"walking_train_{name}.yaml", fam.mkdir() or fam / "sweep.yaml")
+        for r in _spec_rows(ParseSweepSpec(fam / "sweep.yaml")):
+            WriteRow(fam / "runs", r)
+        dirs.append(str(fam))
+    assert main(["walking", *dirs, "--out", str(tmp_path / "out")]) == 0
+    capsys.readouterr()
+    written = json.loads((tmp_path / "out" / "walking.json").read_text())
+    per_family = [c["platform_peak_rate_deg_s"] for f in written["families"] for c in f["cases"]]
+    pooled = [c["platform_peak_rate_deg_s"] for c in written["pooled"]["cases"]]
+    assert all(r is not None and len(r) == 2 for r in pooled)
+    assert sorted(map(tuple, pooled)) == sorted(map(tuple, per_family))
