@@ -437,6 +437,24 @@ def _FinishedSweepDir(d: str) -> Path:
     return path
 
 
+def _RunDirCase(d: str) -> list:
+    """The two rows (``RunCaseRows``) of the `coman-drake run` output ``d``, refused unless it
+    is one of a walking scenario with its no-stabilizer baseline beside it.
+    """
+    path = Path(d)
+    if not (path / "metrics.json").is_file():
+        raise ValueError(f"--runs {d!r}: no metrics.json (not a `coman-drake run` output)")
+    try:
+        metrics = json.loads((path / "metrics.json").read_text())
+    except json.JSONDecodeError as e:
+        raise ValueError(f"--runs {d!r}: metrics.json is not JSON ({e})") from None
+    scenario = LoadScenario(path / "scenario.yaml") if (path / "scenario.yaml").is_file() else None
+    try:
+        return RunCaseRows(metrics, scenario=scenario)
+    except ValueError as e:
+        raise ValueError(f"--runs {d!r}: {e}") from None
+
+
 def cmd_envelope(args):
     """Success-rate maps and curves of a finished (or partial) sweep; writes envelope.json."""
     out = _FinishedSweepDir(args.dir)
@@ -492,19 +510,7 @@ def cmd_walking(args):
     if args.runs:
         rows, names = [], []
         for d in args.runs:
-            path = Path(d)
-            if not (path / "metrics.json").is_file():
-                raise ValueError(f"--runs {d!r}: no metrics.json (not a `coman-drake run` output)")
-            try:
-                metrics = json.loads((path / "metrics.json").read_text())
-            except json.JSONDecodeError as e:
-                raise ValueError(f"--runs {d!r}: metrics.json is not JSON ({e})") from None
-            scenario = (LoadScenario(path / "scenario.yaml")
-                        if (path / "scenario.yaml").is_file() else None)
-            try:
-                case = RunCaseRows(metrics, scenario=scenario)
-            except ValueError as e:
-                raise ValueError(f"--runs {d!r}: {e}") from None
+            case = _RunDirCase(d)
             if case[0][RUN_NAME_KEY] in names:
                 raise ValueError(f"--runs {d!r}: a second run of {case[0][RUN_NAME_KEY]!r}")
             names.append(case[0][RUN_NAME_KEY])

@@ -101,7 +101,6 @@ __all__ = [
     "MakeReducedLoop", "NEUTRAL_TOL", "NeutralDirections", "ONE_FOOT_DAMPING_NMS_PER_RAD",
     "ONE_FOOT_STIFFNESS_NM_PER_RAD", "QuietStanding", "ReducedEigenvalues",
     "SetDiscreteState", "STANDING_GAINS", "StabilityMap", "StateAxes", "StateLabels",
-    "SupportPhaseModes", "FEEDBACK_GAIN_MAX", "GAIN_MARGIN", "StandingLoopScenario", "TorsoFeedbackGainLimit",
-    "TorsoFeedbackRadius",
-    "WALKING_GAINS", "WrongActionSpectralRadius",
+    "SupportPhaseModes", "FEEDBACK_GAIN_MAX", "GAIN_MARGIN", "StandingLoopScenario",
+    "TorsoFeedbackGainLimit", "TorsoFeedbackRadius", "WALKING_GAINS", "WrongActionSpectralRadius",
 ]
