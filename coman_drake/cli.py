@@ -25,6 +25,7 @@ import yaml
 from pydrake.geometry import Meshcat, MeshcatParams
 
 from coman_drake import analysis
+from coman_drake.diagram import AdmittanceParamsOf
 from coman_drake.plotting import (
     PlotEnvelopeCurves,
     PlotEnvelopeMap,
@@ -295,7 +296,7 @@ def cmd_linearize(args):
     # one-foot stiffness and damping identified on the training baselines, the walking pose's
     # inertia from the model.
     walk = LoadExperiment("exp5")
-    phases = analysis.SupportPhaseModes(walk.controller.admittance, walk.controller.com_filter_hz,
+    phases = analysis.SupportPhaseModes(AdmittanceParamsOf(walk), walk.controller.com_filter_hz,
                                         inertia_kgm2=list(PendulumInertia(walk)))
     result["support_phases_exp5"] = phases
     PlotSupportPhaseModes(phases, out / "support_phases.png")

@@ -57,6 +57,7 @@ from coman_drake.robot.model import (
     ModelParser,
     ModelUrl,
     SetStandingState,
+    StandingComHeight,
     StandingFootPoses,
     StandingJointPositions,
     StaticStandingState,
@@ -416,13 +417,38 @@ class StabilizationParts:
         return {name: system for name, system in named.items() if system is not None}
 
 
-def SagTableSpecOf(scenario: Scenario) -> SagTableSpec:
+def PendulumLength(scenario: Scenario, standing_q=None) -> float:
+    """l, m: ``controller.admittance.length_m``, or when that is None the model's COM height
+    above Σ_B in the scenario's standing pose ``standing_q`` (``StandingComHeight``; None: the
+    pose of ``robot.standing``), so that the law's COM reference at rest (eq. 25 at θ_d = 0) is
+    where the standing robot's COM is.
+    """
+    length_m = scenario.controller.admittance.length_m
+    if length_m is not None:
+        return float(length_m)
+    if standing_q is None:
+        standing_q = StandingJointPositions(MakeComanPlant(), scenario.robot.standing)
+    return StandingComHeight(standing_q)
+
+
+def AdmittanceParamsOf(scenario: Scenario, standing_q=None):
+    """The scenario's admittance parameters with the pendulum length resolved
+    (:func:`PendulumLength`): what the closed loop's ``AdmittanceController`` is built with.
+    """
+    return dataclasses.replace(scenario.controller.admittance,
+                               length_m=PendulumLength(scenario, standing_q))
+
+
+def SagTableSpecOf(scenario: Scenario, standing_q=None) -> SagTableSpec:
     """The sag-compensation tables' configuration of a scenario (``controller.*``, the SEA)."""
     ctrl = scenario.controller
+    if standing_q is None:
+        standing_q = StandingJointPositions(MakeComanPlant(), scenario.robot.standing)
     return SagTableSpec(
         joint_stiffness_Nm_per_rad=tuple(JointStiffness(scenario.robot.actuators)),
         period_s=scenario.control_period_s, ik=ctrl.ik,
-        pendulum_length_m=ctrl.admittance.length_m, slope_range_deg=ctrl.sag_slope_range_deg,
+        pendulum_length_m=PendulumLength(scenario, standing_q),
+        slope_range_deg=ctrl.sag_slope_range_deg,
         sway_m=scenario.walking.pattern.sway_amplitude_m)
 
 
@@ -431,7 +457,7 @@ def _SagOffsetSystem(scenario: Scenario, standing_q):
     planned support while walking), or a constant (the flat-ground offset, or zeros when off).
     """
     ctrl = scenario.controller
-    spec = SagTableSpecOf(scenario)
+    spec = SagTableSpecOf(scenario, standing_q)
     if ctrl.sag_compensation and ctrl.sag_slope_range_deg > 0:
         grid, table = SagCompensationTable(standing_q, spec)
         support = None
@@ -486,7 +512,8 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
                  "force_z_l", "force_z_r") + (("sole_position_l", "sole_position_r")
                                               if ctrl.terrain.double_support_roll_probe else ()):
         builder.Connect(parts.sensor(name), te.GetInputPort(name))
-    ad = builder.AddNamedSystem("admittance", AdmittanceController(ctrl.admittance, period))
+    admittance = AdmittanceParamsOf(scenario, parts.standing_q)
+    ad = builder.AddNamedSystem("admittance", AdmittanceController(admittance, period))
     builder.Connect(te.GetOutputPort("terrain_inclination"),
                     ad.GetInputPort("terrain_inclination"))
     feet = StandingFootPoses(parts.standing_q)
@@ -495,7 +522,7 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
                  for name in ("com_B", "sensor_position_l", "sensor_position_r")}
     if scenario.walking.enabled:
         gait = builder.AddNamedSystem("gait", WalkInPlacePattern(
-            scenario.walking.pattern, period, feet, ctrl.admittance.length_m))
+            scenario.walking.pattern, period, feet, admittance.length_m))
         if ctrl.stance_anchor:
             anchor = builder.AddNamedSystem("stance_anchor", StanceAnchor(period))
             builder.Connect(gait.GetOutputPort("support_phase"),
@@ -692,7 +719,7 @@ def InitialRobotState(scenario: Scenario, standing_q):
     return q, X_WP @ X_BWaist, tau, x0
 
 
-__all__ = ["AddComanOnPlatform", "AddStabilizer", "ComanOnPlatformParts", "InitialRobotState",
-           "MakeComanOnPlatform", "MakeStabilizationDiagram", "PendulumPivot", "PlantConfig",
+__all__ = ["AddComanOnPlatform", "AddStabilizer", "AdmittanceParamsOf", "ComanOnPlatformParts",
+           "InitialRobotState", "MakeComanOnPlatform", "PendulumLength", "MakeStabilizationDiagram", "PendulumPivot", "PlantConfig",
            "ReferenceJointPositions", "SagTableSpecOf", "SetInitialState", "StabilizationParts",
            "StabilizerParts"]

@@ -335,11 +335,6 @@ def test_quiet_standing_starts_from_the_builders_initial_state(standing, monkeyp
 
 # --- 6: still platform, still robot -------------------------------------------------------------------
 
-@pytest.mark.xfail(strict=True, reason=(
-    "known defect, found by this test and left for a behaviour-changing commit: the admittance "
-    "law's default pendulum length (0.35 m, AdmittanceParams.length_m) is not the standing pose's "
-    "COM height (0.3497 m), so at rest the COM IK asks for a pose 0.3 mm taller than the one "
-    "SetInitialState holds and the springs get a step of up to 0.0126 rad on the first tick"))
 def test_still_platform_gives_still_robot(standing):
     """From SetInitialState on the still platform, 20 ms: waist moves < 1e-4 m, torso tilt < 1e-3 rad."""
     d, sc = standing["diagram"], standing["scenario"]

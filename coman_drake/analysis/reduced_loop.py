@@ -4,6 +4,7 @@ I s² + B_d s + K_d = 0 (eq. 3) mapped to discrete time, z = exp(s T).
 """
 
 import copy
+import dataclasses
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
@@ -62,6 +63,9 @@ def MakeReducedLoop(pendulum_params: ReducedPendulumParams = None,
     """
     pendulum_params = ReducedPendulumParams() if pendulum_params is None else pendulum_params
     admittance_params = AdmittanceParams() if admittance_params is None else admittance_params
+    if admittance_params.length_m is None:  # the law's pendulum is the model's: this pendulum
+        admittance_params = dataclasses.replace(admittance_params,
+                                                length_m=pendulum_params.length_m)
     period_s = CheckPeriod(period_s)
     if isinstance(sensor_delay_ticks, bool) or not (
             isinstance(sensor_delay_ticks, (int, np.integer)) and sensor_delay_ticks >= 0):

@@ -107,6 +107,9 @@ def SupportPhaseModes(admittance_params: AdmittanceParams, com_filter_hz: float 
         raise ValueError(f"authorities = {authorities!r}: a non-empty grid within [0, 1]")
     inertia = (CheckPair("inertia_kgm2", inertia_kgm2, positive=True)
                if isinstance(inertia_kgm2, (list, tuple, np.ndarray)) else [inertia_kgm2] * 2)
+    if admittance_params.length_m is None:
+        raise ValueError("admittance_params.length_m = None: give the law with its pendulum length "
+                         "resolved for the robot's pose (coman_drake.diagram.AdmittanceParamsOf)")
     law = copy.deepcopy(admittance_params)
     law.single_support_authority, law.single_support_stiffness = 1.0, None
     law.single_support_damping = law.single_support_authority_xy = None

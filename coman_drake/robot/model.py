@@ -246,7 +246,7 @@ __all__ = [
     "COMPLIANT_JOINT_NAMES", "JointIndex",
     "JointIndices", "LEG_JOINT_NAMES", "LegJoints", "MakeComanPlant", "ModelFile",
     "ModelsDirectory", "NUM_LEG_JOINTS", "PLATFORM_JOINT_NAMES", "SOLE_X_RANGE_M",
-    "SOLE_Y_RANGE_M", "SetStandingState", "StandingFootPoses", "StandingJointPositions",
+    "SOLE_Y_RANGE_M", "SetStandingState", "StandingComHeight", "StandingFootPoses", "StandingJointPositions",
     "StandingPose", "StaticStandingState", "WaistPoseForFlatSoles",
 ]
 
@@ -348,6 +348,18 @@ def WaistPoseForFlatSoles(plant, context, q, waist, joints, soles):
     R_mid = R_l @ RotationMatrix(AngleAxis(0.5 * aa.angle(), aa.axis()))
     X_WaistB = RigidTransform(R_mid, p_mid)
     return X_WaistB.inverse()
+
+
+def StandingComHeight(standing_q, plant: MultibodyPlant = None) -> float:
+    """The height of the whole-body COM above Σ_B, m, with the robot standing at ``standing_q``
+    (12 leg angles, rad, actuator order) with its soles flat on Σ_B (``SetStandingState`` with
+    Σ_B at the world origin): the pendulum length l of the admittance law (paper eq. 1, Table 1)
+    when a scenario does not set it.
+    """
+    plant = MakeComanPlant() if plant is None else plant
+    context = plant.CreateDefaultContext()
+    SetStandingState(plant, context, standing_q, RigidTransform())
+    return float(plant.CalcCenterOfMassPositionInWorld(context)[2])
 
 
 def StandingFootPoses(standing_q) -> np.ndarray:

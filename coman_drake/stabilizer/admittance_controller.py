@@ -38,14 +38,30 @@ from coman_drake._internal.systems import (
     ReadInput,
     ReadState,
 )
+from coman_drake.robot.model import MakeComanPlant, StandingComHeight, StandingJointPositions
 
 #: Accepted values of ``AdmittanceParams.discretization``.
 DISCRETIZATIONS = ("consistent", "paper", "measured_rate", "measured")
 
 # Lower-body model used for the pendulum (coman_facts.md §2 "+ DWL + DWS" total, §6 "suggested
 # lumped model": legs + pelvis + waist modules, 15.95 kg, COM ≈ 0.35 m above the Σ_B origin).
+# The pendulum length the law uses is the model's own standing COM height unless a scenario sets
+# it (``AdmittanceParams.length_m``); the lumped figure stays as a reference.
 LOWER_BODY_MASS_KG = 15.95
 LOWER_BODY_COM_HEIGHT_M = 0.35
+
+
+def DefaultPendulumLength() -> float:
+    """l, m: the COM height above Σ_B of the model in its default standing pose
+    (``robot.model.StandingComHeight``), the length ``AdmittanceParams.length_m = None`` takes.
+    """
+    if not _DEFAULT_LENGTH_M:
+        plant = MakeComanPlant()
+        _DEFAULT_LENGTH_M.append(StandingComHeight(StandingJointPositions(plant), plant))
+    return _DEFAULT_LENGTH_M[0]
+
+
+_DEFAULT_LENGTH_M = []  # DefaultPendulumLength's cache
 
 
 @dataclasses.dataclass
@@ -60,8 +76,9 @@ class AdmittanceParams:
             Default: Fig. 3(a).
         physical_damping: B, identified viscous coefficient, N·m·s/rad (>= 0). Default: Fig. 3(b).
         mass_kg: m, pendulum mass, kg (> 0). Default: the lower-body model (coman_facts.md §2, §6).
-        length_m: l, pivot-to-COM length, m (> 0). Default: the lower-body model (coman_facts.md
-            §6).
+        length_m: l, pivot-to-COM length, m (> 0), or None (the default): the model's standing
+            COM height above Σ_B — the diagram builder uses the scenario's standing pose, a block
+            built alone the default pose (:func:`DefaultPendulumLength`, 0.3497 m).
         gravity_mps2: g, m/s² (>= 0).
         elastic: True: A of eq. (11) (series-elastic robot); False: eq. (12), the rigid variant
             (K_s → ∞), which ignores ``discretization``.
@@ -129,7 +146,7 @@ class AdmittanceParams:
     physical_stiffness: list[float] = dataclasses.field(default_factory=lambda: [2822.0, 217.0])
     physical_damping: list[float] = dataclasses.field(default_factory=lambda: [47.0, 3.5])
     mass_kg: float = LOWER_BODY_MASS_KG
-    length_m: float = LOWER_BODY_COM_HEIGHT_M
+    length_m: typing.Optional[float] = None
     gravity_mps2: float = 9.81
     elastic: bool = True
     enabled: bool = True
@@ -163,6 +180,8 @@ class AdmittanceParams:
                                           nonnegative=True)
         for field, lower_open in (("mass_kg", True), ("length_m", True), ("gravity_mps2", False)):
             value = getattr(self, field)
+            if field == "length_m" and value is None:  # the model's standing COM height
+                continue
             bound = "(0, inf)" if lower_open else "[0, inf)"
             try:
                 number = float(value)
@@ -286,8 +305,8 @@ def AdmittanceController_(T):
             self._Bd = tuple(p.desired_damping)
             self._Ks = tuple(p.physical_stiffness)
             self._B = tuple(p.physical_damping)
-            self._mgl = p.mass_kg * p.gravity_mps2 * p.length_m
-            self._length_m = p.length_m
+            self._length_m = DefaultPendulumLength() if p.length_m is None else p.length_m
+            self._mgl = p.mass_kg * p.gravity_mps2 * self._length_m
             if not p.enabled:
                 self._form = "disabled"
             elif not p.elastic:
@@ -389,6 +408,12 @@ def AdmittanceController_(T):
         def state_names(self) -> tuple:
             """Names of the discrete state entries, in order."""
             return self._state_names
+
+        def length_m(self) -> float:
+            """l, the pendulum length the law uses, m (``params.length_m``, or the default
+            standing COM height when that is None).
+            """
+            return self._length_m
 
         def _CalcTick(self, context):
             x = ReadState(context, self._state_index).tolist()
@@ -547,4 +572,5 @@ def _IsFinite(value) -> bool:
 AdmittanceController = AdmittanceController_[None]
 
 __all__ = ["AdmittanceController", "AdmittanceController_", "AdmittanceParams",
-           "DISCRETIZATIONS", "LOWER_BODY_COM_HEIGHT_M", "LOWER_BODY_MASS_KG"]
+           "DISCRETIZATIONS", "DefaultPendulumLength", "LOWER_BODY_COM_HEIGHT_M",
+           "LOWER_BODY_MASS_KG"]

@@ -117,11 +117,12 @@ def test_the_walking_scenarios_one_foot_authority_is_the_analysis_optimum():
     authority that SupportPhaseModes finds with the module's identified one-foot plant and the
     walking pose's inertia from the model (issue 16 N): the number comes from the analysis.
     """
+    from coman_drake.diagram import AdmittanceParamsOf
     from coman_drake.runs.experiments import LoadExperiment
     from coman_drake.runs.sysid import PendulumInertia
     for name in ("exp5", "exp5-sagittal", "exp5-lateral"):
         walk = LoadExperiment(name)
-        best = SupportPhaseModes(walk.controller.admittance, walk.controller.com_filter_hz,
+        best = SupportPhaseModes(AdmittanceParamsOf(walk), walk.controller.com_filter_hz,
                                  inertia_kgm2=list(PendulumInertia(walk)))["best_authority"]
         assert walk.controller.admittance.single_support_authority_xy == pytest.approx(
             [best["x"], best["y"]])
@@ -135,12 +136,13 @@ def test_the_com_filter_candidates_carry_their_own_one_foot_authority():
     """
     import copy
 
+    from coman_drake.diagram import AdmittanceParamsOf
     from coman_drake.runs.experiments import LoadExperiment
     from coman_drake.runs.sysid import PendulumInertia
     walk = LoadExperiment("exp5")
     inertia = list(PendulumInertia(walk))
     for cutoff_hz, expected in ((2.0, [0.12, 0.32]), (4.5, [0.22, 0.36]), (6.0, [0.30, 0.38])):
-        law = copy.deepcopy(walk.controller.admittance)
+        law = copy.deepcopy(AdmittanceParamsOf(walk))
         law.equilibrium_filter_hz = cutoff_hz
         best = SupportPhaseModes(law, cutoff_hz, inertia_kgm2=inertia)["best_authority"]
         assert [best["x"], best["y"]] == pytest.approx(expected), cutoff_hz

@@ -14,7 +14,16 @@ PORTS_OUT = (("pendulum_angle", 2), ("com_position", 3), ("resultant_torque", 2)
 #: The extra input of the ``measured_rate`` discretization (after the six of PORTS_IN).
 COM_MEASURED = ("com_measured", 3)
 G = 9.81
-L_COM = 0.35
+from coman_drake.stabilizer.admittance_controller import DefaultPendulumLength  # noqa: E402
+
+#: l, m: the pendulum length a block takes when ``AdmittanceParams.length_m`` is None (the
+#: model's standing COM height).
+L_COM = DefaultPendulumLength()
+
+
+def Length(p) -> float:
+    """l, m, of AdmittanceParams ``p``: its ``length_m``, or the block's default when None."""
+    return L_COM if p.length_m is None else p.length_m
 
 
 def FixInputs(system, context, q0=(0.0, 0.0), alpha=(0.0, 0.0), w_l=(0.0,) * 6, w_r=(0.0,) * 6,
@@ -152,7 +161,7 @@ def AutoDiffAndCentralJacobians(system, context, h=1e-6):
 
 # --- the reduced 1-DOF model of Fig. 2 -------------------------------------------------------------
 
-I_PIVOT, KS_Y, B_Y, MGL = 2.7, 217.0, 3.5, 15.95 * 9.81 * 0.35
+I_PIVOT, KS_Y, B_Y, MGL = 2.7, 217.0, 3.5, 15.95 * 9.81 * L_COM
 
 
 class ReducedPendulum:

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from admittance_helpers import (
     I_PIVOT,
+    L_COM,
     PORTS_IN,
     PORTS_OUT,
     AutoDiffAndCentralJacobians,
@@ -14,6 +15,7 @@ from admittance_helpers import (
     Eq25Literal,
     FixInputs,
     G,
+    Length,
     OperatingPoint,
     Outputs,
     RandomInputs,
@@ -57,7 +59,7 @@ class ReferenceLaw:
     def __init__(self, p: AdmittanceParams, T: float):
         self.Kd, self.Bd = np.array(p.desired_stiffness), np.array(p.desired_damping)
         self.Ks, self.B = np.array(p.physical_stiffness), np.array(p.physical_damping)
-        self.mgl, self.T, self.p = p.mass_kg * p.gravity_mps2 * p.length_m, T, p
+        self.mgl, self.T, self.p = p.mass_kg * p.gravity_mps2 * Length(p), T, p
         self.memory = None  # (θ_d(i−1), τ(i−1), q0(i−1), q̂(i−1))
 
     def Step(self, q0, alpha, tau, theta_applied=None):
@@ -185,11 +187,15 @@ def test_bad_period_raises(period_s):
 
 
 def test_defaults():
-    """Defaults are the paper's standing gains, Fig. 3 and the lower-body model."""
+    """Defaults are the paper's standing gains, Fig. 3 and the lower-body model; the pendulum
+    length is the model's standing COM height (0.3497 m) unless set.
+    """
     p = AdmittanceParams()
     assert (p.desired_stiffness, p.desired_damping) == ([225.0, 110.0], [135.0, 50.0])
     assert (p.physical_stiffness, p.physical_damping) == ([2822.0, 217.0], [47.0, 3.5])
-    assert (p.mass_kg, p.length_m, p.gravity_mps2) == (15.95, 0.35, 9.81)
+    assert (p.mass_kg, p.length_m, p.gravity_mps2) == (15.95, None, 9.81)
+    assert AdmittanceController(p, 0.001).length_m() == pytest.approx(0.34970164, abs=1e-8)
+    assert AdmittanceController(AdmittanceParams(length_m=0.3), 0.001).length_m() == 0.3
     assert (p.elastic, p.enabled, p.discretization) == (True, True, "consistent")
 
 
@@ -246,7 +252,7 @@ def test_com_position_matches_literal_eq25():
     for theta in [np.zeros(2), *rng.uniform(-0.6, 0.6, (20, 2))]:
         FixInputs(system, context, q0=theta)
         np.testing.assert_allclose(system.GetOutputPort("com_position").Eval(context),
-                                   Eq25Literal(theta, 0.35), rtol=0, atol=1e-15)
+                                   Eq25Literal(theta, L_COM), rtol=0, atol=1e-15)
 
 
 @pytest.mark.parametrize("variant", ["consistent", "paper", "rigid"])
@@ -258,7 +264,7 @@ def test_com_position_follows_pendulum_angle(variant):
     for _ in range(5):
         FixInputs(system, context, **RandomInputs(rng))
         out, _ = Tick(system, context)
-        np.testing.assert_allclose(out["com_position"], Eq25Literal(out["pendulum_angle"], 0.35),
+        np.testing.assert_allclose(out["com_position"], Eq25Literal(out["pendulum_angle"], L_COM),
                                    atol=1e-14)
 
 
@@ -293,7 +299,7 @@ def test_ticks_match_paper_equations(variant):
         np.testing.assert_allclose(tau, tau_target, rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(out["resultant_torque"], tau, rtol=1e-13, atol=1e-13)
         np.testing.assert_allclose(out["pendulum_angle"], theta, rtol=1e-11, atol=1e-13)
-        np.testing.assert_allclose(out["com_position"], Eq25Literal(theta, 0.35), atol=1e-13)
+        np.testing.assert_allclose(out["com_position"], Eq25Literal(theta, L_COM), atol=1e-13)
         if variant == "disabled":
             np.testing.assert_array_equal(out["pendulum_angle"], q0)
         theta_applied = out["pendulum_angle"]
@@ -304,7 +310,7 @@ def test_consistent_hand_worked_ticks():
     """Consistent form, sagittal axis, two hand-worked ticks (eq. 7, 13, 5)."""
     system = Make("consistent")
     context = system.CreateDefaultContext()
-    mgl = 15.95 * 9.81 * 0.35
+    mgl = 15.95 * 9.81 * L_COM
     FixInputs(system, context, w_l=TorqueWrench((0.0, 0.0)), r_l=(0, 0, 0), r_r=(0, 0, 0))
     out, _ = Tick(system, context)
     assert out["pendulum_angle"][1] == 0.0  # τ = 0, q0 = α = 0: θ_d = q0
@@ -320,7 +326,7 @@ def test_paper_hand_worked_tick():
     """Paper form, sagittal axis: one hand-worked tick after a zero-torque first tick."""
     system = Make("paper")
     context = system.CreateDefaultContext()
-    mgl = 15.95 * 9.81 * 0.35
+    mgl = 15.95 * 9.81 * L_COM
     FixInputs(system, context, r_l=(0, 0, 0), r_r=(0, 0, 0))
     Tick(system, context)
     FixInputs(system, context, q0=(0.0, 0.02), w_l=TorqueWrench((0.0, -2.17)), r_l=(0, 0, 0),
@@ -347,7 +353,7 @@ def test_first_tick_has_no_startup_kick(variant):
     out, x = Tick(system, context)
     Kd, Bd = np.array(p.desired_stiffness), np.array(p.desired_damping)
     Ks, B = np.array(p.physical_stiffness), np.array(p.physical_damping)
-    mgl, T = p.mass_kg * G * p.length_m, 0.001
+    mgl, T = p.mass_kg * G * Length(p), 0.001
     if variant == "consistent":  # θ_d = q0 − (K_s − K_d)τ/K_s² − τ_g/K_s
         expected = q0 - (Ks - Kd) * tau / Ks ** 2 - mgl * np.sin(q0 - tau / Ks + alpha) / Ks
     elif variant == "paper":  # eq. 10 with θ_d(i−1) = q0 and τ̇ = q̇0 = 0
@@ -383,7 +389,7 @@ def test_first_tick_at_rest_gives_equilibrium(variant):
 def FixedPoint(p, variant, q0, alpha, tau):
     """Solves the per-axis fixed point θ* of the law with constant inputs (Newton)."""
     Kd, Ks = np.array(p.desired_stiffness), np.array(p.physical_stiffness)
-    mgl = p.mass_kg * p.gravity_mps2 * p.length_m
+    mgl = p.mass_kg * p.gravity_mps2 * Length(p)
     shift = np.zeros(2) if variant == "rigid" else tau / Ks  # q = θ − shift
 
     def residual(th):  # K_d θ = K_d q0 + (K_d − K_s)/K_s τ − τ_g  (eq. 5 and eq. 10 alike)
@@ -418,7 +424,7 @@ def test_steady_state_satisfies_eq4(variant):
     np.testing.assert_allclose(out["pendulum_angle"], theta, rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(x, state + [1.0], rtol=1e-12, atol=1e-15)
     Kd, Ks = np.array(p.desired_stiffness), np.array(p.physical_stiffness)
-    tau_g = p.mass_kg * G * p.length_m * np.sin(q + alpha)
+    tau_g = p.mass_kg * G * Length(p) * np.sin(q + alpha)
     spring = tau if variant == "rigid" else Ks * (theta - q)  # = τ (eq. 6)
     np.testing.assert_allclose(tau_g + spring, Kd * (q0 - q), rtol=1e-10)
 
@@ -544,7 +550,7 @@ def test_com_jacobian_smooth_at_zero():
             np.array([AutoDiffXd(0.0)] * size)
         ad.GetInputPort(name).FixValue(context, value)
     J = ExtractGradient(ad.GetOutputPort("com_position").Eval(context))
-    np.testing.assert_allclose(J, 0.35 * np.array([[0, 1], [-1, 0], [0, 0]]), atol=1e-15)
+    np.testing.assert_allclose(J, L_COM * np.array([[0, 1], [-1, 0], [0, 0]]), atol=1e-15)
 
 
 def test_params_survive_scalar_conversion():

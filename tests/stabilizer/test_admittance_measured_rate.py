@@ -24,6 +24,7 @@ from admittance_helpers import (
     FixInputs,
     Flatten,
     G,
+    Length,
     OperatingPoint,
     Outputs,
     ReducedLoopSpectrum,
@@ -63,7 +64,7 @@ class MeasuredRateLaw:
     def __init__(self, p: AdmittanceParams, T: float):
         self.Kd, self.Bd = np.array(p.desired_stiffness), np.array(p.desired_damping)
         self.Ks, self.B = np.array(p.physical_stiffness), np.array(p.physical_damping)
-        self.mgl, self.T = p.mass_kg * p.gravity_mps2 * p.length_m, T
+        self.mgl, self.T = p.mass_kg * p.gravity_mps2 * Length(p), T
         fc = p.rate_filter_hz
         self.a = 1.0 - math.exp(-2.0 * math.pi * fc * T) if fc > 0 else 1.0
         self.memory = None  # (θ_d(i−1), q0(i−1), q_kin(i−1), q̇_f(i−1))
@@ -183,7 +184,7 @@ def test_steady_state_satisfies_eq4():
     context = system.CreateDefaultContext()
     q0, alpha, tau = np.array([0.02, -0.04]), np.array([-0.01, 0.05]), np.array([-8.0, 3.0])
     Kd, Ks = np.array(p.desired_stiffness), np.array(p.physical_stiffness)
-    mgl = p.mass_kg * G * p.length_m
+    mgl = p.mass_kg * G * Length(p)
     # Fixed point of eq. 5 with q̇ = q̇0 = 0: K_d θ = K_d q0 + (K_d − K_s)/K_s τ − τ_g (Newton).
     theta = q0.copy()
     for _ in range(50):
@@ -248,7 +249,7 @@ def MakeReducedModelBlock(rate_filter_hz, T):
     p = system.params()
     assert (p.desired_stiffness[1], p.desired_damping[1]) == (110.0, 50.0)
     assert (p.physical_stiffness[1], p.physical_damping[1]) == (KS_Y, B_Y)
-    assert p.mass_kg * p.gravity_mps2 * p.length_m == pytest.approx(MGL, rel=1e-15)
+    assert p.mass_kg * p.gravity_mps2 * Length(p) == pytest.approx(MGL, rel=1e-15)
     return system
 
 
@@ -421,7 +422,7 @@ def test_a_nan_measurement_is_held_not_propagated(discretization):
     held, reference = system.CreateDefaultContext(), system.CreateDefaultContext()
     measured = system.HasInputPort("com_measured")
     w_l = (1.5, -2.0, 0.0, 0.0, 0.0, 80.0)
-    com = ComFromAngles((0.01, -0.02), 0.35) if measured else None
+    com = ComFromAngles((0.01, -0.02), L_COM) if measured else None
     for context in (held, reference):
         FixInputs(system, context, q0=(0.01, -0.02), w_l=w_l, com=com)
         Tick(system, context)
@@ -473,7 +474,7 @@ def test_matched_equilibrium_filter_reads_no_deviation_from_the_filters_lag():
     fc, T = 3.0, WALK_PERIOD_S
     a = 1.0 - math.exp(-2.0 * math.pi * fc * T)
     p = AdmittanceParams()
-    Ks, mgl = np.array(p.physical_stiffness), p.mass_kg * p.gravity_mps2 * p.length_m
+    Ks, mgl = np.array(p.physical_stiffness), p.mass_kg * p.gravity_mps2 * Length(p)
     action = {}
     for matched in (0.0, fc):
         block = _Measured(filter_equilibrium_rate=True, equilibrium_filter_hz=matched)

@@ -24,7 +24,7 @@ walking:
 # family was run with it (README).
 # Knees bent to 0.8 rad (standing: 0.4): with the straighter legs the COM IK cannot shift the COM
 # more than ~4.5 cm sideways at its height with both soles flat; at 0.8 rad 9 cm is reachable.
-# The pendulum length is that pose's COM height above Σ_B (0.3355 m, MakeComanPlant).
+# The pendulum length is that pose's COM height above Σ_B (0.3355 m), read from the model.
 robot: {standing: {knee_rad: 0.8}}
 # Walking-only settings of ours (README, "Walking in place"), not the paper's: the law's q̇0 goes
 # through the same 5 Hz low-pass as its measured q̇ (the estimate steps when the support foot
@@ -83,7 +83,7 @@ controller:
             double_support_edge_pitch: true,
             filter_type: tracking}
   admittance: {desired_stiffness: [800.0, 110.0], desired_damping: [400.0, 80.0],
-               length_m: 0.3355, discretization: measured, rate_filter_hz: 5.0,
+               discretization: measured, rate_filter_hz: 5.0,
                filter_equilibrium_rate: true, single_support_authority: 0.5,
                single_support_authority_xy: [0.20, 0.34],
                equilibrium_filter_hz: 3.0}
