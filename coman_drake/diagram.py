@@ -720,6 +720,6 @@ def InitialRobotState(scenario: Scenario, standing_q):
 
 
 __all__ = ["AddComanOnPlatform", "AddStabilizer", "AdmittanceParamsOf", "ComanOnPlatformParts",
-           "InitialRobotState", "MakeComanOnPlatform", "PendulumLength", "MakeStabilizationDiagram", "PendulumPivot", "PlantConfig",
-           "ReferenceJointPositions", "SagTableSpecOf", "SetInitialState", "StabilizationParts",
-           "StabilizerParts"]
+           "InitialRobotState", "MakeComanOnPlatform", "MakeStabilizationDiagram",
+           "PendulumLength", "PendulumPivot", "PlantConfig", "ReferenceJointPositions",
+           "SagTableSpecOf", "SetInitialState", "StabilizationParts", "StabilizerParts"]

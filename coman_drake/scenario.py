@@ -9,11 +9,10 @@ import dataclasses
 import typing
 from pathlib import Path
 
-import numpy as np
 import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
-from coman_drake._internal.systems import CheckNumber, CheckPair
+from coman_drake._internal.config import Config, Field, Validate
 from coman_drake.robot.disturbances import PendulumParams, Push
 from coman_drake.robot.model import StandingPose
 from coman_drake.robot.platform import PlatformParams
@@ -33,7 +32,7 @@ class ScenarioError(ValueError):
 
 
 @dataclasses.dataclass
-class ContactParams:
+class ContactParams(Config):
     """Sole–plate contact (SAP solver in a discrete plant).
 
     Attributes:
@@ -49,30 +48,21 @@ class ContactParams:
         sole_box_thickness_m: thickness of the compliant sole box (hydroelastic only).
     """
 
-    model: str = "point"
-    friction_coefficient: float = 1.0
-    point_stiffness_N_per_m: float = 1.0e6
-    hunt_crossley_dissipation_s_per_m: float = 20.0
-    relaxation_time_s: float = 0.1
-    hydroelastic_modulus_Pa: float = 5.0e6
-    sole_box_thickness_m: float = 0.01
 
-    def validate(self, prefix: str = "contact"):
-        """Raises ValueError naming the first field out of its accepted range."""
-        if self.model not in CONTACT_MODELS:
-            raise ValueError(f"{prefix}.model = {self.model!r}: accepted values "
-                             f"{list(CONTACT_MODELS)}")
-        _positive(prefix, "friction_coefficient", self.friction_coefficient, hi=3.0)
-        _positive(prefix, "point_stiffness_N_per_m", self.point_stiffness_N_per_m)
-        _positive(prefix, "hydroelastic_modulus_Pa", self.hydroelastic_modulus_Pa)
-        CheckNumber(prefix, "relaxation_time_s", self.relaxation_time_s, 0.0, 1.0, unit="s")
-        _positive(prefix, "sole_box_thickness_m", self.sole_box_thickness_m, hi=0.025)
-        CheckNumber(prefix, "hunt_crossley_dissipation_s_per_m",
-                    self.hunt_crossley_dissipation_s_per_m, 0.0, unit="s/m")
+    VALIDATE_ON_INIT = False  # a scenario section: checked with its path
+    PREFIX = "contact"
+
+    model: str = Field("point", choices=CONTACT_MODELS)
+    friction_coefficient: float = Field(1.0, "", "(0, 3]")
+    point_stiffness_N_per_m: float = Field(1.0e6, "N/m", "(0, inf)")
+    hunt_crossley_dissipation_s_per_m: float = Field(20.0, "s/m", "[0, inf)")
+    relaxation_time_s: float = Field(0.1, "s", "[0, 1]")
+    hydroelastic_modulus_Pa: float = Field(5.0e6, "Pa", "(0, inf)")
+    sole_box_thickness_m: float = Field(0.01, "m", "(0, 0.025]")
 
 
 @dataclasses.dataclass
-class RobotParams:
+class RobotParams(Config):
     """The robot: its standing pose and its actuators.
 
     Attributes:
@@ -83,19 +73,17 @@ class RobotParams:
             the nominal masses: a model-uncertainty parameter (issue 14's Monte Carlo).
     """
 
-    standing: StandingPose = dataclasses.field(default_factory=StandingPose)
-    actuators: SeaParams = dataclasses.field(default_factory=SeaParams)
-    mass_scale: float = 1.0
 
-    def validate(self, prefix: str = "robot"):
-        """Raises ValueError naming the first field out of its accepted range."""
-        self.standing.validate(prefix + ".standing")
-        self.actuators.validate(prefix + ".actuators")
-        CheckNumber(prefix, "mass_scale", self.mass_scale, 0.5, 1.5)
+    VALIDATE_ON_INIT = False  # a scenario section: checked with its path
+    PREFIX = "robot"
+
+    standing: StandingPose = Field(factory=StandingPose)
+    actuators: SeaParams = Field(factory=SeaParams)
+    mass_scale: float = Field(1.0, "", "[0.5, 1.5]")
 
 
 @dataclasses.dataclass
-class ControllerParams:
+class ControllerParams(Config):
     """The stabiliser of Fig. 7 (used by ``MakeStabilizationDiagram``).
 
     Attributes:
@@ -149,49 +137,29 @@ class ControllerParams:
             during under-actuation) or ``feet`` (z along the mean sole normal).
     """
 
+    VALIDATE_ON_INIT = False  # a scenario section: checked with its path
+    PREFIX = "controller"
+
     terrain: TerrainEstimatorParams = dataclasses.field(default_factory=TerrainEstimatorParams)
     admittance: AdmittanceParams = dataclasses.field(
         default_factory=lambda: AdmittanceParams(discretization="measured",
                                                  rate_filter_hz=2.0,
                                                  filter_equilibrium_rate=True))
     ik: ComInverseKinematicsParams = dataclasses.field(default_factory=ComInverseKinematicsParams)
-    sag_compensation: bool = True
-    sag_slope_range_deg: float = 20.0
-    sag_single_support: bool = True
-    stance_anchor: bool = True
-    com_filter_hz: float = 0.0
-    swing_levelling: bool = False
-    torso_feedback_gain_xy: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0])
-    torso_feedback_filter_hz: float = 5.0
-    support_frame: str = "estimate"
-
-    def validate(self, prefix: str = "controller"):
-        """Raises ValueError naming the first field out of its accepted range."""
-        if not 0.0 <= self.sag_slope_range_deg <= 30.0:
-            raise ValueError(f"{prefix}.sag_slope_range_deg = {self.sag_slope_range_deg}: "
-                             "accepted range [0, 30] deg")
-        if not 0.0 <= self.com_filter_hz <= 100.0:
-            raise ValueError(f"{prefix}.com_filter_hz = {self.com_filter_hz}: accepted range "
-                             "[0, 100] Hz (0: off)")
-        if not isinstance(self.swing_levelling, bool):
-            raise ValueError(f"{prefix}.swing_levelling = {self.swing_levelling!r}: must be true "
-                             "or false")
-        gains = CheckPair(f"{prefix}.torso_feedback_gain_xy", self.torso_feedback_gain_xy,
-                          nonnegative=True)
-        if max(gains) > FEEDBACK_GAIN_MAX:
-            raise ValueError(f"{prefix}.torso_feedback_gain_xy = {self.torso_feedback_gain_xy}: "
-                             f"accepted range [0, {FEEDBACK_GAIN_MAX:g}] per axis")
-        CheckNumber(prefix, "torso_feedback_filter_hz", self.torso_feedback_filter_hz, 0.0,
-                    100.0, lo_open=True, unit="Hz")
-        if self.support_frame not in ("estimate", "feet"):
-            raise ValueError(f"{prefix}.support_frame = {self.support_frame!r}: accepted values "
-                             "['estimate', 'feet']")
-        for name in ("terrain", "admittance", "ik"):
-            getattr(self, name).validate(f"{prefix}.{name}")
+    sag_compensation: bool = Field(True)
+    sag_slope_range_deg: float = Field(20.0, "deg", "[0, 30]")
+    sag_single_support: bool = Field(True)
+    stance_anchor: bool = Field(True)
+    com_filter_hz: float = Field(0.0, "Hz", "[0, 100]")
+    swing_levelling: bool = Field(False)
+    torso_feedback_gain_xy: list[float] = Field([0.0, 0.0], "", f"[0, {FEEDBACK_GAIN_MAX:g}]",
+                                                size=2)
+    torso_feedback_filter_hz: float = Field(5.0, "Hz", "(0, 100]")
+    support_frame: str = Field("estimate", choices=("estimate", "feet"))
 
 
 @dataclasses.dataclass
-class WalkingParams:
+class WalkingParams(Config):
     """Walking in place (paper §3.5, Exp. V; ``coman_drake.stabilizer.gait``).
 
     Attributes:
@@ -201,18 +169,16 @@ class WalkingParams:
         pattern: step timing, lift height and sway of the pattern.
     """
 
-    enabled: bool = False
-    pattern: WalkInPlaceParams = dataclasses.field(default_factory=WalkInPlaceParams)
 
-    def validate(self, prefix: str = "walking"):
-        """Raises ValueError naming the first field out of its accepted range."""
-        if not isinstance(self.enabled, bool):
-            raise ValueError(f"{prefix}.enabled = {self.enabled!r}: must be true or false")
-        self.pattern.validate(f"{prefix}.pattern")
+    VALIDATE_ON_INIT = False  # a scenario section: checked with its path
+    PREFIX = "walking"
+
+    enabled: bool = Field(False)
+    pattern: WalkInPlaceParams = Field(factory=WalkInPlaceParams)
 
 
 @dataclasses.dataclass
-class AnalysisParams:
+class AnalysisParams(Config):
     """How a run is logged, ended on a fall, and evaluated (DESIGN.md §5, §7).
 
     Attributes:
@@ -229,30 +195,21 @@ class AnalysisParams:
         contact_force_min_N: a sole counts as in contact above this normal force (N).
     """
 
-    log_period_s: float = 0.005
-    event_time_s: float = -1.0
-    estimate_start_s: float = 1.0
-    settle_tolerance_m: float = 0.01
-    torso_tilt_fall_deg: float = 35.0
-    com_outside_fall_s: float = 1.0
-    contact_force_min_N: float = 10.0
 
-    def validate(self, prefix: str = "analysis"):
-        """Raises ValueError naming the first field out of its accepted range."""
-        CheckNumber(prefix, "log_period_s", self.log_period_s, 0.0, 0.1, lo_open=True, unit="s")
-        CheckNumber(prefix, "event_time_s", self.event_time_s, -1.0, unit="s")
-        CheckNumber(prefix, "estimate_start_s", self.estimate_start_s, 0.0, unit="s")
-        CheckNumber(prefix, "settle_tolerance_m", self.settle_tolerance_m, 0.0, 0.1,
-                    lo_open=True, unit="m")
-        CheckNumber(prefix, "torso_tilt_fall_deg", self.torso_tilt_fall_deg, 0.0, 90.0,
-                    lo_open=True, unit="deg")
-        CheckNumber(prefix, "com_outside_fall_s", self.com_outside_fall_s, 0.0, lo_open=True,
-                    unit="s")
-        CheckNumber(prefix, "contact_force_min_N", self.contact_force_min_N, 0.0, unit="N")
+    VALIDATE_ON_INIT = False  # a scenario section: checked with its path
+    PREFIX = "analysis"
+
+    log_period_s: float = Field(0.005, "s", "(0, 0.1]")
+    event_time_s: float = Field(-1.0, "s", "[-1, inf)")
+    estimate_start_s: float = Field(1.0, "s", "[0, inf)")
+    settle_tolerance_m: float = Field(0.01, "m", "(0, 0.1]")
+    torso_tilt_fall_deg: float = Field(35.0, "deg", "(0, 90]")
+    com_outside_fall_s: float = Field(1.0, "s", "(0, inf)")
+    contact_force_min_N: float = Field(10.0, "N", "[0, inf)")
 
 
 @dataclasses.dataclass
-class Scenario:
+class Scenario(Config):
     """One simulation: plant, platform motion, disturbances, duration.
 
     Attributes:
@@ -272,47 +229,40 @@ class Scenario:
         walking: walking in place, Exp. V (off by default).
     """
 
-    name: str = "custom"
-    description: str = ""
-    duration_s: float = 10.0
-    control_period_s: float = 0.001
-    contact: ContactParams = dataclasses.field(default_factory=ContactParams)
-    platform: PlatformParams = dataclasses.field(default_factory=PlatformParams)
-    robot: RobotParams = dataclasses.field(default_factory=RobotParams)
-    pushes: typing.List[Push] = dataclasses.field(default_factory=list)
-    controller: ControllerParams = dataclasses.field(default_factory=ControllerParams)
-    analysis: AnalysisParams = dataclasses.field(default_factory=AnalysisParams)
-    pendulum: PendulumParams = dataclasses.field(default_factory=PendulumParams)
-    sensing: SensingParams = dataclasses.field(default_factory=SensingParams)
-    walking: WalkingParams = dataclasses.field(default_factory=WalkingParams)
+    VALIDATE_ON_INIT = False  # checked as a whole (LoadScenario, the builders, the runners)
 
-    def validate(self):
+    name: str = Field("custom")
+    description: str = Field("")
+    duration_s: float = Field(10.0, "s", "(0, 3600]")
+    control_period_s: float = Field(0.001, "s", "(0, 0.01]")
+    contact: ContactParams = Field(factory=ContactParams)
+    platform: PlatformParams = Field(factory=PlatformParams)
+    robot: RobotParams = Field(factory=RobotParams)
+    pushes: typing.List[Push] = Field([])
+    controller: ControllerParams = Field(factory=ControllerParams)
+    analysis: AnalysisParams = Field(factory=AnalysisParams)
+    pendulum: PendulumParams = Field(factory=PendulumParams)
+    sensing: SensingParams = Field(factory=SensingParams)
+    walking: WalkingParams = Field(factory=WalkingParams)
+
+    def validate(self, prefix: str = ""):
         """Raises ScenarioError naming the first field out of its accepted range.
 
-        Besides each block's own ranges, the times that depend on ``duration_s`` (s) are
-        checked (:meth:`_validate_timing`), so a changed duration is checked again here.
+        Every field is checked against its declared range (``_internal.config.Validate``),
+        then the times that depend on ``duration_s`` (s) (:meth:`_validate_timing`), so a
+        changed duration is checked again here.
         """
         try:
-            if not isinstance(self.name, str):
-                raise ValueError(f"name = {self.name!r}: must be a string")
-            _positive("scenario", "duration_s", self.duration_s, hi=3600.0)
-            _positive("scenario", "control_period_s", self.control_period_s, hi=0.01)
-            self.contact.validate("contact")
-            self.platform.validate("platform")
-            self.robot.validate("robot")
-            for i, p in enumerate(self.pushes):
-                p.validate(f"pushes[{i}]")
-            self.controller.validate("controller")
-            self.analysis.validate("analysis")
-            self.pendulum.validate("pendulum")
-            self.sensing.validate("sensing")
-            self.walking.validate("walking")
-            self._validate_timing()
+            Validate(self, prefix)
         except ScenarioError:
             raise
         except ValueError as e:
             raise ScenarioError(str(e)) from None
         return self
+
+    def _CheckConsistency(self, prefix: str):
+        """The times that must fit in the run (:meth:`_validate_timing`)."""
+        self._validate_timing()
 
     def _validate_timing(self):
         """Checks the times that must fit in the run of ``duration_s`` seconds.
@@ -365,10 +315,6 @@ def _at_most(field, value, hi, hi_label, hi_open=False, extra="", note=""):
     if value < 0.0 or above:
         raise ValueError(f"{field} = {value}: accepted range [0, {hi_label}{')' if hi_open else ']'}"
                          f" s{extra}" + (f" ({note})" if note else ""))
-
-
-def _positive(prefix, name, value, hi=np.inf):
-    CheckNumber(prefix, name, value, 0.0, hi, lo_open=True)
 
 
 def _check_keys(data, schema, path):

@@ -160,9 +160,9 @@ BAD_VALUES = [
     ("controller: {swing_levelling: 1}\n",
      r"controller\.swing_levelling = 1: must be true or false"),
     ("controller: {torso_feedback_gain_xy: [0.0, -1.0]}\n",
-     r"controller\.torso_feedback_gain_xy = \[0\.0, -1\.0\].*accepted range \[0, inf\)"),
+     r"controller\.torso_feedback_gain_xy\[1\] = -1\.0: accepted range \[0, 5\]"),
     ("controller: {torso_feedback_gain_xy: [0.0, 6.0]}\n",
-     r"controller\.torso_feedback_gain_xy = \[0\.0, 6\.0\].*accepted range \[0, 5\]"),
+     r"controller\.torso_feedback_gain_xy\[1\] = 6\.0: accepted range \[0, 5\]"),
     ("controller: {torso_feedback_filter_hz: 0}\n",
      r"controller\.torso_feedback_filter_hz = 0.*accepted range \(0, 100\] Hz"),
     ("robot: {actuators: {spring_stiffness_Nm_per_rad: -1}}\n",
@@ -175,7 +175,7 @@ BAD_VALUES = [
      r"contact\.model = 'mesh'.*accepted values .*'point'.*'hydroelastic'"),
     ("pushes: [{shape: square}]\n",
      r"pushes\[0\]\.shape = 'square'.*accepted values .*'constant'.*'half_sine'"),
-    ("pushes: [{force_N: [1.0, 2.0]}]\n", r"pushes\[0\]\.force_N = \[1\.0, 2\.0\].*need 3"),
+    ("pushes: [{force_N: [1.0, 2.0]}]\n", r"pushes\[0\]\.force_N = \[1\.0, 2\.0\]: must be a list of 3 entries"),
     ("platform: {pitch: {type: sinusoid, amplitude_deg: 45}}\n",
      r"platform\.pitch\.amplitude_deg = 45.*accepted range"),
 ]
@@ -218,7 +218,7 @@ def test_validate_rejects_out_of_range_naming_the_field(path, value, pattern):
 
 @pytest.mark.parametrize("push, pattern", [
     (Push(shape="square"), r"pushes\[0\]\.shape = 'square'.*accepted values"),
-    (Push(force_N=[1.0, 2.0]), r"pushes\[0\]\.force_N = \[1\.0, 2\.0\].*need 3"),
+    (Push(force_N=[1.0, 2.0]), r"pushes\[0\]\.force_N = \[1\.0, 2\.0\]: must be a list of 3 entries"),
     (Push(duration_s=0.0), r"pushes\[0\]\.duration_s = 0.*accepted range"),
 ])
 def test_validate_rejects_bad_pushes(push, pattern):

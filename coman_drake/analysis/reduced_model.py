@@ -25,10 +25,9 @@ from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from coman_drake._internal.config import Config, Field
 from coman_drake._internal.systems import (
     BlockAccessors,
-    CheckNumber,
-    CheckPair,
     CheckPeriod,
     DeclareTickCache,
     DeclareTickUpdate,
@@ -47,7 +46,7 @@ STATE_NAMES = ("q_x", "q_y", "v_x", "v_y", "theta_prev_x", "theta_prev_y",
 
 
 @dataclasses.dataclass
-class ReducedPendulumParams:
+class ReducedPendulumParams(Config):
     """Parameters of the reduced pendulum of Fig. 2 (per-axis values are ``[about x, about y]``).
 
     Defaults: the lumped lower-body model (coman_facts.md §6: 15.95 kg, COM 0.35 m above the Σ_B
@@ -80,43 +79,16 @@ class ReducedPendulumParams:
             unstable; ``"measured"`` is not (tests/test_analysis.py).
     """
 
-    inertia_kgm2: float = 2.7
-    mass_kg: float = 15.95
-    length_m: float = 0.35
-    gravity_mps2: float = 9.81
-    physical_stiffness: list[float] = dataclasses.field(default_factory=lambda: [2822.0, 217.0])
-    physical_damping: list[float] = dataclasses.field(default_factory=lambda: [47.0, 3.5])
-    slope_rad: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0])
-    substeps: int = 10
-    damper: str = "across_spring"
-    measured_torque: str = "spring"
-
-    def __post_init__(self):
-        self.validate()
-
-    def validate(self, prefix: str = "ReducedPendulumParams"):
-        """Checks every field (raises ValueError naming ``<prefix>.<field>`` and its range)."""
-        name = prefix
-        self.inertia_kgm2 = CheckNumber(name, "inertia_kgm2", self.inertia_kgm2, 0.0, lo_open=True,
-                                        unit="kg·m²")
-        self.mass_kg = CheckNumber(name, "mass_kg", self.mass_kg, 0.0, lo_open=True, unit="kg")
-        self.length_m = CheckNumber(name, "length_m", self.length_m, 0.0, lo_open=True, unit="m")
-        self.gravity_mps2 = CheckNumber(name, "gravity_mps2", self.gravity_mps2, 0.0, unit="m/s²")
-        self.physical_stiffness = CheckPair(f"{name}.physical_stiffness", self.physical_stiffness,
-                                            positive=True)
-        self.physical_damping = CheckPair(f"{name}.physical_damping", self.physical_damping,
-                                          nonnegative=True)
-        self.slope_rad = CheckPair(f"{name}.slope_rad", self.slope_rad)
-        substeps = self.substeps
-        if isinstance(substeps, (bool, np.bool_)) or not isinstance(substeps, (int, np.integer)) \
-                or substeps < 1:
-            raise ValueError(f"{name}.substeps = {substeps!r}: must be an integer in [1, inf)")
-        self.substeps = int(substeps)
-        for field, accepted in (("damper", DAMPERS), ("measured_torque", MEASURED_TORQUES)):
-            value = getattr(self, field)
-            if value not in accepted:
-                raise ValueError(f"{name}.{field} = {value!r}: accepted values "
-                                 f"{', '.join(repr(a) for a in accepted)}")
+    inertia_kgm2: float = Field(2.7, "kg·m²", "(0, inf)")
+    mass_kg: float = Field(15.95, "kg", "(0, inf)")
+    length_m: float = Field(0.35, "m", "(0, inf)")
+    gravity_mps2: float = Field(9.81, "m/s²", "[0, inf)")
+    physical_stiffness: list[float] = Field([2822.0, 217.0], "N·m/rad", "(0, inf)", size=2)
+    physical_damping: list[float] = Field([47.0, 3.5], "N·m·s/rad", "[0, inf)", size=2)
+    slope_rad: list[float] = Field([0.0, 0.0], "rad", "(-inf, inf)", size=2)
+    substeps: int = Field(10, "", "[1, inf)")
+    damper: str = Field("across_spring", choices=DAMPERS)
+    measured_torque: str = Field("spring", choices=MEASURED_TORQUES)
 
 
 @TemplateSystem.define("ReducedPendulum_", T_list=[float, AutoDiffXd])

@@ -11,13 +11,13 @@ from pydrake.multibody.plant import ExternallyAppliedSpatialForce_
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
-from coman_drake._internal.systems import CheckNumber
+from coman_drake._internal.config import Config, Field
 
 PUSH_SHAPES = ("constant", "ramp", "half_sine")
 
 
 @dataclasses.dataclass
-class Push:
+class Push(Config):
     """A force applied to the waist body, in the world frame.
 
     Attributes:
@@ -41,35 +41,21 @@ class Push:
         displacement_m: peak displacement of the hand [dx, dy, dz] in the world frame (m).
     """
 
-    start_s: float = 1.0
-    duration_s: float = 1.0
-    force_N: typing.List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
-    shape: str = "constant"
-    rise_s: float = 0.0
-    fall_s: float = 0.0
-    at_com: bool = True
-    point_in_waist_m: typing.List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
-    hand_stiffness_N_per_m: float = 0.0
-    hand_damping_Ns_per_m: float = 0.0
-    displacement_m: typing.List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
-    hand_grasp: bool = False
+    VALIDATE_ON_INIT = False  # a scenario section: checked with its path
+    PREFIX = "Push"
 
-    def validate(self, prefix: str = "Push"):
-        """Raises ValueError naming the first field out of its accepted range."""
-        if self.shape not in PUSH_SHAPES:
-            raise ValueError(f"{prefix}.shape = {self.shape!r}: accepted values {list(PUSH_SHAPES)}")
-        CheckNumber(prefix, "start_s", self.start_s, 0.0, unit="s")
-        CheckNumber(prefix, "rise_s", self.rise_s, 0.0, unit="s")
-        CheckNumber(prefix, "fall_s", self.fall_s, 0.0, unit="s")
-        CheckNumber(prefix, "duration_s", self.duration_s, 0.0, lo_open=True, unit="s")
-        CheckNumber(prefix, "hand_stiffness_N_per_m", self.hand_stiffness_N_per_m, 0.0, 1e6)
-        CheckNumber(prefix, "hand_damping_Ns_per_m", self.hand_damping_Ns_per_m, 0.0, 1e4)
-        for name, size, bound in (("force_N", 3, 1000.0), ("point_in_waist_m", 3, 1.0),
-                                  ("displacement_m", 3, 0.5)):
-            v = getattr(self, name)
-            if len(v) != size or not all(np.isfinite(v)) or max(abs(x) for x in v) > bound:
-                raise ValueError(f"{prefix}.{name} = {v!r}: need {size} finite numbers within "
-                                 f"±{bound}")
+    start_s: float = Field(1.0, "s", "[0, inf)")
+    duration_s: float = Field(1.0, "s", "(0, inf)")
+    force_N: typing.List[float] = Field([0.0, 0.0, 0.0], "N", "[-1000, 1000]", size=3)
+    shape: str = Field("constant", choices=PUSH_SHAPES)
+    rise_s: float = Field(0.0, "s", "[0, inf)")
+    fall_s: float = Field(0.0, "s", "[0, inf)")
+    at_com: bool = Field(True)
+    point_in_waist_m: typing.List[float] = Field([0.0, 0.0, 0.0], "m", "[-1, 1]", size=3)
+    hand_stiffness_N_per_m: float = Field(0.0, "N/m", "[0, 1e6]")
+    hand_damping_Ns_per_m: float = Field(0.0, "N·s/m", "[0, 1e4]")
+    displacement_m: typing.List[float] = Field([0.0, 0.0, 0.0], "m", "[-0.5, 0.5]", size=3)
+    hand_grasp: bool = Field(False)
 
     def magnitude(self, t: float) -> float:
         """The fraction (0..1) of the peak force applied at time ``t`` (s)."""
@@ -188,7 +174,7 @@ __all__ = ["PUSH_SHAPES", "Push", "PushDisturbance", "PushDisturbance_"]
 
 
 @dataclasses.dataclass
-class PendulumParams:
+class PendulumParams(Config):
     """The impact pendulum of Exp. III (paper §3.3): a 5 kg bob on a 0.75 m pendulum
     (``urdf/impact_pendulum.urdf``) swinging in the sagittal plane, released at rest at
     ``release_deg`` from the vertical in front of the robot; its pivot is placed so that the bob
@@ -204,23 +190,21 @@ class PendulumParams:
         catch_damping_Nms_per_rad: damping of the catching hand (N·m·s/rad).
     """
 
-    enabled: bool = False
-    release_deg: float = 25.0
-    impact_deg: float = 5.0
-    catch_s: float = 1.0
-    catch_stiffness_Nm_per_rad: float = 60.0
-    catch_damping_Nms_per_rad: float = 25.0
+    VALIDATE_ON_INIT = False  # a scenario section: checked with its path
+    PREFIX = "pendulum"
 
-    def validate(self, prefix: str = "pendulum"):
-        """Raises ValueError naming the first field out of its accepted range."""
-        CheckNumber(prefix, "release_deg", self.release_deg, 0.0, 80.0, lo_open=True, unit="deg")
-        CheckNumber(prefix, "impact_deg", self.impact_deg, 0.0, self.release_deg, hi_open=True,
-                    unit="deg")
-        CheckNumber(prefix, "catch_s", self.catch_s, 0.0, unit="s")
-        CheckNumber(prefix, "catch_stiffness_Nm_per_rad", self.catch_stiffness_Nm_per_rad, 0.0,
-                    1e4)
-        CheckNumber(prefix, "catch_damping_Nms_per_rad", self.catch_damping_Nms_per_rad, 0.0,
-                    1e3)
+    enabled: bool = Field(False)
+    release_deg: float = Field(25.0, "deg", "(0, 80]")
+    impact_deg: float = Field(5.0, "deg", "[0, 80)")
+    catch_s: float = Field(1.0, "s", "[0, inf)")
+    catch_stiffness_Nm_per_rad: float = Field(60.0, "N·m/rad", "[0, 1e4]")
+    catch_damping_Nms_per_rad: float = Field(25.0, "N·m·s/rad", "[0, 1e3]")
+
+    def _CheckConsistency(self, prefix: str):
+        """The bob meets the pelvis on its way down: impact_deg below release_deg."""
+        if not self.impact_deg < self.release_deg:
+            raise ValueError(f"{prefix}.impact_deg = {self.impact_deg}: accepted range "
+                             f"[0, release_deg = {self.release_deg:g}) deg")
 
     def impact_speed_mps(self, length_m: float = 0.75, g: float = 9.81) -> float:
         """Speed of the bob at the impact angle, from energy conservation (m/s)."""

@@ -17,6 +17,8 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JointIndex
 
+from coman_drake._internal.config import Config, Field
+
 #: The 12 leg joints in the plant's actuator order (left leg then right; coman_facts.md §1 order).
 LEG_JOINT_SUFFIXES = ("HipSag", "HipLat", "HipYaw", "KneeSag", "AnkLat", "AnkSag")
 LEG_JOINT_NAMES = tuple(f"{s}{j}" for s in ("L", "R") for j in LEG_JOINT_SUFFIXES)
@@ -145,7 +147,7 @@ def MakeComanPlant(time_step_s: float = 0.0) -> MultibodyPlant:
 
 
 @dataclasses.dataclass
-class StandingPose:
+class StandingPose(Config):
     """The named standing pose: knees slightly bent, soles flat, COM over the Σ_B origin.
 
     Attributes:
@@ -154,20 +156,8 @@ class StandingPose:
         hip_roll_rad: hip roll, rad (0: feet under the hips).
     """
 
-    knee_rad: float = 0.4
-    hip_roll_rad: float = 0.0
-
-    def __post_init__(self):
-        self.validate()
-
-    def validate(self, prefix: str = "StandingPose"):
-        """Raises ``ValueError`` naming ``<prefix>.<field>`` and its accepted range."""
-        if not 0.0 <= self.knee_rad <= 1.2:
-            raise ValueError(f"{prefix}.knee_rad = {self.knee_rad}: accepted range [0, 1.2] rad")
-        if not -0.2 <= self.hip_roll_rad <= 0.2:
-            raise ValueError(
-                f"{prefix}.hip_roll_rad = {self.hip_roll_rad}: accepted range [-0.2, 0.2] rad")
-        return self
+    knee_rad: float = Field(0.4, "rad", "[0, 1.2]")
+    hip_roll_rad: float = Field(0.0, "rad", "[-0.2, 0.2]")
 
 
 def StandingJointPositions(plant: MultibodyPlant, pose: StandingPose = StandingPose()):

@@ -13,13 +13,14 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from coman_drake._internal.config import Config, Field
 from coman_drake._internal.systems import CheckNumber
 
 PROFILE_TYPES = ("constant", "sinusoid", "ramp", "piecewise_linear")
 
 
 @dataclasses.dataclass
-class AxisMotion:
+class AxisMotion(Config):
     """Motion of one platform axis, angles in degrees.
 
     Attributes:
@@ -39,28 +40,22 @@ class AxisMotion:
         angles_deg: piecewise-linear knot angles (deg), one per time.
     """
 
-    type: str = "constant"
-    offset_deg: float = 0.0
-    amplitude_deg: float = 0.0
-    frequency_hz: float = 0.0
-    phase_deg: float = 0.0
-    start_s: float = 0.0
-    ramp_s: float = 0.0
-    target_deg: float = 0.0
-    times_s: typing.List[float] = dataclasses.field(default_factory=list)
-    angles_deg: typing.List[float] = dataclasses.field(default_factory=list)
+    VALIDATE_ON_INIT = False  # a scenario section: checked with its path
+    PREFIX = "AxisMotion"
 
-    def validate(self, prefix: str = "AxisMotion"):
-        """Raises ValueError naming the first field out of its accepted range."""
-        if self.type not in PROFILE_TYPES:
-            raise ValueError(f"{prefix}.type = {self.type!r}: accepted values {list(PROFILE_TYPES)}")
-        for name in ("offset_deg", "target_deg"):
-            CheckNumber(prefix, name, getattr(self, name), -30.0, 30.0)
-        CheckNumber(prefix, "amplitude_deg", self.amplitude_deg, 0.0, 30.0)
-        CheckNumber(prefix, "frequency_hz", self.frequency_hz, 0.0, 5.0)
-        CheckNumber(prefix, "phase_deg", self.phase_deg, -360.0, 360.0)
-        CheckNumber(prefix, "start_s", self.start_s, 0.0)
-        CheckNumber(prefix, "ramp_s", self.ramp_s, 0.0)
+    type: str = Field("constant", choices=PROFILE_TYPES)
+    offset_deg: float = Field(0.0, "deg", "[-30, 30]")
+    amplitude_deg: float = Field(0.0, "deg", "[0, 30]")
+    frequency_hz: float = Field(0.0, "Hz", "[0, 5]")
+    phase_deg: float = Field(0.0, "deg", "[-360, 360]")
+    start_s: float = Field(0.0, "s", "[0, inf)")
+    ramp_s: float = Field(0.0, "s", "[0, inf)")
+    target_deg: float = Field(0.0, "deg", "[-30, 30]")
+    times_s: typing.List[float] = Field([], "s", "[0, inf)")
+    angles_deg: typing.List[float] = Field([], "deg", "[-30, 30]")
+
+    def _CheckConsistency(self, prefix: str):
+        """The sinusoid within ±30°; the knots of a piecewise-linear profile paired, increasing."""
         if self.type == "sinusoid" and abs(self.offset_deg) + self.amplitude_deg > 30.0:
             raise ValueError(f"{prefix}: |offset_deg| + amplitude_deg = "
                              f"{abs(self.offset_deg) + self.amplitude_deg}: accepted range [0, 30]")
@@ -68,9 +63,6 @@ class AxisMotion:
             if len(self.times_s) < 1 or len(self.times_s) != len(self.angles_deg):
                 raise ValueError(f"{prefix}.times_s / angles_deg: need equal, non-zero lengths, "
                                  f"got {len(self.times_s)} and {len(self.angles_deg)}")
-            for i, (t, a) in enumerate(zip(self.times_s, self.angles_deg)):
-                CheckNumber(prefix, f"times_s[{i}]", t, 0.0)
-                CheckNumber(prefix, f"angles_deg[{i}]", a, -30.0, 30.0)
             if np.any(np.diff(self.times_s) <= 0):
                 raise ValueError(f"{prefix}.times_s = {self.times_s}: must be strictly increasing")
 
@@ -110,7 +102,7 @@ class AxisMotion:
 
 
 @dataclasses.dataclass
-class PlatformParams:
+class PlatformParams(Config):
     """The tilting platform: motion per axis and the gains of its PD-controlled actuators.
 
     Attributes:
@@ -120,17 +112,13 @@ class PlatformParams:
         kd_Nms_per_rad: velocity gain of both platform actuators (N·m·s/rad).
     """
 
-    roll: AxisMotion = dataclasses.field(default_factory=AxisMotion)
-    pitch: AxisMotion = dataclasses.field(default_factory=AxisMotion)
-    kp_Nm_per_rad: float = 2.0e5
-    kd_Nms_per_rad: float = 2.0e3
+    VALIDATE_ON_INIT = False  # a scenario section: checked with its path
+    PREFIX = "platform"
 
-    def validate(self, prefix: str = "platform"):
-        """Raises ValueError naming the first field out of its accepted range."""
-        self.roll.validate(prefix + ".roll")
-        self.pitch.validate(prefix + ".pitch")
-        CheckNumber(prefix, "kp_Nm_per_rad", self.kp_Nm_per_rad, 0.0, lo_open=True)
-        CheckNumber(prefix, "kd_Nms_per_rad", self.kd_Nms_per_rad, 0.0)
+    roll: AxisMotion = Field(factory=AxisMotion)
+    pitch: AxisMotion = Field(factory=AxisMotion)
+    kp_Nm_per_rad: float = Field(2.0e5, "N·m/rad", "(0, inf)")
+    kd_Nms_per_rad: float = Field(2.0e3, "N·m·s/rad", "[0, inf)")
 
     def evaluate(self, t: float) -> np.ndarray:
         """Returns the desired platform state [roll, pitch, roll_rate, pitch_rate] (rad, rad/s)."""
@@ -169,7 +157,7 @@ def PlatformMotionSource_(T):
         def _construct(self, params: PlatformParams = None, converter=None):
             LeafSystem_[T].__init__(self, converter)
             self._params = PlatformParams() if params is None else params
-            self._params.validate()
+            self._params.validate("platform")
             self.DeclareVectorOutputPort("desired_state", 4, self._calc)
 
         def _construct_copy(self, other, converter=None):

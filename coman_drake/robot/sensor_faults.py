@@ -16,13 +16,13 @@ The raw vector (:data:`RAW_CHANNELS`, 42 entries; SI units and radians)::
     ft_l (6), ft_r (6): [fx, fy, fz (N), τx, τy, τz (N·m)] in the sensor frame, the wrench the
                         ground exerts on the robot through the foot (fz > 0 when loaded)
 
-Per channel, in this order (each optional; several faults of one kind on a channel add up, except
-``delay``, of which a channel takes one at a time)::
+Per channel, in this order (each optional; several faults of one kind on a channel add up —
+delays too: a delay fault on a channel the preset already delays adds to the preset's latency)::
 
     y = truth + bias + drift + noise + spike      (drift: a random walk, its state)
     y = clip(y, −saturation, +saturation)         (the sensor's range)
     y = quantization · round(y / quantization)    (the converter's resolution)
-    y = y delayed by ``delay`` ticks              (transport delay: a ring buffer in the state)
+    y = y delayed by the sum of the active ``delay`` ticks (transport delay: a ring buffer)
     y = the last output while ``stuck``; NaN while ``dropout``
 
 A fault acts over ``[start_s, start_s + duration_s)`` (``duration_s = 0``: to the end of the run).
@@ -44,7 +44,8 @@ import numpy as np
 from pydrake.common import RandomGenerator
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from coman_drake._internal.systems import CheckChoice, CheckInteger, CheckNumber, CheckPeriod
+from coman_drake._internal.config import Config, Field
+from coman_drake._internal.systems import CheckNumber, CheckPeriod
 
 #: (channel, size) of the raw measurement vector, in its order.
 RAW_CHANNELS = (("imu_rpy", 3), ("imu_rate", 3), ("encoders", 24), ("ft_l", 6), ("ft_r", 6))
@@ -69,7 +70,7 @@ PRESET_NAMES = ("ideal", "coman")
 
 
 @dataclasses.dataclass
-class SensorFault:
+class SensorFault(Config):
     """One fault (or one sensor imperfection) on one raw channel.
 
     Attributes:
@@ -86,18 +87,17 @@ class SensorFault:
         duration_s: how long it lasts (s, ≥ 0; 0: to the end of the run).
     """
 
-    channel: str = "ft_l"
-    kind: str = "noise"
-    value: typing.List[float] = dataclasses.field(default_factory=lambda: [0.0])
-    start_s: float = 0.0
-    duration_s: float = 0.0
+    VALIDATE_ON_INIT = False  # a scenario section: checked with its path
+    PREFIX = "SensorFault"
 
-    def validate(self, prefix: str = "SensorFault"):
-        """Raises ValueError naming the first field out of its accepted range."""
-        CheckChoice(prefix, "channel", self.channel, RAW_SLICES)
-        CheckChoice(prefix, "kind", self.kind, FAULT_KINDS)
-        CheckNumber(prefix, "start_s", self.start_s, 0.0, unit="s")
-        CheckNumber(prefix, "duration_s", self.duration_s, 0.0, unit="s")
+    channel: str = Field("ft_l", choices=tuple(RAW_SLICES))
+    kind: str = Field("noise", choices=FAULT_KINDS)
+    value: typing.List[float] = Field([0.0])  # its range depends on the kind (below)
+    start_s: float = Field(0.0, "s", "[0, inf)")
+    duration_s: float = Field(0.0, "s", "[0, inf)")
+
+    def _CheckConsistency(self, prefix: str):
+        """The value's count (1, or one per axis of the channel) and range, by kind."""
         if self.kind in _VALUELESS_KINDS:
             return
         n = RAW_SLICES[self.channel].stop - RAW_SLICES[self.channel].start
@@ -215,7 +215,7 @@ PRESET_IMU_LATENCY_TICKS = {"ideal": 0, "coman": COMAN_SENSING["imu_delay_ticks"
 
 
 @dataclasses.dataclass
-class SensingParams:
+class SensingParams(Config):
     """The scenario's ``sensing`` section (DESIGN.md §7).
 
     Attributes:
@@ -231,29 +231,25 @@ class SensingParams:
             software and not compensated. An integer in [0, MAX_DELAY_TICKS] sets it.
     """
 
-    preset: str = "ideal"
-    seed: int = 0
-    faults: typing.List[SensorFault] = dataclasses.field(default_factory=list)
-    imu_latency_compensation_ticks: typing.Optional[int] = None
+    VALIDATE_ON_INIT = False  # a scenario section: checked with its path
+    PREFIX = "sensing"
 
-    def validate(self, prefix: str = "sensing"):
-        """Raises ValueError naming the first field out of its accepted range."""
-        CheckChoice(prefix, "preset", self.preset, PRESETS)
-        CheckInteger(prefix, "seed", self.seed, 0, 2**31 - 1)
-        for i, fault in enumerate(self.faults):
-            fault.validate(f"{prefix}.faults[{i}]")
-        if self.imu_latency_compensation_ticks is not None:
-            CheckInteger(prefix, "imu_latency_compensation_ticks",
-                         self.imu_latency_compensation_ticks, 0, MAX_DELAY_TICKS)
+    preset: str = Field("ideal", choices=PRESET_NAMES)
+    seed: int = Field(0, "", f"[0, {2**31 - 1}]")
+    faults: typing.List[SensorFault] = Field([])
+    imu_latency_compensation_ticks: typing.Optional[int] = Field(None, "ticks",
+                                                                 f"[0, {MAX_DELAY_TICKS}]")
+
+    def _CheckConsistency(self, prefix: str):
+        """The delays of each channel add up to at most the delay line's length."""
         faults = self.effective_faults()
-        for channel in RAW_SLICES:  # one delay at a time per channel
-            delays = [f for f in faults if f.channel == channel and f.kind == "delay"]
-            for a in range(len(delays)):
-                for b in range(a + 1, len(delays)):
-                    if _overlap(delays[a], delays[b]):
-                        raise ValueError(
-                            f"{prefix}.faults: two delays on channel {channel!r} overlap in "
-                            "time (a channel takes one delay at a time)")
+        for channel in RAW_SLICES:  # delays that act together add up: the sum must fit
+            total = sum(int(f.axis_values()[0]) for f in faults
+                        if f.channel == channel and f.kind == "delay")
+            if total > MAX_DELAY_TICKS:
+                raise ValueError(f"{prefix}.faults: the delays on channel {channel!r} add up to "
+                                 f"{total} ticks: accepted range [0, {MAX_DELAY_TICKS}] ticks "
+                                 "(the preset's latency included)")
 
     def is_ideal(self) -> bool:
         """True when the sensors report the truth: the faults block is left out."""
@@ -272,12 +268,6 @@ class SensingParams:
     def effective_faults(self) -> list:
         """The preset's imperfections followed by the scenario's faults."""
         return list(PRESETS[self.preset](self.seed)) + list(self.faults)
-
-
-def _overlap(a: SensorFault, b: SensorFault) -> bool:
-    end_a = math.inf if a.duration_s == 0 else a.start_s + a.duration_s
-    end_b = math.inf if b.duration_s == 0 else b.start_s + b.duration_s
-    return a.start_s < end_b and b.start_s < end_a
 
 
 class SensorFaults(LeafSystem):
@@ -310,7 +300,9 @@ class SensorFaults(LeafSystem):
         self._kinds = {k: [(f, RAW_SLICES[f.channel], f.axis_values())
                            for f in self._faults if f.kind == k] for k in FAULT_KINDS}
         self._delays = [(f, s, int(v[0])) for f, s, v in self._kinds["delay"]]
-        self._max_delay = max([d for _, _, d in self._delays], default=0)
+        # The longest delay a channel can have: all of its delays acting at once.
+        self._max_delay = max([sum(d for f, _, d in self._delays if f.channel == channel)
+                               for channel in RAW_SLICES], default=0)
         self._truth = self.DeclareVectorInputPort("raw_truth", n)
         self._noise = self.DeclareVectorInputPort("unit_noise", 2 * n)
         size = 2 * n + n * self._max_delay
@@ -363,11 +355,14 @@ class SensorFaults(LeafSystem):
         noise = self._noise.Eval(context)
         n = RAW_SIZE
         y = self._sensed(t, x, truth, noise)
+        delays = {}  # channel → (slice, the sum of its active delays, ticks)
         for f, s, d in self._delays:
             if d > 0 and f.active(t):
-                # delayed_k holds the sensed vector of k ticks ago (k = 1 newest).
-                a = 2 * n + (d - 1) * n
-                y[s] = x[a + s.start:a + s.stop]
+                delays[f.channel] = (s, delays.get(f.channel, (s, 0))[1] + d)
+        for s, d in delays.values():
+            # delayed_k holds the sensed vector of k ticks ago (k = 1 newest).
+            a = 2 * n + (d - 1) * n
+            y[s] = x[a + s.start:a + s.stop]
         for f, s, _ in self._kinds["stuck"]:
             if f.active(t):
                 y[s] = x[n + s.start:n + s.stop]

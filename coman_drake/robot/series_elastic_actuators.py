@@ -15,8 +15,8 @@ from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from coman_drake._internal.config import Config, Field
 from coman_drake._internal.systems import (
-    CheckNumber,
     CheckPeriod,
     DeclareTickCache,
     DeclareTickOutput,
@@ -34,7 +34,7 @@ ANKLE_PITCH_INDICES = tuple(i for i, n in enumerate(LEG_JOINT_NAMES) if n.endswi
 
 
 @dataclasses.dataclass
-class SeaParams:
+class SeaParams(Config):
     """Parameters of the leg actuators (link-side units: rad, N·m).
 
     The defaults are the calibrated set: with them the whole robot, identified as in the paper's
@@ -66,30 +66,17 @@ class SeaParams:
         torque_limit_Nm: peak link torque of every joint (coman_facts.md §1: URDF 50 N·m, "fake").
     """
 
-    spring_stiffness_Nm_per_rad: float = 415.0
-    spring_damping_Nms_per_rad: float = 0.0015
-    motor_inertia_kgm2: float = 0.1387
-    motor_damping_Nms_per_rad: float = 0.20
-    compliant_kp_Nm_per_rad: float = 200.0
-    compliant_kd_Nms_per_rad: float = 5.0
-    ankle_kp_Nm_per_rad: float = 88.0
-    ankle_kd_Nms_per_rad: float = 1.0
-    stiff_kp_Nm_per_rad: float = 470.0
-    stiff_kd_Nms_per_rad: float = 4.5
-    torque_limit_Nm: float = 50.0
-
-    def __post_init__(self):
-        self.validate()
-
-    def validate(self, prefix: str = "SeaParams"):
-        """Raises ValueError naming the first field out of its accepted range."""
-        positive = ("spring_stiffness_Nm_per_rad", "motor_inertia_kgm2", "torque_limit_Nm")
-        nonnegative = ("spring_damping_Nms_per_rad", "motor_damping_Nms_per_rad",
-                       "compliant_kp_Nm_per_rad", "compliant_kd_Nms_per_rad",
-                       "ankle_kp_Nm_per_rad", "ankle_kd_Nms_per_rad",
-                       "stiff_kp_Nm_per_rad", "stiff_kd_Nms_per_rad")
-        for name in positive + nonnegative:
-            CheckNumber(prefix, name, getattr(self, name), 0.0, lo_open=name in positive)
+    spring_stiffness_Nm_per_rad: float = Field(415.0, "N·m/rad", "(0, inf)")
+    spring_damping_Nms_per_rad: float = Field(0.0015, "N·m·s/rad", "[0, inf)")
+    motor_inertia_kgm2: float = Field(0.1387, "kg·m²", "(0, inf)")
+    motor_damping_Nms_per_rad: float = Field(0.20, "N·m·s/rad", "[0, inf)")
+    compliant_kp_Nm_per_rad: float = Field(200.0, "N·m/rad", "[0, inf)")
+    compliant_kd_Nms_per_rad: float = Field(5.0, "N·m·s/rad", "[0, inf)")
+    ankle_kp_Nm_per_rad: float = Field(88.0, "N·m/rad", "[0, inf)")
+    ankle_kd_Nms_per_rad: float = Field(1.0, "N·m·s/rad", "[0, inf)")
+    stiff_kp_Nm_per_rad: float = Field(470.0, "N·m/rad", "[0, inf)")
+    stiff_kd_Nms_per_rad: float = Field(4.5, "N·m·s/rad", "[0, inf)")
+    torque_limit_Nm: float = Field(50.0, "N·m", "(0, inf)")
 
 
 def _expm(M: np.ndarray) -> np.ndarray:

@@ -21,6 +21,7 @@ import time
 import numpy as np
 from pydrake.systems.framework import EventStatus
 
+from coman_drake._internal.config import Config, Field
 from coman_drake.runs.metrics import SupportMargins
 
 #: The sensor outputs :class:`ComOutsideSupport` reads.
@@ -29,7 +30,7 @@ SUPPORT_PORTS = ("force_z_l", "force_z_r", "true_sole_pose_l_W", "true_sole_pose
 
 
 @dataclasses.dataclass
-class FallCriteria:
+class FallCriteria(Config):
     """When a run counts as a fall.
 
     Attributes:
@@ -38,18 +39,8 @@ class FallCriteria:
         com_height_min_m: lowest COM height above the plate's pivot plane (m).
     """
 
-    torso_tilt_max_deg: float = 35.0
-    com_height_min_m: float = 0.15
-
-    def validate(self, prefix="fall"):
-        """Raises ValueError naming the first field out of its accepted range."""
-        if not 0 < self.torso_tilt_max_deg <= 90:
-            raise ValueError(f"{prefix}.torso_tilt_max_deg = {self.torso_tilt_max_deg}: "
-                             "accepted range (0, 90] deg")
-        if not 0 < self.com_height_min_m < 0.35:
-            raise ValueError(f"{prefix}.com_height_min_m = {self.com_height_min_m}: accepted "
-                             "range (0, 0.35) m")
-        return self
+    torso_tilt_max_deg: float = Field(35.0, "deg", "(0, 90]")
+    com_height_min_m: float = Field(0.15, "m", "(0, 0.35)")
 
 
 class ComOutsideSupport:

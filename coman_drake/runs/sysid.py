@@ -19,6 +19,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
+from coman_drake._internal.config import Config, Field
 from coman_drake.diagram import AddComanOnPlatform, SetInitialState
 from coman_drake.robot.disturbances import Push
 from coman_drake.robot.model import MakeComanPlant, SetStandingState, StandingJointPositions
@@ -31,7 +32,7 @@ PAPER_DAMPING_NMS_PER_RAD = {"x": 47.0, "y": 3.5}
 
 
 @dataclasses.dataclass
-class SysIdParams:
+class SysIdParams(Config):
     """The identification experiment, per axis (x: lateral push along y; y: push along x).
 
     Attributes:
@@ -45,27 +46,19 @@ class SysIdParams:
         sample_period_s: logging period (s).
     """
 
-    settle_s: float = 1.0
-    ramp_s: float = 3.0
-    hold_s: float = 0.5
-    free_s: float = 3.0
-    force_x_axis_N: float = 20.0
-    force_y_axis_N: float = 20.0
-    fit_fraction: tuple = (0.2, 1.0)
-    sample_period_s: float = 0.001
+    settle_s: float = Field(1.0, "s", "(0, inf)")
+    ramp_s: float = Field(3.0, "s", "(0, inf)")
+    hold_s: float = Field(0.5, "s", "(0, inf)")
+    free_s: float = Field(3.0, "s", "(0, inf)")
+    force_x_axis_N: float = Field(20.0, "N", "(0, 200]")
+    force_y_axis_N: float = Field(20.0, "N", "(0, 200]")
+    fit_fraction: list[float] = Field([0.2, 1.0], "", "[0, 1]", size=2)
+    sample_period_s: float = Field(0.001, "s", "(0, inf)")
 
-    def validate(self, prefix: str = "SysIdParams"):
-        """Raises ValueError naming ``<prefix>.<field>`` for the first field out of its range."""
-        for name in ("settle_s", "ramp_s", "hold_s", "free_s", "sample_period_s"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
-                raise ValueError(f"{prefix}.{name} = {v!r}: accepted range (0, inf) s")
-        for name in ("force_x_axis_N", "force_y_axis_N"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and 0 < v <= 200):
-                raise ValueError(f"{prefix}.{name} = {v!r}: accepted range (0, 200] N")
+    def _CheckConsistency(self, prefix: str):
+        """A fit window [a, b] with a < b."""
         a, b = self.fit_fraction
-        if not 0.0 <= a < b <= 1.0:
+        if not a < b:
             raise ValueError(f"{prefix}.fit_fraction = {self.fit_fraction}: need 0 <= a < b <= 1")
 
 

@@ -22,10 +22,9 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from coman_drake._internal.config import Config, Field
 from coman_drake._internal.systems import (
     BlockAccessors,
-    CheckInteger,
-    CheckNumber,
     CheckPeriod,
     DeclareTickCache,
     DeclareTickOutput,
@@ -57,7 +56,7 @@ _STATUS = _STATE_SIZE + 1
 
 
 @dataclasses.dataclass
-class ComInverseKinematicsParams:
+class ComInverseKinematicsParams(Config):
     """Parameters of :class:`ComInverseKinematics` (units in each field's description).
 
     Attributes:
@@ -96,49 +95,24 @@ class ComInverseKinematicsParams:
             gives.
     """
 
-    max_newton_steps: int = 3
-    min_newton_steps: int = 1
-    tolerance_m: float = 1e-6
-    tolerance_rad: float = 1e-5
-    damping: float = 1e-6
-    error_damping_gain: float = 1.0
-    error_damping_threshold: float = 0.01
-    joint_limit_margin_rad: float = 0.0
-    knee_min_rad: float = 0.05
-    max_joint_step_rad: float = 0.3
-    max_waist_step_m: float = 0.05
-    foot_weight: float = 10.0
+    max_newton_steps: int = Field(3, "", "[1, 100]")
+    min_newton_steps: int = Field(1, "", "[0, 100]")
+    tolerance_m: float = Field(1e-6, "m", "(0, 0.01]")
+    tolerance_rad: float = Field(1e-5, "rad", "(0, 0.1]")
+    damping: float = Field(1e-6, "", "(0, 1]")
+    error_damping_gain: float = Field(1.0, "", "[0, 1000]")
+    error_damping_threshold: float = Field(0.01, "", "[0, 1]")
+    joint_limit_margin_rad: float = Field(0.0, "rad", "[0, 0.1]")
+    knee_min_rad: float = Field(0.05, "rad", "[-0.2, 1.0]")
+    max_joint_step_rad: float = Field(0.3, "rad", "(0, 3.141592653589793]")
+    max_waist_step_m: float = Field(0.05, "m", "(0, 1]")
+    foot_weight: float = Field(10.0, "", "(0, 1000]")
 
-    def __post_init__(self):
-        self.validate()
-
-    def validate(self, prefix: str = "ComInverseKinematicsParams"):
-        """Raises ``ValueError`` naming ``<prefix>.<field>`` and its accepted range."""
-        self.max_newton_steps = CheckInteger(prefix, "max_newton_steps", self.max_newton_steps, 1,
-                                             100)
-        self.min_newton_steps = CheckInteger(prefix, "min_newton_steps", self.min_newton_steps, 0,
-                                             self.max_newton_steps)
-        self.tolerance_m = CheckNumber(prefix, "tolerance_m", self.tolerance_m, 0.0, 1e-2,
-                                       lo_open=True, unit="m")
-        self.tolerance_rad = CheckNumber(prefix, "tolerance_rad", self.tolerance_rad, 0.0, 1e-1,
-                                         lo_open=True, unit="rad")
-        self.damping = CheckNumber(prefix, "damping", self.damping, 0.0, 1.0, lo_open=True)
-        self.error_damping_gain = CheckNumber(prefix, "error_damping_gain",
-                                              self.error_damping_gain, 0.0, 1000.0)
-        self.error_damping_threshold = CheckNumber(prefix, "error_damping_threshold",
-                                                   self.error_damping_threshold, 0.0, 1.0)
-        self.joint_limit_margin_rad = CheckNumber(prefix, "joint_limit_margin_rad",
-                                                  self.joint_limit_margin_rad, 0.0, 0.1, unit="rad")
-        self.knee_min_rad = CheckNumber(prefix, "knee_min_rad", self.knee_min_rad, -0.2, 1.0,
-                                        unit="rad")
-        self.max_joint_step_rad = CheckNumber(prefix, "max_joint_step_rad",
-                                              self.max_joint_step_rad, 0.0, np.pi, lo_open=True,
-                                              unit="rad")
-        self.max_waist_step_m = CheckNumber(prefix, "max_waist_step_m", self.max_waist_step_m,
-                                            0.0, 1.0, lo_open=True, unit="m")
-        self.foot_weight = CheckNumber(prefix, "foot_weight", self.foot_weight, 0.0, 1000.0,
-                                       lo_open=True)
-        return self
+    def _CheckConsistency(self, prefix: str):
+        """At most ``max_newton_steps`` forced steps."""
+        if self.min_newton_steps > self.max_newton_steps:
+            raise ValueError(f"{prefix}.min_newton_steps = {self.min_newton_steps}: accepted "
+                             f"range [0, max_newton_steps = {self.max_newton_steps}]")
 
 
 def _CheckPlant(plant):

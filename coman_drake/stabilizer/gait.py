@@ -71,6 +71,7 @@ from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from coman_drake._internal.config import Config, Field
 from coman_drake._internal.systems import (
     BlockAccessors,
     CheckNumber,
@@ -99,7 +100,7 @@ MIN_SINGLE_SUPPORT_TICKS = 4
 
 
 @dataclasses.dataclass
-class WalkInPlaceParams:
+class WalkInPlaceParams(Config):
     """Parameters of the walking-in-place pattern (Section 3.5; see the module docstring).
 
     The defaults are not from the paper (its pattern, ref. [10], is not given): 0.8 s steps
@@ -128,50 +129,19 @@ class WalkInPlaceParams:
             stance foot to the centre); ours, see the module docstring.
     """
 
-    step_time_s: float = 0.8
-    double_support_fraction: float = 0.3
-    lift_height_m: float = 0.03
-    sway_amplitude_m: float = 0.058
-    start_time_s: float = 1.0
-    start_ramp_s: float = 1.6
-    stop_ramp_s: float = 1.6
-    num_steps: int = 20
-    first_swing: str = "right"
-    sway_stop: str = "fade"
+    step_time_s: float = Field(0.8, "s", "(0, 10]")
+    double_support_fraction: float = Field(0.3, "", "(0, 1)")
+    lift_height_m: float = Field(0.03, "m", "[0, 0.1]")
+    sway_amplitude_m: float = Field(0.058, "m", "[0, 0.15]")
+    start_time_s: float = Field(1.0, "s", "[0, inf)")
+    start_ramp_s: float = Field(1.6, "s", "(0, 60]")
+    stop_ramp_s: float = Field(1.6, "s", "(0, 60]")
+    num_steps: int = Field(20, "", "[0, 100000]")
+    first_swing: str = Field("right", choices=SWING_SIDES)
+    sway_stop: str = Field("fade", choices=SWAY_STOPS)
 
-    def __post_init__(self):
-        self.validate()
-
-    def validate(self, prefix: str = "WalkInPlaceParams"):
-        """Checks every field (raises ValueError naming the field, its value and the range).
-
-        Called by ``__post_init__`` and again by the block, since loaders such as
-        ``yaml_load_typed`` assign fields after construction.
-        """
-        self.step_time_s = CheckNumber(prefix, "step_time_s", self.step_time_s, 0.0, 10.0,
-                                       lo_open=True, unit="s")
-        self.double_support_fraction = CheckNumber(
-            prefix, "double_support_fraction", self.double_support_fraction, 0.0, 1.0,
-            lo_open=True, hi_open=True)
-        self.lift_height_m = CheckNumber(prefix, "lift_height_m", self.lift_height_m, 0.0, 0.1,
-                                         unit="m")
-        self.sway_amplitude_m = CheckNumber(prefix, "sway_amplitude_m", self.sway_amplitude_m,
-                                            0.0, 0.15, unit="m")
-        self.start_time_s = CheckNumber(prefix, "start_time_s", self.start_time_s, 0.0, unit="s")
-        for name in ("start_ramp_s", "stop_ramp_s"):
-            setattr(self, name, CheckNumber(prefix, name, getattr(self, name), 0.0, 60.0,
-                                            lo_open=True, unit="s"))
-        n = self.num_steps
-        if isinstance(n, (bool, np.bool_)) or not isinstance(n, (int, np.integer)) \
-                or not 0 <= n <= 100000:
-            raise ValueError(f"{prefix}.num_steps = {n!r}: must be an integer in [0, 100000]")
-        self.num_steps = int(n)
-        if self.first_swing not in SWING_SIDES:
-            raise ValueError(f"{prefix}.first_swing = {self.first_swing!r}: accepted values "
-                             f"{list(SWING_SIDES)}")
-        if self.sway_stop not in SWAY_STOPS:
-            raise ValueError(f"{prefix}.sway_stop = {self.sway_stop!r}: accepted values "
-                             f"{list(SWAY_STOPS)}")
+    def _CheckConsistency(self, prefix: str):
+        """The stopping step fits in the stop ramp."""
         if self.sway_stop == "settle_step" and not self.stop_ramp_s > self.step_time_s:
             raise ValueError(f"{prefix}.stop_ramp_s = {self.stop_ramp_s!r}: with sway_stop "
                              f"'settle_step' it must exceed step_time_s = {self.step_time_s!r} s "

@@ -163,17 +163,62 @@ def test_bad_faults_are_refused_naming_the_field(fault, pattern):
         SensingParams(faults=[fault]).validate()
 
 
-def test_overlapping_delays_and_bad_preset_or_seed_are_refused():
-    with pytest.raises(ValueError, match="two delays on channel 'ft_l' overlap"):
-        SensingParams(faults=[SensorFault("ft_l", "delay", [1]),
-                              SensorFault("ft_l", "delay", [2], 1.0, 1.0)]).validate()
+def test_bad_preset_seed_or_total_delay_are_refused():
+    """An unknown preset, a negative seed, and delays on one channel adding up past the line's
+    length are refused, naming the field and the range.
+    """
     with pytest.raises(ValueError, match=r"sensing\.preset = 'perfect'.*accepted values"):
         SensingParams(preset="perfect").validate()
     with pytest.raises(ValueError, match=r"sensing\.seed = -1"):
         SensingParams(seed=-1).validate()
-    # The coman preset's own IMU delay and a user's delay on the IMU overlap too.
-    with pytest.raises(ValueError, match="two delays on channel 'imu_rpy'"):
-        SensingParams(preset="coman", faults=[SensorFault("imu_rpy", "delay", [5])]).validate()
+    with pytest.raises(ValueError, match=r"channel 'imu_rpy' add up to 103 ticks: accepted "
+                                         r"range \[0, 100\]"):
+        SensingParams(preset="coman", faults=[SensorFault("imu_rpy", "delay", [100])]).validate()
+
+
+def test_overlapping_delays_add_up():
+    """Two delays acting on one channel delay it by their sum while both act, each alone
+    outside the other's window.
+    """
+    faults = [SensorFault("ft_l", "delay", [2], 0.0, 0.0),
+              SensorFault("ft_l", "delay", [3], 0.010, 0.005)]
+    t, truth, y = _run(faults, duration_s=0.03)
+    s = RAW_SLICES["ft_l"]
+    for i in range(8, len(t)):
+        both = 0.010 - 1e-12 <= t[i] < 0.015 - 1e-12
+        np.testing.assert_allclose(y[i, s], truth[i - (5 if both else 2), s], atol=1e-12)
+
+
+def test_preset_latency_and_delay_faults_add_up_in_a_running_scenario():
+    """``sensing: {preset: coman}`` plus delay faults on the IMU and both F/T channels runs, and
+    each channel is delayed by the preset's latency plus the fault's: the block the diagram
+    builds applies 3 + 5 ticks to imu_rpy and 1 + 2 ticks to ft_l and ft_r.
+    """
+    scenario = LoadScenario("""
+duration_s: 0.3
+sensing:
+  preset: coman
+  faults:
+  - {channel: imu_rpy, kind: delay, value: 5}
+  - {channel: ft_l, kind: delay, value: 2}
+  - {channel: ft_r, kind: delay, value: 2}
+""")
+    metrics, log = coman_drake.RunExperiment(scenario)
+    assert not metrics["fell"] and not metrics["diverged"]
+    diagram = MakeComanOnPlatform(scenario)
+    block = diagram.GetSubsystemByName("sensor_faults")
+    effective = {}
+    for f in block.faults():
+        if f.kind == "delay":
+            effective[f.channel] = effective.get(f.channel, 0) + int(f.value[0])
+    assert effective["imu_rpy"] == COMAN_SENSING["imu_delay_ticks"] + 5 == 8
+    assert effective["ft_l"] == effective["ft_r"] == COMAN_SENSING["ft_delay_ticks"] + 2 == 3
+    # The block delays by that sum: a ramp through it comes out 8 and 3 ticks late.
+    noise_free = [f for f in block.faults() if f.kind == "delay"]
+    t, truth, y = _run(noise_free, duration_s=0.03)
+    for channel, ticks in (("imu_rpy", 8), ("ft_l", 3), ("ft_r", 3)):
+        s = RAW_SLICES[channel]
+        np.testing.assert_allclose(y[ticks:, s], truth[:-ticks, s], atol=1e-12)
 
 
 def test_the_issues_yaml_form_loads_with_scalar_and_vector_values():
