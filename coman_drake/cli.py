@@ -41,7 +41,13 @@ from coman_drake.plotting import (
 )
 from coman_drake.robot.sensor_faults import PRESET_NAMES
 from coman_drake.runs.envelope import Envelope
-from coman_drake.runs.experiments import EXPERIMENTS, ApplyBaseline, LoadExperiment, RunExperiment
+from coman_drake.runs.experiments import (
+    EXPERIMENTS,
+    ApplyBaseline,
+    LoadExperiment,
+    PaperOnly,
+    RunExperiment,
+)
 from coman_drake.runs.faults import FAULT_CLASSES, RunFaultSuite, SuiteConfig, SuiteRuns
 from coman_drake.runs.metrics import StrictJson
 from coman_drake.runs.standing import RunStanding
@@ -208,6 +214,8 @@ def cmd_run(args):
         scenario.sensing = dataclasses.replace(scenario.sensing, preset=args.sensing)
     if args.sensing_seed is not None:
         scenario.sensing = dataclasses.replace(scenario.sensing, seed=args.sensing_seed)
+    if args.paper_only:
+        scenario = PaperOnly(scenario)
     for flag in ("no_stabilizer", "no_contact_logic", "no_adaptation"):
         if getattr(args, flag):
             scenario = ApplyBaseline(scenario, flag)
@@ -296,7 +304,10 @@ def cmd_linearize(args):
     # one-foot stiffness and damping identified on the training baselines, the walking pose's
     # inertia from the model.
     walk = LoadExperiment("exp5")
-    phases = analysis.SupportPhaseModes(AdmittanceParamsOf(walk), walk.controller.com_filter_hz,
+    com_filter = walk.controller.com_filter
+    phases = analysis.SupportPhaseModes(AdmittanceParamsOf(walk), com_filter.cutoff_hz,
+                                        equilibrium_match_hz=com_filter.cutoff_hz
+                                        if com_filter.match_equilibrium else 0.0,
                                         inertia_kgm2=list(PendulumInertia(walk)))
     result["support_phases_exp5"] = phases
     PlotSupportPhaseModes(phases, out / "support_phases.png")
@@ -316,7 +327,7 @@ def cmd_linearize(args):
     result["torso_feedback_exp5"] = {
         axis: analysis.TorsoFeedbackGainLimit(standing, axis) for axis in ("x", "y")}
     PlotTorsoFeedbackLimits(result["torso_feedback_exp5"], out / "torso_feedback.png",
-                            walk.controller.torso_feedback_gain_xy)
+                            walk.controller.torso_feedback.gain_xy)
     if progress:
         progress("fitting a simulated release against the linearisation")
     fit = analysis.FitReleaseDamping()
@@ -365,6 +376,7 @@ def cmd_linearize(args):
 def cmd_sweep(args):
     """Runs a sweep spec on Dask (a local cluster or --scheduler) and writes DIR/runs/*.parquet."""
     spec = ParseSweepSpec(_existing_file(args.spec, "SPEC"))
+    spec.paper_only = spec.paper_only or args.paper_only
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers = {args.workers}: accepted an integer >= 1")
     runs = ExpandSweep(spec)  # every scenario checked before anything runs
@@ -398,7 +410,7 @@ def cmd_faults(args):
     """Runs the sensor-fault suite (coman_drake.runs.faults) and writes its table and figure."""
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers = {args.workers}: accepted an integer >= 1")
-    config = SuiteConfig(experiments=list(args.experiments))
+    config = SuiteConfig(experiments=list(args.experiments), paper_only=args.paper_only)
     if args.classes:
         config.classes = list(args.classes)
     if args.no_baseline:
@@ -490,20 +502,29 @@ def cmd_envelope(args):
 
 
 def cmd_walking(args):
-    """Judges walking families (sweeps of walking scenarios run beside the no-stabiliser baseline)
-    as issue 16 asks: per case, the stabilised / baseline ratio of the vertical-force variability
-    and of the edge loading, the torso's ranges and both outcomes; per family, the acceptance
-    items. Writes OUT/walking.json, walking.md and walking.png, and walking_rates.png (each
-    case's outcome against the plate's peak rate about x and y, from the sweep specs).
+    """Judges walking families (sweeps of walking scenarios run beside the no-stabiliser baseline):
+    per case, the stabilised / baseline ratio of the vertical-force variability and of the edge
+    loading, the torso's ranges and both outcomes; per family, the acceptance items. A family
+    given as its spec is run first (on Dask, resumable, into OUT/<spec name>). Writes
+    OUT/walking.json, walking.md and walking.png, and walking_rates.png (each case's outcome
+    against the plate's peak rate about x and y, from the sweep specs).
     With ``--runs``, single `coman-drake run` outputs of walking scenarios (each with its
     no-stabilizer baseline beside it, e.g. exp5, exp5-sagittal, exp5-lateral) form one more
     group, judged on its own and in the pooled reading with the families.
     """
     if not args.dirs and not args.runs:
-        raise ValueError("walking: give at least one sweep DIR or one --runs RUN_DIR")
+        raise ValueError("walking: give at least one sweep DIR or SPEC, or one --runs RUN_DIR")
     reports, families = [], []
+    out = _prepare_out(args.out)
     for d in args.dirs:
-        path = _FinishedSweepDir(d)
+        if d.endswith((".yaml", ".yml")):  # a family spec: run it first (resumable)
+            spec = ParseSweepSpec(_existing_file(d, "SPEC"))
+            spec.paper_only = spec.paper_only or args.paper_only
+            path = out / spec.name
+            RunSweep(spec, path, workers=args.workers, scheduler=args.scheduler,
+                     progress=None if args.quiet else _progress)
+        else:
+            path = _FinishedSweepDir(d)
         spec = ParseSweepSpec(path / "sweep.yaml")
         rows = LoadSweepResults(path).to_pylist()
         reports.append(WalkingFamilyReport(rows, name=spec.name, spec=spec))
@@ -521,7 +542,6 @@ def cmd_walking(args):
         families.append((name, rows))
     # With several families, also all their cases at once, beside the per-family reading.
     pooled = PooledWalkingReport(families) if len(families) > 1 else None
-    out = _prepare_out(args.out)
     _WriteJson(out / "walking.json", {"families": reports, "pooled": pooled})
     text = "\n".join(FormatWalkingReport(r) for r in reports)
     if pooled is not None:
@@ -548,6 +568,13 @@ def _existing_file(path: str, what: str) -> Path:
     if not Path(path).is_file():
         raise ValueError(f"{what} {path!r}: no such file")
     return Path(path)
+
+
+def _AddPaperOnlyArgument(p):
+    """``--paper-only``: the paper's controller alone (kind ``paper``, no extension)."""
+    p.add_argument("--paper-only", action="store_true",
+                   help="the paper's controller alone: controller.kind paper with no extension "
+                   "(the metrics then list extensions: [])")
 
 
 def _AddClusterArguments(p):
@@ -611,6 +638,7 @@ def main(argv=None) -> int:
                    "scenario's sensing.seed)")
     p.add_argument("--meshcat", action="store_true",
                    help="visualise in Meshcat (localhost) and write replay.html")
+    _AddPaperOnlyArgument(p)
     p.add_argument("--quiet", action="store_true", help="no progress messages")
     p.set_defaults(func=cmd_run)
 
@@ -644,6 +672,7 @@ def main(argv=None) -> int:
     p.add_argument("--dry-run", action="store_true",
                    help="list the runs and estimate the CPU time; run nothing")
     p.add_argument("--quiet", action="store_true", help="no progress messages")
+    _AddPaperOnlyArgument(p)
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("envelope", help="success-rate maps of a sweep's results",
@@ -657,15 +686,19 @@ def main(argv=None) -> int:
     p.set_defaults(func=cmd_envelope)
 
     p = sub.add_parser("walking", help="walking families: stabilised vs baseline, case by "
-                       "case, against issue 16's acceptance", description=cmd_walking.__doc__)
-    p.add_argument("dirs", nargs="*", metavar="DIR",
+                       "case, against the walking acceptance", description=cmd_walking.__doc__)
+    p.add_argument("dirs", nargs="*", metavar="DIR|SPEC",
                    help="--out directories of `coman-drake sweep` over walking specs "
-                   "(e.g. walking_train_*), one family each")
+                   "(e.g. walking_train_*), one family each; or the specs themselves "
+                   "(SPEC.yaml: run first, into OUT/<spec name>, resuming what is there)")
     p.add_argument("--runs", nargs="+", default=[], metavar="RUN_DIR",
                    help="--out directories of `coman-drake run` of walking scenarios with their "
                    "baseline beside them (e.g. exp5, exp5-sagittal, exp5-lateral): one more "
                    "group, also in the pooled reading")
     p.add_argument("--out", required=True, help="output directory")
+    _AddClusterArguments(p)
+    _AddPaperOnlyArgument(p)
+    p.add_argument("--quiet", action="store_true", help="no progress messages")
     p.set_defaults(func=cmd_walking)
 
     p = sub.add_parser("faults", help="the sensor-fault suite: exp4 and a walking run under each "
@@ -687,6 +720,7 @@ def main(argv=None) -> int:
     _AddClusterArguments(p)
     p.add_argument("--dry-run", action="store_true", help="list the runs; run nothing")
     p.add_argument("--quiet", action="store_true", help="no progress messages")
+    _AddPaperOnlyArgument(p)
     p.set_defaults(func=cmd_faults)
 
     args = parser.parse_args(argv)

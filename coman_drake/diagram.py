@@ -1,6 +1,7 @@
 """Builders: the robot on the tilting platform with its sensors and actuators, and the closed
 loop of Fig. 7 around it. Builders only: the facts they use live with the robot
-(:mod:`coman_drake.robot`) and the controller (:mod:`coman_drake.stabilizer`).
+(:mod:`coman_drake.robot`), the controller (:mod:`coman_drake.stabilizer`, its extensions
+:mod:`coman_drake.extensions`) and the stabilisers (:mod:`coman_drake.controllers`).
 
 ``MakeComanOnPlatform(scenario)`` returns a Diagram with the discrete MultibodyPlant (time step =
 control period, SAP), COMAN free on the two-revolute tilting platform driven by the plant's own
@@ -9,13 +10,16 @@ Its exported input is ``coman.position_reference`` (12, rad); its exported outpu
 output as ``coman.<name>`` plus ``coman.joint_torque``, ``coman.motor_position`` and
 ``coman.push_force``.
 
-``MakeStabilizationDiagram(scenario, meshcat=None, *, prebuild=None)`` closes the loop of Fig. 7
-with :func:`AddStabilizer`; ``prebuild(builder, parts)`` adds systems (loggers, monitors' inputs)
-before ``Build()``, so the experiments, the analysis, the sweeps and the notebooks build one loop
-and start it from one initial state (:func:`SetInitialState`).
+``MakeStabilizationDiagram(scenario, meshcat=None, *, prebuild=None)`` closes the loop with the
+stabiliser ``controller.kind`` names (:func:`AddStabilizer`); ``prebuild(builder, parts)`` adds
+systems (loggers, monitors' inputs) before ``Build()``, so the experiments, the analysis, the
+sweeps and the notebooks build one loop and start it from one initial state
+(:func:`SetInitialState`). One start: the scenario is validated once, and the standing posture
+and the initial state computed once, per build.
 """
 
 import dataclasses
+import weakref
 
 import numpy as np
 from pydrake.common import RandomDistribution
@@ -39,27 +43,18 @@ from pydrake.multibody.plant import (
 )
 from pydrake.multibody.tree import PdControllerGains
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import (
-    Adder,
-    ConstantVectorSource,
-    Demultiplexer,
-    MatrixGain,
-    RandomSource,
-)
+from pydrake.systems.primitives import Demultiplexer, MatrixGain, RandomSource
 
+from coman_drake.controllers import KINDS, StabilizerParts
 from coman_drake.robot.disturbances import PendulumCatcher, PushDisturbance
 from coman_drake.robot.model import (
     SOLE_X_RANGE_M,
     SOLE_Y_RANGE_M,
     AddComan,
     LegJoints,
-    MakeComanPlant,
     ModelParser,
     ModelUrl,
-    SetStandingState,
-    StandingComHeight,
-    StandingFootPoses,
-    StandingJointPositions,
+    StandingStartOf,
     StaticStandingState,
 )
 from coman_drake.robot.platform import PlatformMotionSource, PlatformPose
@@ -71,20 +66,6 @@ from coman_drake.robot.series_elastic_actuators import (
     SeriesElasticActuators,
 )
 from coman_drake.scenario import Scenario
-from coman_drake.stabilizer.admittance_controller import AdmittanceController
-from coman_drake.stabilizer.attitude_compensation import AttitudeCompensation
-from coman_drake.stabilizer.com_inverse_kinematics import ComInverseKinematics
-from coman_drake.stabilizer.filters import LowPassFilter, StanceAnchor
-from coman_drake.stabilizer.gait import WalkInPlacePattern
-from coman_drake.stabilizer.sag_compensation import (
-    SagCompensation,
-    SagCompensationTable,
-    SagCompensator,
-    SagTableSpec,
-    SupportSagTables,
-)
-from coman_drake.stabilizer.swing_levelling import SwingSoleLevelling
-from coman_drake.stabilizer.terrain_estimator import TerrainEstimator
 
 
 @dataclasses.dataclass
@@ -184,15 +165,17 @@ def _contact_properties(plant, scene_graph, robot, platform, contact):
         CollisionFilterDeclaration().ExcludeBetween(waist_set, plate_set))
 
 
-def PendulumPivot(scenario: Scenario) -> RigidTransform:
+def PendulumPivot(scenario: Scenario, X_WWaist=None) -> RigidTransform:
     """Pose in W of the impact pendulum's pivot: placed so that the bob (radius 0.05 m, on a
     0.75 m rod) touches the front face of the pelvis (``waist_front`` collision box) when the
-    pendulum is at ``impact_deg`` from the vertical, in the robot's initial pose.
+    pendulum is at ``impact_deg`` from the vertical, with the waist at ``X_WWaist`` (default:
+    its initial pose standing on the scenario's plate, :func:`InitialRobotState`).
     """
     length_m, radius_m = 0.75, 0.05  # urdf/impact_pendulum.urdf
     front_x_m, front_z_m = 0.07, 0.05  # waist_front box face and centre height, waist frame
-    standing_q = StandingJointPositions(MakeComanPlant(), scenario.robot.standing)
-    X_WWaist = InitialRobotState(scenario, standing_q)[1]
+    if X_WWaist is None:
+        start = StandingStartOf(scenario.robot.standing)
+        X_WWaist = InitialRobotState(scenario, start.standing_q)[1]
     p_face = X_WWaist @ np.array([front_x_m, 0.0, front_z_m])
     a = np.radians(scenario.pendulum.impact_deg)
     # θ < 0 puts the bob on the +x side: bob centre = pivot + (L sin|θ|, 0, −L cos θ).
@@ -200,12 +183,12 @@ def PendulumPivot(scenario: Scenario) -> RigidTransform:
     return RigidTransform(pivot)
 
 
-def _add_pendulum(plant, scene_graph, robot, scenario):
+def _add_pendulum(plant, scene_graph, robot, scenario, X_WWaist):
     """Adds the impact pendulum (welded pivot, catching actuator, contact materials)."""
     (pendulum,) = ModelParser(plant).AddModels(url=ModelUrl("impact_pendulum.urdf"))
     plant.RenameModelInstance(pendulum, "pendulum")
     plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("pendulum_pivot", pendulum),
-                     PendulumPivot(scenario))
+                     PendulumPivot(scenario, X_WWaist))
     joint = plant.GetJointByName("pendulum_joint", pendulum)
     plant.AddJointActuator("pendulum_catch", joint, 200.0)
     friction = CoulombFriction(0.3, 0.3)
@@ -220,20 +203,27 @@ def _add_pendulum(plant, scene_graph, robot, scenario):
 
 def AddComanOnPlatform(builder: DiagramBuilder, scenario: Scenario, meshcat=None,
                        use_sampled_output_ports: bool = False,
-                       support_from_estimate: bool = False) -> ComanOnPlatformParts:
+                       support_from_estimate: bool = False,
+                       imu_latency=None) -> ComanOnPlatformParts:
     """Adds plant + scene graph, platform source, pushes, sensors and SEA to ``builder``.
 
     Args:
         builder: the DiagramBuilder.
-        scenario: a validated :class:`Scenario`.
+        scenario: a validated :class:`Scenario` (checked by the caller: a builder that calls
+            this one validates it once).
         meshcat: optional Meshcat instance for visualisation (``None``: none).
         use_sampled_output_ports: the plant's sampled-output-port option (False: outputs are
             computed from the current state, so the first tick already reads real forces and the
             diagram can be linearised).
         support_from_estimate: the sensors orient Σ_B by their ``support_inclination`` input
-            (connected by :func:`AddStabilizer` to the terrain estimate).
+            (connected by the stabiliser to the terrain estimate).
+        imu_latency: the sensors' IMU latency compensation (a strategy; None: none).
     """
-    scenario.validate()
+    start = StandingStartOf(scenario.robot.standing)
+    standing_q = start.standing_q
+    # The robot standing on the plate with its standing references (the pushes' points of
+    # application and the pendulum's pivot are placed on it).
+    X_WWaist0 = InitialRobotState(scenario, standing_q)[1]
     plant, scene_graph = AddMultibodyPlant(PlantConfig(scenario, use_sampled_output_ports),
                                            builder)
     plant.set_name("plant")
@@ -248,17 +238,15 @@ def AddComanOnPlatform(builder: DiagramBuilder, scenario: Scenario, meshcat=None
     _contact_properties(plant, scene_graph, robot, platform, scenario.contact)
     pendulum = None
     if scenario.pendulum.enabled:
-        pendulum = _add_pendulum(plant, scene_graph, robot, scenario)
+        pendulum = _add_pendulum(plant, scene_graph, robot, scenario, X_WWaist0)
     plant.Finalize()
 
-    standing_q = StandingJointPositions(MakeComanPlant(), scenario.robot.standing)
     period = scenario.control_period_s
     source = builder.AddNamedSystem("platform_motion", PlatformMotionSource(scenario.platform))
     builder.Connect(source.get_output_port(), plant.get_desired_state_input_port(platform))
 
     waist = plant.GetBodyByName("waist", robot)
-    com_in_waist = _standing_com_in_waist(standing_q)
-    X_WWaist0 = InitialRobotState(scenario, standing_q)[1]
+    com_in_waist = start.com_in_waist_m
     initial_points = [X_WWaist0 @ (com_in_waist if p.at_com else np.asarray(p.point_in_waist_m))
                       for p in scenario.pushes]
     pushes = builder.AddNamedSystem("pushes", PushDisturbance(
@@ -278,7 +266,7 @@ def AddComanOnPlatform(builder: DiagramBuilder, scenario: Scenario, meshcat=None
     realistic = not scenario.sensing.is_ideal()
     sensors = builder.AddNamedSystem("sensors", ComanSensors(
         plant, robot, platform, period, support_from_estimate, measured_raw=realistic,
-        imu_latency_ticks=scenario.sensing.latency_compensation_ticks()))
+        imu_latency=imu_latency if realistic else None))
     faults = None
     if realistic:
         # Realistic sensing (DESIGN §7): raw truth → SensorFaults (with a seeded Gaussian
@@ -333,15 +321,9 @@ def AddComanOnPlatform(builder: DiagramBuilder, scenario: Scenario, meshcat=None
         visualizer = MeshcatVisualizer.AddToBuilder(
             builder, scene_graph, meshcat, MeshcatVisualizerParams(publish_period=1.0 / 30))
     return ComanOnPlatformParts(plant, scene_graph, robot, platform, sensors, actuators, source,
-                                pushes, standing_q, visualizer, sensor_outputs=sensor_outputs)
+                                pushes, np.array(standing_q), visualizer, sensor_outputs=sensor_outputs)
 
 
-def _standing_com_in_waist(standing_q):
-    plant = MakeComanPlant()
-    context = plant.CreateDefaultContext()
-    SetStandingState(plant, context, standing_q, RigidTransform())
-    X_WWaist = plant.GetBodyByName("waist").EvalPoseInWorld(context)
-    return X_WWaist.inverse() @ plant.CalcCenterOfMassPositionInWorld(context)
 
 
 def MakeComanOnPlatform(scenario: Scenario, meshcat=None, use_sampled_output_ports=False):
@@ -352,6 +334,7 @@ def MakeComanOnPlatform(scenario: Scenario, meshcat=None, use_sampled_output_por
         and outputs ``coman.<sensor output>``, ``coman.joint_torque``, ``coman.motor_position``,
         ``coman.push_force``. Use :func:`SetInitialState` on its context before simulating.
     """
+    scenario.validate()
     builder = DiagramBuilder()
     parts = AddComanOnPlatform(builder, scenario, meshcat, use_sampled_output_ports)
     builder.ExportInput(parts.actuators.GetInputPort("position_reference"),
@@ -367,39 +350,9 @@ def MakeComanOnPlatform(scenario: Scenario, meshcat=None, use_sampled_output_por
 
 
 @dataclasses.dataclass
-class StabilizerParts:
-    """Handles to the controller systems added by :func:`AddStabilizer`.
-
-    Attributes:
-        terrain_estimator, admittance, attitude, com_ik: the Fig. 7 blocks.
-        sag_offset: the sag compensation's offset source (``SagCompensator`` or a constant).
-        reference_q: the joint references (12, rad) the loop commands at rest in its initial
-            state: the standing pose plus the sag offset at q0 = 0 (:func:`ReferenceJointPositions`).
-            :func:`SetInitialState` starts the robot holding these.
-        foot_poses: the constant sole-pose sources of the IK while standing (empty list while
-            walking).
-        gait: the walking pattern, or None.
-        stance_anchor, com_filter, swing_levelling: our extensions when the scenario enables
-            them, else None.
-    """
-
-    terrain_estimator: object
-    admittance: object
-    attitude: object
-    com_ik: object
-    sag_offset: object
-    reference_q: np.ndarray
-    foot_poses: list = dataclasses.field(default_factory=list)
-    gait: object = None
-    stance_anchor: object = None
-    com_filter: object = None
-    swing_levelling: object = None
-
-
-@dataclasses.dataclass
 class StabilizationParts:
     """What :func:`MakeStabilizationDiagram` hands its ``prebuild`` hook: the plant side and the
-    controller side of the loop, before ``Build()``.
+    stabiliser side of the loop, before ``Build()``.
     """
 
     coman: ComanOnPlatformParts
@@ -407,218 +360,50 @@ class StabilizationParts:
 
     def systems(self) -> dict:
         """Every named system of the loop that a caller may log from: name → system."""
-        c, s = self.coman, self.stabilizer
+        c = self.coman
         named = {"plant": c.plant, "sensors": c.sensors, "actuators": c.actuators,
-                 "pushes": c.pushes, "platform_motion": c.platform_source,
-                 "terrain_estimator": s.terrain_estimator, "admittance": s.admittance,
-                 "attitude": s.attitude, "com_ik": s.com_ik, "sag_offset": s.sag_offset,
-                 "gait": s.gait, "stance_anchor": s.stance_anchor, "com_filter": s.com_filter,
-                 "swing_levelling": s.swing_levelling}
-        return {name: system for name, system in named.items() if system is not None}
+                 "pushes": c.pushes, "platform_motion": c.platform_source}
+        named.update(self.stabilizer.systems)
+        return named
 
 
-def PendulumLength(scenario: Scenario, standing_q=None) -> float:
-    """l, m: ``controller.admittance.length_m``, or when that is None the model's COM height
-    above Σ_B in the scenario's standing pose ``standing_q`` (``StandingComHeight``; None: the
-    pose of ``robot.standing``), so that the law's COM reference at rest (eq. 25 at θ_d = 0) is
-    where the standing robot's COM is.
+@dataclasses.dataclass
+class BuildRecord:
+    """What a build computed once and :func:`SetInitialState` reads again: the standing start,
+    the references the loop commands at rest, the stabiliser's parts.
     """
-    length_m = scenario.controller.admittance.length_m
-    if length_m is not None:
-        return float(length_m)
-    if standing_q is None:
-        standing_q = StandingJointPositions(MakeComanPlant(), scenario.robot.standing)
-    return StandingComHeight(standing_q)
+
+    start: object
+    reference_q: np.ndarray
+    stabilizer: StabilizerParts = None
 
 
-def AdmittanceParamsOf(scenario: Scenario, standing_q=None):
-    """The scenario's admittance parameters with the pendulum length resolved
-    (:func:`PendulumLength`): what the closed loop's ``AdmittanceController`` is built with.
-    """
-    return dataclasses.replace(scenario.controller.admittance,
-                               length_m=PendulumLength(scenario, standing_q))
-
-
-def SagTableSpecOf(scenario: Scenario, standing_q=None) -> SagTableSpec:
-    """The sag-compensation tables' configuration of a scenario (``controller.*``, the SEA)."""
-    ctrl = scenario.controller
-    if standing_q is None:
-        standing_q = StandingJointPositions(MakeComanPlant(), scenario.robot.standing)
-    return SagTableSpec(
-        joint_stiffness_Nm_per_rad=tuple(JointStiffness(scenario.robot.actuators)),
-        period_s=scenario.control_period_s, ik=ctrl.ik,
-        pendulum_length_m=PendulumLength(scenario, standing_q),
-        slope_range_deg=ctrl.sag_slope_range_deg,
-        sway_m=scenario.walking.pattern.sway_amplitude_m)
-
-
-def _SagOffsetSystem(scenario: Scenario, standing_q):
-    """The sag compensation's offset source: a ``SagCompensator`` reading the equilibrium (and the
-    planned support while walking), or a constant (the flat-ground offset, or zeros when off).
-    """
-    ctrl = scenario.controller
-    spec = SagTableSpecOf(scenario, standing_q)
-    if ctrl.sag_compensation and ctrl.sag_slope_range_deg > 0:
-        grid, table = SagCompensationTable(standing_q, spec)
-        support = None
-        if scenario.walking.enabled and ctrl.sag_single_support:
-            support = SupportSagTables(standing_q, spec)[1]
-        return SagCompensator(grid, table, support)
-    offset = SagCompensation(standing_q, spec) if ctrl.sag_compensation else np.zeros(12)
-    return ConstantVectorSource(offset)
-
-
-def _OffsetAtRest(sag) -> np.ndarray:
-    """The offset (12, rad) of a sag offset source at rest: q0 = 0 and, while walking, half the
-    weight on each foot.
-    """
-    context = sag.CreateDefaultContext()
-    if sag.HasInputPort("equilibrium"):
-        sag.GetInputPort("equilibrium").FixValue(context, np.zeros(2))
-    if sag.HasInputPort("support_weight_l"):
-        sag.GetInputPort("support_weight_l").FixValue(context, [0.5])
-    return np.array(sag.get_output_port().Eval(context))
-
-
-def ReferenceJointPositions(scenario: Scenario, standing_q=None) -> np.ndarray:
-    """The joint references (12, rad) the closed loop commands at rest on the scenario's initial
-    plate: the standing pose (``robot.standing``) plus the sag offset at q0 = 0.
-    """
-    if standing_q is None:
-        standing_q = StandingJointPositions(MakeComanPlant(), scenario.robot.standing)
-    return np.asarray(standing_q, dtype=float) + _OffsetAtRest(_SagOffsetSystem(scenario, standing_q))
+#: The builds of :func:`MakeStabilizationDiagram`, by diagram (entries go with their diagram).
+_BUILDS = weakref.WeakKeyDictionary()
 
 
 def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
                   scenario: Scenario) -> StabilizerParts:
-    """Adds the Fig. 7 controller between the sensors and the actuators of ``parts``.
-
-    Sensors → TerrainEstimator → (equilibrium, inclination) → AdmittanceController and
-    AttitudeCompensation → ComInverseKinematics (with the standing foot poses, or the walking
-    pattern's) → + sag offset → SEA references. Every block runs at the scenario's control
-    period.
+    """Adds the stabiliser ``controller.kind`` names between the sensors and the actuators of
+    ``parts`` (``coman_drake.controllers``; ``paper``: the Fig. 7 controller with the
+    extensions ``controller.extensions`` names).
 
     Returns:
-        The :class:`StabilizerParts`, with the reference joint positions the loop starts from.
+        The :class:`~coman_drake.controllers.StabilizerParts`, with the joint references the
+        loop commands at rest.
     """
-    period = scenario.control_period_s
-    ctrl = scenario.controller
-    sensors = parts.sensors
-    te = builder.AddNamedSystem("terrain_estimator", TerrainEstimator(ctrl.terrain, period))
-    if sensors.HasInputPort("support_inclination"):
-        builder.Connect(te.GetOutputPort("terrain_inclination"),
-                        sensors.GetInputPort("support_inclination"))
-    for name in ("imu_rpy", "foot_orientation_l", "foot_orientation_r", "cop_l", "cop_r",
-                 "force_z_l", "force_z_r") + (("sole_position_l", "sole_position_r")
-                                              if ctrl.terrain.double_support_roll_probe else ()):
-        builder.Connect(parts.sensor(name), te.GetInputPort(name))
-    admittance = AdmittanceParamsOf(scenario, parts.standing_q)
-    ad = builder.AddNamedSystem("admittance", AdmittanceController(admittance, period))
-    builder.Connect(te.GetOutputPort("terrain_inclination"),
-                    ad.GetInputPort("terrain_inclination"))
-    feet = StandingFootPoses(parts.standing_q)
-    gait = anchor = com_filter = levelling = None
-    positions = {name: parts.sensor(name)
-                 for name in ("com_B", "sensor_position_l", "sensor_position_r")}
-    if scenario.walking.enabled:
-        gait = builder.AddNamedSystem("gait", WalkInPlacePattern(
-            scenario.walking.pattern, period, feet, admittance.length_m))
-        if ctrl.stance_anchor:
-            anchor = builder.AddNamedSystem("stance_anchor", StanceAnchor(period))
-            builder.Connect(gait.GetOutputPort("support_phase"),
-                            anchor.GetInputPort("support_phase"))
-            for name, port in positions.items():
-                builder.Connect(port, anchor.GetInputPort(name))
-            positions = {name: anchor.GetOutputPort(name) for name in positions}
-    if ad.HasInputPort("support_weight_l"):
-        if gait is None:
-            raise ValueError("controller.admittance.single_support_authority = "
-                             f"{ctrl.admittance.single_support_authority} (_xy: "
-                             f"{ctrl.admittance.single_support_authority_xy}), "
-                             "single_support_stiffness = "
-                             f"{ctrl.admittance.single_support_stiffness}: an authority below 1 "
-                             "or a one-foot K_s needs a support schedule (walking.enabled: true)")
-        builder.Connect(gait.GetOutputPort("support_weight_l"),
-                        ad.GetInputPort("support_weight_l"))
-    for name in ("wrench_l", "wrench_r"):
-        builder.Connect(parts.sensor(name), ad.GetInputPort(name))
-    for name in ("sensor_position_l", "sensor_position_r"):
-        builder.Connect(positions[name], ad.GetInputPort(name))
-    if ad.HasInputPort("com_measured"):
-        com = positions["com_B"]
-        if ctrl.com_filter_hz > 0:
-            com_filter = builder.AddNamedSystem(
-                "com_filter", LowPassFilter(3, ctrl.com_filter_hz, period))
-            builder.Connect(com, com_filter.get_input_port())
-            com = com_filter.get_output_port()
-        builder.Connect(com, ad.GetInputPort("com_measured"))
-    at = builder.AddNamedSystem("attitude", AttitudeCompensation(
-        period, ctrl.torso_feedback_gain_xy, ctrl.torso_feedback_filter_hz))
-    builder.Connect(te.GetOutputPort("equilibrium"), at.GetInputPort("equilibrium"))
-    if at.HasInputPort("imu_rpy"):  # ours: IMU feedback on the waist attitude
-        builder.Connect(parts.sensor("imu_rpy"), at.GetInputPort("imu_rpy"))
-    ik = builder.AddNamedSystem("com_ik", ComInverseKinematics(MakeComanPlant(), period,
-                                                              ctrl.ik))
-    builder.Connect(at.GetOutputPort("torso_orientation"), ik.GetInputPort("torso_orientation"))
-    builder.Connect(ad.GetOutputPort("com_position"), ik.GetInputPort("com_position"))
-    foot_sources = []
-    if gait is not None:
-        # Walking in place (§3.5): the pattern's COM sway enters as an offset of the admittance
-        # controller's equilibrium (so its spring-damper acts about the pattern and its COM
-        # output is the pattern's COM with the admittance offset superimposed); the IK follows
-        # the pattern's sole poses. Σ_B is the sensors' midpoint of the soles; with
-        # ``controller.stance_anchor`` the positions the law reads are re-anchored on the stance
-        # sole in single support (StanceAnchor, above).
-        q0 = builder.AddNamedSystem("walking_equilibrium", Adder(2, 2))
-        builder.Connect(te.GetOutputPort("equilibrium"), q0.get_input_port(0))
-        builder.Connect(gait.GetOutputPort("equilibrium_offset"), q0.get_input_port(1))
-        builder.Connect(q0.get_output_port(), ad.GetInputPort("equilibrium"))
-        feet_out = gait
-        if ctrl.swing_levelling:  # ours: the swing sole levelled against the measured stance leg
-            feet_out = levelling = builder.AddNamedSystem("swing_levelling",
-                                                          SwingSoleLevelling(period))
-            for side in ("l", "r"):
-                builder.Connect(gait.GetOutputPort(f"foot_pose_{side}"),
-                                feet_out.GetInputPort(f"foot_pose_{side}"))
-                builder.Connect(parts.sensor(f"foot_orientation_{side}"),
-                                feet_out.GetInputPort(f"foot_orientation_{side}"))
-            builder.Connect(at.GetOutputPort("torso_orientation"),
-                            feet_out.GetInputPort("torso_orientation"))
-            builder.Connect(gait.GetOutputPort("swing_weights"),
-                            feet_out.GetInputPort("swing_weights"))
-        for side in ("l", "r"):
-            builder.Connect(feet_out.GetOutputPort(f"foot_pose_{side}"),
-                            ik.GetInputPort(f"foot_pose_{side}"))
-    else:
-        if ctrl.swing_levelling:
-            raise ValueError("controller.swing_levelling = true levels the swing sole of a "
-                             "walking pattern: it needs walking.enabled: true")
-        builder.Connect(te.GetOutputPort("equilibrium"), ad.GetInputPort("equilibrium"))
-        for k, side in enumerate(("l", "r")):
-            src = builder.AddNamedSystem(f"foot_pose_{side}", ConstantVectorSource(feet[k]))
-            builder.Connect(src.get_output_port(), ik.GetInputPort(f"foot_pose_{side}"))
-            foot_sources.append(src)
-    add = builder.AddNamedSystem("sag_compensation", Adder(2, 12))
-    builder.Connect(ik.GetOutputPort("joint_position_reference"), add.get_input_port(0))
-    builder.Connect(add.get_output_port(), parts.actuators.GetInputPort("position_reference"))
-    sag = builder.AddNamedSystem("sag_offset", _SagOffsetSystem(scenario, parts.standing_q))
-    if sag.HasInputPort("equilibrium"):
-        builder.Connect(te.GetOutputPort("equilibrium"), sag.GetInputPort("equilibrium"))
-    if sag.HasInputPort("support_weight_l"):
-        builder.Connect(gait.GetOutputPort("support_weight_l"),
-                        sag.GetInputPort("support_weight_l"))
-    builder.Connect(sag.get_output_port(), add.get_input_port(1))
-    return StabilizerParts(te, ad, at, ik, sag, parts.standing_q + _OffsetAtRest(sag), foot_sources, gait,
-                           anchor, com_filter, levelling)
+    kind = KINDS[scenario.controller.kind]
+    return kind.Add(builder, parts, scenario, StandingStartOf(scenario.robot.standing))
 
 
 def MakeStabilizationDiagram(scenario: Scenario, meshcat=None, *, prebuild=None,
                              use_sampled_output_ports: bool = False):
-    """The closed loop of Fig. 7: plant on the tilting platform, sensors, terrain estimator →
-    equilibrium → admittance controller and attitude compensation → COM IK → SEA → plant.
+    """The closed loop of Fig. 7: plant on the tilting platform, sensors, the stabiliser
+    (terrain estimator → equilibrium → admittance controller and attitude compensation → COM IK,
+    with the extensions on) → SEA → plant.
 
     Args:
-        scenario: a validated :class:`Scenario`.
+        scenario: the scenario (validated here, once).
         meshcat: optional Meshcat (bind it to localhost); None: no visualisation.
         prebuild: optional ``prebuild(builder, parts)`` called before ``Build()`` with the
             :class:`StabilizationParts`, to add systems (loggers, monitors' inputs) — the
@@ -630,18 +415,22 @@ def MakeStabilizationDiagram(scenario: Scenario, meshcat=None, *, prebuild=None,
     Returns:
         A Diagram named ``stabilization`` exporting every sensor output as ``coman.<name>``,
         ``coman.joint_torque``, ``coman.push_force`` and the controller signals
-        ``controller.<block>.<port>``. Call :func:`SetInitialState` on its context before
-        simulating.
+        ``controller.<block>.<port>`` of the Fig. 7 blocks. Call :func:`SetInitialState` on its
+        context before simulating.
     """
+    scenario.validate()
+    kind = KINDS[scenario.controller.kind]
     builder = DiagramBuilder()
     parts = AddComanOnPlatform(builder, scenario, meshcat, use_sampled_output_ports,
-                               scenario.controller.support_frame == "estimate")
-    stab = AddStabilizer(builder, parts, scenario)
+                               **kind.SensorOptions(scenario))
+    start = StandingStartOf(scenario.robot.standing)
+    stab = kind.Add(builder, parts, scenario, start)
     for name, _ in SENSOR_OUTPUTS:
         builder.ExportOutput(parts.sensor(name), f"coman.{name}")
     builder.ExportOutput(parts.actuators.GetOutputPort("joint_torque"), "coman.joint_torque")
     builder.ExportOutput(parts.pushes.GetOutputPort("push_force"), "coman.push_force")
-    for block in (stab.terrain_estimator, stab.admittance, stab.attitude, stab.com_ik):
+    for name in kind.EXPORTED_BLOCKS:
+        block = stab.systems[name]
         for i in range(block.num_output_ports()):
             port = block.get_output_port(i)
             builder.ExportOutput(port, f"controller.{block.get_name()}.{port.get_name()}")
@@ -649,27 +438,37 @@ def MakeStabilizationDiagram(scenario: Scenario, meshcat=None, *, prebuild=None,
         prebuild(builder, StabilizationParts(parts, stab))
     diagram = builder.Build()
     diagram.set_name("stabilization")
+    _BUILDS[diagram] = BuildRecord(start, np.array(stab.reference_q), stab)
     return diagram
+
+
+def ReferenceJointPositions(scenario: Scenario) -> np.ndarray:
+    """The joint references (12, rad) the closed loop of ``scenario`` commands at rest on its
+    initial plate: the standing pose (``robot.standing``) plus the extensions' offsets at rest
+    (the sag compensation's at q0 = 0). Builds the loop to read them.
+    """
+    return _BUILDS[MakeStabilizationDiagram(scenario)].reference_q.copy()
 
 
 def SetInitialState(diagram, context, scenario: Scenario, standing_q=None):
     """Sets the initial state: the platform at its t = 0 pose, the robot standing on it at rest.
 
     The robot holds the joint references ``standing_q`` (default: for the closed loop of
-    :func:`MakeStabilizationDiagram`, the references it commands at rest,
-    :func:`ReferenceJointPositions`; for :func:`MakeComanOnPlatform`, the scenario's standing
-    pose); it starts at the static equilibrium of its compliant joints under gravity on the
-    plate (``StaticStandingState``), soles flat on the plate with Σ_B at the plate's pivot, the
-    springs preloaded with the static joint torques and all velocities zero — so a still
-    platform gives a still robot from the first tick.
+    :func:`MakeStabilizationDiagram`, the references it commands at rest, recorded by that
+    build; for :func:`MakeComanOnPlatform`, the scenario's standing pose); it starts at the
+    static equilibrium of its compliant joints under gravity on the plate
+    (``StaticStandingState``), soles flat on the plate with Σ_B at the plate's pivot, the springs
+    preloaded with the static joint torques and all velocities zero — so a still platform gives a
+    still robot from the first tick.
 
     Returns:
         The joint references held (12, rad).
     """
     if standing_q is None:
-        standing_q = StandingJointPositions(MakeComanPlant(), scenario.robot.standing)
-        if diagram.HasSubsystemNamed("sag_offset"):  # the closed loop: hold what it commands
-            standing_q = standing_q + _OffsetAtRest(diagram.GetSubsystemByName("sag_offset"))
+        record = _BUILDS.get(diagram)
+        standing_q = (record.reference_q if record is not None
+                      else StandingStartOf(scenario.robot.standing).standing_q)
+    standing_q = np.array(standing_q, dtype=float)
     plant = diagram.GetSubsystemByName("plant")
     actuators = diagram.GetSubsystemByName("actuators")
     plant_context = plant.GetMyMutableContextFromRoot(context)
@@ -719,7 +518,27 @@ def InitialRobotState(scenario: Scenario, standing_q):
     return q, X_WP @ X_BWaist, tau, x0
 
 
-__all__ = ["AddComanOnPlatform", "AddStabilizer", "AdmittanceParamsOf", "ComanOnPlatformParts",
-           "InitialRobotState", "MakeComanOnPlatform", "MakeStabilizationDiagram",
-           "PendulumLength", "PendulumPivot", "PlantConfig", "ReferenceJointPositions",
-           "SagTableSpecOf", "SetInitialState", "StabilizationParts", "StabilizerParts"]
+def PendulumLength(scenario: Scenario, standing_q=None) -> float:
+    """The pendulum length l (m) of a scenario's admittance law.
+
+    ``controller.admittance.length_m``, or when that is None the model's COM height above Σ_B
+    in the scenario's standing pose (``StandingComHeight``), so that the law's COM reference at
+    rest (eq. 25 at θ_d = 0) is where the standing robot's COM is. (``standing_q`` is accepted
+    for compatibility; the pose is ``robot.standing``.)
+    """
+    start = StandingStartOf(scenario.robot.standing)
+    return start.PendulumLength(scenario.controller.admittance.length_m)
+
+
+def AdmittanceParamsOf(scenario: Scenario, standing_q=None):
+    """The scenario's admittance parameters with the pendulum length resolved
+    (:func:`PendulumLength`): what the closed loop's ``AdmittanceController`` is built with.
+    """
+    return dataclasses.replace(scenario.controller.admittance,
+                               length_m=PendulumLength(scenario))
+
+
+__all__ = ["AddComanOnPlatform", "AddStabilizer", "AdmittanceParamsOf", "BuildRecord",
+           "ComanOnPlatformParts", "InitialRobotState", "MakeComanOnPlatform",
+           "MakeStabilizationDiagram", "PendulumLength", "PendulumPivot", "PlantConfig",
+           "ReferenceJointPositions", "SetInitialState", "StabilizationParts", "StabilizerParts"]

@@ -312,12 +312,11 @@ __all__ = ["PlotExperiment", "PlotReleaseFit", "PlotStabilityMaps", "PlotSupport
 
 def PlotSupportPhaseModes(result, path):
     """Writes a PNG of ``analysis.SupportPhaseModes``: per axis, the one-foot loop's slowest mode
-    against the law's one-foot authority g, beside the double-support loop and the scheduled law.
+    against the law's one-foot authority g, beside the double-support loop.
 
     Top row: the decay rate of the slowest mode, 1/s (higher: back to rest sooner), the grid's
-    fastest g marked; bottom row: its damping ratio (1 for a real mode). Horizontal lines: both
-    feet (the law matched to Fig. 3's plant) and one foot with the law scheduled on the one-foot
-    K_s and B.
+    fastest g marked; bottom row: its damping ratio (1 for a real mode). Horizontal line: both
+    feet (the law matched to Fig. 3's plant).
 
     Returns:
         ``path``.
@@ -333,9 +332,7 @@ def PlotSupportPhaseModes(result, path):
         top.plot(g, decay, "o-", ms=3, label="one foot, the law's action × g")
         best = result["best_authority"][axis]
         top.axvline(best, color="tab:green", ls=":", label=f"fastest g = {best:.2f}")
-        for case, style, label in (("double_support", "--", "both feet (the law matched)"),
-                                   ("single_support_scheduled", "-.",
-                                    "one foot, the law scheduled on its K_s, B")):
+        for case, style, label in (("double_support", "--", "both feet (the law matched)"),):
             top.axhline(result[case][axis]["decay_rate_1_per_s"], color="k", ls=style, lw=1.0,
                         label=label)
         name = "lateral (about x)" if axis == "x" else "sagittal (about y)"

@@ -13,13 +13,19 @@ import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from coman_drake._internal.config import Config, Field, Validate
+from coman_drake.extensions import EXTENSIONS, ExpandExtensions
+from coman_drake.extensions.com_filter import ComFilterParams
+from coman_drake.extensions.imu_latency import ImuLatencyParams
+from coman_drake.extensions.sag_compensation import SagCompensationParams
+from coman_drake.extensions.stance_anchor import StanceAnchorParams
+from coman_drake.extensions.support_authority import SupportAuthorityParams
+from coman_drake.extensions.torso_feedback import TorsoFeedbackParams
 from coman_drake.robot.disturbances import PendulumParams, Push
 from coman_drake.robot.model import StandingPose
 from coman_drake.robot.platform import PlatformParams
 from coman_drake.robot.sensor_faults import SensingParams
 from coman_drake.robot.series_elastic_actuators import SeaParams
 from coman_drake.stabilizer.admittance_controller import AdmittanceParams
-from coman_drake.stabilizer.attitude_compensation import FEEDBACK_GAIN_MAX
 from coman_drake.stabilizer.com_inverse_kinematics import ComInverseKinematicsParams
 from coman_drake.stabilizer.gait import WalkInPlaceParams
 from coman_drake.stabilizer.terrain_estimator import TerrainEstimatorParams
@@ -82,80 +88,62 @@ class RobotParams(Config):
     mass_scale: float = Field(1.0, "", "[0.5, 1.5]")
 
 
+#: The stabilisers a scenario may select (``controller.kind``).
+CONTROLLER_KINDS = ("paper",)
+
+
 @dataclasses.dataclass
 class ControllerParams(Config):
-    """The stabiliser of Fig. 7 (used by ``MakeStabilizationDiagram``).
+    """The stabiliser (used by ``MakeStabilizationDiagram``): its kind, the paper's blocks'
+    parameters, and the extensions on with their settings.
 
     Attributes:
-        terrain: terrain inclination estimator (eqs. 14-20); its flags give the paper's
+        kind: the stabiliser: ``paper`` (Li et al. 2016, Fig. 7; ``coman_drake.controllers``).
+        extensions: the extensions on (``coman_drake.extensions``): names, or a preset's name
+            (``standing``, ``walking``); ``[]`` is the paper's controller alone. A YAML string
+            is one name. Default: the ``standing`` preset.
+        support_frame: how the sensors orient Σ_B (a choice the paper leaves; decision record):
+            ``estimate`` (z along the normal of the estimated terrain α̂, so Σ_B stays on the
+            terrain while the feet tilt about an edge) or ``feet`` (the mean sole normal).
+        terrain: the terrain inclination estimator (eqs. 14-20); its switches give the paper's
             baselines (``use_contact_logic``, ``adapt_equilibrium``).
-        admittance: admittance controller (eqs. 10-13, 24, 25); ``enabled: false`` is the
-            no-stabilisation baseline. Default: the ``measured`` discretisation with both of
-            eq. 5's rate terms (q̇ and q̇0) through a 2 Hz first-order low-pass
-            (``rate_filter_hz`` 2, ``filter_equilibrium_rate``). Ours, not the paper's: chosen on
-            exp2, seed 0, with the ``coman`` sensing preset, where the 12-bit encoders'
-            quantisation, differenced into q̇ at 5 Hz, kicked θ_d by ≈ 0.6° per encoder step and
-            the COP never settled (README, "Realistic sensing"). The walking scenarios set 5 Hz.
-        ik: COM inverse kinematics.
-        sag_compensation: add to the joint references the static deflection of the compliant
-            joints under the robot's weight in the standing pose (a fixed offset, computed once
-            on flat ground), so that quiet standing realises the IK's pose — torso upright, COM
-            over the ankles — rather than the pose sagged by the joint compliance.
-        sag_slope_range_deg: with ``sag_compensation``, the offset also follows the slope: it
-            is tabulated over equilibria |q0| ≤ this range per axis (deg, 0..30; 0 keeps the
-            fixed flat-ground offset) and read at the estimator's q0
-            (``coman_drake.stabilizer.sag_compensation``).
-        sag_single_support: while walking (``walking.enabled``, with ``sag_compensation`` and
-            a slope range > 0), the offset also follows the pattern's planned support: the
-            stance leg's for the whole weight, the swing leg's for itself
-            (``sag_compensation.SupportSagTables``), blended by the planned weight share.
-        stance_anchor: while walking, re-anchor the Σ_B positions the admittance law reads on
-            the stance sole in single support (``coman_drake.stabilizer.filters.StanceAnchor``): the
-            sensors' Σ_B origin, the midpoint of both soles, otherwise moves with the swing
-            foot.
-        com_filter_hz: cut-off (Hz) of a first-order low-pass on the measured COM that the
-            admittance law reads (its ``com_measured`` input, ``measured`` discretisations);
-            0: unfiltered (the default). The walking scenarios use 3 Hz: in single support the
-            stance foot rocks heel to toe, the measured q (COM in Σ_B, whose origin is on the
-            soles) moves with it and, unfiltered, θ_d pushes the rocking on (README).
-        swing_levelling: while walking, turn each swing sole's IK target by the stance leg's
-            measured deflection (``coman_drake.stabilizer.swing_levelling``: the waist in the
-            encoders' kinematics against the commanded one), so the sole comes down level with
-            the stance sole instead of pitching with the torso. Ours, not the paper's; it acts
-            in the baseline runs too (it is part of the pattern's execution, not of the
-            admittance law). Default false.
-        torso_feedback_gain_xy: [about x (roll), about y (pitch)], dimensionless, each in
-            [0, 5]: a proportional loop on the IMU's measured waist roll and pitch that turns the
-            attitude compensation's waist command against them
-            (``coman_drake.stabilizer.attitude_compensation``). Ours, not the paper's (its §3.5
-            leaves IMU feedback on the torso to future work); it acts in the baseline runs too
-            (the attitude compensation is not part of the admittance law). Default [0, 0]: off.
-        torso_feedback_filter_hz: cut-off (Hz, (0, 100]) of the low-pass on the measured roll
-            and pitch that loop reads. Default 5.
-        support_frame: how the sensors orient Σ_B: ``estimate`` (z along the normal of the
-            estimated terrain α̂, so Σ_B stays on the terrain while the feet tilt about an edge
-            during under-actuation) or ``feet`` (z along the mean sole normal).
+        admittance: the admittance controller (eqs. 10-13, 24, 25); ``enabled: false`` is the
+            no-stabilisation baseline. Default: the ``measured`` discretisation (the project's
+            choice where the paper leaves one; decision record) with both of eq. 5's rates
+            (q̇ and q̇0) through a 2 Hz first-order low-pass (``rate_filter_hz``,
+            ``filter_equilibrium_rate``; chosen on exp2 with the robot's own sensing, decision
+            record). The walking scenarios set 5 Hz.
+        ik: the COM inverse kinematics.
+        sag_compensation, stance_anchor, com_filter, torso_feedback, support_authority,
+            imu_latency_compensation: the settings of those extensions (read only when the
+            extension is on; the defaults are the shipped scenarios').
     """
 
     VALIDATE_ON_INIT = False  # a scenario section: checked with its path
     PREFIX = "controller"
 
-    terrain: TerrainEstimatorParams = dataclasses.field(default_factory=TerrainEstimatorParams)
-    admittance: AdmittanceParams = dataclasses.field(
-        default_factory=lambda: AdmittanceParams(discretization="measured",
-                                                 rate_filter_hz=2.0,
-                                                 filter_equilibrium_rate=True))
-    ik: ComInverseKinematicsParams = dataclasses.field(default_factory=ComInverseKinematicsParams)
-    sag_compensation: bool = Field(True)
-    sag_slope_range_deg: float = Field(20.0, "deg", "[0, 30]")
-    sag_single_support: bool = Field(True)
-    stance_anchor: bool = Field(True)
-    com_filter_hz: float = Field(0.0, "Hz", "[0, 100]")
-    swing_levelling: bool = Field(False)
-    torso_feedback_gain_xy: list[float] = Field([0.0, 0.0], "", f"[0, {FEEDBACK_GAIN_MAX:g}]",
-                                                size=2)
-    torso_feedback_filter_hz: float = Field(5.0, "Hz", "(0, 100]")
+    kind: str = Field("paper", choices=CONTROLLER_KINDS)
+    extensions: typing.List[str] = Field(["standing"])
     support_frame: str = Field("estimate", choices=("estimate", "feet"))
+    terrain: TerrainEstimatorParams = Field(factory=TerrainEstimatorParams)
+    admittance: AdmittanceParams = Field(factory=lambda: AdmittanceParams(
+        discretization="measured", rate_filter_hz=2.0, filter_equilibrium_rate=True))
+    ik: ComInverseKinematicsParams = Field(factory=ComInverseKinematicsParams)
+    # The settings of the extensions that have some (coman_drake.extensions).
+    sag_compensation: SagCompensationParams = Field(factory=SagCompensationParams)
+    stance_anchor: StanceAnchorParams = Field(factory=StanceAnchorParams)
+    com_filter: ComFilterParams = Field(factory=ComFilterParams)
+    torso_feedback: TorsoFeedbackParams = Field(factory=TorsoFeedbackParams)
+    support_authority: SupportAuthorityParams = Field(factory=SupportAuthorityParams)
+    imu_latency_compensation: ImuLatencyParams = Field(factory=ImuLatencyParams)
+
+    def ActiveExtensions(self) -> tuple:
+        """The names of the extensions on, presets expanded, in the registry's order."""
+        return ExpandExtensions(self.extensions)
+
+    def _CheckConsistency(self, prefix: str):
+        """Every name a known extension or preset, each with the extensions it needs."""
+        ExpandExtensions(self.extensions, f"{prefix}.extensions" if prefix else "extensions")
 
 
 @dataclasses.dataclass
@@ -261,8 +249,20 @@ class Scenario(Config):
         return self
 
     def _CheckConsistency(self, prefix: str):
-        """The times that must fit in the run (:meth:`_validate_timing`)."""
+        """The times that must fit in the run (:meth:`_validate_timing`), and the extensions on
+        against the rest of the scenario (:meth:`_validate_extensions`).
+        """
         self._validate_timing()
+        self._validate_extensions()
+
+    def _validate_extensions(self):
+        """A walking-only extension needs ``walking.enabled``; each extension's own checks."""
+        for name in self.controller.ActiveExtensions():
+            extension = EXTENSIONS[name]
+            if extension.WALKING_ONLY and not self.walking.enabled:
+                raise ValueError(f"controller.extensions: {name!r} acts on the walking pattern: it "
+                                 "needs walking.enabled: true (or take it off the list)")
+            extension(None).Check(self, "controller")
 
     def _validate_timing(self):
         """Checks the times that must fit in the run of ``duration_s`` seconds.
@@ -347,13 +347,18 @@ def _check_keys(data, schema, path):
                 _check_keys(item, item_type, f"{sub}[{i}]")
 
 
-def _ScalarFaultValuesToLists(data) -> bool:
-    """Turns scalar ``sensing.faults[i].value`` entries of YAML data into one-element lists (the
-    field is a list; a scalar means every axis). Returns whether anything changed.
+def _ScalarsToLists(data) -> bool:
+    """Turns the YAML scalars that stand for one-element lists into lists: ``sensing.faults[i].
+    value`` (a scalar means every axis) and ``controller.extensions`` (a string is one name, e.g.
+    a preset's). Returns whether anything changed.
     """
+    controller = data.get("controller") if isinstance(data, dict) else None
+    changed = False
+    if isinstance(controller, dict) and isinstance(controller.get("extensions"), str):
+        controller["extensions"] = [controller["extensions"]]
+        changed = True
     sensing = data.get("sensing") if isinstance(data, dict) else None
     faults = sensing.get("faults") if isinstance(sensing, dict) else None
-    changed = False
     for fault in faults if isinstance(faults, list) else []:
         if isinstance(fault, dict) and isinstance(fault.get("value"), (int, float)) \
                 and not isinstance(fault.get("value"), bool):
@@ -389,7 +394,7 @@ def LoadScenario(source, schema=Scenario):
         raise ScenarioError(f"malformed YAML: {e}") from None
     if data is None:
         data = {}
-    if _ScalarFaultValuesToLists(data):  # ``value: 3`` is ``value: [3]`` (one for every axis)
+    if _ScalarsToLists(data):  # ``value: 3`` is ``value: [3]``; ``extensions: walking`` a list
         text = yaml.safe_dump(data)
     _check_keys(data, schema, "")
     try:

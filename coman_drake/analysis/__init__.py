@@ -26,8 +26,8 @@ Modules:
       (K_d, B_d) grid, beside a gains sweep).
     - :mod:`.support_phases`: ``SupportPhaseModes``, the walking law's slowest mode per support
       phase (both feet; one foot with the identified one-foot stiffness and damping, the paper's
-      law, the law scheduled on them, or its action scaled by an authority) and the one-foot
-      authority that returns the loop to rest fastest (issue 16 M).
+      law or its action scaled by an authority) and the one-foot authority that returns the loop
+      to rest fastest.
     - :mod:`.release`: ``FitReleaseDamping``, a simulated release fitted with ``FitPolePair``
       beside the linearisation's prediction and the reduced model's (figure:
       :func:`coman_drake.plotting.PlotReleaseFit`).

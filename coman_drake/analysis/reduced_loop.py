@@ -16,6 +16,8 @@ from coman_drake.analysis.delay_line import DelayLine
 from coman_drake.analysis.linearization import Equilibrium, LinearizeDiscrete
 from coman_drake.analysis.reduced_model import ReducedPendulum, ReducedPendulumParams
 from coman_drake.analysis.state import StateAxes
+from coman_drake.extensions.com_filter import MatchedEquilibrium
+from coman_drake.extensions.support_authority import SupportAuthority
 from coman_drake.stabilizer.admittance_controller import AdmittanceController, AdmittanceParams
 from coman_drake.stabilizer.filters import LowPassFilter
 
@@ -29,7 +31,8 @@ def MakeReducedLoop(pendulum_params: ReducedPendulumParams = None,
                     admittance_params: AdmittanceParams = None, period_s: float = 0.001,
                     sensor_delay_ticks: int = 0, equilibrium_rad=(0.0, 0.0),
                     terrain_inclination_rad=None, com_filter_hz: float = 0.0,
-                    support_weight_l: float = None):
+                    support_weight_l: float = None, support_authority=None,
+                    equilibrium_match_hz: float = 0.0):
     """The reduced model of Fig. 2 closed with the admittance controller, as a Diagram.
 
     ``ReducedPendulum`` ("pendulum") feeds its wrench, sensor positions and (for the measured forms)
@@ -49,12 +52,16 @@ def MakeReducedLoop(pendulum_params: ReducedPendulumParams = None,
         terrain_inclination_rad: α [x, y] given to the controller, rad; default the pendulum's
             ``slope_rad`` (the slope known exactly).
         com_filter_hz: > 0: the measured COM reaches the controller through the first-order
-            low-pass of the walking diagram (``controller.com_filter_hz``, ``filters.
+            low-pass of the walking diagram (the COM filter extension, ``filters.
             LowPassFilter``, "com_filter") at this cut-off, Hz; 0 (default): no filter.
         support_weight_l: the walking pattern's planned weight share on the left sole, in
             [0, 1], a constant for the controller's ``support_weight_l`` input (1 or 0: one
-            foot; 0.5: both). Needed exactly when the law declares that input (a
-            ``single_support_authority`` below 1 or a ``single_support_stiffness``).
+            foot; 0.5: both). Needed exactly with ``support_authority``.
+        support_authority: None, or the one-foot authority [g_x, g_y] (the support authority
+            extension's strategy, ``extensions.support_authority.SupportAuthority``).
+        equilibrium_match_hz: > 0: q0 is compared through this low-pass (the COM filter
+            extension's matched equilibrium; the measured form only), Hz; 0 (default): eq. 5 as
+            written.
 
     Returns:
         The Diagram (named "reduced_loop") with input port ``external_torque`` (2, N·m, on the
@@ -75,15 +82,20 @@ def MakeReducedLoop(pendulum_params: ReducedPendulumParams = None,
     alpha = pendulum_params.slope_rad if terrain_inclination_rad is None else terrain_inclination_rad
     builder = DiagramBuilder()
     pendulum = builder.AddNamedSystem("pendulum", ReducedPendulum(pendulum_params, period_s))
-    controller = builder.AddNamedSystem("admittance",
-                                        AdmittanceController(admittance_params, period_s))
+    strategies = {}
+    if support_authority is not None:
+        strategies["support_gain"] = SupportAuthority(support_authority)
+    if equilibrium_match_hz > 0.0:
+        strategies["equilibrium_match"] = MatchedEquilibrium(equilibrium_match_hz, period_s)
+    controller = builder.AddNamedSystem("admittance", AdmittanceController(
+        admittance_params, period_s, **strategies))
     equilibrium = builder.AddNamedSystem(
         "equilibrium", ConstantVectorSource(np.asarray(equilibrium_rad, dtype=float)))
     terrain = builder.AddNamedSystem("terrain_inclination",
                                      ConstantVectorSource(np.asarray(alpha, dtype=float)))
     builder.Connect(equilibrium.get_output_port(), controller.GetInputPort("equilibrium"))
     builder.Connect(terrain.get_output_port(), controller.GetInputPort("terrain_inclination"))
-    if controller.HasInputPort("support_weight_l"):
+    if support_authority is not None:
         if support_weight_l is None or not 0.0 <= float(support_weight_l) <= 1.0:
             raise ValueError(f"support_weight_l = {support_weight_l!r}: the law takes the planned "
                              "weight share on the left sole; accepted range [0, 1]")
@@ -92,8 +104,7 @@ def MakeReducedLoop(pendulum_params: ReducedPendulumParams = None,
         builder.Connect(weight.get_output_port(), controller.GetInputPort("support_weight_l"))
     elif support_weight_l is not None:
         raise ValueError(f"support_weight_l = {support_weight_l!r}: this law has no "
-                         "support_weight_l input (single_support_authority 1, no "
-                         "single_support_stiffness); pass None")
+                         "support_weight_l input (no support_authority); pass None")
     _ConnectMeasurements(builder, pendulum, controller, period_s, sensor_delay_ticks,
                          com_filter_hz)
     builder.ExportInput(pendulum.GetInputPort("external_torque"), "external_torque")

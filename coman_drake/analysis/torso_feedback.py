@@ -1,8 +1,8 @@
-"""The IMU torso feedback's gain limit from the full closed loop (ours; issue 16 O).
+"""The torso IMU feedback's gain limit from the full closed loop (an extension's).
 
-``controller.torso_feedback_gain_xy`` closes a proportional loop from the IMU's waist roll and
-pitch onto the attitude compensation's waist command
-(``coman_drake.stabilizer.attitude_compensation``). Through the compliant joints that loop has a
+The torso feedback extension (``controller.torso_feedback.gain_xy``) closes a proportional loop
+from the IMU's waist roll and pitch onto the waist command the attitude compensation gives
+(``coman_drake.extensions.torso_feedback``). Through the compliant joints that loop has a
 gain limit: above it, a waist mode of ≈ 8 Hz (pitch) or ≈ 13 Hz (roll) grows. This module finds
 that limit on the whole linearised loop (``LinearizeFullLoop``: plant, sensors, SEA, every
 Fig. 7 block) about quiet standing, per axis, by bisection on the spectral radius, and gives the
@@ -10,7 +10,7 @@ gain that leaves the textbook gain margin of 2 (6 dB) below it.
 
 The quiet-standing loop is the walking scenario's controller without the walking pattern, on a
 still, flat plate: ``StandingLoopScenario``. It is the loop of both feet; single support is
-softer and is not linearised here (README, "O").
+softer and is not linearised here.
 """
 
 import copy
@@ -21,7 +21,8 @@ from coman_drake.analysis.common import AxisIndex
 from coman_drake.analysis.full_loop import LinearizeFullLoop
 from coman_drake.robot.platform import PlatformParams
 from coman_drake.scenario import Scenario
-from coman_drake.stabilizer.attitude_compensation import FEEDBACK_GAIN_MAX
+from coman_drake.extensions import EXTENSIONS
+from coman_drake.extensions.torso_feedback import FEEDBACK_GAIN_MAX
 
 #: Gain margin (dimensionless) the recommended gain keeps below the limit: 2, i.e. 6 dB.
 GAIN_MARGIN = 2.0
@@ -30,19 +31,15 @@ GAIN_MARGIN = 2.0
 def StandingLoopScenario(scenario: Scenario) -> Scenario:
     """The quiet-standing counterpart of a walking scenario, for the full-loop linearisation.
 
-    A copy with the walking pattern and what needs it switched off (``walking.enabled``,
-    ``swing_levelling``, ``sag_single_support``, a one-foot authority or K_s, which act only in
-    single support), the plate still and flat, ideal sensing and no pushes or pendulum; every
-    other controller field (gains, filters, the IMU torso feedback) is kept.
+    A copy with the walking pattern and the extensions that act on it switched off
+    (``walking.enabled``, and every walking-only extension: the swing-sole levelling, the
+    one-foot authority, ...), the plate still and flat and no pushes or pendulum; every other
+    controller field (gains, filters, the other extensions, the IMU torso feedback) is kept.
     """
     sc = copy.deepcopy(scenario)
     sc.walking.enabled = False
-    sc.controller.swing_levelling = False
-    sc.controller.sag_single_support = False
-    sc.controller.admittance.single_support_authority = 1.0
-    sc.controller.admittance.single_support_authority_xy = None
-    sc.controller.admittance.single_support_stiffness = None
-    sc.controller.admittance.single_support_damping = None
+    sc.controller.extensions = [name for name in sc.controller.ActiveExtensions()
+                                if not EXTENSIONS[name].WALKING_ONLY]
     sc.platform = PlatformParams()
     sc.pushes = []
     sc.pendulum = Scenario().pendulum
@@ -50,14 +47,16 @@ def StandingLoopScenario(scenario: Scenario) -> Scenario:
 
 
 def TorsoFeedbackRadius(scenario: Scenario, gain_xy, settle_s: float = 1.0) -> dict:
-    """The full loop about quiet standing with ``torso_feedback_gain_xy = gain_xy``.
+    """The full loop about quiet standing with the torso feedback's ``gain_xy``.
 
     Returns:
         ``spectral_radius`` (per tick, neutral modes excluded) and the dominant mode's
         ``frequency_hz`` and ``damping_ratio``.
     """
     sc = copy.deepcopy(scenario)
-    sc.controller.torso_feedback_gain_xy = [float(g) for g in gain_xy]
+    sc.controller.torso_feedback.gain_xy = [float(g) for g in gain_xy]
+    if "torso_feedback" not in sc.controller.ActiveExtensions():
+        sc.controller.extensions = list(sc.controller.extensions) + ["torso_feedback"]
     sc.validate()
     result = LinearizeFullLoop(sc, settle_s=settle_s, h=None)
     mode = result["dominant_modes"][0]

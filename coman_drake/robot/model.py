@@ -236,7 +236,8 @@ __all__ = [
     "COMPLIANT_JOINT_NAMES", "JointIndex",
     "JointIndices", "LEG_JOINT_NAMES", "LegJoints", "MakeComanPlant", "ModelFile",
     "ModelsDirectory", "NUM_LEG_JOINTS", "PLATFORM_JOINT_NAMES", "SOLE_X_RANGE_M",
-    "SOLE_Y_RANGE_M", "SetStandingState", "StandingComHeight", "StandingFootPoses", "StandingJointPositions",
+    "SOLE_Y_RANGE_M", "SetStandingState", "StandingComHeight", "StandingFootPoses", "StandingStart",
+    "StandingStartOf", "StandingJointPositions",
     "StandingPose", "StaticStandingState", "WaistPoseForFlatSoles",
 ]
 
@@ -338,6 +339,58 @@ def WaistPoseForFlatSoles(plant, context, q, waist, joints, soles):
     R_mid = R_l @ RotationMatrix(AngleAxis(0.5 * aa.angle(), aa.axis()))
     X_WaistB = RigidTransform(R_mid, p_mid)
     return X_WaistB.inverse()
+
+
+@dataclasses.dataclass(frozen=True)
+class StandingStart:
+    """The named standing posture and what follows from it, computed once per pose on one
+    robot-only plant (:func:`StandingStartOf`): what every builder and the initial state read.
+
+    Attributes:
+        pose: the :class:`StandingPose`.
+        standing_q: its 12 leg angles, rad, actuator order (:func:`StandingJointPositions`).
+        foot_poses: (2, 7) the sole frames l_sole, r_sole in Σ_B, [qw, qx, qy, qz, x, y, z]
+            (:func:`StandingFootPoses`): the COM IK's foot targets while standing.
+        com_in_waist_m: the COM in the waist frame, m.
+        com_height_m: the COM's height above Σ_B, m (:func:`StandingComHeight`).
+    """
+
+    pose: StandingPose
+    standing_q: np.ndarray
+    foot_poses: np.ndarray
+    com_in_waist_m: np.ndarray
+    com_height_m: float
+
+    def PendulumLength(self, length_m=None) -> float:
+        """l, m: ``length_m`` if given, else the standing COM height (the admittance law's
+        pendulum when a scenario does not set it).
+        """
+        return self.com_height_m if length_m is None else float(length_m)
+
+
+def StandingStartOf(pose: StandingPose = StandingPose()) -> StandingStart:
+    """The :class:`StandingStart` of ``pose`` (cached per pose: the same arrays every call)."""
+    key = (float(pose.knee_rad), float(pose.hip_roll_rad))
+    if key not in _STARTS:
+        plant = MakeComanPlant()
+        standing_q = StandingJointPositions(plant, pose)
+        context = plant.CreateDefaultContext()
+        SetStandingState(plant, context, standing_q, RigidTransform())
+        X_WWaist = plant.GetBodyByName("waist").EvalPoseInWorld(context)
+        com_W = plant.CalcCenterOfMassPositionInWorld(context)
+        feet = []
+        for name in ("l_sole", "r_sole"):
+            X = plant.GetFrameByName(name).CalcPoseInWorld(context)
+            q = X.rotation().ToQuaternion()
+            feet.append(np.concatenate([[q.w(), q.x(), q.y(), q.z()], X.translation()]))
+        arrays = [np.array(standing_q), np.array(feet), X_WWaist.inverse() @ com_W]
+        for a in arrays:
+            a.setflags(write=False)
+        _STARTS[key] = StandingStart(dataclasses.replace(pose), *arrays, float(com_W[2]))
+    return _STARTS[key]
+
+
+_STARTS = {}  # StandingStartOf's cache: (knee_rad, hip_roll_rad) -> StandingStart
 
 
 def StandingComHeight(standing_q, plant: MultibodyPlant = None) -> float:

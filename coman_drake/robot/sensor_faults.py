@@ -209,8 +209,8 @@ def _coman_preset(seed: int) -> list:
 
 #: Preset name → function of the seed returning its imperfections (start 0, to the end).
 PRESETS = {"ideal": lambda seed: [], "coman": _coman_preset}
-#: Preset name → the IMU latency (ticks) its documentation states, which the robot's software
-#: compensates by default (``SensingParams.imu_latency_compensation_ticks``).
+#: Preset name → the IMU latency (ticks) its documentation states: what the robot's software
+#: knows and the IMU latency compensation (an extension) compensates by default.
 PRESET_IMU_LATENCY_TICKS = {"ideal": 0, "coman": COMAN_SENSING["imu_delay_ticks"]}
 
 
@@ -223,12 +223,6 @@ class SensingParams(Config):
             noise, resolution, range and rate from their datasheets, :data:`PRESETS`).
         seed: the seed of the sensor noise (an integer ≥ 0): a seed reproduces a run exactly.
         faults: timed faults added to the preset's imperfections (:class:`SensorFault`).
-        imu_latency_compensation_ticks: the IMU latency (ticks) the robot's software knows and
-            compensates: ``ComanSensors`` brings the late attitude up to date by the legs'
-            kinematics over those ticks (``_sensor_kinematics._LatencyTurn``; ours, not the
-            paper's). None (the default): the preset's documented latency (``coman``: 3 ticks,
-            :data:`COMAN_SENSING`; ``ideal``: 0) — a delay added as a fault is unknown to the
-            software and not compensated. An integer in [0, MAX_DELAY_TICKS] sets it.
     """
 
     VALIDATE_ON_INIT = False  # a scenario section: checked with its path
@@ -237,8 +231,6 @@ class SensingParams(Config):
     preset: str = Field("ideal", choices=PRESET_NAMES)
     seed: int = Field(0, "", f"[0, {2**31 - 1}]")
     faults: typing.List[SensorFault] = Field([])
-    imu_latency_compensation_ticks: typing.Optional[int] = Field(None, "ticks",
-                                                                 f"[0, {MAX_DELAY_TICKS}]")
 
     def _CheckConsistency(self, prefix: str):
         """The delays of each channel add up to at most the delay line's length."""
@@ -254,16 +246,6 @@ class SensingParams(Config):
     def is_ideal(self) -> bool:
         """True when the sensors report the truth: the faults block is left out."""
         return not self.effective_faults()
-
-    def latency_compensation_ticks(self) -> int:
-        """The IMU latency the sensors compensate (ticks): the field, or the preset's; 0 with
-        ideal sensing (the sensors then read the plant itself).
-        """
-        if self.is_ideal():
-            return 0
-        if self.imu_latency_compensation_ticks is not None:
-            return int(self.imu_latency_compensation_ticks)
-        return PRESET_IMU_LATENCY_TICKS[self.preset]
 
     def effective_faults(self) -> list:
         """The preset's imperfections followed by the scenario's faults."""

@@ -32,14 +32,12 @@ from pydrake.systems.scalar_conversion import TemplateSystem
 from coman_drake._internal import rows as _rows
 from coman_drake.robot._sensor_kinematics import (
     _cross,
-    _LatencyTurn,
     _normalize,
     _PlantIndices,
     _quat,
     _quat_float,
     _RobotKinematics,
     _rot,
-    _TurnAboutWaist,
 )
 from coman_drake.robot.model import ANKLE_TO_FT_M, ANKLE_TO_SOLE_M
 from coman_drake.robot.sensor_faults import MAX_DELAY_TICKS, RAW_SIZE, RAW_SLICES
@@ -107,11 +105,11 @@ def ComanSensors_(T):
 
         Outputs (angles rad, lengths m, forces N, torques N·m; wrenches [τx, τy, τz, fx, fy, fz]):
             ``imu_rpy`` (3): waist roll, pitch, yaw in W (the IMU's axes are the waist's). With
-                ``imu_latency_ticks`` = n > 0 (realistic sensing only): the IMU's reading, n
-                ticks old, brought up to date by leg odometry — each foot's orientation in the
-                waist frame now and n ticks ago, the loaded foot taken at rest in W
-                (``_sensor_kinematics._LatencyTurn``) — and every kinematic output derived from
-                that attitude. Ours, not the paper's.
+                ``imu_latency`` (realistic sensing only; a strategy, the IMU latency
+                compensation of ``coman_drake.extensions``): the IMU's reading, n ticks old,
+                brought up to date by leg odometry from each foot's orientation in the waist
+                frame now and n ticks ago, and every kinematic output derived from that
+                attitude.
             ``imu_angular_velocity`` (3): waist angular velocity in the waist frame (rad/s).
             ``joint_state`` (24): encoder angles then velocities of the 12 leg joints (actuator
                 order).
@@ -152,26 +150,25 @@ def ComanSensors_(T):
         """
 
         def _construct(self, plant, robot_instance, platform_instance, period_s=0.001,
-                       support_from_estimate=False, measured_raw=False, imu_latency_ticks=0,
+                       support_from_estimate=False, measured_raw=False, imu_latency=None,
                        converter=None):
             LeafSystem_[T].__init__(self, converter)
             self._plant_args = (plant, robot_instance, platform_instance, period_s,
-                                support_from_estimate, measured_raw, imu_latency_ticks)
+                                support_from_estimate, measured_raw, imu_latency)
             self._support_from_estimate = support_from_estimate
             if measured_raw and T is not float:
                 raise ValueError(
                     "ComanSensors(measured_raw=True) is float-only: the sensor faults block is "
                     "left out of the diagram that is linearised (build it with sensing: ideal)")
             self._measured = bool(measured_raw)
-            if isinstance(imu_latency_ticks, bool) or not isinstance(
-                    imu_latency_ticks, (int, np.integer)) or not \
-                    0 <= imu_latency_ticks <= MAX_DELAY_TICKS:
-                raise ValueError(f"ComanSensors.imu_latency_ticks = {imu_latency_ticks!r}: "
-                                 f"accepted: an integer in [0, {MAX_DELAY_TICKS}]")
-            if imu_latency_ticks and not self._measured:
-                raise ValueError("ComanSensors.imu_latency_ticks > 0 needs measured_raw=True "
-                                 "(the latency is the raw IMU channel's)")
-            self._latency = int(imu_latency_ticks)
+            if imu_latency is not None and not self._measured:
+                raise ValueError("ComanSensors(imu_latency=...) needs measured_raw=True (the "
+                                 "latency is the raw IMU channel's)")
+            self._imu_latency = imu_latency
+            self._latency = 0 if imu_latency is None else int(imu_latency.ticks)
+            if not 0 <= self._latency <= MAX_DELAY_TICKS:
+                raise ValueError(f"ComanSensors: imu_latency.ticks = {self._latency}: accepted "
+                                 f"an integer in [0, {MAX_DELAY_TICKS}]")
             self._ix = _PlantIndices(plant, robot_instance, platform_instance)
             if T is float:
                 self._fast = _RobotKinematics(plant, robot_instance, self._ix)
@@ -553,10 +550,9 @@ def ComanSensors_(T):
             if self._latency and raw is not None and not lost and \
                     np.all(np.isfinite(rpy_measured)):
                 history = context.get_discrete_state(self._history).get_value()
-                turn = _LatencyTurn(M_WWaist, M_WFt, history[18 * (self._latency - 1):],
-                                    raw[RAW_SLICES["ft_l"].start + 2],
-                                    raw[RAW_SLICES["ft_r"].start + 2])
-                M_WWaist, M_WFt, com = _TurnAboutWaist(turn, M_WWaist, M_WFt, com)
+                M_WWaist, M_WFt, com = self._imu_latency.Turn(
+                    M_WWaist, M_WFt, com, history[18 * (self._latency - 1):],
+                    raw[RAW_SLICES["ft_l"].start + 2], raw[RAW_SLICES["ft_r"].start + 2])
                 rpy = RollPitchYaw(RotationMatrix(np.array(M_WWaist)[:, :3])).vector()
             if lost:  # no kinematics without every encoder
                 M_WFt = [[[math.nan] * 4 for _ in range(3)] for _ in M_WFt]

@@ -7,6 +7,7 @@
 (``EXPERIMENTS``) which ``coman-drake run`` runs beside it.
 """
 
+import copy
 import dataclasses
 from pathlib import Path
 
@@ -61,8 +62,8 @@ LOGGED = (
     ("admittance", "resultant_torque"), ("com_ik", "ik_residual"), ("com_ik", "ik_status"),
 )
 
-#: Logged in walking runs as well (the pattern's plan); with ``controller.swing_levelling`` also
-#: the correction's angle (``swing_levelling.levelling_angle``, rad, [l_sole, r_sole]).
+#: Logged in walking runs as well (the pattern's plan); with the swing-sole levelling also the
+#: correction's angle (``swing_levelling.levelling_angle``, rad, [l_sole, r_sole]).
 WALKING_LOGGED = (("gait", "com_offset"), ("gait", "support_phase"), ("gait", "step_count"),
                   ("gait", "foot_pose_l"), ("gait", "foot_pose_r"))
 
@@ -73,6 +74,17 @@ def LoadExperiment(name: str) -> Scenario:
         raise ScenarioError(f"unknown experiment {name!r}: accepted {sorted(EXPERIMENTS)} or a "
                             "path to a YAML scenario")
     return LoadScenario(SCENARIO_DIR / f"{name}.yaml")
+
+
+def PaperOnly(scenario: Scenario) -> Scenario:
+    """A copy of ``scenario`` with the paper's controller alone: ``controller.kind`` paper and no
+    extension (``--paper-only``). The paper's own parameters (and the choices it leaves, such as
+    the discretisation of eq. 5) are kept.
+    """
+    sc = copy.deepcopy(scenario)
+    sc.controller.kind = "paper"
+    sc.controller.extensions = []
+    return sc.validate()
 
 
 def ApplyBaseline(scenario: Scenario, flag: str) -> Scenario:
@@ -172,5 +184,5 @@ def RunExperiment(scenario: Scenario, meshcat=None, progress=None):
     return metrics, log
 
 
-__all__ = ["ApplyBaseline", "BASELINE_FLAGS", "EXPERIMENTS", "LOGGED", "LoadExperiment", "RunExperiment",
-           "WALKING_LOGGED"]
+__all__ = ["ApplyBaseline", "BASELINE_FLAGS", "EXPERIMENTS", "LOGGED", "LoadExperiment", "PaperOnly",
+           "RunExperiment", "WALKING_LOGGED"]

@@ -23,7 +23,7 @@ import math
 from pathlib import Path
 
 from coman_drake.robot.sensor_faults import SensorFault
-from coman_drake.runs.experiments import ApplyBaseline, LoadExperiment
+from coman_drake.runs.experiments import ApplyBaseline, LoadExperiment, PaperOnly
 from coman_drake.runs.sweep import ExecuteRuns, LoadSweepResults, RunId, SweepRun
 
 #: When the faults start (s): the platform of exp4 is moving (faded in over 2 s).
@@ -91,6 +91,7 @@ class SuiteConfig:
         duration_s: run length per experiment (s); a fault's start must fall inside it.
         fault_start_s: when the faults start (s).
         seed: ``sensing.seed`` of every run.
+        paper_only: every run with the paper's controller alone (no extension).
     """
 
     experiments: list = dataclasses.field(default_factory=lambda: ["exp4", "exp5"])
@@ -100,6 +101,7 @@ class SuiteConfig:
     duration_s: dict = dataclasses.field(default_factory=lambda: dict(SUITE_DURATION_S))
     fault_start_s: float = FAULT_START_S
     seed: int = 0
+    paper_only: bool = False
 
 
 def SuiteRuns(config: SuiteConfig = None) -> list:
@@ -112,6 +114,8 @@ def SuiteRuns(config: SuiteConfig = None) -> list:
     runs = []
     for experiment in config.experiments:
         base = LoadExperiment(experiment)
+        if config.paper_only:
+            base = PaperOnly(base)
         base.duration_s = config.duration_s.get(experiment, base.duration_s)
         if not 0.0 <= config.fault_start_s < base.duration_s:
             raise ValueError(f"faults: fault_start_s = {config.fault_start_s} must lie in "

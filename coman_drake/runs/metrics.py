@@ -394,6 +394,9 @@ def ComputeMetrics(log, scenario: Scenario, monitor, wall_s, counters=None):
                      for k in range(2)]
     m = {
         "name": scenario.name,
+        # The stabiliser and the extensions on ([] for the paper's controller alone).
+        "controller": scenario.controller.kind,
+        "extensions": list(scenario.controller.ActiveExtensions()),
         "fell": bool(monitor.fell),
         "fall_reason": monitor.reason if monitor.fell else "",
         "fall_time_s": monitor.time_s if monitor.fell else None,

@@ -13,6 +13,7 @@ A sweep spec (strict YAML, :class:`SweepSpec`)::
     seed: 0                         # the first seed (repeat r uses seed + r)
     baselines: [no_adaptation]      # the paper's baselines run beside each point
     success: {no_fall: true, no_divergence: true}
+    paper_only: false               # true: the paper's controller alone (no extension)
 
 :func:`ExpandSweep` turns it into :class:`SweepRun`s — the grid of the list / ``linspace`` axes ×
 the repeats, the ``uniform`` / ``normal`` axes drawn per repeat from its seed, the stabilised run
@@ -47,6 +48,7 @@ from coman_drake.runs.experiments import (
     EXPERIMENTS,
     ApplyBaseline,
     LoadExperiment,
+    PaperOnly,
     RunExperiment,
 )
 from coman_drake.scenario import DumpScenario, LoadScenario, Scenario, ScenarioError
@@ -108,6 +110,8 @@ class SweepSpec:
     directory: str = None
     #: The spec's YAML text (written to ``DIR/sweep.yaml`` by :func:`RunSweep`).
     text: str = ""
+    #: Every run with the paper's controller alone (``--paper-only``: no extension).
+    paper_only: bool = False
 
 
 @dataclasses.dataclass
@@ -183,7 +187,8 @@ def ParseSweepSpec(source) -> SweepSpec:
         raise SweepError(f"malformed YAML: {' '.join(str(e).split())}") from None
     if not isinstance(data, dict):
         raise SweepError("a sweep spec is a mapping with base, axes, ...")
-    known = {"base", "axes", "repeats", "seed", "baselines", "duration_s", "success", "name"}
+    known = {"base", "axes", "repeats", "seed", "baselines", "duration_s", "success", "name",
+             "paper_only"}
     unknown = sorted(set(data) - known)
     if unknown:
         raise SweepError(f"unknown key(s) {unknown}: accepted {sorted(known)}")
@@ -211,10 +216,13 @@ def ParseSweepSpec(source) -> SweepSpec:
     if not isinstance(success, dict) or set(success) - {"no_fall", "no_divergence"} or \
             any(not isinstance(v, bool) for v in success.values()):
         raise SweepError(f"success = {success!r}: accepted {{no_fall: bool, no_divergence: bool}}")
+    paper_only = data.get("paper_only", False)
+    if not isinstance(paper_only, bool):
+        raise SweepError(f"paper_only = {paper_only!r}: must be true or false")
     return SweepSpec(base=data["base"], axes=[_ParseAxis(f, v) for f, v in axes.items()],
                      repeats=repeats, seed=seed, baselines=list(baselines), duration_s=duration,
                      success=SuccessSpec(**success), name=str(data.get("name", name)),
-                     directory=directory, text=text)
+                     directory=directory, text=text, paper_only=paper_only)
 
 
 def _BaseScenario(spec: SweepSpec) -> Scenario:
@@ -231,6 +239,8 @@ def _BaseScenario(spec: SweepSpec) -> Scenario:
                              f"nor a readable scenario: {e}") from None
     if spec.duration_s is not None:
         scenario.duration_s = spec.duration_s
+    if spec.paper_only:
+        scenario = PaperOnly(scenario)
     return scenario
 
 
@@ -432,6 +442,8 @@ def RunSweep(spec: SweepSpec, out_dir, workers: int = None, scheduler: str = Non
         text = spec.text
         if spec.directory and spec.base not in EXPERIMENTS and not Path(spec.base).is_absolute():
             text = re.sub(r"(?m)^base:.*$", f"base: {Path(spec.directory) / spec.base}", text)
+        if spec.paper_only and not re.search(r"(?m)^paper_only:", text):
+            text += "\npaper_only: true\n"
         (out / "sweep.yaml").write_text(text)
     return ExecuteRuns(runs, out, spec.name, workers, scheduler, progress)
 

@@ -1,16 +1,9 @@
-"""Signal conditioning between the sensors and the controller blocks.
+"""The first-order discrete low-pass of §2.2 as a block of its own, a building block any
+stabiliser may reuse.
 
-:class:`LowPassFilter` is the first-order discrete low-pass the terrain estimator uses for α̂
-(DESIGN.md §3: y ← y + a·(u − y), a = 1 − exp(−2π f_c T)), as a block of its own, so a scenario
-can condition a measurement without changing the blocks of Fig. 7. The walking scenarios use it
-on the COM measurement read by the admittance law (``controller.com_filter_hz``, README).
-
-:class:`StanceAnchor` keeps Σ_B on the ground while a foot swings: the sensors place its origin
-at the midpoint of the two sole origins (the ankles' projections), which is right with both feet
-down (§3.5: Σ_B "was always in the center of the projections of two ankle joints") but moves with
-the swinging foot in single support.
-
-Both blocks are this package's extensions, not blocks of the paper's Fig. 7.
+:class:`LowPassFilter` is the filter the terrain estimator applies to α̂ (paper §2.2, DESIGN.md
+§3: y ← y + a·(u − y), a = 1 − exp(−2π f_c T)) on a vector signal of any size, so a measurement
+can be conditioned without changing the blocks of Fig. 7 (the COM filter extension does).
 """
 
 import math
@@ -108,104 +101,5 @@ def LowPassFilter_(T):
 
 LowPassFilter = LowPassFilter_[None]
 
-#: ``support_phase`` values (as ``coman_drake.stabilizer.gait``): both feet down, left stance, right stance.
-_DOUBLE, _LEFT, _RIGHT = 0, 1, 2
 
-
-@TemplateSystem.define("StanceAnchor_", T_list=[float, AutoDiffXd])
-def StanceAnchor_(T):
-    """StanceAnchor templated on the scalar type T (float, AutoDiffXd)."""
-
-    class Impl(LeafSystem_[T]):
-        """Σ_B-expressed positions re-anchored on the stance sole in single support.
-
-        In single support the sensors' Σ_B origin, the midpoint of both sole origins, moves with
-        the swinging foot by half its excursion (its lift, and its sway with the waist about the
-        stance hip), and every position in Σ_B moves the other way: the COM the admittance law
-        reads (``com_B``) by ~1 cm in the walking scenarios. The stance sole stays on the ground,
-        so its sensor's position in the sensors' Σ_B, s_k, measures the shift: with s_k* its
-        value on the last double-support tick (latched), δ = s_k* − s_k, and every output is
-        its input + δ — Σ_B fixed where it was with both feet down, the swinging foot counted at
-        the ground projection it left. In double support s* follows s and δ decays to 0 as
-        δ ← δ·exp(−T/τ) (τ = ``release_s``): where the foot lands a few mm from where it left,
-        the frame moves over to the new midpoint smoothly instead of stepping (a step in com_B
-        would kick θ_d through the admittance law's rate term). (The frame's orientation is not
-        re-anchored: z comes from the terrain estimate, x from the feet's mean heading, which
-        the swing foot's wobble hardly turns.)
-
-        Input ports:
-            com_B (3), sensor_position_l (3), sensor_position_r (3): in the sensors' Σ_B, m.
-            support_phase (1): 0 double support, 1 left stance, 2 right stance (planned; the
-                walking pattern's ``support_phase``).
-        Output ports (values of the current tick): ``com_B``, ``sensor_position_l``,
-            ``sensor_position_r`` (3 each), in the anchored Σ_B, m.
-
-        Discrete state: s_l*, s_r* (6, m), δ (3, m), then a 0/1 flag ``started``; one periodic
-        update.
-
-        Args:
-            period_s: the control period, s.
-            release_s: τ, the time constant with which δ returns to 0 in double support, s (> 0).
-        """
-
-        _NAMES = ("com_B", "sensor_position_l", "sensor_position_r")
-        # Position components are named p<x|y|z> (a trailing "_x"/"_y" names a tilt axis, see
-        # ``analysis.StateAxes``).
-        _STATE_NAMES = tuple([f"s_{side}_star_p{a}" for side in "lr" for a in "xyz"]
-                             + [f"delta_p{a}" for a in "xyz"] + ["started"])
-
-        def _construct(self, period_s: float, release_s: float = 0.1, converter=None):
-            LeafSystem_[T].__init__(self, converter)
-            self._period_s = CheckPeriod(period_s)
-            self._release_s = CheckNumber("StanceAnchor", "release_s", release_s, 0.0,
-                                          lo_open=True, unit="s")
-            self._decay = math.exp(-self._period_s / self._release_s)
-            self._inputs = [self.DeclareVectorInputPort(n, 3) for n in self._NAMES]
-            self._phase = self.DeclareVectorInputPort("support_phase", 1)
-            self._state_index = self.DeclareDiscreteState(10)
-            # Tick vector: [new state (10), com_B (3), sensor_position_l (3), sensor_position_r].
-            self._tick = DeclareTickCache(self, "tick", 19, self._CalcTick, T)
-            for k, name in enumerate(self._NAMES):
-                DeclareTickOutput(self, name, self._tick, 10 + 3 * k, 3)
-            DeclareTickUpdate(self, self._period_s, self._tick, self._state_index, 0, 10)
-
-        def _construct_copy(self, other, converter=None):
-            Impl._construct(self, other._period_s, other._release_s, converter=converter)
-
-        def state_names(self) -> tuple:
-            """Names of the discrete state entries (see the state layout in the class docstring)."""
-            return self._STATE_NAMES
-
-        def _CalcTick(self, context):
-            x = ReadState(context, self._state_index)
-            com, s_l, s_r = (ReadInput(port, context) for port in self._inputs)
-            phase_value = ScalarValue(ReadInput(self._phase, context)[0])
-            phase = round(phase_value) if math.isfinite(phase_value) else _DOUBLE
-            latched = [x[0:3], x[3:6]]
-            started = ScalarValue(x[9]) > 0.5
-            if not all(math.isfinite(ScalarValue(v)) for v in list(com) + list(s_l) + list(s_r)):
-                # A sensor fault (DESIGN.md §7: NaN encoders, or Σ_B without an IMU reading):
-                # the state is kept and the outputs carry the NaN to the admittance law, which
-                # holds its last reading.
-                outputs = list(com + x[6:9]) + list(s_l + x[6:9]) + list(s_r + x[6:9])
-                if T is float:
-                    return np.array(list(x) + outputs)
-                return np.array(list(x) + outputs, dtype=object)
-            if phase in (_LEFT, _RIGHT) and started:
-                k = 0 if phase == _LEFT else 1
-                delta = latched[k] - (s_l if k == 0 else s_r)
-                state = list(x[0:6])
-            else:  # double support (or the first tick): latch; the offset decays to 0
-                delta = x[6:9] * self._decay if started else 0.0 * com
-                state = list(s_l) + list(s_r)
-            outputs = list(com + delta) + list(s_l + delta) + list(s_r + delta)
-            if T is float:
-                return np.array(state + list(delta) + [1.0] + outputs)
-            return np.array(state + list(delta) + [T(1.0)] + outputs, dtype=object)
-
-    return Impl
-
-
-StanceAnchor = StanceAnchor_[None]
-
-__all__ = ["LowPassFilter", "LowPassFilter_", "StanceAnchor", "StanceAnchor_"]
+__all__ = ["LowPassFilter", "LowPassFilter_"]

@@ -21,9 +21,8 @@ t_w = ``start_time_s`` + ``start_ramp_s`` the start of walking)::
     step k = 0 .. N−1             [t_w + kT, t_w + (k+1)T): D/2 double support,
                                   single support from lift-off t_w + kT + D/2
                                   to touch-down t_w + (k+1)T − D/2, D/2 double support
-    [t_w + NT, + stop_ramp_s)     the sway amplitude ramps out; both feet down
-                                  (``sway_stop`` "fade"; with "settle_step" one more step
-                                  is taken in it and the sway settles, see below)
+    [t_w + NT, + stop_ramp_s)     the sway amplitude ramps out; both feet down (another
+                                  ``stop`` may take one more step in it, see below)
     afterwards                    standing still (total_duration_s())
 
 Step k swings ``first_swing`` for even k and the other foot for odd k. The COM sway is
@@ -35,32 +34,11 @@ the stop ramp by the quintic smoothstep, so the COM offset is C² everywhere. Th
 by h·64 s³(1 − s)³, s ∈ [0, 1] the fraction of single support elapsed: zero height, velocity and
 acceleration at lift-off and touch-down, height h = ``lift_height_m`` at mid-swing.
 
-How the sway stops (``sway_stop``, ours):
-
-- ``"fade"`` (the first round's pattern): the sinusoid runs on past the last step under the
-  envelope's ramp-out, so after the last landing the COM swings out once more (to about 0.8 A
-  for the default ramp) and back, with both feet down.
-- ``"settle_step"``: the N steps are walked exactly as with "fade" (so what the walking
-  metrics measure, the walk up to t_e = t_w + NT, is the same), and the stop ramp begins with one
-  more step, N, lifted and landed like the others; from its mid single support
-  t_m = t_e + T/2, where the COM is at its extreme y_m = σA(−1)^N over the stance foot with zero
-  velocity, the sway glides to the centre, y = y_m·(1 − S((t − t_m)/τ)), τ = ``stop_ramp_s`` −
-  T/2, S the quintic smoothstep, reaching it at rest at t_e + ``stop_ramp_s`` (the same
-  ``total_duration_s()``). The COM is still over the stance foot as the last foot comes down
-  (about 0.8 A out on exp5's pattern) and then moves to the centre with both feet down,
-  monotonically (no swing through it). At t_m the sway is C¹ (the sinusoid's acceleration
-  −y_m·π²/T² drops to zero: the linear pendulum's ZMP steps from y_m(1 + Ω²/ω²) back to y_m,
-  still over the stance sole). The COM and feet references of the walk are the fade's; the
-  planned weight differs only over the walk's last half double support, where it moves on to
-  the stopping step's stance foot as between any two steps. After that step's touch-down it
-  (:func:`PlannedLeftSupportWeight`) follows the COM back to 0.5 in proportion,
-  w = 0.5 + (w_stance − 0.5)·y(t)/y(t_td). ``step_count`` counts the stopping step (N + 1 at
-  the end); the option needs ``stop_ramp_s`` > T. With ``num_steps`` 0 there is no walk to stop
-  and the sway fades as with "fade".
-
-The fade was the first round's stop; on a turning plate its swing through the centre with both
-feet down put both soles on their lateral edges and starved the estimator (README, issue 16 C
-and F, where two other stops that were tried are described).
+How the sway stops: the sinusoid runs on past the last step under the envelope's ramp-out
+(:class:`FadeStop`), so after the last landing the COM swings out once more (to about 0.8 A for
+the default ramp) and back, with both feet down. A pattern may be given another stop (the
+``stop`` strategy of :class:`WalkInPlacePattern` and the functions here), e.g. the stopping step
+of ``coman_drake.extensions.stopping_step``.
 """
 
 import dataclasses
@@ -72,6 +50,7 @@ from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from coman_drake._internal.config import Config, Field
+from coman_drake._internal.layout import Layout
 from coman_drake._internal.systems import (
     BlockAccessors,
     CheckNumber,
@@ -90,9 +69,6 @@ LEFT_SUPPORT = 1.0
 RIGHT_SUPPORT = 2.0
 #: Accepted values of ``WalkInPlaceParams.first_swing``.
 SWING_SIDES = ("left", "right")
-
-#: Accepted values of ``WalkInPlaceParams.sway_stop`` (module docstring).
-SWAY_STOPS = ("fade", "settle_step")
 
 #: A single support shorter than this many control ticks is refused (the lift would not be
 #: sampled).
@@ -119,14 +95,10 @@ class WalkInPlaceParams(Config):
         start_time_s: standing still until this time, s [0, inf).
         start_ramp_s: duration over which the sway amplitude ramps in before the first lift
             (default 2T: one sway cycle), s (0, 60].
-        stop_ramp_s: duration over which the sway ramps out after the last step (with
-            ``sway_stop`` "settle_step": which holds the stopping step and the glide to the
-            centre; then it must exceed ``step_time_s``), s (0, 60].
+        stop_ramp_s: duration over which the sway ramps out after the last step (or holds a
+            ``stop`` strategy's own ending), s (0, 60].
         num_steps: N, number of steps (lifts, alternating feet), an int [0, 100000].
         first_swing: ``"right"`` or ``"left"``: the foot lifted first (step 0).
-        sway_stop: ``"fade"`` (default: the sway ramps out after the last step) or
-            ``"settle_step"`` (one more step, from whose mid-swing the COM glides from over the
-            stance foot to the centre); ours, see the module docstring.
     """
 
     step_time_s: float = Field(0.8, "s", "(0, 10]")
@@ -138,14 +110,6 @@ class WalkInPlaceParams(Config):
     stop_ramp_s: float = Field(1.6, "s", "(0, 60]")
     num_steps: int = Field(20, "", "[0, 100000]")
     first_swing: str = Field("right", choices=SWING_SIDES)
-    sway_stop: str = Field("fade", choices=SWAY_STOPS)
-
-    def _CheckConsistency(self, prefix: str):
-        """The stopping step fits in the stop ramp."""
-        if self.sway_stop == "settle_step" and not self.stop_ramp_s > self.step_time_s:
-            raise ValueError(f"{prefix}.stop_ramp_s = {self.stop_ramp_s!r}: with sway_stop "
-                             f"'settle_step' it must exceed step_time_s = {self.step_time_s!r} s "
-                             "(the stopping step lies in the stop ramp)")
 
     def double_support_s(self) -> float:
         """D, the double-support time of one step, s (half before, half after the lift)."""
@@ -162,10 +126,6 @@ class WalkInPlaceParams(Config):
     def walk_end_s(self) -> float:
         """End of step N − 1 and start of the stop ramp, s (the end of the measured walk)."""
         return self.walk_start_s() + self.num_steps * self.step_time_s
-
-    def steps_lifted(self) -> int:
-        """Steps the pattern lifts: N, or N + 1 with ``sway_stop`` "settle_step" (N > 0)."""
-        return self.num_steps + (1 if self.sway_stop == "settle_step" and self.num_steps else 0)
 
     def total_duration_s(self) -> float:
         """Time at which the stop ramp is complete and the robot stands still again, s."""
@@ -206,18 +166,36 @@ def _SmoothStep(x: float) -> float:
     return x * x * x * (10.0 + x * (-15.0 + 6.0 * x))
 
 
-def _Settling(p: WalkInPlaceParams, t: float) -> bool:
-    """True if the "settle_step" glide sets the sway at time t (s): t ≥ t_m = t_e + T/2."""
-    return p.steps_lifted() > p.num_steps and t >= p.walk_end_s() + 0.5 * p.step_time_s
+class FadeStop:
+    """The pattern's stop: the sway ramps out after the last step (module docstring).
+
+    The interface of a ``stop`` strategy: :meth:`ExtraSteps` (steps lifted after the N walked),
+    :meth:`Settling` and :meth:`Sway` (the sway while the stop sets it), :meth:`Check`.
+    """
+
+    def ExtraSteps(self, p: WalkInPlaceParams) -> int:
+        """Steps lifted after the ``num_steps`` walked: none."""
+        return 0
+
+    def Settling(self, p: WalkInPlaceParams, t: float) -> bool:
+        """Whether the stop, not the sinusoid, sets the sway at time t (s): never."""
+        return False
+
+    def Sway(self, p: WalkInPlaceParams, t: float) -> float:
+        """The sway the stop sets at time t (s), m (only where :meth:`Settling`)."""
+        raise NotImplementedError("FadeStop never sets the sway")
+
+    def Check(self, p: WalkInPlaceParams, prefix: str):
+        """Raises ValueError where the pattern's timing cannot hold this stop (never)."""
 
 
-def _SettleSway(p: WalkInPlaceParams, t: float) -> float:
-    """The "settle_step" sway y_m·(1 − S((t − t_m)/τ)) at t ≥ t_m (s), m (module docstring)."""
-    sign = 1.0 if p.first_swing == "right" else -1.0
-    last_extreme_m = sign * p.sway_amplitude_m * (-1.0 if p.num_steps % 2 else 1.0)  # y_m
-    settle_from_s = p.walk_end_s() + 0.5 * p.step_time_s  # t_m
-    return last_extreme_m * (1.0 - _SmoothStep((t - settle_from_s)
-                                               / (p.stop_ramp_s - 0.5 * p.step_time_s)))
+#: The default stop.
+FADE_STOP = FadeStop()
+
+
+def StepsLifted(p: WalkInPlaceParams, stop=FADE_STOP) -> int:
+    """Steps the pattern lifts: N and the stop's own (``stop.ExtraSteps``)."""
+    return p.num_steps + stop.ExtraSteps(p)
 
 
 def _SwingBump(s: float) -> float:
@@ -245,23 +223,23 @@ def _CheckFootPoses(standing_foot_poses) -> np.ndarray:
     return poses
 
 
-def _Sample(p: WalkInPlaceParams, t: float):
+def _Sample(p: WalkInPlaceParams, t: float, stop=FADE_STOP):
     """The pattern at time t (s), unchecked: (sway y, lift l, lift r, phase, step count)."""
     t_walk = p.walk_start_s()
     t_end = p.walk_end_s()
-    n_steps = p.steps_lifted()
+    n_steps = StepsLifted(p, stop)
     t_steps_end = t_walk + n_steps * p.step_time_s
     if t <= p.start_time_s or t >= p.total_duration_s():
         envelope = 0.0
     elif t < t_walk:
         envelope = _SmoothStep((t - p.start_time_s) / p.start_ramp_s)
-    elif t <= t_end or n_steps > p.num_steps:  # "settle_step": no fade
+    elif t <= t_end or n_steps > p.num_steps:  # a stop with steps of its own: no fade
         envelope = 1.0
     else:
         envelope = 1.0 - _SmoothStep((t - t_end) / p.stop_ramp_s)
     sign = 1.0 if p.first_swing == "right" else -1.0  # COM toward the first stance foot
-    if _Settling(p, t):
-        sway = _SettleSway(p, t)
+    if stop.Settling(p, t):
+        sway = stop.Sway(p, t)
     else:
         sway = sign * p.sway_amplitude_m * envelope * math.sin(math.pi * (t - t_walk)
                                                                / p.step_time_s)
@@ -284,21 +262,21 @@ def _Sample(p: WalkInPlaceParams, t: float):
     return sway, lift_l, lift_r, phase, count
 
 
-def PlannedLeftSupportWeight(p: WalkInPlaceParams, t: float) -> float:
+def PlannedLeftSupportWeight(p: WalkInPlaceParams, t: float, stop=FADE_STOP) -> float:
     """The planned share of the robot's weight on the left sole at time t (s), in [0, 1].
 
     0.5 while standing (before walking and after the stop); 1 (left stance) or 0 (right stance)
     through each single support; between, the weight moves by the quintic smoothstep: over each
     double support from one stance foot to the next, over the first half double support from 0.5
-    to the first stance foot, and over the last from the last stance foot back to 0.5 (with
-    ``sway_stop`` "settle_step", from the stopping step's touch-down in proportion to the
-    gliding COM, back to 0.5 at ``total_duration_s()``; module docstring). It is a
+    to the first stance foot, and over the last from the last stance foot back to 0.5 (with a
+    ``stop`` that lifts steps of its own, from its last touch-down in proportion to the sway it
+    sets, back to 0.5 at ``total_duration_s()``). It is a
     feed-forward schedule of the pattern (not measured): the support-aware sag compensation
     (``coman_drake.stabilizer.sag_compensation.SagCompensator``) blends its static offsets by it.
     """
-    n = p.steps_lifted()
+    n = StepsLifted(p, stop)
     t_walk = p.walk_start_s()
-    settling = n > p.num_steps  # "settle_step" with steps to stop
+    settling = n > p.num_steps  # a stop with steps of its own
     t_stop = p.total_duration_s() if settling else p.walk_end_s()
     if n == 0 or t < t_walk or t >= t_stop:
         return 0.5
@@ -315,8 +293,8 @@ def PlannedLeftSupportWeight(p: WalkInPlaceParams, t: float) -> float:
             t0, span = p.touch_down_s(k - 1), p.double_support_s()
     elif t < p.touch_down_s(k):
         return stance(k)
-    elif k == n - 1 and settling:  # after the stopping step's touch-down, following the glide
-        return 0.5 + (stance(k) - 0.5) * _SettleSway(p, t) / _SettleSway(p, p.touch_down_s(k))
+    elif k == n - 1 and settling:  # after the stop's last touch-down, following its sway
+        return 0.5 + (stance(k) - 0.5) * stop.Sway(p, t) / stop.Sway(p, p.touch_down_s(k))
     elif k == n - 1:  # after the last touch-down
         start, end, t0, span = stance(k), 0.5, p.touch_down_s(k), 0.5 * p.double_support_s()
     else:
@@ -324,7 +302,7 @@ def PlannedLeftSupportWeight(p: WalkInPlaceParams, t: float) -> float:
     return start + (end - start) * _SmoothStep((t - t0) / span)
 
 
-def PlannedSwingWeights(p: WalkInPlaceParams, t: float) -> tuple:
+def PlannedSwingWeights(p: WalkInPlaceParams, t: float, stop=FADE_STOP) -> tuple:
     """How far each sole's swing-levelling is switched in at time t (s): (w_l, w_r) in [0, 1].
 
     Ours, not the paper's (``coman_drake.stabilizer.swing_levelling``). For the foot that swings
@@ -337,7 +315,7 @@ def PlannedSwingWeights(p: WalkInPlaceParams, t: float) -> tuple:
     standing.
     """
     weights = [0.0, 0.0]
-    n = p.steps_lifted()
+    n = StepsLifted(p, stop)
     t_walk = p.walk_start_s()
     if n == 0 or t < t_walk:
         return tuple(weights)
@@ -355,7 +333,8 @@ def PlannedSwingWeights(p: WalkInPlaceParams, t: float) -> tuple:
     return tuple(weights)
 
 
-def WalkInPlaceSample(params: WalkInPlaceParams, standing_foot_poses, t_s: float) -> dict:
+def WalkInPlaceSample(params: WalkInPlaceParams, standing_foot_poses, t_s: float,
+                      stop=FADE_STOP) -> dict:
     """The walking-in-place pattern at time ``t_s`` (s), without a diagram.
 
     Args:
@@ -363,6 +342,7 @@ def WalkInPlaceSample(params: WalkInPlaceParams, standing_foot_poses, t_s: float
         standing_foot_poses: (2, 7) standing poses of l_sole, r_sole in Σ_B,
             [qw, qx, qy, qz, x, y, z] (as ``coman_drake.diagram.StandingFootPoses`` returns).
         t_s: time, s (any finite value; before 0 and after the stop the robot stands).
+        stop: how the pattern stops (default :class:`FadeStop`).
 
     Returns:
         A dict with the block's output values: ``com_offset`` (3, m, Σ_B: [0, sway, 0]),
@@ -373,23 +353,25 @@ def WalkInPlaceSample(params: WalkInPlaceParams, standing_foot_poses, t_s: float
         :func:`PlannedSwingWeights`).
     """
     params.validate()
-    return _SampleDict(params, _CheckFootPoses(standing_foot_poses), t_s)
+    stop.Check(params, "WalkInPlaceParams")
+    return _SampleDict(params, _CheckFootPoses(standing_foot_poses), t_s, stop)
 
 
-def _SampleDict(p: WalkInPlaceParams, feet: np.ndarray, t_s) -> dict:
+def _SampleDict(p: WalkInPlaceParams, feet: np.ndarray, t_s, stop) -> dict:
     """:func:`WalkInPlaceSample` for checked parameters and foot poses."""
     t = CheckNumber("", "t_s", t_s, unit="s")
-    sway, lift_l, lift_r, phase, count = _Sample(p, t)
+    sway, lift_l, lift_r, phase, count = _Sample(p, t, stop)
     foot_l, foot_r = feet[0].copy(), feet[1].copy()
     foot_l[6] += lift_l
     foot_r[6] += lift_r
     return {"com_offset": np.array([0.0, sway, 0.0]), "foot_pose_l": foot_l,
             "foot_pose_r": foot_r, "support_phase": phase, "step_count": count,
-            "support_weight_l": PlannedLeftSupportWeight(p, t),
-            "swing_weights": np.array(PlannedSwingWeights(p, t))}
+            "support_weight_l": PlannedLeftSupportWeight(p, t, stop),
+            "swing_weights": np.array(PlannedSwingWeights(p, t, stop))}
 
 
-def WalkInPlaceTrajectory(params: WalkInPlaceParams, standing_foot_poses, times_s) -> dict:
+def WalkInPlaceTrajectory(params: WalkInPlaceParams, standing_foot_poses, times_s,
+                          stop=FADE_STOP) -> dict:
     """:func:`WalkInPlaceSample` at every time of ``times_s`` (s), stacked for plotting.
 
     Returns:
@@ -398,8 +380,9 @@ def WalkInPlaceTrajectory(params: WalkInPlaceParams, standing_foot_poses, times_
         ``swing_weights`` (n, 2).
     """
     params.validate()
+    stop.Check(params, "WalkInPlaceParams")
     feet = _CheckFootPoses(standing_foot_poses)
-    samples = [_SampleDict(params, feet, t) for t in np.ravel(times_s)]
+    samples = [_SampleDict(params, feet, t, stop) for t in np.ravel(times_s)]
     keys = ("com_offset", "foot_pose_l", "foot_pose_r", "support_phase", "step_count",
             "support_weight_l", "swing_weights")
     result = {key: np.array([s[key] for s in samples]) for key in keys}
@@ -407,17 +390,10 @@ def WalkInPlaceTrajectory(params: WalkInPlaceParams, standing_foot_poses, times_
     return result
 
 
-# Layout of the per-tick vector: the next tick index (the new state), then the outputs.
-_NEXT_TICK = 0  # n + 1 (1)
-_COM_OFFSET = 1  # (3), m
-_FOOT_POSE_L = 4  # (7)
-_FOOT_POSE_R = 11  # (7)
-_SUPPORT_PHASE = 18  # (1)
-_STEP_COUNT = 19  # (1)
-_EQUILIBRIUM_OFFSET = 20  # (2), rad
-_SUPPORT_WEIGHT_L = 22  # (1)
-_SWING_WEIGHTS = 23  # (2)
-_TICK_SIZE = 25
+#: The tick vector: the next tick index n + 1 (the new state), then the outputs.
+_TICK = Layout(("next_tick", 1), ("com_offset", 3), ("foot_pose_l", 7), ("foot_pose_r", 7),
+               ("support_phase", 1), ("step_count", 1), ("equilibrium_offset", 2),
+               ("support_weight_l", 1), ("swing_weights", 2))
 
 
 @TemplateSystem.define("WalkInPlacePattern_", T_list=[float, AutoDiffXd])
@@ -440,8 +416,8 @@ def WalkInPlacePattern_(T):
             foot_pose_r (7): the same for r_sole.
             support_phase (1): the planned support: 0 = DOUBLE_SUPPORT, 1 = LEFT_SUPPORT (right
                 foot swinging), 2 = RIGHT_SUPPORT (left foot swinging).
-            step_count (1): steps completed (touch-down passed) so far, 0 … num_steps (… N + 1
-                with ``sway_stop`` "settle_step": the stopping step counts).
+            step_count (1): steps completed (touch-down passed) so far, 0 … num_steps (and the
+                steps of the ``stop``, if it lifts any).
             equilibrium_offset (2): the pendulum angles [about x, about y] (rad) that place the
                 COM of a pendulum of length ``pendulum_length_m`` at ``com_offset`` (eq. 25
                 inverted: tan θx = −y/z, tan θy = x/z, z = sqrt(l² − x² − y²)). The diagram
@@ -451,8 +427,8 @@ def WalkInPlacePattern_(T):
             support_weight_l (1): the planned share of the weight on the left sole, [0, 1]
                 (:func:`PlannedLeftSupportWeight`).
             swing_weights (2): [w_l, w_r], how far each sole's swing-levelling is switched in,
-                [0, 1] (:func:`PlannedSwingWeights`; ours, read only with
-                ``controller.swing_levelling``).
+                [0, 1] (:func:`PlannedSwingWeights`; read by the swing-sole levelling, an
+                extension).
 
         Discrete state (one group of 1, updated every ``period_s``): n, the number of ticks
         already taken (initially 0); each update stores n + 1. The outputs do not depend on
@@ -465,16 +441,20 @@ def WalkInPlacePattern_(T):
             standing_foot_poses: (2, 7) standing poses of l_sole, r_sole in Σ_B (as
                 ``coman_drake.diagram.StandingFootPoses`` returns).
             pendulum_length_m: l of the admittance controller's pendulum, m (> the sway).
+            stop: how the pattern stops (default :class:`FadeStop`; the stopping step of
+                ``coman_drake.extensions`` is another).
         """
 
         def _construct(self, params: WalkInPlaceParams, period_s: float, standing_foot_poses,
-                       pendulum_length_m: float = 0.35, converter=None):
+                       pendulum_length_m: float = 0.35, stop=None, converter=None):
             LeafSystem_[T].__init__(self, converter)
             if not isinstance(params, WalkInPlaceParams):
                 raise ValueError(f"WalkInPlacePattern: params = {params!r}: must be a "
                                  "WalkInPlaceParams")
             self._params = dataclasses.replace(params)  # a validated private copy
             self._params.validate()
+            self._stop = FADE_STOP if stop is None else stop
+            self._stop.Check(self._params, "WalkInPlaceParams")
             self._period_s = CheckPeriod(period_s)
             self._feet = _CheckFootPoses(standing_foot_poses)
             self._length_m = CheckNumber("WalkInPlacePattern", "pendulum_length_m",
@@ -487,26 +467,15 @@ def WalkInPlacePattern_(T):
                     f" = {single_support_s:g} s: must last at least {MIN_SINGLE_SUPPORT_TICKS} "
                     f"control periods ({MIN_SINGLE_SUPPORT_TICKS * self._period_s:g} s)")
             self._state_index = self.DeclareDiscreteState(1)
-            self._tick = DeclareTickCache(self, "tick", _TICK_SIZE, self._CalcTick, T)
-            self._com_offset = DeclareTickOutput(self, "com_offset", self._tick, _COM_OFFSET, 3)
-            self._foot_pose_l = DeclareTickOutput(self, "foot_pose_l", self._tick,
-                                                  _FOOT_POSE_L, 7)
-            self._foot_pose_r = DeclareTickOutput(self, "foot_pose_r", self._tick,
-                                                  _FOOT_POSE_R, 7)
-            self._support_phase = DeclareTickOutput(self, "support_phase", self._tick,
-                                                    _SUPPORT_PHASE, 1)
-            self._step_count = DeclareTickOutput(self, "step_count", self._tick, _STEP_COUNT, 1)
-            self._equilibrium_offset = DeclareTickOutput(self, "equilibrium_offset", self._tick,
-                                                         _EQUILIBRIUM_OFFSET, 2)
-            self._support_weight_l = DeclareTickOutput(self, "support_weight_l", self._tick,
-                                                       _SUPPORT_WEIGHT_L, 1)
-            self._swing_weights = DeclareTickOutput(self, "swing_weights", self._tick,
-                                                    _SWING_WEIGHTS, 2)
-            DeclareTickUpdate(self, self._period_s, self._tick, self._state_index, _NEXT_TICK, 1)
+            self._tick = DeclareTickCache(self, "tick", _TICK.size, self._CalcTick, T)
+            for name in _TICK.names()[1:]:
+                DeclareTickOutput(self, name, self._tick, *_TICK.Slice(name))
+            DeclareTickUpdate(self, self._period_s, self._tick, self._state_index,
+                              *_TICK.Slice("next_tick"))
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._params, other._period_s, other._feet,
-                            other._length_m, converter=converter)
+                            other._length_m, other._stop, converter=converter)
 
         def state_names(self) -> tuple:
             """Names of the discrete state entries: the next tick's index n + 1."""
@@ -522,7 +491,7 @@ def WalkInPlacePattern_(T):
 
         def Sample(self, t_s: float) -> dict:
             """:func:`WalkInPlaceSample` with this block's parameters at ``t_s`` (s)."""
-            return WalkInPlaceSample(self._params, self._feet, t_s)
+            return WalkInPlaceSample(self._params, self._feet, t_s, self._stop)
 
         def _CalcTick(self, context):
             n = ReadState(context, self._state_index)[0]
@@ -530,18 +499,21 @@ def WalkInPlacePattern_(T):
             if not math.isfinite(n_value):
                 n_value = 0.0  # a corrupted counter: stand (outputs stay finite, DESIGN.md §7)
             t = round(n_value) * self._period_s
-            sway, lift_l, lift_r, phase, count = _Sample(self._params, t)
+            sway, lift_l, lift_r, phase, count = _Sample(self._params, t, self._stop)
             foot_l, foot_r = self._feet[0].tolist(), self._feet[1].tolist()
             foot_l[6] += lift_l
             foot_r[6] += lift_r
             z = math.sqrt(self._length_m ** 2 - sway ** 2)
             angles = [math.atan2(-sway, z), 0.0]  # eq. 25 inverted, with x = 0
-            outputs = [0.0, sway, 0.0] + foot_l + foot_r + [phase, float(count)] + angles + [
-                PlannedLeftSupportWeight(self._params, t)] + list(
-                PlannedSwingWeights(self._params, t))
+            values = _TICK.Pack(
+                next_tick=0.0, com_offset=[0.0, sway, 0.0], foot_pose_l=foot_l,
+                foot_pose_r=foot_r, support_phase=phase, step_count=float(count),
+                equilibrium_offset=angles,
+                support_weight_l=PlannedLeftSupportWeight(self._params, t, self._stop),
+                swing_weights=list(PlannedSwingWeights(self._params, t, self._stop)))
             if T is float:
-                return np.array([n + 1.0] + outputs)
-            return np.array([n + 1.0] + [T(v) for v in outputs], dtype=object)
+                return np.array([n + 1.0] + values[1:])
+            return np.array([n + 1.0] + [T(v) for v in values[1:]], dtype=object)
 
     return Impl
 
@@ -550,6 +522,7 @@ WalkInPlacePattern = WalkInPlacePattern_[None]
 
 __all__ = ["DOUBLE_SUPPORT", "LEFT_SUPPORT",
            "LinearPendulumZmpAmplitude", "MIN_SINGLE_SUPPORT_TICKS", "PlannedLeftSupportWeight",
-           "PlannedSwingWeights", "RIGHT_SUPPORT", "SWAY_STOPS", "SWING_SIDES",
+           "PlannedSwingWeights", "RIGHT_SUPPORT", "SWING_SIDES", "FADE_STOP", "FadeStop",
+           "StepsLifted",
            "WalkInPlacePattern", "WalkInPlacePattern_", "WalkInPlaceParams", "WalkInPlaceSample",
            "WalkInPlaceTrajectory"]

@@ -25,6 +25,8 @@ GOLDEN_SHORT = Path(__file__).resolve().parent / "metrics_short.json"
 SHORT_DURATION_S = 2.0
 #: Keys never pinned: they measure the machine, not the physics.
 UNPINNED = ("realtime_factor", "wall_time_s", "wall_s")
+#: Keys a run may report beyond the pin (what the metrics name, not what the plant did).
+ADDED_KEYS = ("controller", "extensions")
 #: Keys that are event times: equal within one control tick.
 TIME_TOLERANCE_S = 1e-3 + 1e-9
 REL_TOLERANCE = 1e-6
@@ -134,7 +136,8 @@ def Compare(expected, actual, path="") -> list:
             if k not in actual:
                 out.append(f"{sub}: missing (expected {expected[k]!r})")
             elif k not in expected:
-                out.append(f"{sub}: new key ({actual[k]!r})")
+                if k not in ADDED_KEYS:
+                    out.append(f"{sub}: new key ({actual[k]!r})")
             else:
                 out += Compare(expected[k], actual[k], sub)
         return out

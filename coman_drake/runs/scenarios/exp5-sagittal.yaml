@@ -16,7 +16,7 @@ walking:
   enabled: true
   pattern: {step_time_s: 1.0, double_support_fraction: 0.3, lift_height_m: 0.02,
             sway_amplitude_m: 0.04, start_time_s: 1.0, start_ramp_s: 1.6, stop_ramp_s: 1.6,
-            num_steps: 24, sway_stop: settle_step}
+            num_steps: 24}
 # The pattern stops with one more step, from whose mid-swing the COM glides from over the stance
 # foot to the centre (sway_stop: settle_step; ours, issue 16 F): with the former stop (fade) the
 # body swung through the centre with both feet down and, on a turning plate, both soles rolled
@@ -76,17 +76,10 @@ robot: {standing: {knee_rad: 0.8}}
 # is left at 0 (within its limits everywhere). Adopted by a rule written before the training
 # family was run with it (every item met).
 controller:
-  swing_levelling: true
-  torso_feedback_gain_xy: [0.0, 1.28]
-  com_filter_hz: 3.0
-  terrain: {cutoff_hz: [2.0, 5.0], fresh_feet_only: true, double_support_roll_probe: true,
-            double_support_edge_pitch: true,
-            filter_type: tracking}
+  extensions: walking
+  terrain: {cutoff_hz: [2.0, 5.0]}
   admittance: {desired_stiffness: [800.0, 110.0], desired_damping: [400.0, 80.0],
-               discretization: measured, rate_filter_hz: 5.0,
-               filter_equilibrium_rate: true, single_support_authority: 0.5,
-               single_support_authority_xy: [0.20, 0.34],
-               equilibrium_filter_hz: 3.0}
+               discretization: measured, rate_filter_hz: 5.0, filter_equilibrium_rate: true}
 platform:
   pitch: {type: piecewise_linear, times_s: [0.0, 4.0, 10.0, 14.0, 20.0],
           angles_deg: [0.0, 0.0, -20.0, -20.0, 0.0]}

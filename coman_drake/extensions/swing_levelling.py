@@ -1,6 +1,7 @@
 """Swing-sole levelling: the swing foot commanded against the *measured* stance leg (ours).
 
-Not in the paper, and off unless ``controller.swing_levelling`` is true (README, issue 16 E).
+Not in the paper: the ``swing_levelling`` extension (walking only; it acts in the baseline runs
+too, being part of the pattern's execution, not of the admittance law).
 
 The COM IK (``com_inverse_kinematics``) solves both legs with the waist at its *commanded*
 orientation R_BC (the attitude compensation's output, in Σ_B). The series-elastic stance leg
@@ -48,6 +49,7 @@ from coman_drake._internal.systems import (
     ReadInput,
     ScalarValue,
 )
+from coman_drake.extensions.base import Extension
 
 # Tick vector: [foot_pose_l (7) | foot_pose_r (7) | levelling_angle (2)]; the state stores it.
 _TICK_SIZE = 16
@@ -170,4 +172,26 @@ def SwingSoleLevelling_(T):
 
 SwingSoleLevelling = SwingSoleLevelling_[None]
 
-__all__ = ["SwingSoleLevelling", "SwingSoleLevelling_"]
+class SwingLevellingExtension(Extension):
+    """The swing-sole levelling as an extension: the pattern's sole targets through a
+    :class:`SwingSoleLevelling`, against the commanded torso and the measured feet.
+    """
+
+    NAME = "swing_levelling"
+    WALKING_ONLY = True
+
+    def CommandFeet(self, loop):
+        """Both sole targets through the levelling."""
+        levelling = loop.AddSystem("swing_levelling", SwingSoleLevelling(loop.period_s))
+        connect = loop.builder.Connect
+        for side in ("l", "r"):
+            connect(loop.signals[f"foot_pose_{side}"], levelling.GetInputPort(f"foot_pose_{side}"))
+            connect(loop.coman.sensor(f"foot_orientation_{side}"),
+                    levelling.GetInputPort(f"foot_orientation_{side}"))
+        connect(loop.signals["torso_orientation"], levelling.GetInputPort("torso_orientation"))
+        connect(loop.signals["swing_weights"], levelling.GetInputPort("swing_weights"))
+        for side in ("l", "r"):
+            loop.signals[f"foot_pose_{side}"] = levelling.GetOutputPort(f"foot_pose_{side}")
+
+
+__all__ = ["SwingLevellingExtension", "SwingSoleLevelling", "SwingSoleLevelling_"]

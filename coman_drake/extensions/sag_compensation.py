@@ -15,9 +15,13 @@ While walking the load also moves between the legs: :func:`SupportSagTables` hol
 the robot on one sole (the stance leg carrying everything, the swing leg only itself), and the
 block blends them with the double-support offset by the walking pattern's planned weight share.
 
-This is a model-based feed-forward of this package, not a block of the paper: it shifts the joint
-references by a slowly varying offset (q0 is filtered at the estimator's cut-off) and leaves the
-joints' dynamic compliance, which the admittance controller relies on, unchanged.
+This is a model-based feed-forward of this package, not a block of the paper (the
+``sag_compensation`` extension): it shifts the joint references by a slowly varying offset (q0 is
+filtered at the estimator's cut-off) and leaves the joints' dynamic compliance, which the
+admittance controller relies on, unchanged. Why: without it the torso sags by about a quarter of
+the sagittal slope on Experiment IV's platform, and quiet standing does not realise the IK's
+pose (docs: extensions/sag-compensation). Where it acts: ``sag_offset`` + the COM IK's joint
+references → the SEA.
 """
 
 import dataclasses
@@ -30,7 +34,9 @@ from pydrake.systems.framework import BasicVector_, DiagramBuilder, LeafSystem_
 from pydrake.systems.primitives import ConstantVectorSource
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from coman_drake._internal.config import Config, Field
 from coman_drake._internal.systems import CheckNumber, ReadInput
+from coman_drake.extensions.base import Extension
 from coman_drake.robot.model import (
     NUM_LEG_JOINTS,
     LegJoints,
@@ -41,6 +47,22 @@ from coman_drake.robot.model import (
 )
 from coman_drake.stabilizer.attitude_compensation import AttitudeCompensation
 from coman_drake.stabilizer.com_inverse_kinematics import ComInverseKinematics, ComInverseKinematicsParams
+
+
+@dataclasses.dataclass
+class SagCompensationParams(Config):
+    """Settings of the sag compensation (``controller.sag_compensation``).
+
+    Attributes:
+        slope_range_deg: the offset follows the slope: tabulated over equilibria |q0| ≤ this
+            range per axis and read at the estimator's q0 (0: the fixed flat-ground offset).
+        follow_support: while walking (with a slope range > 0), the offset also follows the
+            pattern's planned support: the stance leg's for the whole weight, the swing leg's
+            for itself (:func:`SupportSagTables`), blended by the planned weight share.
+    """
+
+    slope_range_deg: float = Field(20.0, "deg", "[0, 30]")
+    follow_support: bool = Field(True)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -368,5 +390,60 @@ def SagCompensator_(T):
 
 SagCompensator = SagCompensator_[None]
 
-__all__ = ["PendulumGravity", "SUPPORTS", "SagCompensation", "SagCompensationTable", "SagTableSpec",
-           "SagCompensator", "SagOffset", "SlopePosture", "SupportSagTables"]
+def SagTableSpecOf(loop) -> SagTableSpec:
+    """The tables' configuration in a stabiliser under construction (its scenario, standing
+    start and resolved admittance parameters; the SEA's joint stiffnesses).
+    """
+    scenario, settings = loop.scenario, loop.scenario.controller.sag_compensation
+    return SagTableSpec(
+        joint_stiffness_Nm_per_rad=tuple(loop.joint_stiffness_Nm_per_rad),
+        period_s=loop.period_s, ik=scenario.controller.ik,
+        pendulum_length_m=loop.admittance_params.length_m,
+        slope_range_deg=settings.slope_range_deg,
+        sway_m=scenario.walking.pattern.sway_amplitude_m)
+
+
+class SagCompensationExtension(Extension):
+    """The sag compensation as an extension: the offset source ``sag_offset`` whose output is
+    added to the COM IK's joint references.
+    """
+
+    NAME = "sag_compensation"
+    SETTINGS = SagCompensationParams
+
+    def OffsetReferences(self, loop):
+        """A ``SagCompensator`` reading the equilibrium (and while walking the planned support),
+        or the fixed flat-ground offset.
+        """
+        standing_q = loop.start.standing_q
+        spec = SagTableSpecOf(loop)
+        if self.settings.slope_range_deg > 0:
+            grid, table = SagCompensationTable(standing_q, spec)
+            support = None
+            if loop.scenario.walking.enabled and self.settings.follow_support:
+                support = SupportSagTables(standing_q, spec)[1]
+            sag = loop.AddSystem("sag_offset", SagCompensator(grid, table, support))
+            loop.builder.Connect(loop.signals["equilibrium"], sag.GetInputPort("equilibrium"))
+            if support is not None:
+                loop.builder.Connect(loop.signals["support_weight_l"],
+                                     sag.GetInputPort("support_weight_l"))
+        else:
+            sag = loop.AddSystem("sag_offset", ConstantVectorSource(SagCompensation(standing_q,
+                                                                                   spec)))
+        return sag.get_output_port()
+
+    def OffsetAtRest(self, sag) -> np.ndarray:
+        """The offset (12, rad) at rest: q0 = 0 and, while walking, half the weight on each
+        foot.
+        """
+        context = sag.CreateDefaultContext()
+        if sag.HasInputPort("equilibrium"):
+            sag.GetInputPort("equilibrium").FixValue(context, np.zeros(2))
+        if sag.HasInputPort("support_weight_l"):
+            sag.GetInputPort("support_weight_l").FixValue(context, [0.5])
+        return np.array(sag.get_output_port().Eval(context))
+
+
+__all__ = ["PendulumGravity", "SUPPORTS", "SagCompensation", "SagCompensationExtension",
+           "SagCompensationParams", "SagCompensationTable", "SagCompensator", "SagOffset",
+           "SagTableSpec", "SagTableSpecOf", "SlopePosture", "SupportSagTables"]
