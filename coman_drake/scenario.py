@@ -367,38 +367,97 @@ def _ScalarsToLists(data) -> bool:
     return changed
 
 
-def LoadScenario(source, schema=Scenario):
-    """Loads and validates a scenario.
+#: The shipped scenarios (``coman_drake/runs/scenarios/*.yaml``): what ``base: <name>`` names.
+SHIPPED_SCENARIOS_DIR = Path(__file__).resolve().parent / "runs" / "scenarios"
 
-    Args:
-        source: a path to a YAML file, or YAML text (a string containing a newline or ``:``).
-        schema: the scenario dataclass (``Scenario`` or a subclass).
 
-    Raises:
-        ScenarioError: on malformed YAML, unknown keys, wrong types or out-of-range values.
+def DeepMerge(base, overlay):
+    """``overlay`` over ``base`` (YAML data): mappings merge key by key, recursively; any other
+    value of ``overlay`` (a number, a string, a list, null) replaces ``base``'s.
     """
+    if isinstance(base, dict) and isinstance(overlay, dict):
+        merged = dict(base)
+        for key, value in overlay.items():
+            merged[key] = DeepMerge(base[key], value) if key in base else value
+        return merged
+    return overlay
+
+
+def _ReadSource(source):
+    """(YAML text, the file's path or None) of a path or of YAML text."""
     if isinstance(source, Path) or (isinstance(source, str) and "\n" not in source
                                     and ":" not in source):
         path = Path(source)
         if not str(source) or not path.is_file():
             raise ScenarioError(f"scenario file {str(source)!r} does not exist or is not a file")
         try:
-            text = path.read_text()
+            return path.read_text(), path
         except (OSError, UnicodeDecodeError) as e:
             raise ScenarioError(f"scenario file {str(source)!r} cannot be read: {e}") from None
+    return source, None
+
+
+def _BasePath(base, folder) -> Path:
+    """The file ``base:`` names: a shipped scenario's name (``exp5``), or a YAML file, relative
+    to the folder of the scenario that names it.
+    """
+    if not isinstance(base, str) or not base:
+        raise ScenarioError(f"base = {base!r}: a shipped scenario's name or a YAML file")
+    candidates = []
+    if base.endswith((".yaml", ".yml")):
+        candidates.append(Path(base) if Path(base).is_absolute() else folder / base)
     else:
-        text = source
+        candidates += [SHIPPED_SCENARIOS_DIR / f"{base}.yaml", folder / f"{base}.yaml"]
+    for path in candidates:
+        if path.is_file():
+            return path.resolve()
+    shipped = sorted(p.stem for p in SHIPPED_SCENARIOS_DIR.glob("*.yaml"))
+    raise ScenarioError(f"base = {base!r}: no such scenario (shipped: {shipped}; or a YAML file "
+                        f"relative to {str(folder)!r})")
+
+
+def ScenarioData(source, _chain=()) -> dict:
+    """The YAML data of a scenario, its ``base`` merged in (:func:`DeepMerge`, recursively).
+
+    A scenario names its base with ``base: <name or file>`` and then gives only the fields it
+    overrides. Malformed YAML, a base that does not exist and a cycle of bases are
+    :class:`ScenarioError`.
+    """
+    text, path = _ReadSource(source)
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as e:
-        raise ScenarioError(f"malformed YAML: {e}") from None
-    if data is None:
-        data = {}
-    if _ScalarsToLists(data):  # ``value: 3`` is ``value: [3]``; ``extensions: walking`` a list
-        text = yaml.safe_dump(data)
+        raise ScenarioError(f"malformed YAML{f' in {str(path)!r}' if path else ''}: {e}") \
+            from None
+    data = {} if data is None else data
+    if not isinstance(data, dict):
+        raise ScenarioError(f"scenario: expected a mapping of fields, got {data!r}")
+    if "base" not in data:
+        return data
+    base = _BasePath(data.pop("base"), path.resolve().parent if path else Path.cwd())
+    if base in _chain or (path is not None and base == path.resolve()):
+        raise ScenarioError(f"base {str(base)!r}: a cycle of bases")
+    chain = _chain + ((path.resolve(),) if path else ())
+    return DeepMerge(ScenarioData(base, chain + (base,)), data)
+
+
+def LoadScenario(source, schema=Scenario):
+    """Loads and validates a scenario.
+
+    Args:
+        source: a path to a YAML file, or YAML text (a string containing a newline or ``:``).
+            It may name a base (``base: exp5``, or a YAML file relative to it) and give only
+            the fields it overrides (:func:`ScenarioData`).
+        schema: the scenario dataclass (``Scenario`` or a subclass).
+
+    Raises:
+        ScenarioError: on malformed YAML, unknown keys, wrong types or out-of-range values.
+    """
+    data = ScenarioData(source)
+    _ScalarsToLists(data)  # ``value: 3`` is ``value: [3]``; ``extensions: walking`` a list
     _check_keys(data, schema, "")
     try:
-        scenario = yaml_load_typed(schema=schema, data=text)
+        scenario = yaml_load_typed(schema=schema, data=yaml.safe_dump(data))
     except (RuntimeError, ValueError, TypeError) as e:
         raise ScenarioError(f"scenario does not match its schema: {e}") from None
     return scenario.validate()
@@ -409,5 +468,6 @@ def DumpScenario(scenario) -> str:
     return yaml_dump_typed(scenario)
 
 
-__all__ = ["CONTACT_MODELS", "ContactParams", "DumpScenario", "LoadScenario", "RobotParams",
-           "Scenario", "ScenarioError"]
+__all__ = ["CONTACT_MODELS", "CONTROLLER_KINDS", "ContactParams", "ControllerParams",
+           "DeepMerge", "DumpScenario", "LoadScenario", "RobotParams", "SHIPPED_SCENARIOS_DIR",
+           "Scenario", "ScenarioData", "ScenarioError"]

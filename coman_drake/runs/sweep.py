@@ -51,7 +51,7 @@ from coman_drake.runs.experiments import (
     PaperOnly,
     RunExperiment,
 )
-from coman_drake.scenario import DumpScenario, LoadScenario, Scenario, ScenarioError
+from coman_drake.scenario import DeepMerge, DumpScenario, LoadScenario, Scenario, ScenarioError
 
 #: The shipped sweep specs.
 SWEEP_DIR = Path(__file__).resolve().parent / "sweeps"
@@ -167,6 +167,40 @@ def _ParseAxis(field, value) -> Axis:
                      f"{list(AXIS_FORMS)}, got {value!r}")
 
 
+def SpecData(source, _chain=()) -> dict:
+    """A sweep spec's YAML data with the spec it ``extends`` merged in (``scenario.DeepMerge``,
+    recursively): e.g. a held-out family is its training family with another ``seed`` and
+    ``name``. A ``base`` scenario file is made absolute relative to the spec that names it.
+    """
+    if isinstance(source, Path) or (isinstance(source, str) and "\n" not in source
+                                    and ":" not in source):
+        path = Path(source).resolve()
+        text = path.read_text()
+    else:
+        path, text = None, source
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        raise SweepError(f"malformed YAML: {' '.join(str(e).split())}") from None
+    if not isinstance(data, dict):
+        raise SweepError("a sweep spec is a mapping with base, axes, ...")
+    folder = path.parent if path else Path.cwd()
+    base = data.get("base")
+    if isinstance(base, str) and base not in EXPERIMENTS and not Path(base).is_absolute() \
+            and (folder / base).is_file():
+        data["base"] = str((folder / base).resolve())
+    extends = data.pop("extends", None)
+    if extends is None:
+        return data
+    parent = Path(extends) if Path(str(extends)).is_absolute() else folder / str(extends)
+    if not parent.is_file():
+        raise SweepError(f"extends = {extends!r}: no such sweep spec (relative to "
+                         f"{str(folder)!r})")
+    if parent.resolve() in _chain or parent.resolve() == path:
+        raise SweepError(f"extends {str(parent)!r}: a cycle of specs")
+    return DeepMerge(SpecData(parent, _chain + (parent.resolve(),)), data)
+
+
 def ParseSweepSpec(source) -> SweepSpec:
     """Parses a sweep spec (a path or YAML text); raises :class:`SweepError` naming the field.
 
@@ -178,15 +212,11 @@ def ParseSweepSpec(source) -> SweepSpec:
         path = Path(source)
         if not path.is_file():
             raise SweepError(f"sweep spec {str(source)!r} does not exist or is not a file")
-        text, name, directory = path.read_text(), path.stem, str(path.resolve().parent)
+        name, directory = path.stem, str(path.resolve().parent)
     else:
-        text, name, directory = source, "sweep", None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        raise SweepError(f"malformed YAML: {' '.join(str(e).split())}") from None
-    if not isinstance(data, dict):
-        raise SweepError("a sweep spec is a mapping with base, axes, ...")
+        path, name, directory = None, "sweep", None
+    data = SpecData(source)
+    text = yaml.safe_dump(data, sort_keys=False)  # the effective spec (its extends merged in)
     known = {"base", "axes", "repeats", "seed", "baselines", "duration_s", "success", "name",
              "paper_only"}
     unknown = sorted(set(data) - known)
@@ -438,10 +468,8 @@ def RunSweep(spec: SweepSpec, out_dir, workers: int = None, scheduler: str = Non
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     if spec.text:
-        # The spec beside its rows (envelope reads it); a relative base made absolute.
+        # The effective spec beside its rows (envelope and walking read it; its base absolute).
         text = spec.text
-        if spec.directory and spec.base not in EXPERIMENTS and not Path(spec.base).is_absolute():
-            text = re.sub(r"(?m)^base:.*$", f"base: {Path(spec.directory) / spec.base}", text)
         if spec.paper_only and not re.search(r"(?m)^paper_only:", text):
             text += "\npaper_only: true\n"
         (out / "sweep.yaml").write_text(text)

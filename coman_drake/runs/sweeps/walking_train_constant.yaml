@@ -1,20 +1,9 @@
-# Issue 16's TRAINING family of walking scenarios: a constant slope about both axes (reached over 3 s before the walk).
-# The same distributions as walking_heldout_constant.yaml drawn from other seeds (0-7 here,
-# 1000-1007 there): every walking parameter is chosen on this family only, and reported
-# on the held-out one.
+# The TRAINING family of walking cases on a constant slope (walking_constant.yaml): every
+# walking parameter is chosen on the training families only, and reported on the held-out ones
+# (walking_heldout_*.yaml: the same distributions drawn from other seeds).
 name: walking_train_constant
-base: exp5
-duration_s: 38.0
+base: walking_constant.yaml
 axes:
-  platform.roll.type: [ramp]
-  platform.pitch.type: [ramp]
-  platform.roll.start_s: [0.5]
-  platform.pitch.start_s: [0.5]
-  platform.roll.ramp_s: [3.0]
-  platform.pitch.ramp_s: [3.0]
-  walking.pattern.start_time_s: [4.5]
-  walking.pattern.num_steps: [24]
-  walking.pattern.double_support_fraction: [0.3]
   platform.roll.target_deg: {uniform: [-8.0, 8.0]}
   platform.pitch.target_deg: {uniform: [-15.0, 15.0]}
   walking.pattern.step_time_s: {uniform: [0.8, 1.2]}

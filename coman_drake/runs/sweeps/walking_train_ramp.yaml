@@ -1,18 +1,8 @@
-# Issue 16's TRAINING family of walking scenarios: ramps of the slope during the walk.
-# The same distributions as walking_heldout_ramp.yaml drawn from other seeds (0-7 here,
-# 1000-1007 there): every walking parameter is chosen on this family only, and reported
-# on the held-out one.
+# The TRAINING family of walking cases on ramps of the slope during the walk (walking_ramp.yaml:
+# pitch up to ±12° at up to 10°/s, roll up to ±6°); held-out: walking_heldout_ramp.yaml.
 name: walking_train_ramp
-base: exp5
-duration_s: 34.0
+base: walking_ramp.yaml
 axes:
-  platform.roll.type: [ramp]
-  platform.pitch.type: [ramp]
-  platform.roll.start_s: [4.0]
-  platform.pitch.start_s: [4.0]
-  walking.pattern.start_time_s: [1.0]
-  walking.pattern.num_steps: [24]
-  walking.pattern.double_support_fraction: [0.3]
   platform.pitch.target_deg: {uniform: [-12.0, 12.0]}
   platform.pitch.ramp_s: {uniform: [1.2, 6.0]}
   platform.roll.target_deg: {uniform: [-6.0, 6.0]}

@@ -1,19 +1,9 @@
-# Issue 16's TRAINING family of walking scenarios: the plate pitching and rolling continuously.
-# The same distributions as walking_heldout_sinusoid.yaml drawn from other seeds (0-7 here,
-# 1000-1007 there): every walking parameter is chosen on this family only, and reported
-# on the held-out one.
+# The TRAINING family of walking cases on a plate pitching and rolling continuously
+# (walking_sinusoid.yaml: 5-20° at 0.05-0.3 Hz on both axes); held-out:
+# walking_heldout_sinusoid.yaml.
 name: walking_train_sinusoid
-base: exp5
-duration_s: 34.0
+base: walking_sinusoid.yaml
 axes:
-  platform.roll.type: [sinusoid]
-  platform.pitch.type: [sinusoid]
-  platform.roll.ramp_s: [2.0]
-  platform.pitch.ramp_s: [2.0]
-  platform.roll.phase_deg: [90.0]
-  walking.pattern.start_time_s: [1.0]
-  walking.pattern.num_steps: [24]
-  walking.pattern.double_support_fraction: [0.3]
   platform.pitch.amplitude_deg: {uniform: [5.0, 20.0]}
   platform.pitch.frequency_hz: {uniform: [0.05, 0.3]}
   platform.roll.amplitude_deg: {uniform: [5.0, 20.0]}
