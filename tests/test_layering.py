@@ -1,4 +1,5 @@
-"""The import layering of DESIGN.md: imports run downward only, no cycles, no module over 800 lines.
+"""The import layering of DESIGN.md: imports run downward only, no cycles, no module over 600 lines,
+no update or output method of a block over 60 lines.
 
 The checker parses the sources with :mod:`ast` (nothing is imported), so it also sees function-local,
 class-local and conditional imports; its own behaviour is pinned on synthetic packages at the end.
@@ -19,15 +20,24 @@ LAYERS = (
     ("coman_drake._internal", 0, "package"),
     ("coman_drake.robot", 1, "package"),
     ("coman_drake.stabilizer", 2, "package"),
-    ("coman_drake.scenario", 3, "module"),
-    ("coman_drake.diagram", 4, "module"),
-    ("coman_drake.runs", 5, "package"),
-    ("coman_drake.analysis", 5, "package"),
-    ("coman_drake.plotting", 6, "module"),
-    ("coman_drake.cli", 7, "module"),
+    ("coman_drake.extensions", 3, "package"),
+    ("coman_drake.scenario", 4, "module"),
+    ("coman_drake.controllers", 5, "package"),
+    ("coman_drake.diagram", 6, "module"),
+    ("coman_drake.runs", 7, "package"),
+    ("coman_drake.analysis", 7, "package"),
+    ("coman_drake.plotting", 8, "package"),
+    ("coman_drake.cli", 9, "package"),
 )
 LEVEL = {name: level for name, level, _ in LAYERS}
-MAX_LINES = 800  # the hard ceiling per module
+MAX_LINES = 600  # the hard ceiling per module
+#: The longest update or output method of a block, lines (a method whose name says it computes a
+#: tick, an output, a cache entry or an update: see ``UPDATE_OR_OUTPUT``).
+MAX_METHOD_LINES = 60
+#: Name prefixes of the methods that compute a block's tick, outputs, caches or updates.
+UPDATE_OR_OUTPUT = ("_CalcTick", "_Calc", "_calc", "_update", "_Update", "_output", "_Output",
+                    "_sample", "_shift", "_fill", "_kinematics", "_support", "_truth", "_sensed",
+                    "_initialize", "DoCalc")
 
 
 class Edge(NamedTuple):
@@ -140,6 +150,18 @@ def unassigned_modules(pkg_dir):
     return [m for m in module_files(pkg_dir) if m != PACKAGE and layer_of(m) is None]
 
 
+def long_update_methods(pkg_dir):
+    """The update/output methods (``UPDATE_OR_OUTPUT``) over MAX_METHOD_LINES lines."""
+    long = {}
+    for module, path in module_files(pkg_dir).items():
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.FunctionDef) and node.name.startswith(UPDATE_OR_OUTPUT):
+                n = node.end_lineno - node.lineno + 1
+                if n > MAX_METHOD_LINES:
+                    long[f"{module}.{node.name}"] = n
+    return long
+
+
 def oversized_modules(pkg_dir):
     """The modules over MAX_LINES lines, with their line counts."""
     counts = {m: len(p.read_text().splitlines()) for m, p in module_files(pkg_dir).items()}
@@ -179,8 +201,15 @@ def test_import_graph_is_acyclic():
     assert cycle is None, "import cycle: " + " -> ".join(cycle or [])
 
 
+def test_no_update_or_output_method_exceeds_sixty_lines():
+    """No block's tick, output, cache or update method is over 60 lines."""
+    long = long_update_methods(PKG_DIR)
+    assert not long, f"methods over {MAX_METHOD_LINES} lines: " + ", ".join(
+        f"{m} ({n})" for m, n in long.items())
+
+
 def test_no_module_exceeds_line_ceiling():
-    """No module under coman_drake/ has more than 800 lines."""
+    """No module under coman_drake/ has more than 600 lines."""
     over = oversized_modules(PKG_DIR)
     assert not over, f"modules over {MAX_LINES} lines: " + ", ".join(f"{m} ({n})" for m, n in over.items())
 
@@ -247,7 +276,7 @@ def test_checker_accepts_clean_downward_imports(tmp_path):
         "coman_drake/robot/model.py": "from coman_drake._internal import rows\n",
         "coman_drake/stabilizer/filters.py": "import coman_drake.robot.model\n",
         "coman_drake/stabilizer/gait.py": "from ..robot.model import X\nfrom . import filters\n",
-        "coman_drake/cli.py": "from coman_drake import analysis\nfrom coman_drake.robot import CONSTANT\n",
+        "coman_drake/cli/__init__.py": "from coman_drake import analysis\nfrom coman_drake.robot import CONSTANT\n",
         "coman_drake/__init__.py": "from coman_drake.cli import main\n",
     })
     edges = collect_imports(pkg)
@@ -264,9 +293,17 @@ def test_checker_accepts_clean_downward_imports(tmp_path):
 
 
 def test_checker_flags_missing_layers_unassigned_and_oversized_modules(tmp_path):
-    """A layer missing on disk, a module not in the table and an 801-line module are all reported."""
-    pkg = make_package(tmp_path, {"coman_drake/extra.py": "", "coman_drake/diagram.py": "x = 1\n" * 801})
-    (pkg / "plotting.py").unlink()
-    assert missing_layers(pkg) == ["coman_drake.plotting"]
+    """A layer missing on disk, a module not in the table and a 601-line module are all reported."""
+    pkg = make_package(tmp_path, {"coman_drake/extra.py": "", "coman_drake/diagram.py": "x = 1\n" * 601})
+    (pkg / "scenario.py").unlink()
+    assert missing_layers(pkg) == ["coman_drake.scenario"]
     assert unassigned_modules(pkg) == ["coman_drake.extra"]
-    assert oversized_modules(pkg) == {"coman_drake.diagram": 801}
+    assert oversized_modules(pkg) == {"coman_drake.diagram": 601}
+
+
+def test_checker_flags_a_long_update_method(tmp_path):
+    """An update or output method over 60 lines is reported; a long helper of another name is not."""
+    body = "".join(f"    x{i} = {i}\n" for i in range(61))
+    pkg = make_package(tmp_path, {"coman_drake/stabilizer/block.py":
+                                  f"def _CalcTick(context):\n{body}\ndef Table():\n{body}"})
+    assert long_update_methods(pkg) == {"coman_drake.stabilizer.block._CalcTick": 62}

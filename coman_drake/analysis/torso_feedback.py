@@ -19,10 +19,10 @@ import numpy as np
 
 from coman_drake.analysis.common import AxisIndex
 from coman_drake.analysis.full_loop import LinearizeFullLoop
-from coman_drake.robot.platform import PlatformParams
-from coman_drake.scenario import Scenario
 from coman_drake.extensions import EXTENSIONS
 from coman_drake.extensions.torso_feedback import FEEDBACK_GAIN_MAX
+from coman_drake.robot.platform import PlatformParams
+from coman_drake.scenario import Scenario
 
 #: Gain margin (dimensionless) the recommended gain keeps below the limit: 2, i.e. 6 dB.
 GAIN_MARGIN = 2.0

@@ -30,6 +30,8 @@ from pydrake.systems.framework import LeafSystem_, ValueProducer
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from coman_drake._internal import rows as _rows
+from coman_drake.robot import _sensor_float
+from coman_drake.robot._sensor_float import COP_FORCE_MIN_N, SENSOR_TO_SOLE_M
 from coman_drake.robot._sensor_kinematics import (
     _cross,
     _normalize,
@@ -39,57 +41,16 @@ from coman_drake.robot._sensor_kinematics import (
     _RobotKinematics,
     _rot,
 )
-from coman_drake.robot.model import ANKLE_TO_FT_M, ANKLE_TO_SOLE_M
 from coman_drake.robot.sensor_faults import MAX_DELAY_TICKS, RAW_SIZE, RAW_SLICES
-
-SENSOR_TO_SOLE_M = ANKLE_TO_SOLE_M - ANKLE_TO_FT_M  # 0.025 m (coman_facts.md §1, §4)
-#: Below this normal force (N) the COP is reported as [0, 0] (undefined).
-COP_FORCE_MIN_N = 1.0
-
-#: (name, size) of every output, in the order of the internal tick vector.
-SENSOR_OUTPUTS = (
-    ("imu_rpy", 3), ("imu_angular_velocity", 3), ("joint_state", 24),
-    ("foot_orientation_l", 4), ("foot_orientation_r", 4),
-    ("sole_position_l", 3), ("sole_position_r", 3),
-    ("cop_l", 2), ("cop_r", 2), ("force_z_l", 1), ("force_z_r", 1),
-    ("wrench_l", 6), ("wrench_r", 6), ("sensor_position_l", 3), ("sensor_position_r", 3),
-    ("support_pose_in_waist", 7), ("com_B", 3),
-    ("true_platform_angles", 2), ("true_com_W", 3), ("true_com_B", 3), ("true_torso_tilt", 1),
-    ("true_sole_pose_l_W", 7), ("true_sole_pose_r_W", 7), ("true_foot_tilt", 2),
-    ("true_platform_pose_W", 7),
+from coman_drake.robot.sensor_ports import (  # noqa: F401 (the sensors' port tables, re-exported)
+    _ON_DEMAND_OUTPUTS,
+    FORCE_OUTPUTS,
+    SENSOR_GROUPS,
+    SENSOR_OUTPUTS,
+    SUPPORT_OUTPUTS,
+    TRUTH_OUTPUTS,
+    _Group,
 )
-#: Outputs expressed in Σ_B (they depend on how Σ_B is oriented, see ``support_from_estimate``).
-SUPPORT_OUTPUTS = ("sensor_position_l", "sensor_position_r", "support_pose_in_waist", "com_B")
-#: Outputs computed from the sampled F/T state (the rest come from the current kinematics).
-FORCE_OUTPUTS = ("cop_l", "cop_r", "force_z_l", "force_z_r", "wrench_l", "wrench_r")
-#: Outputs the float path computes in their own port calc, only when read (the closed loop
-#: reads neither).
-_ON_DEMAND_OUTPUTS = ("imu_angular_velocity", "support_pose_in_waist")
-#: Ground-truth outputs, computed in their own cache entry (only when someone reads them).
-TRUTH_OUTPUTS = ("true_platform_angles", "true_com_W", "true_com_B", "true_torso_tilt",
-                 "true_sole_pose_l_W", "true_sole_pose_r_W", "true_foot_tilt",
-                 "true_platform_pose_W")
-
-
-def _Group(name: str) -> str:
-    """The cache group an output is computed in (see ``SENSOR_GROUPS``)."""
-    if name in SUPPORT_OUTPUTS:
-        return "support"
-    if name in TRUTH_OUTPUTS:
-        return "truth"
-    if name in ("wrench_l", "wrench_r"):
-        return "wrenches"
-    if name in FORCE_OUTPUTS:
-        return "forces"
-    return "kin"
-
-
-#: Group output ports (``group_<group>``): the outputs computed together, stacked in this order
-#: (every output but the two on-demand ones). The diagram reads them through C++
-#: Demultiplexers, so a tick crosses into Python once per group, not once per output.
-SENSOR_GROUPS = {g: tuple((n, k) for n, k in SENSOR_OUTPUTS
-                          if _Group(n) == g and n not in _ON_DEMAND_OUTPUTS)
-                 for g in ("kin", "support", "forces", "wrenches", "truth")}
 
 
 @TemplateSystem.define("ComanSensors_")
@@ -405,7 +366,7 @@ def ComanSensors_(T):
             kin = self._kin.Eval(context)
             if T is float:  # with support_from_estimate: Σ_B and the wrenches
                 support = self._support_float(context, kin)
-                support["wrenches"] = self._wrenches_float(kin["ft"], support["R_BW"],
+                support["wrenches"] = _sensor_float.WrenchesInSupport(kin["ft"], support["R_BW"],
                                                            kin["M_WFt"])
                 value.set_value(support)
                 return
@@ -428,12 +389,13 @@ def ComanSensors_(T):
             ix = self._ix
             if self._measured:  # the truth: the same functions on the true kinematics
                 kin = self._kinematics_float(context)
-                value.set_value(self._truth_float(kin, self._support_float(context, kin)))
+                value.set_value(_sensor_float.Truth(kin, self._support_float(context, kin),
+                                                     self._ix.platform_q_idx))
                 return
             kin = self._kin.Eval(context)
             support = self._support.Eval(context)
             if T is float:
-                value.set_value(self._truth_float(kin, support))
+                value.set_value(_sensor_float.Truth(kin, support, self._ix.platform_q_idx))
                 return
             x, R_WB, p_WB = kin["x"], support["R_WB"], support["p_WB"]
             R_WWaist, R_ft, p_sole = kin["R_WWaist"], kin["R_ft"], kin["p_sole"]
@@ -503,10 +465,10 @@ def ComanSensors_(T):
                 values = self._kinematics_float(context)
                 ft = context.get_discrete_state(self._ft).CopyToVector().tolist()
             values["ft"] = ft
-            values["forces"] = self._sole_forces_float(ft)
+            values["forces"] = _sensor_float.SoleForces(ft)
             if not self._support_from_estimate:
                 values.update(self._support_float(context, values))
-                values["wrenches"] = self._wrenches_float(ft, values["R_BW"], values["M_WFt"])
+                values["wrenches"] = _sensor_float.WrenchesInSupport(ft, values["R_BW"], values["M_WFt"])
             value.set_value(values)
 
         def _kinematics_float(self, context, raw=None):
@@ -525,6 +487,18 @@ def ComanSensors_(T):
             """
             fk = self._fast
             x = self._state.Eval(context)  # pydrake returns a fresh copy of a vector input
+            M_WWaist, M_WFt, com, rpy, lost = self._PosesFloat(context, x, raw)
+            joint_state = x[fk.joint_state] if raw is None else raw[RAW_SLICES["encoders"]]
+            values = _sensor_float.KinematicOutputs(M_WWaist, M_WFt, rpy, joint_state, lost)
+            values.update({"x": x, "com_W": [math.nan] * 3 if lost else com, "rpy": rpy})
+            return values
+
+        def _PosesFloat(self, context, x, raw):
+            """(waist and plate poses as rows [R | p], the COM, the IMU's rpy, lost): the
+            kinematics of ``_kinematics_float`` from the plant state or the raw measurements,
+            with the IMU latency compensation where the block has it.
+            """
+            fk = self._fast
             plant, plant_context = fk.plant, fk.context
             q = x[fk.q_robot]
             lost = False
@@ -556,106 +530,21 @@ def ComanSensors_(T):
                 rpy = RollPitchYaw(RotationMatrix(np.array(M_WWaist)[:, :3])).vector()
             if lost:  # no kinematics without every encoder
                 M_WFt = [[[math.nan] * 4 for _ in range(3)] for _ in M_WFt]
-            # Each foot in the waist frame (rows): the foot orientation outputs, and the latency
-            # compensation's history (``_shift_history``) reads it from here.
-            R_WaistFt = [_rows.TMul(M_WWaist, M) for M in M_WFt]
-            d = SENSOR_TO_SOLE_M
-            p_ft = [[M[0][3], M[1][3], M[2][3]] for M in M_WFt]
-            p_sole = [[M[0][3] - d * M[0][2], M[1][3] - d * M[1][2], M[2][3] - d * M[2][2]]
-                      for M in M_WFt]
-            joint_state = x[fk.joint_state] if raw is None else raw[RAW_SLICES["encoders"]]
-            # Each sole origin in the waist frame: R_WWaistᵀ·(p_sole − p_WWaist).
-            sole_in_waist = [[sum(M_WWaist[i][j] * (p[i] - M_WWaist[i][3]) for i in range(3))
-                              for j in range(3)] for p in p_sole]
-            vector = np.concatenate((rpy, joint_state, _quat_float(R_WaistFt[0]),
-                                     _quat_float(R_WaistFt[1]), sole_in_waist[0],
-                                     sole_in_waist[1]))
-            if lost:
-                com = [math.nan] * 3
-            return {"vector": vector, "M_WWaist": M_WWaist, "M_WFt": M_WFt, "p_ft": p_ft,
-                    "p_sole": p_sole, "x": x, "com_W": com, "rpy": rpy, "R_WaistFt": R_WaistFt}
+            return M_WWaist, M_WFt, com, rpy, lost
 
         def _support_float(self, context, kin):
             """Σ_B on plain floats: "R_BW" (rows: its axes in W), "p_WB", "com_B" and
             "support_vector" = [sensor_position_l (3), sensor_position_r (3), com_B (3)]
             (``support_pose_in_waist`` is its port's).
             """
-            L, R = kin["M_WFt"]
-            a_x, a_y = self._inclination.Eval(context).tolist() if \
-                self._support_from_estimate else (0.0, 0.0)
-            if self._support_from_estimate and not (math.isfinite(a_x) and math.isfinite(a_y)):
-                zx, zy, zz = self._support_z(context, kin).tolist()  # numpy's NaN semantics
-            elif self._support_from_estimate:  # ``_support_z`` on plain floats
-                kx, ky, kz = math.tan(a_y), -math.tan(a_x), 1.0
-                n = math.sqrt(kx * kx + ky * ky + kz * kz)
-                kx, ky, kz = kx / n, ky / n, kz / n
-                yaw = float(kin["rpy"][2])
-                cy, sy = math.cos(yaw), math.sin(yaw)
-                zx, zy, zz = cy * kx - sy * ky, sy * kx + cy * ky, kz
-            else:  # the normalised sum of the sole normals (column 2 of R_WFt_l + R_WFt_r)
-                zx, zy, zz = L[0][2] + R[0][2], L[1][2] + R[1][2], L[2][2] + R[2][2]
-                n = math.sqrt(zx * zx + zy * zy + zz * zz)
-                zx, zy, zz = zx / n, zy / n, zz / n
-            mx, my, mz = L[0][0] + R[0][0], L[1][0] + R[1][0], L[2][0] + R[2][0]
-            d = zx * mx + zy * my + zz * mz
-            xx, xy, xz = mx - zx * d, my - zy * d, mz - zz * d
-            n = math.sqrt(xx * xx + xy * xy + xz * xz)
-            xx, xy, xz = xx / n, xy / n, xz / n
-            yx, yy, yz = zy * xz - zz * xy, zz * xx - zx * xz, zx * xy - zy * xx  # y = z × x
-            (slx, sly, slz), (srx, sry, srz) = kin["p_sole"]
-            ox, oy, oz = 0.5 * (slx + srx), 0.5 * (sly + sry), 0.5 * (slz + srz)
-            out = []
-            for px, py, pz in kin["p_ft"] + [kin["com_W"]]:  # sensors, COM → Σ_B
-                px, py, pz = px - ox, py - oy, pz - oz
-                out += [xx * px + xy * py + xz * pz, yx * px + yy * py + yz * pz,
-                        zx * px + zy * py + zz * pz]
-            return {"support_vector": np.array(out), "R_BW": ((xx, xy, xz), (yx, yy, yz),
-                                                               (zx, zy, zz)),
-                    "p_WB": (ox, oy, oz), "com_B": out[6:9]}
-
-        def _sole_forces_float(self, ft):
-            """[cop_l (2), cop_r (2), force_z_l, force_z_r] from the F/T state (a list; the
-            generic path's expressions on plain floats).
-            """
-            d = SENSOR_TO_SOLE_M
-            values = []
-            for k in (0, 6):
-                tau_x, tau_y, _, f_x, f_y, fz = ft[k:k + 6]
-                if fz > COP_FORCE_MIN_N:
-                    # Ground force at the sole point (x, y, −d) of the sensor frame: τ = p × f.
-                    values += [(-tau_y - d * f_x) / fz, (tau_x - d * f_y) / fz]
+            z_axis = None  # the mean sole normal
+            if self._support_from_estimate:
+                a_x, a_y = self._inclination.Eval(context).tolist()
+                if not (math.isfinite(a_x) and math.isfinite(a_y)):
+                    z_axis = self._support_z(context, kin).tolist()  # numpy's NaN semantics
                 else:
-                    values += [0.0 * fz, 0.0 * fz]  # undefined: [0, 0] (as np.zeros(2) * fz)
-            return np.array(values + [ft[5], ft[11]])
-
-        def _wrenches_float(self, ft, R_BW, M_WFt):
-            """[wrench_l (6), wrench_r (6)] in Σ_B from the F/T state (a list): per foot,
-            R_B_ft = R_WBᵀ R_WFt, then R_B_ft τ and R_B_ft f.
-            """
-            out = []
-            for k, M in enumerate(M_WFt):
-                R_B_ft = _rows.Mul(R_BW, M)
-                out += _rows.MulVec(R_B_ft, ft[6 * k:6 * k + 3])
-                out += _rows.MulVec(R_B_ft, ft[6 * k + 3:6 * k + 6])
-            return np.array(out)
-
-        def _truth_float(self, kin, support):
-            """The truth vector (true_com_B is the com_B output)."""
-            M_WWaist, M_WFt, p_sole = kin["M_WWaist"], kin["M_WFt"], kin["p_sole"]
-            angles = kin["x"][self._ix.platform_q_idx]
-            roll, pitch = angles.tolist()
-            # X_WP = [R_x(roll) R_y(pitch) | 0] (the plate pivots at the world origin), the
-            # product written out (its structural zeros and ones are exact).
-            cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
-            R_WP = ((cp, 0.0, sp), (sr * sp, cr, -sr * cp), (-cr * sp, sr, cr * cp))
-            n_P = (sp, -sr * cp, cr * cp)
-            cos_tilts = [M_WWaist[2][2]] + [M[0][2] * n_P[0] + M[1][2] * n_P[1] + M[2][2] * n_P[2]
-                                            for M in M_WFt]
-            tilts = [math.acos(min(1.0, max(-1.0, c))) for c in cos_tilts]
-            return np.concatenate((
-                angles, kin["com_W"], support["com_B"], tilts[:1], _quat_float(M_WFt[0]),
-                p_sole[0], _quat_float(M_WFt[1]), p_sole[1], tilts[1:], _quat_float(R_WP),
-                (0.0, 0.0, 0.0)))
+                    z_axis = _sensor_float.EstimatedNormal(a_x, a_y, float(kin["rpy"][2]))
+            return _sensor_float.SupportFrame(kin, z_axis)
 
         def _calc_imu_angular_velocity(self, context, output):
             """Output ``imu_angular_velocity`` (T = float, on demand)."""

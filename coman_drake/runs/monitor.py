@@ -22,7 +22,7 @@ import numpy as np
 from pydrake.systems.framework import EventStatus
 
 from coman_drake._internal.config import Config, Field
-from coman_drake.runs.metrics import SupportMargins
+from coman_drake.runs.support import SupportMargins
 
 #: The sensor outputs :class:`ComOutsideSupport` reads.
 SUPPORT_PORTS = ("force_z_l", "force_z_r", "true_sole_pose_l_W", "true_sole_pose_r_W",
