@@ -76,7 +76,7 @@ class RobotParams(Config):
         actuators: SEA parameters (:class:`SeaParams`).
         mass_scale: the simulated robot's link masses and rotational inertias times this
             (dimensionless, 0.5-1.5; default 1.0, the model file's values). The controller keeps
-            the nominal masses: a model-uncertainty parameter (issue 14's Monte Carlo).
+            the nominal masses: a model-uncertainty parameter (the Monte Carlo of ``model_uncertainty``).
     """
 
 
@@ -114,9 +114,13 @@ class ControllerParams(Config):
             ``filter_equilibrium_rate``; chosen on exp2 with the robot's own sensing, decision
             record). The walking scenarios set 5 Hz.
         ik: the COM inverse kinematics.
-        sag_compensation, stance_anchor, com_filter, torso_feedback, support_authority,
-            imu_latency_compensation: the settings of those extensions (read only when the
-            extension is on; the defaults are the shipped scenarios').
+        sag_compensation: the settings of that extension (read only when it is on; the
+            defaults of every extension's settings are the shipped scenarios').
+        stance_anchor: the settings of that extension.
+        com_filter: the settings of that extension.
+        torso_feedback: the settings of that extension.
+        support_authority: the settings of that extension.
+        imu_latency_compensation: the settings of that extension.
     """
 
     VALIDATE_ON_INIT = False  # a scenario section: checked with its path

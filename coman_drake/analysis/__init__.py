@@ -7,30 +7,31 @@ the diagram (DESIGN.md §6; Drake's ``Linearize`` refuses several discrete state
 cross-checked by central finite differences. An eigenvalue z of the one-tick map corresponds to the
 continuous pole s = log(z)/T; the loop is stable when the spectral radius max|z| is below 1.
 
-Modules:
-    - :mod:`.reduced_model`: the 1-DOF compliant pendulum of Fig. 2 (``ReducedPendulum``).
-    - :mod:`.reduced_loop`: ``MakeReducedLoop`` (pendulum + ``AdmittanceController`` + an optional
-      sensor delay, :mod:`.delay_line`) and ``ReducedEigenvalues`` beside the poles of the desired
-      spring-damper I s² + B_d s + K_d = 0 (eq. 3), z = exp(s T).
-    - :mod:`.state`, :mod:`.linearization`: a diagram's discrete state as one vector with its names
-      (each block's ``state_names()``), the one-tick Jacobian (AutoDiff and finite differences) and
-      the fixed point it is taken at.
-    - :mod:`.stability_maps`: spectral radius over (K_d, B_d) per period and delay (figures in
-      :func:`coman_drake.plotting.PlotStabilityMaps`).
-    - :mod:`.wrong_action`: Fig. 5's argument (steering q0 by the foot inclination during
-      under-actuation) as the spectral radius of a small linear model.
-    - :mod:`.full_loop`: the whole closed loop of Fig. 7 (plant, sensors, SEA, every block; 117
-      states with the package defaults: each block's ``state_names()``) at quiet standing:
-      ``QuietStanding``, ``LinearizeFullLoop`` (AutoDiff beside ``LinearizeFullLoopFD``),
-      ``NeutralDirections``, ``FullLoopModes``; ``FullLoopGainMap`` (its spectral radius over a
-      (K_d, B_d) grid, beside a gains sweep).
-    - :mod:`.support_phases`: ``SupportPhaseModes``, the walking law's slowest mode per support
-      phase (both feet; one foot with the identified one-foot stiffness and damping, the paper's
-      law or its action scaled by an authority) and the one-foot authority that returns the loop
-      to rest fastest.
-    - :mod:`.release`: ``FitReleaseDamping``, a simulated release fitted with ``FitPolePair``
-      beside the linearisation's prediction and the reduced model's (figure:
-      :func:`coman_drake.plotting.PlotReleaseFit`).
+The modules:
+
+- :mod:`.reduced_model`: the 1-DOF compliant pendulum of Fig. 2 (``ReducedPendulum``).
+- :mod:`.reduced_loop`: ``MakeReducedLoop`` (pendulum + ``AdmittanceController`` + an optional
+  sensor delay, :mod:`.delay_line`) and ``ReducedEigenvalues`` beside the poles of the desired
+  spring-damper I s² + B_d s + K_d = 0 (eq. 3), z = exp(s T).
+- :mod:`.state`, :mod:`.linearization`: a diagram's discrete state as one vector with its names
+  (each block's ``state_names()``), the one-tick Jacobian (AutoDiff and finite differences) and
+  the fixed point it is taken at.
+- :mod:`.stability_maps`: spectral radius over (K_d, B_d) per period and delay (figures in
+  :func:`coman_drake.plotting.PlotStabilityMaps`).
+- :mod:`.wrong_action`: Fig. 5's argument (steering q0 by the foot inclination during
+  under-actuation) as the spectral radius of a small linear model.
+- :mod:`.full_loop`: the whole closed loop of Fig. 7 (plant, sensors, SEA, every block; 117
+  states with the package defaults: each block's ``state_names()``) at quiet standing:
+  ``QuietStanding``, ``LinearizeFullLoop`` (AutoDiff beside ``LinearizeFullLoopFD``),
+  ``NeutralDirections``, ``FullLoopModes``; ``FullLoopGainMap`` (its spectral radius over a
+  (K_d, B_d) grid, beside a gains sweep).
+- :mod:`.support_phases`: ``SupportPhaseModes``, the walking law's slowest mode per support
+  phase (both feet; one foot with the identified one-foot stiffness and damping, the paper's
+  law or its action scaled by an authority) and the one-foot authority that returns the loop
+  to rest fastest.
+- :mod:`.release`: ``FitReleaseDamping``, a simulated release fitted with ``FitPolePair``
+  beside the linearisation's prediction and the reduced model's (figure:
+  :func:`coman_drake.plotting.PlotReleaseFit`).
 
 What it shows (1 ms; tests/analysis/ checks these against hand calculations of the loop): with eq.
 1's damper across the spring (the ``ReducedPendulum`` default) the consistent and measured forms are
@@ -40,7 +41,7 @@ near the spring-damper with B_d − B rather than B_d, because eq. 5 leaves out 
 the damper on the link (the model eq. 5 inverts exactly) both gain sets are stable and the poles
 converge to eq. 3's as T → 0. The literal form (eqs. 10-11) grows at ~5 1/s whatever the period; the
 consistent form does not survive one tick of sensor delay, the measured form survives five. The full
-loop's figures are in the README ("Linearised stability").
+loop's figures are in the documentation (docs: stability).
 """
 
 from coman_drake.analysis.common import (

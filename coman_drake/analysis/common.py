@@ -7,7 +7,7 @@ STANDING_GAINS = ([225.0, 110.0], [135.0, 50.0])
 #: ... and for walking in place.
 WALKING_GAINS = ([800.0, 110.0], [400.0, 80.0])
 
-#: Control periods (s) and sensor delays (ticks) of the stability maps (issue 5).
+#: Control periods (s) and sensor delays (ticks) of the stability maps.
 MAP_PERIODS_S = (0.001, 0.002, 0.005, 0.01)
 MAP_DELAYS_TICKS = (0, 1, 2, 3, 4, 5)
 

@@ -485,7 +485,7 @@ def FullLoopGainMap(desired_stiffness_grid, desired_damping_grid, axis: str = "y
                     scenario: Scenario = None, settle_s: float = 1.0) -> dict:
     """The whole closed loop's stability about quiet standing over a (K_d, B_d) grid of one
     axis (``LinearizeFullLoop`` per point, AutoDiff only): the full-model counterpart of the
-    reduced loop's ``StabilityMap``, to set beside a gains sweep (README, ``gains_y``).
+    reduced loop's ``StabilityMap``, to set beside a gains sweep (the ``gains_y`` sweep).
 
     Args:
         desired_stiffness_grid: K_d values of ``axis``, N·m/rad.

@@ -182,7 +182,7 @@ def cmd_linearize(args):
     # of eq. (1), see analysis.WrongActionSpectralRadius).
     result["wrong_action_tilt_mode"] = w["wrong_action_tilt_mode"]
     result["held_estimate_tilt_mode"] = w["held_estimate_tilt_mode"]
-    # The walking law per support phase on the reduced model (issue 16 M): exp5's law, the
+    # The walking law per support phase on the reduced model: exp5's law, the
     # one-foot stiffness and damping identified on the training baselines, the walking pose's
     # inertia from the model.
     walk = LoadExperiment("exp5")
@@ -202,9 +202,9 @@ def cmd_linearize(args):
         "autodiff_vs_fd_rel_err_by_system", "jacobian_source", "autodiff_workarounds",
         "dominant_modes", "sagittal_modes", "lateral_modes")}
     if progress:
-        progress("full loop done; the IMU torso feedback's gain limit (issue 16 O)")
+        progress("full loop done; the IMU torso feedback's gain limit")
     # The IMU torso loop's gain limit per axis on the full loop about quiet standing with exp5's
-    # controller (issue 16 O): the shipped pitch gain is half of it (a gain margin of 2).
+    # controller: the shipped pitch gain is half of it (a gain margin of 2).
     standing = analysis.StandingLoopScenario(walk)
     result["torso_feedback_exp5"] = {
         axis: analysis.TorsoFeedbackGainLimit(standing, axis) for axis in ("x", "y")}
@@ -296,7 +296,7 @@ def AddCommands(sub):
     p.add_argument("--no-baseline", action="store_true", help="do not run the paper's baseline")
     p.add_argument("--sensing", choices=PRESET_NAMES,
                    help="sensing preset: ideal (the truth, on time) or coman (the robot's "
-                   "sensors: noise, resolution, range, delay; README 'Realistic sensing'); "
+                   "sensors: noise, resolution, range, delay; docs: sensing); "
                    "default: the scenario's sensing.preset")
     p.add_argument("--sensing-seed", type=int, help="seed of the sensor noise (default: the "
                    "scenario's sensing.seed)")

@@ -17,12 +17,12 @@ waist frame (link-side encoders through the leg's kinematics, ``foot_orientation
 waist's measured orientation in Σ_B — the stance sole taken where its target puts it — is
 R_BO·R_WaOᵀ, and the turn between commanded and measured waist, left-multiplied in Σ_B, is
 
-    C = R_BC · (R_BO·R_WaOᵀ)ᵀ = R_BC · R_WaO · R_BOᵀ.                                     (E1)
+    C = R_BC · (R_BO·R_WaOᵀ)ᵀ = R_BC · R_WaO · R_BOᵀ.                                     (SL1)
 
 The swing leg realises R_BCᵀ·R_BS' relative to the waist, which puts the swing sole at
 C⁻¹·R_BS' in Σ_B. Commanding
 
-    R_BS' = C^w · R_BS                                                                    (E2)
+    R_BS' = C^w · R_BS                                                                    (SL2)
 
 with w = 1 therefore lands it at the planned R_BS (level with the stance sole), whatever the
 stance leg's deflection. w is the pattern's planned swing weight of that sole
@@ -64,7 +64,7 @@ def SwingSoleLevelling_(T):
     """SwingSoleLevelling templated on the scalar type T (float, AutoDiffXd)."""
 
     class Impl(BlockAccessors, LeafSystem_[T]):
-        """The swing sole's target turned by the stance leg's measured deflection (eqs. E1, E2
+        """The swing sole's target turned by the stance leg's measured deflection (eqs. SL1, SL2
         of the module docstring; ours, not the paper's).
 
         Input ports:
@@ -152,11 +152,11 @@ def SwingSoleLevelling_(T):
                     out += target
                     angles.append(0.0 * w if math.isfinite(w_value) else 0.0)
                     continue
-                # Eq. E1: C = R_BC · R_WaO · R_BOᵀ (quaternions; the sign with a scalar part ≥ 0).
+                # Eq. SL1: C = R_BC · R_WaO · R_BOᵀ (quaternions; the sign with a scalar part ≥ 0).
                 c = QuaternionProduct(QuaternionProduct(torso, measured[stance]), _QuatConj(q_o))
                 if ScalarValue(c[0]) < 0.0:
                     c = [-x for x in c]
-                # C^w by normalised linear interpolation between I and C, then eq. E2.
+                # C^w by normalised linear interpolation between I and C, then eq. SL2.
                 c_w = self._Normalized([1.0 - w + w * c[0], w * c[1], w * c[2], w * c[3]])
                 q_new = QuaternionProduct(c_w, q_s)
                 out += q_new + target[4:]

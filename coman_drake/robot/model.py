@@ -86,7 +86,7 @@ def ScaledMassUrdf(text: str, mass_scale: float) -> str:
     ``mass_scale`` (dimensionless; the centres of mass and the geometry are kept).
 
     Scaling mass and inertia together keeps each link's density distribution: the model of a robot
-    uniformly heavier or lighter than the nominal one (issue 14's ±10 % mass uncertainty).
+    uniformly heavier or lighter than the nominal one (the model-uncertainty sweep's ±10 % mass).
     """
     import xml.etree.ElementTree as ElementTree
 

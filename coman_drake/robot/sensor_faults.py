@@ -1,5 +1,5 @@
 """Realistic sensing and fault injection between the robot's raw sensors and what the controller
-derives from them (issue 15, DESIGN.md §7).
+derives from them (DESIGN.md §7).
 
 The raw measurements of COMAN are the waist IMU (roll, pitch, yaw and angular rate), the link-side
 joint encoders (angles and velocities of the 12 leg joints) and one 6-axis F/T sensor per foot.
@@ -138,7 +138,7 @@ def _imperfection(channel, kind, value):
 
 _DEG = math.pi / 180.0
 #: The ``coman`` preset's figures, each with its source. [D]: derived here; [A]: an assumption
-#: where no COMAN figure was found (README, "Realistic sensing").
+#: where no COMAN figure was found (docs: sensing).
 COMAN_SENSING = {
     # Waist IMU: IIT's COMAN driver (ADVRHumanoids/rtt_coman src/imu_sensor.cpp) drives a
     # MicroStrain 3DM-GX3-25 (coman_facts.md §4's Gazebo model is named after the 3DM-GX2; the
@@ -151,7 +151,7 @@ COMAN_SENSING = {
     # slow corrections, so its error over seconds is the gyro's angle random walk, σ·√t with
     # σ = the noise density 0.03°/s/√Hz = 0.03°/√s [D], not a fresh error per sample (the
     # resolution, < 0.1°, is the output's step; white noise of 0.1° per 1 ms tick was this
-    # preset's first form, README).
+    # preset's first form; docs: decisions).
     "imu_angle_random_walk_rad_per_sqrt_s": 0.03 * _DEG,
     "gyro_bias_max_rad_per_s": 0.2 * _DEG,  # bias stability
     # σ at the 333 Hz quaternion stream of the COMAN driver: 0.03°/s/√Hz · √(333/2 Hz) [D]

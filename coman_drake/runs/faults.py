@@ -1,4 +1,4 @@
-"""The fault-injection suite (``coman-drake faults``, issue 15): exp4 (and a walking run) under each
+"""The fault-injection suite (``coman-drake faults``): exp4 (and a walking run) under each
 sensor-fault class at graded severity, stabilised beside a paper baseline, on the sweep engine.
 
 Each class is a list of severities, mildest first, and a function turning one severity into the
@@ -31,7 +31,7 @@ FAULT_START_S = 6.0
 #: The suite's run length (s) for exp4 and for the walking run.
 SUITE_DURATION_S = {"exp4": 15.0, "exp5": 16.0}
 #: The baseline run beside every stabilised run: the paper's naive estimator, X∩Y∩F switched
-#: off (exp4's other baseline, no adaptation, falls without any fault, README).
+#: off (exp4's other baseline, no adaptation, falls without any fault: docs, experiments/exp4).
 SUITE_BASELINE = "no_contact_logic"
 _DEG = math.pi / 180.0
 

@@ -1,10 +1,10 @@
-"""A walking family judged as issue 16 asks: each case stabilised beside its baseline.
+"""A walking family judged by the walking acceptance: each case stabilised beside its baseline.
 
 A walking family is a sweep (``coman_drake.runs.sweep``) of walking scenarios run with the paper's
 baseline beside every point (``baselines: [no_stabilizer]``), e.g. the shipped
 ``walking_train_*`` and ``walking_heldout_*`` specs. :func:`WalkingFamilyReport` pairs every
 stabilised row with the baseline row of the same case (same seed and swept values) and measures,
-per case and over the family, what the issue's acceptance names:
+per case and over the family, what the walking acceptance names (:class:`WalkingAcceptance`):
 
 - no fall or divergence where the baseline walks;
 - measured steps (``steps``, counted on the plant) at least ``min_steps`` of the planned ones;
@@ -39,7 +39,7 @@ RUN_NAME_KEY = "run.name"
 
 @dataclasses.dataclass(frozen=True)
 class WalkingAcceptance:
-    """Issue 16's acceptance thresholds (its text; the torso limits are the paper's figures)."""
+    """The walking acceptance's thresholds (the torso limits are the paper's figures)."""
 
     min_steps: int = 20
     grf_not_above_fraction: float = 0.9
@@ -206,7 +206,7 @@ def RunCaseRows(metrics: dict, baseline: str = "no_stabilizer", scenario=None) -
 
 def WalkingFamilyReport(rows, acceptance: WalkingAcceptance = WalkingAcceptance(),
                         baseline: str = "no_stabilizer", name: str = "", spec=None):
-    """Issue 16's figures for one walking family (or several families' rows together).
+    """The acceptance's figures for one walking family (or several families' rows together).
 
     Args:
         rows: the family's sweep rows (:func:`PairWalkingRows`).
@@ -335,10 +335,10 @@ def WalkingFamilyReport(rows, acceptance: WalkingAcceptance = WalkingAcceptance(
 
 def PooledWalkingReport(families, acceptance: WalkingAcceptance = WalkingAcceptance(),
                         baseline: str = "no_stabilizer") -> dict:
-    """Issue 16's figures over the cases of several families at once, reported beside the
-    per-family reading: the issue's acceptance names one set of cases ("the held-out family and
-    exp5, exp5-sagittal and exp5-lateral"), which this reading takes whole; one group's miss can
-    hide in the pool, so the per-family figures are always given with it.
+    """The acceptance's figures over the cases of several families at once, reported beside the
+    per-family reading: the cases of every family taken as one set (e.g. the held-out families
+    with exp5, exp5-sagittal and exp5-lateral); one group's miss can hide in the pool, so the
+    per-family figures are always given with it.
 
     Args:
         families: ``[(name, rows), …]`` or ``[(name, rows, spec), …]``, each family's name, sweep
@@ -370,7 +370,7 @@ def FormatWalkingReport(report) -> str:
     it = {k: "**met**" if ok else "**missed**" for k, ok in s["items"].items()}
     lines = [f"## {report['name'] or 'walking family'}: {s['cases']} cases, "
              f"{s['compared']} where both walked", "",
-             "| acceptance (issue 16) | measured | |", "|---|---|---|",
+             "| acceptance | measured | |", "|---|---|---|",
              f"| no fall or divergence where the baseline walks | {s['fell_where_baseline_walks']}"
              f" of {s['baseline_walked']} lost | {it['no_fall_where_baseline_walks']} |",
              f"| measured steps >= {a['min_steps']} | {s['fewer_steps_than_min']} cases fewer |"

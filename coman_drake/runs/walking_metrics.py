@@ -43,7 +43,7 @@ def _PlannedSwings(t, phase, other_stance: int, walk_start_s: float, walk_end_s:
 
 def TouchdownTiming(log, walk_start_s: float, walk_end_s: float, force_N: float = 30.0,
                     after_s: float = 0.4, contact_N: float = 10.0) -> dict:
-    """When each foot landed, against the end of its planned swing (issue 16's analysis).
+    """When each foot landed, against the end of its planned swing (a diagnostic of the landings).
 
     For every planned swing of a foot (the pattern's ``support_phase`` at the other foot's
     stance) that ends within [``walk_start_s``, ``walk_end_s``], the touch-down is the first
@@ -52,8 +52,7 @@ def TouchdownTiming(log, walk_start_s: float, walk_end_s: float, force_N: float 
     (negative: the foot landed early). The first contact (F_z > ``contact_N``) is timed the
     same way; a landing *rebounds* when F_z falls back below ``contact_N`` between the first
     contact and the firm one (F_z > ``force_N``): the foot touched lightly and lifted again, and
-    its firm landing comes one rebound later (README, "Why the stabiliser does not help on
-    slopes").
+    its firm landing comes one rebound later (docs: walking).
 
     Returns:
         ``touchdown_lag_mean_ms`` and ``touchdown_lag_std_ms`` (the firm landing),
@@ -90,7 +89,7 @@ def TouchdownTiming(log, walk_start_s: float, walk_end_s: float, force_N: float 
 
 def LandingRegularity(log, walk_start_s: float, walk_end_s: float, contact_N: float = 10.0,
                       impact_window_s: float = 0.005, after_s: float = 0.4) -> dict:
-    """How regular the landings are *given the plate's angle* (README, issue 16 D).
+    """How regular the landings are *given the plate's angle* (docs: walking).
 
     From the tick-rate F_z log, for every planned swing of a foot that ends within
     [``walk_start_s``, ``walk_end_s``]: the first contact (the first tick after the swing's
@@ -214,8 +213,8 @@ def PhaseAveragedForce(t, force, start_s: float, period_s: float, cycles: int,
     Why not one sample per window: an impact lasts a tick or two (1-2 ms at the 1 kHz control
     rate) and carries hundreds of newtons. Sampled every ``log_period_s`` (5 ms), a sample
     catches it or not depending on where the landing falls between two samples, which drifts
-    from cycle to cycle whenever the cycle is not a multiple of the log period (README, issue
-    16: on a training case the same run read 8.5-10.0 N depending only on the sampling offset).
+    from cycle to cycle whenever the cycle is not a multiple of the log period (on a training
+    case the same run read 8.5-10.0 N depending only on the sampling offset).
 
     Args:
         t: sample times, s (uniformly spaced, increasing).
@@ -245,7 +244,7 @@ def PhaseAveragedForce(t, force, start_s: float, period_s: float, cycles: int,
 
 
 def _GrfDrift(log, scenario: Scenario, folded, cycles: int) -> dict:
-    """Diagnostics of ``grf_z_oscillation_N``: how much of it is a slow drift (README, issue 16 D).
+    """Diagnostics of ``grf_z_oscillation_N``: how much of it is a slow drift (docs: walking).
 
     ``folded`` is the window-averaged F_z, (feet, cycles, windows), N, that the measure folds
     (None: no complete cycles). The measure is the spread about *one* cycle average for the
@@ -306,7 +305,7 @@ def WalkingMetrics(log, scenario: Scenario) -> dict:
         windows of one logging period at the same phases and the force averaged over each
         window (:func:`PhaseAveragedForce`, from the tick-rate log ``force_z_tick`` where the
         run has one), over the complete cycles walked; None unless two full cycles ran),
-        ``grf_z_oscillation_sampled_N`` (the measure before 2026-12-18: one logged sample per
+        ``grf_z_oscillation_sampled_N`` (the former measure: one logged sample per
         phase bin instead of the window's mean; it aliases the landing impacts and is kept
         only to compare with earlier figures), ``grf_z_gait_amplitude_N`` (the gait-locked
         part: half the peak-to-peak of that cycle average, mean of both feet, N; the load
@@ -353,7 +352,7 @@ def WalkingMetrics(log, scenario: Scenario) -> dict:
         oscillation = float(np.std(residual))
         amplitude = float(np.mean(amplitudes))
         drift = _GrfDrift(log, scenario, folded, cycles)
-        # The former measure, kept to compare with figures measured before 2026-12-18: one
+        # The former measure, kept to compare with figures measured with it: one
         # sample per phase bin of one logging period (aliases the impacts, see above).
         bins = max(8, int(round(period / np.median(np.diff(t)))))
         phase = np.floor(((t[walking] - p.walk_start_s()) % period) / period * bins).astype(int)

@@ -1,4 +1,4 @@
-"""The robot's stiffness and damping per support phase, identified from a walking run (issue 16).
+"""The robot's stiffness and damping per support phase, identified from a walking run.
 
 The paper identifies K_s and B once, on both feet (Fig. 3; :mod:`coman_drake.runs.sysid`), and
 eq. 5 uses them in every support phase. While walking, half of the time one foot carries the
@@ -18,8 +18,8 @@ that the identified robot does not answer.
 
 The samples of each phase are the planned ones (the pattern's ``support_phase``) away from the
 phase changes by ``guard_s`` (touch-down and lift-off transients are neither phase). This is an
-identification of ours: its figures come from the training family's runs (README, "Walking:
-why the stabiliser does not help on slopes"), never from the runs they are evaluated on.
+identification of ours: its figures come from the training family's runs (docs: walking), never from the runs they
+are evaluated on.
 """
 
 import numpy as np

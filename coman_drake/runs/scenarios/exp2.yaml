@@ -2,7 +2,7 @@
 # the COP is watched until it settles. The hand is a stiff spring moving the COM point 5 cm
 # (the COM travels about 3.2 cm). The paper pushed its robot "until the COM was placed at
 # approximately 0.1 m" (its equilibrium: 0.03 m), about 7 cm; with a 6 cm hand this model (the
-# servo gains of the walking calibration, README) falls over its toes 1.5 s after the release
+# servo gains of the walking calibration) falls over its toes 1.5 s after the release
 # without the stabiliser, so 5 cm is the largest push tried that neither falls from.
 name: exp2
 description: push the COM forward, hold, release

@@ -6,7 +6,7 @@ base: exp4
 duration_s: 20.0
 axes:
   controller.admittance.desired_stiffness[1]: {linspace: [30.0, 300.0, 5]}
-  # 10-150 in five steps, then beyond: with the 2 Hz rate filter (the default since 2026-12-17)
+  # 10-150 in five steps, then beyond: with the 2 Hz rate filter (the scenarios' default)
   # every point to 150 stands, and the full loop's linearisation grows from B_d^y = 300 on.
   controller.admittance.desired_damping[1]: [10.0, 45.0, 80.0, 115.0, 150.0, 225.0, 300.0, 400.0]
 repeats: 1

@@ -1,4 +1,4 @@
-# A Monte Carlo of Exp. IV over model uncertainty (issue 14): the simulated robot's mass ±10 %
+# A Monte Carlo of Exp. IV over model uncertainty: the simulated robot's mass ±10 %
 # (every link's mass and inertia scaled; the controller keeps the nominal model), servo stiffness
 # ±20 % about the calibration (SeaParams; coman_facts.md) and sole friction 0.5-1.2, drawn per
 # seed. The success rate is reported with its Wilson 95 % interval (coman-drake envelope).
