@@ -18,6 +18,7 @@ sweeps and the notebooks build one loop and start it from one initial state
 and the initial state computed once, per build.
 """
 
+import copy
 import dataclasses
 import weakref
 
@@ -376,6 +377,9 @@ class BuildRecord:
     start: object
     reference_q: np.ndarray
     stabilizer: StabilizerParts = None
+    #: The scenario built, and its initial robot state (``InitialRobotState`` at reference_q).
+    scenario: Scenario = None
+    initial_state: tuple = None
 
 
 #: The builds of :func:`MakeStabilizationDiagram`, by diagram (entries go with their diagram).
@@ -438,7 +442,9 @@ def MakeStabilizationDiagram(scenario: Scenario, meshcat=None, *, prebuild=None,
         prebuild(builder, StabilizationParts(parts, stab))
     diagram = builder.Build()
     diagram.set_name("stabilization")
-    _BUILDS[diagram] = BuildRecord(start, np.array(stab.reference_q), stab)
+    reference_q = np.array(stab.reference_q)
+    _BUILDS[diagram] = BuildRecord(start, reference_q, stab, copy.deepcopy(scenario),
+                                   InitialRobotState(scenario, reference_q))
     return diagram
 
 
@@ -464,17 +470,21 @@ def SetInitialState(diagram, context, scenario: Scenario, standing_q=None):
     Returns:
         The joint references held (12, rad).
     """
-    if standing_q is None:
-        record = _BUILDS.get(diagram)
-        standing_q = (record.reference_q if record is not None
-                      else StandingStartOf(scenario.robot.standing).standing_q)
+    record = _BUILDS.get(diagram)
+    if record is not None and standing_q is None and record.scenario == scenario:
+        standing_q, initial = record.reference_q, record.initial_state  # computed at the build
+    else:
+        if standing_q is None:
+            standing_q = (record.reference_q if record is not None
+                          else StandingStartOf(scenario.robot.standing).standing_q)
+        initial = InitialRobotState(scenario, standing_q)
     standing_q = np.array(standing_q, dtype=float)
     plant = diagram.GetSubsystemByName("plant")
     actuators = diagram.GetSubsystemByName("actuators")
     plant_context = plant.GetMyMutableContextFromRoot(context)
     robot = plant.GetModelInstanceByName("coman")
     platform = plant.GetModelInstanceByName("platform")
-    q, X_WWaist, tau, x0 = InitialRobotState(scenario, standing_q)
+    q, X_WWaist, tau, x0 = initial
     plant.GetJointByName("platform_roll", platform).set_angle(plant_context, x0[0])
     plant.GetJointByName("platform_pitch", platform).set_angle(plant_context, x0[1])
     plant.GetJointByName("platform_roll", platform).set_angular_rate(plant_context, x0[2])

@@ -40,7 +40,7 @@ from coman_drake._internal.systems import (
     ReadState,
     ScalarValue,
 )
-from coman_drake.robot.model import MakeComanPlant, StandingComHeight, StandingJointPositions
+from coman_drake.robot.model import StandingStartOf
 from coman_drake.stabilizer import admittance_law as law
 
 #: Accepted values of ``AdmittanceParams.discretization`` (:mod:`.admittance_law`).
@@ -60,13 +60,7 @@ def DefaultPendulumLength() -> float:
     """l, m: the COM height above Σ_B of the model in its default standing pose
     (``robot.model.StandingComHeight``), the length ``AdmittanceParams.length_m = None`` takes.
     """
-    if not _DEFAULT_LENGTH_M:
-        plant = MakeComanPlant()
-        _DEFAULT_LENGTH_M.append(StandingComHeight(StandingJointPositions(plant), plant))
-    return _DEFAULT_LENGTH_M[0]
-
-
-_DEFAULT_LENGTH_M = []  # DefaultPendulumLength's cache
+    return StandingStartOf().com_height_m
 
 
 @dataclasses.dataclass

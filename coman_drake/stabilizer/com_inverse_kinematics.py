@@ -36,7 +36,7 @@ from coman_drake.robot.model import (
     LEG_JOINT_NAMES,
     NUM_LEG_JOINTS,
     MakeComanPlant,
-    StandingJointPositions,
+    StandingStartOf,
 )
 from coman_drake.stabilizer.com_ik_solver import (
     IK_STATUS_CONVERGED,
@@ -236,7 +236,8 @@ def ComInverseKinematics_(T):
             self._solver = ComIkSolver(plant, self._params, T is AutoDiffXd)
             self._is_autodiff = T is AutoDiffXd
 
-            self._default_warm_start = self._StandingWarmStart(StandingJointPositions(plant))
+            # The named standing pose (computed once per process: StandingStartOf's cache).
+            self._default_warm_start = self._StandingWarmStart(StandingStartOf().standing_q)
             self._state_index = self.DeclareDiscreteState(
                 np.concatenate([self._default_warm_start, [0.0]]))
 
