@@ -2,8 +2,10 @@
 
 The public API, re-exported from the packages that hold it (DESIGN.md §1): the plant side
 (:mod:`coman_drake.robot`), the controller of Fig. 7 (:mod:`coman_drake.stabilizer`), the scenario,
-the builders (:mod:`coman_drake.diagram`) and the runs (:mod:`coman_drake.runs`). The analysis and
-the figures are :mod:`coman_drake.analysis` and :mod:`coman_drake.plotting`.
+the builders (:mod:`coman_drake.diagram`) and the runs (:mod:`coman_drake.runs`). Our extensions
+of the paper's controller are :mod:`coman_drake.extensions`, the stabiliser kinds
+:mod:`coman_drake.controllers`; the analysis and the figures are :mod:`coman_drake.analysis` and
+:mod:`coman_drake.plotting`.
 """
 
 from coman_drake.diagram import (  # noqa: F401
@@ -35,10 +37,12 @@ from coman_drake.runs.experiments import (  # noqa: F401
     EXPERIMENTS,
     ApplyBaseline,
     LoadExperiment,
+    PaperOnly,
     RunExperiment,
 )
 from coman_drake.scenario import (  # noqa: F401
     ContactParams,
+    ControllerParams,
     DumpScenario,
     LoadScenario,
     Scenario,
@@ -66,7 +70,7 @@ from coman_drake.stabilizer.terrain_estimator import (  # noqa: F401
 
 __all__ = [
     "AddComanOnPlatform", "AddStabilizer", "ApplyBaseline", "EXPERIMENTS", "LoadExperiment",
-    "MakeStabilizationDiagram", "RunExperiment", "AdmittanceController", "AdmittanceController_",
+    "MakeStabilizationDiagram", "PaperOnly", "RunExperiment", "ControllerParams", "AdmittanceController", "AdmittanceController_",
     "AdmittanceParams",
     "AttitudeCompensation", "AttitudeCompensation_", "AxisMotion", "COMPLIANT_JOINT_NAMES",
     "ComInverseKinematics", "ComInverseKinematics_", "ComInverseKinematicsParams",

@@ -184,32 +184,34 @@ def cmd_walking(args):
     """
     if not args.dirs and not args.runs:
         raise ValueError("walking: give at least one sweep DIR or SPEC, or one --runs RUN_DIR")
-    reports, families = [], []
+    # Everything given is checked before anything is written or run.
+    given = [("spec", ParseSweepSpec(_existing_file(d, "SPEC"))) if d.endswith((".yaml", ".yml"))
+             else ("dir", _FinishedSweepDir(d)) for d in args.dirs]
+    run_cases, names = [], []
+    for d in args.runs:
+        case = _RunDirCase(d)
+        if case[0][RUN_NAME_KEY] in names:
+            raise ValueError(f"--runs {d!r}: a second run of {case[0][RUN_NAME_KEY]!r}")
+        names.append(case[0][RUN_NAME_KEY])
+        run_cases += case
     out = _prepare_out(args.out)
-    for d in args.dirs:
-        if d.endswith((".yaml", ".yml")):  # a family spec: run it first (resumable)
-            spec = ParseSweepSpec(_existing_file(d, "SPEC"))
-            spec.paper_only = spec.paper_only or args.paper_only
-            path = out / spec.name
-            RunSweep(spec, path, workers=args.workers, scheduler=args.scheduler,
+    reports, families = [], []
+    for kind, item in given:
+        if kind == "spec":  # a family spec: run it first (resumable)
+            item.paper_only = item.paper_only or args.paper_only
+            path = out / item.name
+            RunSweep(item, path, workers=args.workers, scheduler=args.scheduler,
                      progress=None if args.quiet else _progress)
         else:
-            path = _FinishedSweepDir(d)
+            path = item
         spec = ParseSweepSpec(path / "sweep.yaml")
         rows = LoadSweepResults(path).to_pylist()
         reports.append(WalkingFamilyReport(rows, name=spec.name, spec=spec))
         families.append((spec.name, rows, spec))
-    if args.runs:
-        rows, names = [], []
-        for d in args.runs:
-            case = _RunDirCase(d)
-            if case[0][RUN_NAME_KEY] in names:
-                raise ValueError(f"--runs {d!r}: a second run of {case[0][RUN_NAME_KEY]!r}")
-            names.append(case[0][RUN_NAME_KEY])
-            rows += case
+    if run_cases:
         name = "runs: " + ", ".join(names)
-        reports.append(WalkingFamilyReport(rows, name=name))
-        families.append((name, rows))
+        reports.append(WalkingFamilyReport(run_cases, name=name))
+        families.append((name, run_cases))
     # With several families, also all their cases at once, beside the per-family reading.
     pooled = PooledWalkingReport(families) if len(families) > 1 else None
     _WriteJson(out / "walking.json", {"families": reports, "pooled": pooled})
