@@ -70,7 +70,8 @@ from coman_drake.stabilizer.terrain_estimator import (  # noqa: F401
 
 __all__ = [
     "AddComanOnPlatform", "AddStabilizer", "ApplyBaseline", "EXPERIMENTS", "LoadExperiment",
-    "MakeStabilizationDiagram", "PaperOnly", "RunExperiment", "ControllerParams", "AdmittanceController", "AdmittanceController_",
+    "MakeStabilizationDiagram", "PaperOnly", "RunExperiment", "ControllerParams",
+    "AdmittanceController", "AdmittanceController_",
     "AdmittanceParams",
     "AttitudeCompensation", "AttitudeCompensation_", "AxisMotion", "COMPLIANT_JOINT_NAMES",
     "ComInverseKinematics", "ComInverseKinematics_", "ComInverseKinematicsParams",

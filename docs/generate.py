@@ -327,23 +327,31 @@ def Linearize(runner: Runner):
         Figure(out / name, name)
     full, phases, torso = r["full"], r["support_phases_exp5"], r["torso_feedback_exp5"]
     best = phases["best_authority"]
-    rows = [["full loop about quiet standing: states", full["state_dim"]],
+    reduced = r["reduced"]
+    rows = [[f"reduced model (Fig. 2), standing gains, {r['discretization']} form: spectral "
+             "radius per tick, x / y", f"{reduced['x']['spectral_radius']:.5f} / "
+                                       f"{reduced['y']['spectral_radius']:.5f}"],
+            ["full loop about quiet standing: states", full["state_dim"]],
             ["full loop: AutoDiff against central differences, relative error",
              F(full["autodiff_vs_fd_rel_err"])],
             ["full loop spectral radius without the neutral modes",
              f"{full['spectral_radius_excluding_neutral']:.7f}"],
-            ["wrong action (Fig. 5): spectral radius, equilibrium steered by the tilting foot / by "
-             "the held estimate", f"{r['wrong_action_spectral_radius']:.5f} / "
-                                  f"{r['held_estimate_spectral_radius']:.5f}"],
+            ["wrong action (Fig. 5): the foot-tilt mode per tick, equilibrium steered by the "
+             "tilting foot / by the held estimate", f"{r['wrong_action_tilt_mode']:.5f} / "
+                                                    f"{r['held_estimate_tilt_mode']:.5f}"],
             ["torso feedback gain limit (full loop, exp5's controller), pitch / roll",
-             f"{F(torso['y']['limit'], 3)} / {F(torso['x']['limit'], 3)}"],
+             f"{F(torso['y']['limit'], 3)} / {F(torso['x']['limit'], 3)} (the unstable mode "
+             f"{F(torso['y']['unstable_mode']['frequency_hz'], 3)} / "
+             f"{F(torso['x']['unstable_mode']['frequency_hz'], 3)} Hz)"],
             ["the one-foot authority that returns the reduced loop to rest fastest, x / y",
              f"{best['x']:.2f} / {best['y']:.2f}"]]
     if "release_fit" in full:
-        fit = full["release_fit"]
-        rows.append(["sagittal release: damping ratio, simulated (relative error of the "
-                     "linearisation)", f"{F(fit['damping_ratio'], 3)} "
-                                       f"({F(fit['damping_ratio_rel_err'], 2)})"])
+        zeta, err = full["release_fit"]["damping_ratio"], full["release_fit"]["damping_ratio_rel_err"]
+        rows.append(["sagittal release (20 N at the COM, let go): effective ζ, simulated / "
+                     "linearised / reduced model",
+                     f"{zeta['release']:.3f} / {zeta['linearisation']:.3f} "
+                     f"({100 * err['linearisation']:+.1f} %) / {zeta['reduced']:.3f} "
+                     f"({100 * err['reduced']:+.1f} %)"])
     Write("linearization", "coman-drake linearize (linearization.json)", ["", "figure"], rows)
 
     def mode(m):

@@ -22,6 +22,7 @@ from coman_drake.diagram import (
     StabilizationParts,
 )
 from coman_drake.robot.sensors import SENSOR_GROUPS, SENSOR_OUTPUTS
+from coman_drake.scenario import ScenarioError
 
 #: The Fig. 7 blocks: each a difference equation at the control period (DESIGN §3).
 FIG7_BLOCKS = ("terrain_estimator", "admittance", "attitude", "com_ik", "actuators")
@@ -123,12 +124,14 @@ def standing():
 @pytest.fixture(scope="module", params=["as shipped", "swing_levelling flipped"])
 def walking(request):
     """The walking-in-place closed loop of exp5 (sag tables: slower to build), built once as
-    shipped and once with ``controller.swing_levelling`` the other way (both wirings checked).
+    shipped and once with the ``swing_levelling`` extension the other way (both wirings checked).
     """
     scenario = coman_drake.LoadExperiment("exp5")
     if request.param != "as shipped":
-        controller = dataclasses.replace(scenario.controller,
-                                         swing_levelling=not scenario.controller.swing_levelling)
+        active = list(scenario.controller.ActiveExtensions())
+        flipped = ([n for n in active if n != "swing_levelling"] if "swing_levelling" in active
+                   else active + ["swing_levelling"])
+        controller = dataclasses.replace(scenario.controller, extensions=flipped)
         scenario = dataclasses.replace(scenario, controller=controller).validate()
     captured = {}
 
@@ -156,17 +159,19 @@ def test_standing_loop_is_wired_as_fig7(standing):
     assert source_of(d, "attitude", "equilibrium") == ("terrain_estimator", "equilibrium")
     assert source_of(d, "com_ik", "com_position") == ("admittance", "com_position")
     assert source_of(d, "com_ik", "torso_orientation") == ("attitude", "torso_orientation")
-    foot_sources = {s.get_name() for s in standing["calls"][0]["parts"].stabilizer.foot_poses}
+    stabilizer = standing["calls"][0]["parts"].stabilizer
+    foot_sources = {stabilizer.systems[f"foot_pose_{side}"].get_name() for side in "lr"}
+    assert stabilizer.gait is None
     for side in ("l", "r"):
         name, _ = source_of(d, "com_ik", f"foot_pose_{side}")
         assert isinstance(d.GetSubsystemByName(name), ConstantVectorSource), name
         assert name in foot_sources
     # SEA references = IK references + sag offset.
-    add = d.GetSubsystemByName("sag_compensation")
+    add = d.GetSubsystemByName("reference_offsets")
     assert isinstance(add, Adder) and add.num_input_ports() == 2
     assert source_of(d, "actuators", "position_reference") == (
-        "sag_compensation", add.get_output_port().get_name())
-    inputs = {source_of(d, "sag_compensation", add.get_input_port(i).get_name())
+        "reference_offsets", add.get_output_port().get_name())
+    inputs = {source_of(d, "reference_offsets", add.get_input_port(i).get_name())
               for i in range(2)}
     sag = d.GetSubsystemByName("sag_offset")
     assert inputs == {("com_ik", "joint_position_reference"),
@@ -181,26 +186,40 @@ def test_standing_loop_is_wired_as_fig7(standing):
     if sc.controller.support_frame == "estimate":
         assert source_of(d, "sensors", "support_inclination") == (
             "terrain_estimator", "terrain_inclination")
-    for name in FIG7_BLOCKS + ("sag_compensation", "sag_offset", "sensors"):
+    for name in FIG7_BLOCKS + ("reference_offsets", "sag_offset", "sensors"):
         assert unconnected_inputs(d, name) == [], name
 
 
 def test_walking_loop_feeds_gait_into_ik_and_admittance(walking):
     """Walking: gait → IK foot poses, walking_equilibrium → admittance, stance_anchor between."""
     d, sc, parts = walking["diagram"], walking["scenario"], walking["parts"]
+    active = sc.controller.ActiveExtensions()
     assert sc.walking.enabled
-    assert parts.stabilizer.gait is not None and parts.stabilizer.foot_poses == []
+    assert parts.stabilizer.extensions == active
+    assert parts.stabilizer.gait is not None
+    assert parts.stabilizer.foot_pose_l is None and parts.stabilizer.foot_pose_r is None
+    # The waist command the COM IK gets: the attitude compensation's, through the torso
+    # feedback (ours) where it is on.
+    torso = ("attitude", "torso_orientation")
+    if "torso_feedback" in active and max(sc.controller.torso_feedback.gain_xy) > 0:
+        assert source_of(d, "torso_feedback", "torso_orientation") == torso
+        assert source_of(d, "torso_feedback", "imu_rpy") == ("sensors", "imu_rpy")
+        torso = ("torso_feedback", "torso_orientation")
+    else:
+        assert not d.HasSubsystemNamed("torso_feedback")
+    assert source_of(d, "com_ik", "torso_orientation") == torso
     feet = "gait"
-    if sc.controller.swing_levelling:  # ours: gait → swing_levelling → com_ik
+    if "swing_levelling" in active:  # ours: gait → swing_levelling → com_ik
         feet = "swing_levelling"
         assert parts.stabilizer.swing_levelling is not None
         for side in ("l", "r"):
             assert source_of(d, feet, f"foot_pose_{side}") == ("gait", f"foot_pose_{side}")
             assert source_of(d, feet, f"foot_orientation_{side}") == (
                 "sensors", f"foot_orientation_{side}")
-        assert source_of(d, feet, "torso_orientation") == ("attitude", "torso_orientation")
+        assert source_of(d, feet, "torso_orientation") == torso  # the IK's waist command
         assert source_of(d, feet, "swing_weights") == ("gait", "swing_weights")
     else:
+        assert parts.stabilizer.swing_levelling is None
         assert not d.HasSubsystemNamed("swing_levelling")
     for side in ("l", "r"):
         assert source_of(d, "com_ik", f"foot_pose_{side}") == (feet, f"foot_pose_{side}")
@@ -215,7 +234,7 @@ def test_walking_loop_feeds_gait_into_ik_and_admittance(walking):
     # The attitude compensation and the sag offset follow the estimate, not the pattern.
     assert source_of(d, "attitude", "equilibrium") == ("terrain_estimator", "equilibrium")
     positions = "sensors"
-    if sc.controller.stance_anchor:
+    if "stance_anchor" in active:
         assert parts.stabilizer.stance_anchor is not None
         positions = "stance_anchor"
         assert source_of(d, "stance_anchor", "support_phase") == ("gait", "support_phase")
@@ -231,18 +250,20 @@ def test_walking_loop_feeds_gait_into_ik_and_admittance(walking):
     if ad.HasInputPort("support_weight_l"):
         assert source_of(d, "admittance", "support_weight_l") == ("gait", "support_weight_l")
     if ad.HasInputPort("com_measured"):
-        if sc.controller.com_filter_hz > 0:
+        if "com_filter" in active:
             f = d.GetSubsystemByName("com_filter")
             assert source_of(d, "admittance", "com_measured") == (
                 "com_filter", f.get_output_port().get_name())
             assert source_of(d, "com_filter", f.get_input_port().get_name()) == (positions, "com_B")
         else:
             assert source_of(d, "admittance", "com_measured") == (positions, "com_B")
-    assert source_of(d, "actuators", "position_reference")[0] == "sag_compensation"
-    checked = FIG7_BLOCKS + ("gait", "walking_equilibrium", "sag_compensation", "sag_offset",
+    assert source_of(d, "actuators", "position_reference")[0] == "reference_offsets"
+    if "sag_compensation" in active and sc.controller.sag_compensation.follow_support:
+        assert source_of(d, "sag_offset", "support_weight_l") == ("gait", "support_weight_l")
+    checked = FIG7_BLOCKS + ("gait", "walking_equilibrium", "reference_offsets", "sag_offset",
                              "sensors")
-    checked += tuple(n for n in ("stance_anchor", "com_filter", "swing_levelling")
-                     if d.HasSubsystemNamed(n))
+    checked += tuple(n for n in ("stance_anchor", "com_filter", "swing_levelling",
+                                 "torso_feedback") if d.HasSubsystemNamed(n))
     for name in checked:
         assert unconnected_inputs(d, name) == [], name
 
@@ -368,27 +389,31 @@ def test_still_platform_gives_still_robot(standing):
 # --- 7: bad input ------------------------------------------------------------------------------------
 
 def test_single_support_authority_without_walking_is_refused():
-    """AddStabilizer refuses single_support_authority < 1 without walking, naming the field."""
+    """The one-foot authority without walking is refused, naming the extension and
+    walking.enabled, by the scenario's check and so by the builder; the bare AddStabilizer of
+    an unchecked scenario fails too, the pattern's support weight missing.
+    """
     base = coman_drake.Scenario()
-    admittance = dataclasses.replace(base.controller.admittance, single_support_authority=0.5)
-    controller = dataclasses.replace(base.controller, admittance=admittance)
-    scenario = dataclasses.replace(base, controller=controller).validate()
+    controller = dataclasses.replace(base.controller,
+                                     extensions=["standing", "support_authority"])
+    scenario = dataclasses.replace(base, controller=controller)
     assert not scenario.walking.enabled
+    with pytest.raises(ScenarioError, match="'support_authority'.*walking.enabled"):
+        scenario.validate()
+    with pytest.raises(ValueError, match="'support_authority'.*walking.enabled"):
+        MakeStabilizationDiagram(scenario)
     builder = DiagramBuilder()
     parts = AddComanOnPlatform(builder, scenario,
                                support_from_estimate=scenario.controller.support_frame == "estimate")
-    with pytest.raises(ValueError, match="single_support_authority") as error:
+    with pytest.raises(ValueError, match="support_weight_l"):
         AddStabilizer(builder, parts, scenario)
-    assert "0.5" in str(error.value)
-    with pytest.raises(ValueError, match="single_support_authority"):
-        MakeStabilizationDiagram(scenario)
 
 
 def test_swing_levelling_without_walking_is_refused():
-    """controller.swing_levelling levels a walking pattern's swing sole: refused without one."""
+    """The swing-sole levelling levels a walking pattern's swing sole: refused without one."""
     base = coman_drake.Scenario()
-    controller = dataclasses.replace(base.controller, swing_levelling=True)
-    scenario = dataclasses.replace(base, controller=controller).validate()
+    controller = dataclasses.replace(base.controller, extensions=["standing", "swing_levelling"])
+    scenario = dataclasses.replace(base, controller=controller)
     with pytest.raises(ValueError, match="swing_levelling.*walking.enabled"):
         MakeStabilizationDiagram(scenario)
 
@@ -411,10 +436,10 @@ def test_coman_on_platform_ports():
 
 
 def test_scheduled_authority_without_walking_is_refused_before_simulation():
-    """A scheduled admittance authority on exp4 (no walking) is refused while building, naming it."""
+    """The one-foot authority on exp4 (no walking) is refused while building, naming it."""
     scenario = coman_drake.LoadExperiment("exp4")
-    scenario.controller.admittance.single_support_authority = 0.5
-    with pytest.raises(ValueError, match="single_support_authority.*walking.enabled"):
+    scenario.controller.extensions = list(scenario.controller.extensions) + ["support_authority"]
+    with pytest.raises(ValueError, match="support_authority.*walking.enabled"):
         coman_drake.MakeStabilizationDiagram(scenario)
 
 
@@ -439,13 +464,12 @@ def test_mass_scale_scales_the_simulated_robot_only(standing):
 
 
 def test_double_support_roll_probe_reads_the_sole_positions_from_the_sensors():
-    """controller.terrain.double_support_roll_probe: the estimator's sole-position ports are fed
-    by the sensors' (the paper's estimator has none), and the built loop evaluates.
+    """The roll probe extension: the estimator's sole-position ports are fed by the sensors'
+    (the paper's estimator has none), and the built loop evaluates.
     """
     base = coman_drake.Scenario()
-    terrain = dataclasses.replace(base.controller.terrain, double_support_roll_probe=True)
     scenario = dataclasses.replace(base, controller=dataclasses.replace(
-        base.controller, terrain=terrain)).validate()
+        base.controller, extensions=["standing", "roll_probe"])).validate()
     diagram = MakeStabilizationDiagram(scenario)
     for side in "lr":
         assert source_of(diagram, "terrain_estimator", f"sole_position_{side}") == (

@@ -157,14 +157,14 @@ def test_wrong_structure_raises_scenario_error(text, path):
 # Out-of-range values.
 
 BAD_VALUES = [
-    ("controller: {swing_levelling: 1}\n",
-     r"controller\.swing_levelling = 1: must be true or false"),
-    ("controller: {torso_feedback_gain_xy: [0.0, -1.0]}\n",
-     r"controller\.torso_feedback_gain_xy\[1\] = -1\.0: accepted range \[0, 5\]"),
-    ("controller: {torso_feedback_gain_xy: [0.0, 6.0]}\n",
-     r"controller\.torso_feedback_gain_xy\[1\] = 6\.0: accepted range \[0, 5\]"),
-    ("controller: {torso_feedback_filter_hz: 0}\n",
-     r"controller\.torso_feedback_filter_hz = 0.*accepted range \(0, 100\] Hz"),
+    ("controller: {sag_compensation: {follow_support: 1}}\n",
+     r"controller\.sag_compensation\.follow_support = 1: must be true or false"),
+    ("controller: {torso_feedback: {gain_xy: [0.0, -1.0]}}\n",
+     r"controller\.torso_feedback\.gain_xy\[1\] = -1\.0: accepted range \[0, 5\]"),
+    ("controller: {torso_feedback: {gain_xy: [0.0, 6.0]}}\n",
+     r"controller\.torso_feedback\.gain_xy\[1\] = 6\.0: accepted range \[0, 5\]"),
+    ("controller: {torso_feedback: {filter_hz: 0}}\n",
+     r"controller\.torso_feedback\.filter_hz = 0.*accepted range \(0, 100\] Hz"),
     ("robot: {actuators: {spring_stiffness_Nm_per_rad: -1}}\n",
      r"robot\.actuators\.spring_stiffness_Nm_per_rad = -1.*accepted range \(0, inf\)"),
     ("control_period_s: 0\n", r"control_period_s = 0.*accepted range \(0, 0\.01\]"),

@@ -1,4 +1,4 @@
-"""The walking law per support phase on the reduced model (analysis.support_phases, issue 16 M).
+"""The walking law per support phase on the reduced model (analysis.support_phases).
 
 The expected modes are recomputed here from the continuous equations of the reduced loop, not
 read from the blocks.
@@ -75,10 +75,10 @@ def test_walking_law_one_foot_modes():
     √((K_p − mgl)/I); the fastest g lies inside (0, 1) on both axes, and 0.5 is not it about x.
     """
     law = AdmittanceParams(discretization="measured", rate_filter_hz=5.0,
-                           filter_equilibrium_rate=True, equilibrium_filter_hz=3.0,
+                           filter_equilibrium_rate=True,
                            desired_stiffness=[800.0, 110.0], desired_damping=[400.0, 80.0],
                            length_m=0.3355)
-    r = SupportPhaseModes(law, 3.0, inertia_kgm2=INERTIA)
+    r = SupportPhaseModes(law, 3.0, inertia_kgm2=INERTIA, equilibrium_match_hz=3.0)
     mgl = law.mass_kg * law.gravity_mps2 * law.length_m
     g0 = r["single_support_authority"]["y"][0]
     assert ONE_FOOT_DAMPING_NMS_PER_RAD[1] == 0.0
@@ -96,6 +96,9 @@ def test_walking_law_one_foot_modes():
 
 
 def test_support_phase_modes_validation():
+    """An authority grid outside [0, 1] or empty, a negative inertia, an authority without a
+    support weight (or the reverse) and a negative COM cut-off are refused, naming the argument.
+    """
     law = AdmittanceParams(discretization="measured")
     with pytest.raises(ValueError, match="authorities"):
         SupportPhaseModes(law, authorities=[0.5, 1.2])
@@ -103,9 +106,8 @@ def test_support_phase_modes_validation():
         SupportPhaseModes(law, authorities=[])
     with pytest.raises(ValueError, match="inertia_kgm2"):
         SupportPhaseModes(law, inertia_kgm2=[2.3, -1.0])
-    scaled = AdmittanceParams(discretization="measured", single_support_authority=0.5)
     with pytest.raises(ValueError, match="support_weight_l"):
-        MakeReducedLoop(admittance_params=scaled)
+        MakeReducedLoop(admittance_params=law, support_authority=[0.5, 0.5])
     with pytest.raises(ValueError, match="support_weight_l"):
         MakeReducedLoop(admittance_params=law, support_weight_l=1.0)
     with pytest.raises(ValueError, match="com_filter_hz"):
@@ -113,40 +115,22 @@ def test_support_phase_modes_validation():
 
 
 def test_the_walking_scenarios_one_foot_authority_is_the_analysis_optimum():
-    """exp5, exp5-sagittal and exp5-lateral ship single_support_authority_xy = the one-foot
-    authority that SupportPhaseModes finds with the module's identified one-foot plant and the
-    walking pose's inertia from the model (issue 16 N): the number comes from the analysis.
+    """exp5, exp5-sagittal and exp5-lateral ship the one-foot authority (support_authority's
+    authority_xy) that SupportPhaseModes finds with the module's identified one-foot plant, the
+    walking pose's inertia from the model and the scenario's COM filter with its matched
+    equilibrium: the number comes from the analysis.
     """
     from coman_drake.diagram import AdmittanceParamsOf
     from coman_drake.runs.experiments import LoadExperiment
     from coman_drake.runs.sysid import PendulumInertia
     for name in ("exp5", "exp5-sagittal", "exp5-lateral"):
         walk = LoadExperiment(name)
-        best = SupportPhaseModes(AdmittanceParamsOf(walk), walk.controller.com_filter_hz,
-                                 inertia_kgm2=list(PendulumInertia(walk)))["best_authority"]
-        assert walk.controller.admittance.single_support_authority_xy == pytest.approx(
+        active = walk.controller.ActiveExtensions()
+        assert "support_authority" in active and "com_filter" in active
+        com_filter = walk.controller.com_filter
+        assert com_filter.match_equilibrium
+        best = SupportPhaseModes(AdmittanceParamsOf(walk), com_filter.cutoff_hz,
+                                 inertia_kgm2=list(PendulumInertia(walk)),
+                                 equilibrium_match_hz=com_filter.cutoff_hz)["best_authority"]
+        assert walk.controller.support_authority.authority_xy == pytest.approx(
             [best["x"], best["y"]])
-
-
-def test_the_com_filter_candidates_carry_their_own_one_foot_authority():
-    """Issue 16 P ran the training family with the COM filter at 2, 4.5 and 6 Hz, each with the
-    equilibrium filter matched to it and the one-foot authority SupportPhaseModes gives for it
-    (README, P): those authorities are the analysis's, and the shipped 3 Hz scenarios keep the
-    equilibrium filter matched to their COM filter.
-    """
-    import copy
-
-    from coman_drake.diagram import AdmittanceParamsOf
-    from coman_drake.runs.experiments import LoadExperiment
-    from coman_drake.runs.sysid import PendulumInertia
-    walk = LoadExperiment("exp5")
-    inertia = list(PendulumInertia(walk))
-    for cutoff_hz, expected in ((2.0, [0.12, 0.32]), (4.5, [0.22, 0.36]), (6.0, [0.30, 0.38])):
-        law = copy.deepcopy(AdmittanceParamsOf(walk))
-        law.equilibrium_filter_hz = cutoff_hz
-        best = SupportPhaseModes(law, cutoff_hz, inertia_kgm2=inertia)["best_authority"]
-        assert [best["x"], best["y"]] == pytest.approx(expected), cutoff_hz
-    for name in ("exp5", "exp5-sagittal", "exp5-lateral"):
-        ctrl = LoadExperiment(name).controller
-        assert ctrl.com_filter_hz == 3.0
-        assert ctrl.admittance.equilibrium_filter_hz == ctrl.com_filter_hz

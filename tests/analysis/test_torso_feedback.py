@@ -1,8 +1,6 @@
 """Tests of coman_drake.analysis.torso_feedback: the IMU torso loop's gain limit on the full
-closed loop about quiet standing (issue 16 O), and the shipped gain it gives.
+closed loop about quiet standing, and the shipped gain it gives.
 """
-
-import copy
 
 import pytest
 
@@ -12,7 +10,7 @@ from coman_drake.analysis.torso_feedback import (
     TorsoFeedbackGainLimit,
     TorsoFeedbackRadius,
 )
-from coman_drake.diagram import MakeStabilizationDiagram
+from coman_drake.extensions import EXTENSIONS
 from coman_drake.runs.experiments import LoadExperiment
 
 
@@ -22,31 +20,23 @@ def standing():
 
 
 def test_standing_loop_scenario_keeps_the_controller_and_drops_the_pattern(standing):
-    """The walking pattern and what needs it are off; the plate is still and flat; the law's
-    gains and filters and the torso feedback are the walking scenario's.
+    """The walking pattern and the extensions that act on it are off; the plate is still and
+    flat; the law's gains and filters and the torso feedback are the walking scenario's.
     """
     walk = LoadExperiment("exp5")
-    assert not standing.walking.enabled and not standing.controller.swing_levelling
-    assert standing.controller.admittance.single_support_authority_xy is None
+    active = standing.controller.ActiveExtensions()
+    assert not standing.walking.enabled
+    assert "swing_levelling" not in active and "support_authority" not in active
+    assert not any(EXTENSIONS[name].WALKING_ONLY for name in active)
+    assert active == tuple(name for name in walk.controller.ActiveExtensions()
+                           if not EXTENSIONS[name].WALKING_ONLY)
+    assert "torso_feedback" in active and "com_filter" in active
     for axis in (standing.platform.roll, standing.platform.pitch):
         assert axis.type == "constant" and axis.offset_deg == 0.0
     assert standing.controller.admittance.desired_stiffness == \
         walk.controller.admittance.desired_stiffness
-    assert standing.controller.com_filter_hz == walk.controller.com_filter_hz
-    assert standing.controller.torso_feedback_gain_xy == walk.controller.torso_feedback_gain_xy
-
-
-def test_the_feedback_block_reads_the_imu_in_the_diagram(standing):
-    """With a gain the attitude block's imu_rpy input is wired to the sensors (the diagram
-    builds; an unconnected input would fail in the simulation's first tick).
-    """
-    scenario = copy.deepcopy(standing)
-    scenario.controller.torso_feedback_gain_xy = [0.0, 1.0]
-    diagram = MakeStabilizationDiagram(scenario)
-    attitude = diagram.GetSubsystemByName("attitude")
-    assert attitude.HasInputPort("imu_rpy")
-    context = diagram.CreateDefaultContext()
-    attitude.GetInputPort("imu_rpy").Eval(attitude.GetMyContextFromRoot(context))
+    assert standing.controller.com_filter == walk.controller.com_filter
+    assert standing.controller.torso_feedback == walk.controller.torso_feedback
 
 
 def test_pitch_gain_limit_and_margin(standing):
@@ -65,6 +55,7 @@ def test_pitch_gain_limit_and_margin(standing):
 
 
 def test_gain_limit_validation(standing):
+    """An axis other than x or y, a search above the accepted gain or a too wide tolerance is refused."""
     with pytest.raises(ValueError, match="axis"):
         TorsoFeedbackGainLimit(standing, "z")
     with pytest.raises(ValueError, match="gain_max"):
@@ -78,8 +69,9 @@ def test_the_walking_scenarios_pitch_gain_is_half_the_limit():
     to the bisection's 0.02) and no roll feedback: the loop at twice the shipped gain less 0.04 is
     stable, at twice plus 0.04 it grows.
     """
-    gains = {name: LoadExperiment(name).controller.torso_feedback_gain_xy
-             for name in ("exp5", "exp5-sagittal", "exp5-lateral")}
+    scenarios = {name: LoadExperiment(name) for name in ("exp5", "exp5-sagittal", "exp5-lateral")}
+    assert all("torso_feedback" in sc.controller.ActiveExtensions() for sc in scenarios.values())
+    gains = {name: sc.controller.torso_feedback.gain_xy for name, sc in scenarios.items()}
     assert len({tuple(g) for g in gains.values()}) == 1
     kx, ky = gains["exp5"]
     assert kx == 0.0 and ky > 0.0

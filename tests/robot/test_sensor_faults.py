@@ -1,4 +1,4 @@
-"""Tests of realistic sensing (robot/sensor_faults.py, issue 15): each imperfection and fault kind
+"""Tests of realistic sensing (robot/sensor_faults.py): each imperfection and fault kind
 against its definition on a scripted raw signal, validation naming the field, the presets, and the
 sensors deriving the controller's inputs from the corrupted raw vector.
 """
@@ -7,14 +7,12 @@ import math
 
 import numpy as np
 import pytest
-from pydrake.math import RollPitchYaw, RotationMatrix
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 import coman_drake
-from coman_drake.diagram import AddComanOnPlatform, MakeComanOnPlatform, SetInitialState
-from coman_drake.robot._sensor_kinematics import _LatencyTurn, _TurnAboutWaist
+from coman_drake.diagram import MakeComanOnPlatform, SetInitialState
 from coman_drake.robot.sensor_faults import (
     COMAN_SENSING,
     PRESETS,
@@ -24,7 +22,7 @@ from coman_drake.robot.sensor_faults import (
     SensorFault,
     SensorFaults,
 )
-from coman_drake.robot.sensors import SENSOR_OUTPUTS, TRUTH_OUTPUTS, ComanSensors
+from coman_drake.robot.sensors import SENSOR_OUTPUTS, TRUTH_OUTPUTS
 from coman_drake.scenario import LoadScenario, ScenarioError
 
 PERIOD_S = 0.001
@@ -326,95 +324,3 @@ def test_nan_encoders_make_the_kinematic_outputs_nan_and_keep_the_truth(ideal_ou
         assert np.all(np.isnan(raw[name])), name
     for name in TRUTH_OUTPUTS:
         np.testing.assert_allclose(raw[name], ideal[name], atol=1e-9, err_msg=name)
-
-
-# --- the IMU latency compensation (leg odometry over the latency) --------------------------------
-
-def _rotation(rpy):
-    return RotationMatrix(RollPitchYaw(rpy)).matrix()
-
-
-def test_latency_turn_recovers_the_current_waist_attitude_when_the_loaded_foot_is_at_rest():
-    """R_WWaist(t) = R_WWaist(t − n) R_WaistFt(t − n) R_WaistFt(t)ᵀ for a foot fixed in W; an
-    unloaded (swinging) foot that moves does not count.
-    """
-    R_late, R_now = _rotation([0.02, -0.05, 0.3]), _rotation([0.035, -0.02, 0.31])
-    R_left = _rotation([0.01, 0.03, 0.29])  # the loaded foot, at rest in W
-    R_swing_old, R_swing_now = _rotation([0.0, 0.2, 0.3]), _rotation([0.1, -0.1, 0.2])
-    p_w = np.array([0.1, -0.2, 0.5])
-    # What the sensors compute from the late IMU and the current encoders:
-    # R_WFt = R_late · R_WaistFt(t), with R_WaistFt(t) = R_nowᵀ R_WFt(t).
-    feet_now = [R_now.T @ R_left, R_now.T @ R_swing_now]
-    feet_old = [R_late.T @ R_left, R_late.T @ R_swing_old]
-    M_WWaist = np.hstack([R_late, p_w[:, None]]).tolist()
-    M_WFt = [np.hstack([R_late @ F, (p_w + R_late @ [0.0, 0.05 * s, -0.45])[:, None]]).tolist()
-             for F, s in zip(feet_now, (1, -1))]
-    history = np.concatenate([F.reshape(-1) for F in feet_old])
-    turn = _LatencyTurn(M_WWaist, M_WFt, history, 150.0, 0.0)
-    M_WWaist_2, M_WFt_2, com = _TurnAboutWaist(turn, M_WWaist, M_WFt, p_w + [0.0, 0.0, 0.1])
-    np.testing.assert_allclose(np.array(M_WWaist_2)[:, :3], R_now, atol=1e-12)
-    np.testing.assert_allclose(np.array(M_WFt_2[0])[:, :3], R_left, atol=1e-12)
-    np.testing.assert_allclose(np.array(M_WWaist_2)[:, 3], p_w, atol=1e-12)  # about the waist
-    np.testing.assert_allclose(com, p_w + R_now @ R_late.T @ [0.0, 0.0, 0.1], atol=1e-12)
-    # Both feet loaded, the second one moved: the blend is no longer exact (the foot-at-rest
-    # assumption is broken), yet it stays a rotation.
-    blended = _LatencyTurn(M_WWaist, M_WFt, history, 80.0, 80.0)
-    np.testing.assert_allclose(blended @ blended.T, np.eye(3), atol=1e-12)
-    assert not np.allclose(blended @ R_late, R_now, atol=1e-3)
-
-
-def _imu_and_truth(faults, compensation_ticks, duration_s=0.025):
-    """imu_rpy (the sensors') and the plant's waist attitude, per tick, on the robot whose
-    joints are driven from the standing pose to 0 (the waist turns over the feet).
-    """
-    scenario = coman_drake.LoadExperiment("exp4")
-    scenario.sensing.faults = faults
-    scenario.sensing.imu_latency_compensation_ticks = compensation_ticks
-    builder = DiagramBuilder()
-    parts = AddComanOnPlatform(builder, scenario)
-    refs = builder.AddSystem(ConstantVectorSource(np.zeros(12)))
-    builder.Connect(refs.get_output_port(), parts.actuators.GetInputPort("position_reference"))
-    imu = LogVectorOutput(parts.sensor("imu_rpy"), builder, PERIOD_S)
-    diagram = builder.Build()
-    context = diagram.CreateDefaultContext()
-    SetInitialState(diagram, context, scenario)
-    simulator = Simulator(diagram, context)
-    simulator.AdvanceTo(duration_s)
-    return imu.FindLog(simulator.get_context()).data().T
-
-
-def test_the_sensors_compensate_a_known_imu_latency_by_leg_odometry():
-    """With the IMU 3 ticks late, the sensors' attitude (compensated over 3 ticks) follows the
-    waist's true attitude far closer than the late reading itself, while the waist turns at
-    ~100°/s over feet that stay on the plate (the first 25 ms after the joint references jump
-    to 0; later the feet start to move and the foot-at-rest assumption fails).
-    """
-    truth = _imu_and_truth([SensorFault("imu_rpy", "bias", [0.0])], 0)  # exact, on time
-    late = _imu_and_truth([SensorFault("imu_rpy", "delay", [3])], 0)
-    fixed = _imu_and_truth([SensorFault("imu_rpy", "delay", [3])], 3)
-    moved = np.degrees(np.abs(truth[-1, :2] - truth[5, :2])).max()
-    assert moved > 0.5, moved  # the test's premise: the waist turns
-    err_late = np.degrees(np.abs(late[5:, :2] - truth[5:, :2])).max()
-    err_fixed = np.degrees(np.abs(fixed[5:, :2] - truth[5:, :2])).max()
-    assert err_late > 0.05, err_late
-    assert err_fixed < 0.1 * err_late, (err_fixed, err_late)
-
-
-def test_latency_compensation_defaults_to_the_presets_documented_latency_and_is_validated():
-    assert SensingParams(preset="coman").latency_compensation_ticks() == \
-        COMAN_SENSING["imu_delay_ticks"]
-    # A delay added as a fault is unknown to the robot's software: not compensated by default.
-    assert SensingParams(faults=[SensorFault("imu_rpy", "delay", [3])]) \
-        .latency_compensation_ticks() == 0
-    assert SensingParams(preset="coman", imu_latency_compensation_ticks=0) \
-        .latency_compensation_ticks() == 0
-    assert SensingParams().latency_compensation_ticks() == 0  # ideal: the plant is read
-    with pytest.raises(ScenarioError, match=r"sensing\.imu_latency_compensation_ticks = -1"):
-        LoadScenario("sensing:\n  preset: coman\n  imu_latency_compensation_ticks: -1\n")
-    parts = AddComanOnPlatform(DiagramBuilder(), coman_drake.LoadExperiment("exp4"))
-    instances = (parts.plant, parts.plant.GetModelInstanceByName("coman"),
-                 parts.plant.GetModelInstanceByName("platform"))
-    with pytest.raises(ValueError, match="imu_latency_ticks > 0 needs measured_raw"):
-        ComanSensors(*instances, PERIOD_S, imu_latency_ticks=3)
-    with pytest.raises(ValueError, match=r"imu_latency_ticks = 101: accepted: an integer in"):
-        ComanSensors(*instances, PERIOD_S, measured_raw=True, imu_latency_ticks=101)

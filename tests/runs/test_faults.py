@@ -204,7 +204,7 @@ def test_cli_faults_runs_a_small_suite_and_writes_its_table_and_figure(tmp_path,
 
 def test_the_compensated_imu_latency_keeps_exp4_as_with_an_on_time_imu():
     """exp4 for 3 s with the IMU (attitude and rate) 3 ticks late: compensated by leg odometry
-    (``imu_latency_compensation_ticks: 3``) the torso stays within 0.1° of the on-time run's
+    (``controller.imu_latency_compensation.ticks: 3``) the torso stays within 0.1° of the on-time run's
     tilt; uncompensated it rocks several times as far (the README's mechanism: the late attitude
     turns the kinematic COM and eq. 5 feeds it into the leg modes).
     """
@@ -213,7 +213,8 @@ def test_the_compensated_imu_latency_keeps_exp4_as_with_an_on_time_imu():
     for name, faults, ticks in (("on_time", [SensorFault("imu_rpy", "bias", [0.0])], 0),
                                 ("late", late, 0), ("compensated", late, 3)):
         scenario = _exp4(3.0, faults)
-        scenario.sensing.imu_latency_compensation_ticks = ticks
+        assert "imu_latency_compensation" in scenario.controller.ActiveExtensions()
+        scenario.controller.imu_latency_compensation.ticks = ticks
         metrics, _ = RunExperiment(scenario)
         assert not metrics["fell"] and metrics["nonfinite_command_ticks"] == 0, name
         tilt[name] = metrics["torso_tilt_max_deg"]

@@ -21,6 +21,7 @@ from coman_drake.runs.sweep import (
     SweepError,
     WriteRow,
 )
+from coman_drake.scenario import LoadScenario
 
 #: A 2 × 2 grid... of which one axis is the baseline: amplitude × {stabilised, no adaptation}.
 SMALL = """name: small
@@ -149,23 +150,27 @@ def test_local_cluster_runs_every_run_once_and_resumes(tmp_path):
 
 
 def test_a_failing_run_is_a_row_with_its_error(tmp_path):
-    """A run that raises (here: a single-support authority below 1 without walking, refused
-    when the diagram is built) is recorded with its error; the other runs go on.
+    """A run that raises (here: eq. 10 of the paper's discretisation with a desired damping it
+    cannot divide by, refused when the admittance block is built) is recorded with its error;
+    the other runs go on.
     """
-    spec = ParseSweepSpec("""base: exp4
+    (tmp_path / "paper_form.yaml").write_text(
+        "base: exp4\ncontroller: {admittance: {discretization: paper}}\n")
+    spec = ParseSweepSpec(f"""base: {tmp_path / "paper_form.yaml"}
 duration_s: 1.0
 axes:
-  controller.admittance.single_support_authority: [1.0, 0.5]
+  controller.admittance.desired_damping[1]: [50.0, 1.0]
 """)
-    summary = RunSweep(spec, tmp_path, workers=1)
+    out = tmp_path / "out"
+    summary = RunSweep(spec, out, workers=1)
     assert summary["done"] == 2 and summary["failed"] == 1
-    rows = {r["controller.admittance.single_support_authority"]: r
-            for r in LoadSweepResults(tmp_path).to_pylist()}
-    assert rows[1.0]["status"] == "ok"
-    assert rows[0.5]["status"] == "error" and "support schedule" in rows[0.5]["error"]
+    rows = {r["controller.admittance.desired_damping[1]"]: r
+            for r in LoadSweepResults(out).to_pylist()}
+    assert rows[50.0]["status"] == "ok"
+    assert rows[1.0]["status"] == "error" and "eq. (10) needs desired_damping" in rows[1.0]["error"]
     # The error row is not a finished run: resuming runs it again (and it fails again).
-    assert len(FinishedRunIds(tmp_path)) == 1
-    again = RunSweep(spec, tmp_path, workers=1)
+    assert len(FinishedRunIds(out)) == 1
+    again = RunSweep(spec, out, workers=1)
     assert again == {"total": 2, "skipped": 1, "done": 1, "failed": 1}
 
 
@@ -238,14 +243,17 @@ def test_shipped_sweeps_expand():
     from coman_drake.runs.sweep import SWEEP_DIR
     sizes = {"slope_amplitude_frequency": 5 * 4 * 2, "push_recovery": 3 * 4 * 2 * 2,
              "gains_y": 5 * 8, "model_uncertainty": 40 * 2,
-             # issue 16's held-out walking family: 8 draws, each beside --no-stabilizer
+             # the walking families, training and held-out: 8 draws, each beside --no-stabilizer
              "walking_heldout_constant": 8 * 2, "walking_heldout_ramp": 8 * 2,
              "walking_heldout_sinusoid": 8 * 2,
              "walking_train_constant": 8 * 2, "walking_train_ramp": 8 * 2,
              "walking_train_sinusoid": 8 * 2}
+    #: The base scenarios the specs name (scenarios, not specs): each loads and validates.
+    bases = ("push_base", "walking_constant", "walking_ramp", "walking_sinusoid")
     found = {}
     for path in sorted(SWEEP_DIR.glob("*.yaml")):
-        if path.stem == "push_base":  # a base scenario, not a spec
+        if path.stem in bases:
+            assert LoadScenario(path).validate() is not None
             continue
         found[path.stem] = len(ExpandSweep(ParseSweepSpec(path)))
     assert found == sizes

@@ -3,6 +3,8 @@
 import numpy as np
 import pytest
 
+from coman_drake.extensions import EXTENSIONS
+from coman_drake.extensions.stopping_step import SettleStep
 from coman_drake.runs.experiments import (
     EXPERIMENTS,
     ApplyBaseline,
@@ -16,9 +18,11 @@ from coman_drake.runs.metrics import (
     WalkingMetrics,
 )
 from coman_drake.scenario import LoadScenario, Scenario, ScenarioError
+from coman_drake.stabilizer.gait import StepsLifted
 
 
 def test_exp5_scenarios_load_with_the_papers_walking_gains():
+    """The three exp5 scenarios walk with §3.5's gains and cut-off and the walking preset."""
     for name, platform_axis, extreme_deg in (("exp5", None, 0.0), ("exp5-sagittal", "pitch", -20.0),
                                              ("exp5-lateral", "roll", -15.0)):
         assert EXPERIMENTS[name][1] == "no_stabilizer"
@@ -27,21 +31,25 @@ def test_exp5_scenarios_load_with_the_papers_walking_gains():
         assert sc.controller.admittance.desired_stiffness == [800.0, 110.0]  # §3.5
         assert sc.controller.admittance.desired_damping == [400.0, 80.0]
         assert sc.controller.terrain.cutoff_hz[0] == 2.0  # lateral cut-off, §3.5
-        # Ours (issue 16): eq. 5 meets the measurement with q0 through the same COM filter.
-        assert sc.controller.admittance.equilibrium_filter_hz == sc.controller.com_filter_hz == 3.0
+        # Ours: every extension on (the walking preset).
+        active = sc.controller.ActiveExtensions()
+        assert sc.controller.extensions == ["walking"] and active == tuple(EXTENSIONS)
+        # The COM filter: eq. 5 meets the measurement with q0 through the same 3 Hz low-pass.
+        assert "com_filter" in active and sc.controller.com_filter.cutoff_hz == 3.0
+        assert sc.controller.com_filter.match_equilibrium
         assert sc.duration_s >= sc.walking.pattern.total_duration_s()
         assert sc.walking.pattern.num_steps >= 20
-        # Ours (issue 16 E, F): the swing sole levelled, and the stop's extra settling step
-        # (whose glide ends inside the run: total_duration_s() <= duration_s, above).
-        assert sc.controller.swing_levelling
-        assert sc.walking.pattern.sway_stop == "settle_step"
-        assert sc.walking.pattern.steps_lifted() == sc.walking.pattern.num_steps + 1
+        # The swing-sole levelling, and the stopping step (whose glide ends inside the run:
+        # total_duration_s() <= duration_s, above).
+        assert "swing_levelling" in active and "stopping_step" in active
+        assert StepsLifted(sc.walking.pattern, SettleStep()) == sc.walking.pattern.num_steps + 1
         if platform_axis is not None:
             motion = getattr(sc.platform, platform_axis)
             assert min(motion.angles_deg) == extreme_deg
 
 
 def test_walking_configuration_errors_name_the_field():
+    """A walking field out of range or an unknown walking key is refused, naming the field."""
     with pytest.raises(ScenarioError, match="walking.pattern.step_time_s"):
         LoadScenario("walking: {enabled: true, pattern: {step_time_s: -1.0}}")
     with pytest.raises(ScenarioError, match="walking.pattern.double_support_fraction"):
@@ -356,10 +364,10 @@ def test_exp5_flat_stabiliser_reduces_the_grf_oscillation_and_the_edge_loading()
     """Exp. V's headline (Fig. 16): on the flat platform the stabiliser lowers the cycle-to-cycle
     oscillation of the vertical GRF below the unstabilised baseline's, both walking every step
     (the first 9 s: three complete step pairs). It loads the sole edges less than the baseline
-    too, and that is the matched equilibrium filter's doing: with eq. 5's q0 raw (the former
-    walking law) the stabilised soles sit on an edge more often than the baseline's (README,
-    issue 16; measured with the swing-sole levelling 24 % / 25 %, former law 37 %; GRF 2.23 /
-    3.86 N).
+    too, and that is the matched equilibrium's doing (the COM filter's ``match_equilibrium``):
+    with eq. 5's q0 raw (the former walking law) the stabilised soles sit on an edge more often
+    than the baseline's (measured with the swing-sole levelling 24 % / 25 %, former law 37 %;
+    GRF 2.23 / 3.86 N).
     """
     sc = LoadExperiment("exp5")
     sc.duration_s = 9.0
@@ -372,7 +380,7 @@ def test_exp5_flat_stabiliser_reduces_the_grf_oscillation_and_the_edge_loading()
     assert m["cop_at_sole_edge_fraction"] < mb["cop_at_sole_edge_fraction"]
     raw = LoadExperiment("exp5")
     raw.duration_s = 9.0
-    raw.controller.admittance.equilibrium_filter_hz = 0.0
+    raw.controller.com_filter.match_equilibrium = False
     mr, _ = RunExperiment(raw.validate())
     assert not mr["fell"] and mr["steps"] == mr["steps_planned"]
     assert mr["cop_at_sole_edge_fraction"] > mb["cop_at_sole_edge_fraction"]

@@ -1,7 +1,6 @@
 """runs.walking_family and `coman-drake walking`: issue 16's acceptance over a walking family."""
 
 import json
-import shutil
 from pathlib import Path
 
 import pytest
@@ -16,8 +15,18 @@ from coman_drake.runs.walking_family import (
     WalkingAcceptance,
     WalkingFamilyReport,
 )
+from coman_drake.scenario import LoadScenario
 
 SPECS = Path(__file__).resolve().parents[2] / "coman_drake" / "runs" / "sweeps"
+
+
+def _SweepDir(fam, spec_name):
+    """``fam`` as `coman-drake sweep` leaves it: the effective spec of the shipped ``spec_name``
+    (its base made absolute, what RunSweep writes) as ``sweep.yaml``; returns its path.
+    """
+    fam.mkdir()
+    (fam / "sweep.yaml").write_text(ParseSweepSpec(SPECS / spec_name).text)
+    return fam / "sweep.yaml"
 
 
 def _row(seed, baseline, grf, edge=0.3, fell=False, steps=24, pitch=(-2.0, 1.0), roll=(-1.0, 1.0),
@@ -148,7 +157,7 @@ def test_markdown_lists_every_case_and_every_item():
 
 def test_cli_walking_writes_the_report_table_and_figure(tmp_path, capsys):
     fam = tmp_path / "fam"
-    shutil.copy(SPECS / "walking_train_constant.yaml", fam.mkdir() or fam / "sweep.yaml")
+    _SweepDir(fam, "walking_train_constant.yaml")
     for r in _family([0.5, 0.7, 1.1]):
         WriteRow(fam / "runs", r)
     assert main(["walking", str(fam), "--out", str(tmp_path / "out")]) == 0
@@ -171,7 +180,7 @@ def test_cli_walking_pools_several_families(tmp_path, capsys):
     """
     for name, ratios in (("constant", [0.5, 0.7]), ("ramp", [0.9, 0.95])):
         fam = tmp_path / name
-        shutil.copy(SPECS / f"walking_train_{name}.yaml", fam.mkdir() or fam / "sweep.yaml")
+        _SweepDir(fam, f"walking_train_{name}.yaml")
         for r in _family(ratios):
             WriteRow(fam / "runs", r)
     assert main(["walking", str(tmp_path / "constant"), str(tmp_path / "ramp"), "--out",
@@ -226,10 +235,12 @@ def test_each_case_carries_the_plates_peak_rate_drawn_by_the_spec():
     rows = _spec_rows(spec)
     report = WalkingFamilyReport(rows, spec=spec)
     assert len(report["cases"]) == 8
+    base = LoadScenario(spec.base)  # the ramps' start and the run's length: the base scenario's
+    assert base.duration_s == 34.0 and spec.duration_s is None
     for c in report["cases"]:
         v = c["values"]
-        assert v["platform.roll.start_s"] + max(v["platform.roll.ramp_s"],
-                                                v["platform.pitch.ramp_s"]) < 34.0
+        for axis in ("roll", "pitch"):
+            assert getattr(base.platform, axis).start_s + v[f"platform.{axis}.ramp_s"] < 34.0
         expected = [abs(v[f"platform.{a}.target_deg"]) / v[f"platform.{a}.ramp_s"]
                     for a in ("roll", "pitch")]
         assert c["platform_peak_rate_deg_s"] == pytest.approx(expected, rel=1e-9)
@@ -251,7 +262,7 @@ def test_the_rates_figure_needs_rates():
 
 def test_cli_walking_draws_the_outcomes_against_the_plates_rate(tmp_path, capsys):
     fam = tmp_path / "fam"
-    shutil.copy(SPECS / "walking_train_ramp.yaml", fam.mkdir() or fam / "sweep.yaml")
+    _SweepDir(fam, "walking_train_ramp.yaml")
     spec = ParseSweepSpec(fam / "sweep.yaml")
     for r in _spec_rows(spec):
         WriteRow(fam / "runs", r)
@@ -308,7 +319,7 @@ def test_a_run_without_its_baseline_or_without_walking_is_refused():
 def test_cli_walking_judges_runs_alone_and_pooled_with_a_family(tmp_path, capsys):
     """--runs: the runs form one more group, judged alone and in the pooled reading."""
     fam = tmp_path / "fam"
-    shutil.copy(SPECS / "walking_train_constant.yaml", fam.mkdir() or fam / "sweep.yaml")
+    _SweepDir(fam, "walking_train_constant.yaml")
     for r in _family([0.5, 0.6, 0.7]):
         WriteRow(fam / "runs", r)
     dirs = []
@@ -331,7 +342,7 @@ def test_cli_walking_judges_runs_alone_and_pooled_with_a_family(tmp_path, capsys
     assert main(["walking", "--runs", str(fam), "--out", str(tmp_path / "out3")]) != 0
     assert "no metrics.json" in capsys.readouterr().err
     assert main(["walking", "--out", str(tmp_path / "out4")]) != 0
-    assert "at least one sweep DIR or one --runs" in capsys.readouterr().err
+    assert "at least one sweep DIR or SPEC, or one --runs" in capsys.readouterr().err
 
 
 def test_the_pooled_reading_keeps_each_cases_plate_rate(tmp_path, capsys):
@@ -341,7 +352,7 @@ def test_the_pooled_reading_keeps_each_cases_plate_rate(tmp_path, capsys):
     dirs = []
     for name in ("constant", "ramp"):
         fam = tmp_path / name
-        shutil.copy(SPECS / f"walking_train_{name}.yaml", fam.mkdir() or fam / "sweep.yaml")
+        _SweepDir(fam, f"walking_train_{name}.yaml")
         for r in _spec_rows(ParseSweepSpec(fam / "sweep.yaml")):
             WriteRow(fam / "runs", r)
         dirs.append(str(fam))

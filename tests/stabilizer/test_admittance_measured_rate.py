@@ -319,10 +319,8 @@ def test_rate_filter_hz_validated_again_by_the_controller():
         AdmittanceController(params, 0.001)
 
 
-# --- the walking additions (README "Walking in place"); every expected value is recomputed
-# here from the stated equations, not read from the blocks.
-# ---------------------------------------------------------------------------------------------
-# The admittance law while walking.
+# --- the walking law (the measured form with the walking gains); every expected value is
+# recomputed here from the stated equations, not read from the blocks.
 
 def _Measured(**kwargs):
     params = AdmittanceParams(discretization="measured", rate_filter_hz=5.0,
@@ -355,62 +353,6 @@ def test_equilibrium_rate_goes_through_the_rate_filter():
                                           rel=1e-9)
 
 
-def _ThetaAfterTicks(block, w, q0):
-    context = block.CreateDefaultContext()
-    com = ComFromAngles(np.radians([3.0, 1.5]), 0.33)
-    for _ in range(3):
-        FixInputs(block, context, q0=q0, com=com + [0.001, 0.0, 0.0])
-        if block.HasInputPort("support_weight_l"):
-            block.GetInputPort("support_weight_l").FixValue(context, [w])
-        out, _ = Tick(block, context)
-        com = com + [0.001, -0.0005, 0.0]
-    return out["pendulum_angle"]
-
-
-@pytest.mark.parametrize("w, g", [(0.5, 1.0), (1.0, 0.4), (0.0, 0.4), (0.75, 0.7)])
-def test_single_support_authority_scales_the_action(w, g):
-    """θ_d = q0 + g (θ_law − q0), g = g_ss + (1 − g_ss)(1 − |2w − 1|), g_ss = 0.4."""
-    full = _Measured()
-    scheduled = _Measured(single_support_authority=0.4)
-    assert not full.HasInputPort("support_weight_l")
-    q0 = np.radians([1.0, -2.0])
-    thetas = [_ThetaAfterTicks(block, w, q0) for block in (full, scheduled)]
-    np.testing.assert_allclose(thetas[1], q0 + g * (thetas[0] - q0), rtol=1e-12, atol=1e-15)
-
-
-@pytest.mark.parametrize("w", [1.0, 0.75, 0.5])
-def test_single_support_authority_per_axis(w):
-    """[g_x, g_y] scales each axis by its own g(w) (issue 16 M): axis k as the scalar g_k."""
-    full = _Measured()
-    per_axis = _Measured(single_support_authority_xy=[0.14, 0.34])
-    q0 = np.radians([1.0, -2.0])
-    theta_full = _ThetaAfterTicks(full, w, q0)
-    theta = _ThetaAfterTicks(per_axis, w, q0)
-    for k, g_ss in enumerate((0.14, 0.34)):
-        g = g_ss + (1.0 - g_ss) * (1.0 - abs(2.0 * w - 1.0))
-        assert theta[k] == pytest.approx(q0[k] + g * (theta_full[k] - q0[k]), rel=1e-12)
-        scalar = _ThetaAfterTicks(_Measured(single_support_authority=g_ss), w, q0)
-        assert theta[k] == pytest.approx(scalar[k], rel=1e-12)
-    for bad in ([0.2, 1.2], [-0.1, 0.5], [0.2], [0.2, math.nan]):
-        with pytest.raises(ValueError, match="single_support_authority_xy"):
-            AdmittanceParams(single_support_authority_xy=bad)
-    assert AdmittanceParams(single_support_authority_xy=(0.1, 1)).single_support_authority_xy \
-        == [0.1, 1.0]
-
-
-def test_single_support_authority_needs_a_measured_law():
-    for kwargs in (dict(discretization="consistent"), dict(discretization="paper"),
-                   dict(elastic=False, discretization="measured")):
-        with pytest.raises(ValueError, match="single_support_authority"):
-            AdmittanceController(AdmittanceParams(single_support_authority=0.5, **kwargs),
-                                 WALK_PERIOD_S)
-    with pytest.raises(ValueError, match="single_support_authority"):
-        AdmittanceParams(single_support_authority=1.5)
-    disabled = AdmittanceController(AdmittanceParams(
-        enabled=False, discretization="measured", single_support_authority=0.5), WALK_PERIOD_S)
-    assert not disabled.HasInputPort("support_weight_l")
-
-
 @pytest.mark.parametrize("discretization", ["measured", "measured_rate", "consistent", "paper"])
 def test_a_nan_measurement_is_held_not_propagated(discretization):
     """An F/T dropout (NaN wrench) or NaN COM (encoder dropout) is data (DESIGN.md §7): the law
@@ -435,82 +377,3 @@ def test_a_nan_measurement_is_held_not_propagated(discretization):
         assert np.all(np.isfinite(x)) and np.all(np.isfinite(out["com_position"]))
         np.testing.assert_allclose(out["pendulum_angle"], out_ref["pendulum_angle"], atol=1e-15)
         np.testing.assert_allclose(x, x_ref, atol=1e-12)
-
-
-@pytest.mark.parametrize("w, s", [(0.5, 0.0), (1.0, 1.0), (0.0, 1.0), (0.75, 0.5)])
-def test_single_support_stiffness_schedules_eq5_on_the_support(w, s):
-    """With a one-foot K_s and B the law is eq. 5 with K_s(s) = (1 − s) K_s,ds + s K_s,ss (and
-    B likewise), s = |2w − 1|: the paper's law in double support, the one-foot law on one foot.
-    """
-    ds_K, ds_B = AdmittanceParams().physical_stiffness, AdmittanceParams().physical_damping
-    ss_K, ss_B = [700.0, 90.0], [50.0, 1.0]
-    q0 = np.radians([1.0, -2.0])
-    scheduled = _Measured(single_support_stiffness=ss_K, single_support_damping=ss_B)
-    blended = _Measured(physical_stiffness=[(1 - s) * a + s * b for a, b in zip(ds_K, ss_K)],
-                        physical_damping=[(1 - s) * a + s * b for a, b in zip(ds_B, ss_B)])
-    np.testing.assert_allclose(_ThetaAfterTicks(scheduled, w, q0),
-                               _ThetaAfterTicks(blended, w, q0), rtol=1e-12, atol=1e-15)
-    if s > 0:  # and it is not the unscheduled law
-        assert not np.allclose(_ThetaAfterTicks(scheduled, w, q0), _ThetaAfterTicks(_Measured(), w, q0))
-
-
-def test_single_support_stiffness_is_validated():
-    with pytest.raises(ValueError, match="give both"):
-        AdmittanceParams(discretization="measured", single_support_stiffness=[700.0, 90.0])
-    with pytest.raises(ValueError, match=r"single_support_stiffness"):
-        AdmittanceParams(discretization="measured", single_support_stiffness=[-1.0, 90.0],
-                         single_support_damping=[1.0, 1.0])
-    with pytest.raises(ValueError, match="only with discretization 'measured'"):
-        AdmittanceParams(single_support_stiffness=[700.0, 90.0], single_support_damping=[1, 1])
-
-
-def test_matched_equilibrium_filter_reads_no_deviation_from_the_filters_lag():
-    """A q0 that moves (the walking sway) and a pendulum that follows it exactly, seen through
-    the COM measurement's 3 Hz low-pass: eq. 5 as written reads the filter's lag as a deviation
-    and acts on it; with ``equilibrium_filter_hz`` = that cut-off, q0 meets the measurement
-    through the same filter and θ_d = q0 − τ_g/K_s (no action but the gravity term). A constant
-    q0 gives the two forms the same fixed point.
-    """
-    fc, T = 3.0, WALK_PERIOD_S
-    a = 1.0 - math.exp(-2.0 * math.pi * fc * T)
-    p = AdmittanceParams()
-    Ks, mgl = np.array(p.physical_stiffness), p.mass_kg * p.gravity_mps2 * Length(p)
-    action = {}
-    for matched in (0.0, fc):
-        block = _Measured(filter_equilibrium_rate=True, equilibrium_filter_hz=matched)
-        if matched:
-            assert block.state_names()[-3:] == ("q0_matched_x", "q0_matched_y", "initialised")
-        context = block.CreateDefaultContext()
-        q_meas = np.zeros(2)
-        worst = 0.0
-        for i in range(2000):  # 2 s of a 0.5 Hz sway of 7° about x, 1° about y
-            t = i * T
-            q0 = np.radians([7.0, 1.0]) * math.sin(math.pi * t)
-            q_meas = q0 if i == 0 else q_meas + a * (q0 - q_meas)  # the COM filter's output
-            FixInputs(block, context, q0=tuple(q0), com=ComFromAngles(q_meas, L_COM))
-            out, _ = Tick(block, context)
-            gravity = mgl * np.sin(q_meas) / Ks  # eq. 13 at the measured q, α = 0
-            if t > 0.5:
-                worst = max(worst, np.max(np.abs(out["pendulum_angle"] - q0 + gravity)))
-        action[matched] = worst
-    assert action[fc] < 1e-9
-    assert action[0.0] > math.radians(0.5)  # the lag alone: ~0.8° about x at 0.5 Hz
-    # Constant inputs: both forms settle on the same θ_d (the fixed point of eq. 4).
-    thetas = []
-    for matched in (0.0, fc):
-        block = _Measured(filter_equilibrium_rate=True, equilibrium_filter_hz=matched)
-        context = block.CreateDefaultContext()
-        FixInputs(block, context, q0=(0.02, -0.01), com=ComFromAngles([0.015, -0.005], L_COM))
-        Tick(block, context)
-        FixInputs(block, context, q0=(0.03, -0.02), com=ComFromAngles([0.015, -0.005], L_COM))
-        for _ in range(3000):
-            out, _ = Tick(block, context)
-        thetas.append(out["pendulum_angle"])
-    np.testing.assert_allclose(thetas[0], thetas[1], atol=1e-12)
-
-
-def test_matched_equilibrium_filter_is_validated():
-    with pytest.raises(ValueError, match="equilibrium_filter_hz"):
-        AdmittanceParams(discretization="measured", equilibrium_filter_hz=-1.0)
-    with pytest.raises(ValueError, match="equilibrium_filter_hz = 3.0: only with discretization"):
-        AdmittanceParams(discretization="measured_rate", equilibrium_filter_hz=3.0)
