@@ -272,7 +272,7 @@ def PlannedLeftSupportWeight(p: WalkInPlaceParams, t: float, stop=FADE_STOP) -> 
     ``stop`` that lifts steps of its own, from its last touch-down in proportion to the sway it
     sets, back to 0.5 at ``total_duration_s()``). It is a
     feed-forward schedule of the pattern (not measured): the support-aware sag compensation
-    (``coman_drake.stabilizer.sag_compensation.SagCompensator``) blends its static offsets by it.
+    (``coman_drake.extensions.sag_compensation.SagCompensator``) blends its static offsets by it.
     """
     n = StepsLifted(p, stop)
     t_walk = p.walk_start_s()
@@ -305,7 +305,7 @@ def PlannedLeftSupportWeight(p: WalkInPlaceParams, t: float, stop=FADE_STOP) -> 
 def PlannedSwingWeights(p: WalkInPlaceParams, t: float, stop=FADE_STOP) -> tuple:
     """How far each sole's swing-levelling is switched in at time t (s): (w_l, w_r) in [0, 1].
 
-    Ours, not the paper's (``coman_drake.stabilizer.swing_levelling``). For the foot that swings
+    Read by the swing-sole levelling (``coman_drake.extensions.swing_levelling``). For the foot that swings
     in step k the weight rises from 0 at its lift-off to 1 at mid-swing (quintic smoothstep over
     the first half of single support, while the foot is still high), stays 1 until the planned
     touch-down, so the sole comes down levelled, and falls back to 0 over the double support
