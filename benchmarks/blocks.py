@@ -11,7 +11,7 @@ outputs, fixed); per tick the sensors read every output a controller block or a 
 
 ``--cold`` evicts the CPU caches before every tick (outside the timed region), as the contact
 solver and the other blocks do in the closed loop: those timings are 2–3× the warm ones and are
-the ones that add up to the closed loop's tick. Target (issue 3): the four Fig. 7 blocks together
+the ones that add up to the closed loop's tick. Target: the four Fig. 7 blocks together
 under 150 µs per tick (warm) on this machine.
 """
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Wall time of linearising the whole closed loop about quiet standing (issue 5: under 5 s).
+"""Wall time of linearising the whole closed loop about quiet standing (goal: under 5 s).
 
 One ``analysis.LinearizeFullLoop()`` with the package defaults: build the diagram and simulate 1 s
 of standing, refine to the fixed point of one tick (Newton, AutoDiff Jacobians), the AutoDiff

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Where a closed-loop tick goes: a profile of Experiment IV (issue 13).
+"""Where a closed-loop tick goes: a profile of Experiment IV.
 
 Four measurements of exp4 (point contact) for ``--duration`` s each, in this process:
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Sweep throughput: runs per minute with 1 and with 2 Dask workers, in one run (issue 14).
+"""Sweep throughput: runs per minute with 1 and with 2 Dask workers, in one run.
 
 The same small sweep (exp4, ``--runs`` values of the pitch amplitude, ``--duration`` s each) runs
 twice on a LocalCluster of worker processes bound to 127.0.0.1: with 1 worker, then with 2. Each

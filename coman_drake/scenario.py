@@ -12,7 +12,7 @@ from pathlib import Path
 import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
-from coman_drake._internal.config import Config, Field, Validate
+from coman_drake._internal.config import Accepted, Config, Field, Validate
 from coman_drake.extensions import EXTENSIONS, ExpandExtensions
 from coman_drake.extensions.com_filter import ComFilterParams
 from coman_drake.extensions.imu_latency import ImuLatencyParams
@@ -322,33 +322,51 @@ def _at_most(field, value, hi, hi_label, hi_open=False, extra="", note=""):
 
 
 def _check_keys(data, schema, path):
-    """Walks YAML data against a dataclass schema; unknown keys raise ScenarioError with a path."""
+    """Walks YAML data against a dataclass schema; an unknown key or a value of the wrong type
+    raises ScenarioError naming its dotted path (and the field's accepted range, where it has one).
+    """
     if not dataclasses.is_dataclass(schema):
         return
     if not isinstance(data, dict):
         raise ScenarioError(f"{path or 'scenario'}: expected a mapping of fields, got {data!r}")
     hints = typing.get_type_hints(schema)
+    fields = {f.name: f for f in dataclasses.fields(schema)}
     for key, value in data.items():
         if key not in hints:
             known = ", ".join(sorted(hints))
             raise ScenarioError(f"{path + '.' if path else ''}{key}: unknown key (accepted: "
                                 f"{known})")
-        ftype = hints[key]
-        sub = f"{path + '.' if path else ''}{key}"
-        if ftype is float and (isinstance(value, bool) or not isinstance(value, (int, float))):
-            raise ScenarioError(f"{sub} = {value!r}: must be a number")
-        if ftype is bool and not isinstance(value, bool):
-            raise ScenarioError(f"{sub} = {value!r}: must be true or false")
-        if ftype is str and not isinstance(value, str):
-            raise ScenarioError(f"{sub} = {value!r}: must be a string")
-        if dataclasses.is_dataclass(ftype):
-            _check_keys(value, ftype, sub)
-        elif typing.get_origin(ftype) in (list, typing.List):
-            (item_type,) = typing.get_args(ftype)
-            if not isinstance(value, list):
-                raise ScenarioError(f"{sub} = {value!r}: expected a list")
-            for i, item in enumerate(value):
-                _check_keys(item, item_type, f"{sub}[{i}]")
+        _CheckType(value, hints[key], f"{path + '.' if path else ''}{key}",
+                   fields[key].metadata if key in fields else {})
+
+
+#: What a YAML value of each scalar type must be, for the message.
+_MUST_BE = {float: "a number", int: "a whole number", bool: "true or false", str: "a string"}
+
+
+def _CheckType(value, ftype, sub: str, meta):
+    """Checks one YAML value against its field's type hint (scalars, nested dataclasses, lists,
+    optionals); raises ScenarioError naming ``sub``.
+    """
+    if typing.get_origin(ftype) is typing.Union:
+        if value is None:
+            return
+        ftype = next(a for a in typing.get_args(ftype) if a is not type(None))
+    is_number = isinstance(value, (int, float)) and not isinstance(value, bool)
+    wrong = {float: not is_number, int: not (isinstance(value, int) and is_number),
+             bool: not isinstance(value, bool), str: not isinstance(value, str)}
+    if wrong.get(ftype, False):
+        accepted = Accepted(meta)
+        raise ScenarioError(f"{sub} = {value!r}: must be {_MUST_BE[ftype]}"
+                            + (f"; {accepted}" if accepted else ""))
+    if dataclasses.is_dataclass(ftype):
+        _check_keys(value, ftype, sub)
+    elif typing.get_origin(ftype) in (list, typing.List):
+        (item_type,) = typing.get_args(ftype)
+        if not isinstance(value, list):
+            raise ScenarioError(f"{sub} = {value!r}: expected a list")
+        for i, item in enumerate(value):
+            _CheckType(item, item_type, f"{sub}[{i}]", meta)
 
 
 def _ScalarsToLists(data) -> bool:

@@ -7,6 +7,8 @@ import types
 import pytest
 
 from coman_drake import cli
+from coman_drake.cli import _common, single
+from coman_drake.scenario import LoadScenario
 
 
 def test_help_lists_commands():
@@ -35,7 +37,7 @@ def test_stand_writes_metrics(tmp_path):
 
 
 def test_linearize_writes_json_and_maps(tmp_path):
-    """`coman-drake linearize` writes linearization.json with the issue's keys and both maps."""
+    """`coman-drake linearize` writes linearization.json with its keys and both maps."""
     assert cli.main(["linearize", "--out", str(tmp_path), "--map-grid", "3", "--quiet"]) == 0
     d = json.loads((tmp_path / "linearization.json").read_text())
     for axis in ("x", "y"):
@@ -46,12 +48,12 @@ def test_linearize_writes_json_and_maps(tmp_path):
     for key in ("state_dim", "spectral_radius", "dominant_modes", "autodiff_vs_fd_rel_err"):
         assert key in d["full"]
     assert d["full"]["state_dim"] > 90
-    phases = d["support_phases_exp5"]  # issue 16 M: exp5's law per support phase
+    phases = d["support_phases_exp5"]  # exp5's walking law per support phase
     for axis in ("x", "y"):
         assert 0.0 < phases["best_authority"][axis] < 1.0
         assert len(phases["single_support_authority"][axis]) == len(
             phases["single_support_authority"]["authority"])
-    torso = d["torso_feedback_exp5"]  # issue 16 O: the IMU torso loop's gain limit
+    torso = d["torso_feedback_exp5"]  # the IMU torso feedback's gain limit
     assert 2.5 < torso["y"]["limit"] < 2.6 and 4.4 < torso["x"]["limit"] < 4.5
     assert torso["y"]["recommended"] == torso["y"]["limit"] / 2
     for axis in ("x", "y"):
@@ -69,8 +71,8 @@ def no_simulation(monkeypatch):
     def reached(*args, **kwargs):
         raise AssertionError("a simulation started before the refusal")
     for name in ("RunIdentification", "RunStanding", "RunExperiment"):
-        monkeypatch.setattr(cli, name, reached)
-    monkeypatch.setattr(cli, "analysis", types.SimpleNamespace(
+        monkeypatch.setattr(single, name, reached)
+    monkeypatch.setattr(single, "analysis", types.SimpleNamespace(
         STANDING_GAINS=(), ReducedEigenvalues=reached, WrongActionSpectralRadius=reached,
         LinearizeFullLoop=reached, FitReleaseDamping=reached, MAP_GRIDS={}))
 
@@ -137,7 +139,7 @@ def test_out_not_writable_is_refused(tmp_path, capsys, no_simulation, monkeypatc
     """An existing --out that os.access reports unwritable is refused naming --out (runs as
     root too, where chmod does not bind: the access check is stubbed to deny).
     """
-    monkeypatch.setattr(cli, "os", types.SimpleNamespace(access=lambda path, mode: False,
+    monkeypatch.setattr(_common, "os", types.SimpleNamespace(access=lambda path, mode: False,
                                                          W_OK=os.W_OK, X_OK=os.X_OK))
     assert_refused(capsys, ["stand", "--out", str(tmp_path), "--quiet"], "--out", "not writable",
                    root=tmp_path)
@@ -219,3 +221,36 @@ def test_nonpositive_duration_is_refused(tmp_path, capsys, no_simulation, comman
     assert_refused(capsys, [*command, "--duration", duration, "--out", str(tmp_path / "o"),
                             "--quiet"], "--duration", "accepted range (0, inf) s", root=tmp_path)
     assert not (tmp_path / "o").exists()
+
+
+# ---------------------------------------------------------------------------------------------
+# --paper-only: the paper's controller alone.
+
+#: The shortest --duration each experiment accepts (its last push starts before the end, its
+#: event ≥ 1 s before it), s.
+PAPER_ONLY_S = {"exp1": 14.1, "exp2": 3.5, "exp3": 1.4, "exp4": 0.3}
+
+
+@pytest.mark.parametrize("name", sorted(PAPER_ONLY_S))
+def test_paper_only_runs_record_the_papers_controller_and_no_extension(tmp_path, name):
+    """`run expN --paper-only --no-baseline` writes metrics.json with ``"controller": "paper"``
+    and ``"extensions": []`` (and no baseline), and the scenario it ran with no extension on.
+    """
+    assert cli.main(["run", name, "--paper-only", "--duration", str(PAPER_ONLY_S[name]),
+                     "--no-baseline", "--out", str(tmp_path), "--quiet"]) == 0
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert m["controller"] == "paper" and m["extensions"] == []
+    assert "baseline" not in m and m["duration_s"] == pytest.approx(PAPER_ONLY_S[name], abs=0.01)
+    ran = LoadScenario(tmp_path / "scenario.yaml")
+    assert ran.controller.extensions == [] and ran.controller.ActiveExtensions() == ()
+
+
+def test_a_run_records_the_extensions_it_ran_with(tmp_path):
+    """Without --paper-only the metrics record the shipped scenario's extensions (exp4: the
+    standing preset, in the registry's order).
+    """
+    assert cli.main(["run", "exp4", "--duration", "0.3", "--no-baseline", "--out", str(tmp_path),
+                     "--quiet"]) == 0
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert m["controller"] == "paper"
+    assert m["extensions"] == ["imu_latency_compensation", "sag_compensation"]

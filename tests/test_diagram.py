@@ -231,6 +231,19 @@ def test_walking_loop_feeds_gait_into_ik_and_admittance(walking):
     assert {source_of(d, "walking_equilibrium", q0.get_input_port(i).get_name())
             for i in range(q0.num_input_ports())} == {("terrain_estimator", "equilibrium"),
                                                      ("gait", "equilibrium_offset")}
+    # The extensions given to the blocks as strategies (ours): the estimator's state and ports,
+    # the pattern's stop.
+    te = d.GetSubsystemByName("terrain_estimator")
+    assert ("fresh_l" in te.state_names()) == ("fresh_feet" in active)
+    assert ("alpha_hat_rate_x" in te.state_names()) == ("tracking_filter" in active)
+    assert te.HasInputPort("sole_position_l") == ("roll_probe" in active)
+    if "roll_probe" in active:
+        for side in "lr":
+            assert source_of(d, "terrain_estimator", f"sole_position_{side}") == (
+                "sensors", f"sole_position_{side}")
+    p = sc.walking.pattern
+    assert parts.stabilizer.gait.Sample(p.total_duration_s())["step_count"] == (
+        p.num_steps + ("stopping_step" in active))
     # The attitude compensation and the sag offset follow the estimate, not the pattern.
     assert source_of(d, "attitude", "equilibrium") == ("terrain_estimator", "equilibrium")
     positions = "sensors"

@@ -74,13 +74,13 @@ class _NoRaise:
 
 
 def test_no_issue_numbers_in_the_product(capsys):
-    """No issue number in the package, the docs, the README, mkdocs.yml, the changelog or the
-    CLI's help texts; the check finds one where there is one.
+    """No issue number in the package, the docs, the notebooks, the benchmarks, the README,
+    mkdocs.yml, the changelog or the CLI's help texts; the check finds one where there is one.
     """
     assert ISSUE.search("as issue 16 asks") and ISSUE.search("Issue #3")
     assert not ISSUE.search("the issue of latency")
-    files = [p for d in ("coman_drake", "docs") for p in (ROOT / d).rglob("*")
-             if p.suffix in (".py", ".md", ".yaml", ".yml")]
+    files = [p for d in ("coman_drake", "docs", "notebooks", "benchmarks")
+             for p in (ROOT / d).rglob("*") if p.suffix in (".py", ".md", ".yaml", ".yml", ".ipynb")]
     files += [ROOT / "README.md", ROOT / "mkdocs.yml", ROOT / "CHANGELOG.md"]
     found = [f"{p.relative_to(ROOT)}: {m.group(0)}" for p in files
              for m in ISSUE.finditer(p.read_text())]

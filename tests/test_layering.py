@@ -276,7 +276,8 @@ def test_checker_accepts_clean_downward_imports(tmp_path):
         "coman_drake/robot/model.py": "from coman_drake._internal import rows\n",
         "coman_drake/stabilizer/filters.py": "import coman_drake.robot.model\n",
         "coman_drake/stabilizer/gait.py": "from ..robot.model import X\nfrom . import filters\n",
-        "coman_drake/cli/__init__.py": "from coman_drake import analysis\nfrom coman_drake.robot import CONSTANT\n",
+        "coman_drake/cli/__init__.py": ("from coman_drake import analysis\n"
+                                        "from coman_drake.robot import CONSTANT\n"),
         "coman_drake/__init__.py": "from coman_drake.cli import main\n",
     })
     edges = collect_imports(pkg)

@@ -233,10 +233,24 @@ def test_default_scenario_is_valid():
     assert scenario.validate() is scenario
 
 
-def test_wrong_scalar_type_names_the_field():
-    """A string where a number belongs raises ScenarioError naming the field."""
-    with pytest.raises(ScenarioError, match=r"duration_s"):
-        LoadScenario("duration_s: abc\n")
+@pytest.mark.parametrize("text, pattern", [
+    ("duration_s: abc\n", r"^duration_s = 'abc': must be a number; accepted range"),
+    ("walking: {pattern: {num_steps: 2.5}}\n",
+     r"^walking\.pattern\.num_steps = 2\.5: must be a whole number; accepted range \[0, 100000\]"),
+    ("walking: {pattern: {num_steps: true}}\n", r"^walking\.pattern\.num_steps = True: must be a"),
+    ("controller: {admittance: {desired_stiffness: [abc, 3]}}\n",
+     r"^controller\.admittance\.desired_stiffness\[0\] = 'abc': must be a number; accepted "
+     r"range \(0, inf\) N·m/rad"),
+    ("controller: {support_frame: 3}\n", r"^controller\.support_frame = 3: must be a string"),
+    ("controller: {extensions: [3]}\n", r"^controller\.extensions\[0\] = 3: must be a string"),
+])
+def test_wrong_scalar_type_names_the_field_and_its_range(text, pattern):
+    """A value of the wrong type (a string for a number, a fraction or a bool for a whole number,
+    a number for a name) raises ScenarioError naming its dotted path and the accepted range,
+    before the typed loader sees it.
+    """
+    with pytest.raises(ScenarioError, match=pattern):
+        LoadScenario(text)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -93,7 +93,7 @@ def _Path(prefix: str, name: str) -> str:
     return f"{prefix}.{name}" if prefix else name
 
 
-def _Accepted(meta) -> str:
+def Accepted(meta) -> str:
     """The accepted range (or values) of a field, for its message."""
     if meta.get(CHOICES) is not None:
         return f"accepted values {list(meta[CHOICES])}"
@@ -114,7 +114,7 @@ def CheckFloat(path: str, value, meta) -> float:
     end); returns it as a float.
     """
     interval = meta.get(RANGE)
-    accepted = _Accepted(meta)
+    accepted = Accepted(meta)
     if not _IsNumber(value) or math.isnan(value) or (
             math.isinf(value) and not (interval and interval.AllowsInfinity())):
         raise ValueError(f"{path} = {value!r}: must be a finite number"
@@ -126,7 +126,7 @@ def CheckFloat(path: str, value, meta) -> float:
 
 def CheckInt(path: str, value, meta) -> int:
     """An integer (not a bool, not 2.5) in its range; returns it as an int."""
-    accepted = _Accepted(meta)
+    accepted = Accepted(meta)
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
         raise ValueError(f"{path} = {value!r}: must be an integer"
                          + (f"; {accepted}" if accepted else ""))
@@ -147,9 +147,9 @@ def CheckStr(path: str, value, meta) -> str:
     """A string, one of its choices where the field has them."""
     if not isinstance(value, str):
         raise ValueError(f"{path} = {value!r}: must be a string"
-                         + (f"; {_Accepted(meta)}" if meta.get(CHOICES) else ""))
+                         + (f"; {Accepted(meta)}" if meta.get(CHOICES) else ""))
     if meta.get(CHOICES) is not None and value not in meta[CHOICES]:
-        raise ValueError(f"{path} = {value!r}: {_Accepted(meta)}")
+        raise ValueError(f"{path} = {value!r}: {Accepted(meta)}")
     return value
 
 
@@ -163,7 +163,7 @@ def _CheckList(path: str, value, item_type, meta):
         what = "[x, y] of two numbers" if size == 2 and item_type is float else \
             f"of {size} entries"
         raise ValueError(f"{path} = {value!r}: must be a list {what}"
-                         + (f"; {_Accepted(meta)}" if meta.get(RANGE) else ""))
+                         + (f"; {Accepted(meta)}" if meta.get(RANGE) else ""))
     return [_CheckValue(f"{path}[{i}]", v, item_type, meta, element=True)
             for i, v in enumerate(value)]
 
@@ -178,7 +178,7 @@ def _CheckValue(path: str, value, hint, meta, element: bool = False):
         origin, args = typing.get_origin(hint), typing.get_args(hint)
     if value is None:
         raise ValueError(f"{path} = None: a value is required"
-                         + (f"; {_Accepted(meta)}" if _Accepted(meta) else ""))
+                         + (f"; {Accepted(meta)}" if Accepted(meta) else ""))
     if origin in (list, typing.List):
         if element:
             raise TypeError(f"{path}: nested lists are not configuration fields")
@@ -285,5 +285,5 @@ def FieldRanges(config_type, prefix: str = "") -> list:
     return out
 
 
-__all__ = ["CHOICES", "CheckBool", "CheckFloat", "CheckInt", "CheckStr", "Config", "Field",
+__all__ = ["Accepted", "CHOICES", "CheckBool", "CheckFloat", "CheckInt", "CheckStr", "Config", "Field",
            "FieldRanges", "Interval", "RANGE", "SIZE", "UNIT", "Validate"]

@@ -1,7 +1,7 @@
 """Tests of coman_drake.analysis.
 
 The reduced loop of Fig. 2 linearised; Fig. 5; DESIGN.md §6; the whole closed loop linearised at
-quiet standing and a release fitted beside it (issue 5).
+quiet standing and a release fitted beside it.
 """
 
 import collections
@@ -352,7 +352,7 @@ def test_unfiltered_wrong_action_grows_at_the_predicted_rate(pendulum, rel):
         result["predicted_growth_rate_1_per_s"], rel=rel)
 
 
-# --- the whole closed loop (issue 5) ---------------------------------------------------------------
+# --- the whole closed loop -------------------------------------------------------------------------
 
 BOX_MASS_KG, BOX_SIZE_M = 20.0, (1.0, 1.0, 0.1)
 

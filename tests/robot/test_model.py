@@ -209,7 +209,7 @@ def test_total_mass_is_the_lower_body(plant):
 @pytest.mark.parametrize("scale", [0.9, 1.1])
 def test_mass_scale_scales_every_link_and_keeps_the_coms(plant, scale):
     """``AddComan(mass_scale=s)``: each link's mass and rotational inertia times s, its COM kept,
-    so the whole robot's COM in the standing pose is unchanged (issue 14's mass uncertainty).
+    so the whole robot's COM in the standing pose is unchanged (the model-uncertainty sweep's mass scale).
     """
     from pydrake.multibody.plant import MultibodyPlant
 

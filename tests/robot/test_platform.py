@@ -118,6 +118,7 @@ def test_peak_rates_of_each_axis_over_the_run():
     ({"duration_s": 1.0, "step_s": 0.0}, r"step_s = 0.0"),
 ])
 def test_peak_rates_refuse_a_bad_window(kwargs, pattern):
+    """A window or step that cannot sample the motion is refused, naming the argument."""
     with pytest.raises(ValueError, match=pattern):
         PlatformParams().peak_rates_deg_s(**kwargs)
 

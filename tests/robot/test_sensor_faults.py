@@ -64,6 +64,7 @@ def _run(faults, duration_s=0.02, noise=None, offset=None):
 
 
 def test_no_fault_passes_the_truth_exactly():
+    """With no fault the measured raw vector is the truth, bit for bit."""
     t, truth, measured = _run([])
     np.testing.assert_array_equal(measured, truth)
 
@@ -93,6 +94,7 @@ def test_bias_noise_and_spike_add_in_their_windows():
 
 
 def test_saturation_clips_only_the_given_axes_and_quantization_rounds():
+    """Saturation clips only the axes given a limit; quantization rounds to its step."""
     offset = np.zeros(RAW_SIZE)
     offset[RAW_SLICES["ft_l"]] = [10.0, -10.0, 300.0, 1.0, -1.0, 0.0]
     offset[RAW_SLICES["encoders"]] = 0.00123
@@ -112,6 +114,7 @@ def test_saturation_clips_only_the_given_axes_and_quantization_rounds():
 
 @pytest.mark.parametrize("ticks", [1, 3])
 def test_delay_is_exactly_the_given_ticks(ticks):
+    """A delay of n ticks gives the truth of n ticks ago on that channel only."""
     t, truth, y = _run([SensorFault("ft_l", "delay", [ticks], 0.0, 0.0)])
     s = RAW_SLICES["ft_l"]
     # After the line has filled: the reading at tick i is the truth of tick i − ticks.
@@ -123,6 +126,7 @@ def test_delay_is_exactly_the_given_ticks(ticks):
 
 
 def test_dropout_is_nan_and_stuck_holds_the_last_reading():
+    """A dropout is NaN within its window; a stuck channel holds the reading before it."""
     faults = [SensorFault("ft_l", "dropout", [0.0], 0.005, 0.003),
               SensorFault("imu_rpy", "stuck", [0.0], 0.005, 0.004)]
     t, truth, y = _run(faults)
@@ -138,6 +142,7 @@ def test_dropout_is_nan_and_stuck_holds_the_last_reading():
 
 
 def test_drift_is_a_random_walk_of_sigma_root_t_per_tick():
+    """A drift grows by σ·√T per tick for a unit noise sample: a random walk."""
     noise = np.zeros(2 * RAW_SIZE)
     noise[RAW_SIZE + RAW_SLICES["imu_rpy"].start] = 1.0  # the drift stream of roll
     t, truth, y = _run([SensorFault("imu_rpy", "drift", [0.01], 0.0, 0.0)], noise=noise)
@@ -157,6 +162,7 @@ def test_drift_is_a_random_walk_of_sigma_root_t_per_tick():
     (SensorFault("ft_l", "bias", [1.0], start_s=-1.0), r"start_s = -1.0.*accepted range"),
 ])
 def test_bad_faults_are_refused_naming_the_field(fault, pattern):
+    """A fault with a bad channel, kind, value or window is refused, naming its field."""
     with pytest.raises(ValueError, match=r"sensing\.faults\[0\]\." + pattern):
         SensingParams(faults=[fault]).validate()
 
@@ -219,7 +225,8 @@ sensing:
         np.testing.assert_allclose(y[ticks:, s], truth[:-ticks, s], atol=1e-12)
 
 
-def test_the_issues_yaml_form_loads_with_scalar_and_vector_values():
+def test_the_documented_yaml_form_loads_with_scalar_and_vector_values():
+    """The documented YAML form of faults loads, a scalar value standing for every axis."""
     scenario = LoadScenario("""
 sensing:
   preset: coman
@@ -239,6 +246,7 @@ sensing:
 
 
 def test_fault_starting_after_the_run_is_refused():
+    """A fault starting after the run ends is refused, naming its start_s."""
     with pytest.raises(ScenarioError, match=r"sensing\.faults\[0\]\.start_s = 12.0"):
         LoadScenario("duration_s: 10.0\nsensing:\n  faults:\n"
                      "  - {channel: ft_l, kind: dropout, start_s: 12.0, duration_s: 0.1}\n")
@@ -280,6 +288,7 @@ def ideal_outputs():
 
 
 def test_ideal_sensing_leaves_the_faults_block_out(ideal_outputs):
+    """Ideal sensing builds no sensor-faults block and no noise source."""
     diagram, _ = ideal_outputs
     assert not diagram.HasSubsystemNamed("sensor_faults")
     assert not diagram.HasSubsystemNamed("sensing_noise")
@@ -296,6 +305,7 @@ def test_the_raw_path_with_exact_readings_reproduces_the_ideal_outputs(ideal_out
 
 
 def test_an_ft_fault_reaches_cop_force_and_wrench_of_that_foot_only(ideal_outputs):
+    """An F/T bias changes that foot's force, COP and wrench, and nothing else."""
     _, ideal = ideal_outputs
     _, raw = _sensor_outputs([SensorFault("ft_l", "bias", [0.0, 0.0, 20.0, 0.0, 0.0, 0.0])])
     assert raw["force_z_l"][0] == pytest.approx(ideal["force_z_l"][0] + 20.0, abs=1e-6)
@@ -317,6 +327,7 @@ def test_an_imu_bias_shifts_imu_rpy_and_leaves_relative_kinematics(ideal_outputs
 
 
 def test_nan_encoders_make_the_kinematic_outputs_nan_and_keep_the_truth(ideal_outputs):
+    """NaN encoders make the kinematic outputs NaN; the truth outputs are unchanged."""
     _, ideal = ideal_outputs
     _, raw = _sensor_outputs([SensorFault("encoders", "dropout", [0.0])])
     for name in ("foot_orientation_l", "foot_orientation_r", "com_B", "sensor_position_l",

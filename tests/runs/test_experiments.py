@@ -1,11 +1,20 @@
 """The paper's Experiments I-IV on the closed loop, shortened where the acceptance allows."""
 
 import json
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from coman_drake.runs.experiments import EXPERIMENTS, ApplyBaseline, LoadExperiment, RunExperiment
+import coman_drake
+from coman_drake.runs.experiments import (
+    EXPERIMENTS,
+    ApplyBaseline,
+    LoadExperiment,
+    PaperOnly,
+    RunExperiment,
+)
 from coman_drake.scenario import ScenarioError
 
 
@@ -198,3 +207,59 @@ def test_every_experiments_metrics_are_strict_json(name):
                     "ik_held_ticks", "foot_inclination_error_max_deg"):
             assert key in back, key
         assert back["nonfinite_command_ticks"] == 0 and not back["diverged"]
+
+
+#: The package's extensions folder, and its registry (names → extensions, the presets), which
+#: every run consults to learn which extensions are on — none, under --paper-only.
+_EXTENSIONS_DIR = Path(coman_drake.__file__).resolve().parent / "extensions"
+_REGISTRY = _EXTENSIONS_DIR / "__init__.py"
+
+
+def _FunctionsRun(scenario):
+    """(file, function name) of every Python function called while RunExperiment(scenario)
+    builds and simulates the closed loop (``sys.setprofile``: every call, from Python or from
+    Drake's C++).
+    """
+    called = set()
+
+    def profile(frame, event, arg):
+        if event == "call":
+            called.add((frame.f_code.co_filename, frame.f_code.co_name))
+
+    sys.setprofile(profile)
+    try:
+        metrics, _ = RunExperiment(scenario)
+    finally:
+        sys.setprofile(None)
+    assert not metrics["fell"] and not metrics["diverged"]
+    return {(Path(f).resolve(), name) for f, name in called if not f.startswith("<")}
+
+
+def _ExtensionFunctions(called):
+    """The functions of ``called`` that lie under coman_drake/extensions/, the registry apart."""
+    return {(f.relative_to(_EXTENSIONS_DIR).as_posix(), name) for f, name in called
+            if f.is_relative_to(_EXTENSIONS_DIR) and f != _REGISTRY}
+
+
+def test_no_extension_code_runs_under_paper_only():
+    """A 0.2 s closed loop of exp4 with the paper's controller alone calls no function of any
+    extension module (only the registry, to find the list empty); the same run with the shipped
+    preset does call into them (the check can fail).
+    """
+    paper = PaperOnly(LoadExperiment("exp4"))
+    paper.duration_s = 0.2
+    called = _FunctionsRun(paper)
+    assert _ExtensionFunctions(called) == set()
+    assert {name for f, name in called if f == _REGISTRY} <= {"ExpandExtensions", "<genexpr>",
+                                                              "<listcomp>"}
+    # The control: the shipped preset runs the sag and IMU latency compensations' code.
+    shipped = LoadExperiment("exp4")
+    shipped.duration_s = 0.2
+    assert shipped.controller.ActiveExtensions() == ("imu_latency_compensation", "sag_compensation")
+    # PaperOnly keeps the paper's own parameters (and the choices the paper leaves).
+    assert paper.controller.kind == "paper" and paper.controller.extensions == []
+    assert paper.controller.admittance == shipped.controller.admittance
+    assert paper.controller.terrain == shipped.controller.terrain
+    ran = _ExtensionFunctions(_FunctionsRun(shipped))
+    assert {f for f, _ in ran} >= {"sag_compensation.py", "imu_latency.py"}
+    assert ("sag_compensation.py", "_Calc") in ran  # the offset, evaluated tick by tick

@@ -1,4 +1,4 @@
-"""Sensor faults in the closed loop (issue 15): every fault class in a short run ends cleanly, the
+"""Sensor faults in the closed loop: every fault class in a short run ends cleanly, the
 estimator holds through an F/T dropout with no NaN downstream, the torques stay finite and within
 their limits, a seed reproduces a run exactly, and the fault suite's table.
 """
@@ -92,6 +92,7 @@ def test_torques_stay_finite_and_limited_and_the_estimator_holds_through_dropout
 
 
 def test_a_seed_reproduces_a_realistic_run_exactly_and_another_seed_differs():
+    """The same sensing seed gives the same run bit for bit; another seed another run."""
     runs = [RunExperiment(_exp4(0.3, preset="coman", seed=s))[1] for s in (3, 3, 4)]
     for key in ("imu_rpy", "terrain_inclination", "com_position", "true_com_W"):
         np.testing.assert_array_equal(runs[0][key], runs[1][key], err_msg=key)
@@ -109,6 +110,7 @@ def test_the_ideal_section_changes_nothing():
 
 
 def test_suite_runs_are_valid_distinct_and_graded():
+    """The fault suite's runs are distinct, with their baselines, faults at 6 s; unknown classes refused."""
     runs = SuiteRuns(SuiteConfig(experiments=["exp4", "exp5"]))
     ids = [r.run_id for r in runs]
     assert len(set(ids)) == len(ids)
@@ -154,6 +156,7 @@ def test_fault_table_gives_the_most_severe_level_survived(tmp_path):
 
 
 def test_cli_faults_dry_run_lists_and_bad_start_is_refused(capsys, tmp_path):
+    """`faults --dry-run` lists the runs; a fault start after the runs' end is refused."""
     assert main(["faults", "--out", str(tmp_path / "f"), "--experiments", "exp4", "--classes",
                  "imu_bias", "--dry-run"]) == 0
     out = capsys.readouterr().out
@@ -164,6 +167,7 @@ def test_cli_faults_dry_run_lists_and_bad_start_is_refused(capsys, tmp_path):
 
 
 def test_cli_run_with_the_coman_preset(tmp_path, capsys):
+    """`run --sensing coman --sensing-seed 2` runs with that preset and seed, recorded in scenario.yaml."""
     assert main(["run", "exp4", "--out", str(tmp_path / "r"), "--duration", "1.5",
                  "--no-baseline", "--sensing", "coman", "--sensing-seed", "2", "--quiet"]) == 0
     text = (tmp_path / "r" / "scenario.yaml").read_text()

@@ -11,8 +11,8 @@ from coman_drake.runs.metrics import (
     SettleTime,
     StrictJson,
     SupportMargin,
-    _convex_hull,
 )
+from coman_drake.runs.support import _convex_hull
 from coman_drake.scenario import LoadScenario, Scenario
 
 

@@ -65,8 +65,9 @@ def test_identified_figures_match_paper(sysid_result):
 def test_cli_sysid_writes_outputs(tmp_path, sysid_result, monkeypatch):
     """`coman-drake sysid --out DIR` writes metrics.json (required keys), log.npz and sysid.png."""
     from coman_drake import cli
+    from coman_drake.cli import single
 
-    monkeypatch.setattr(cli, "RunIdentification", lambda *a, **k: sysid_result)
+    monkeypatch.setattr(single, "RunIdentification", lambda *a, **k: sysid_result)
     assert cli.main(["sysid", "--out", str(tmp_path), "--quiet"]) == 0
     m = json.loads((tmp_path / "metrics.json").read_text())
     for key in ("stiffness_x_Nm_per_rad", "stiffness_y_Nm_per_rad", "damping_ratio_x",

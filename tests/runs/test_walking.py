@@ -136,7 +136,7 @@ def test_grf_oscillation_does_not_alias_an_identical_impact_in_every_cycle():
     """The same one-tick impact in every cycle is no cycle-to-cycle variability. With a cycle of
     1733 ticks (not a multiple of the 5 ms log period) one logged sample per bin catches the
     impact in some cycles and not in others: the former measure reads 6 N, the
-    window mean of the tick log reads none (issue 16: the beat every 5 cycles on training
+    window mean of the tick log reads none (the beat every 5 cycles on training
     seed 3 was this).
     """
     sc = Scenario()
@@ -158,7 +158,7 @@ def test_grf_oscillation_does_not_alias_an_identical_impact_in_every_cycle():
 
 def test_grf_drift_diagnostics_separate_a_slow_drift_from_cycle_to_cycle_noise():
     """The acceptance measure reads any slow change between cycles as variability; the
-    diagnostics tell it apart (README, issue 16 D). A plate pitching steadily scales the normal
+    diagnostics tell it apart (README). A plate pitching steadily scales the normal
     force by cos: the measure sees it, the plate part explains all of it and the neighbouring-
     cycle measure, which removes a drift linear over three cycles, reads none. Cycle-to-cycle
     noise instead is read alike by the measure and the neighbouring-cycle measure, and not at
@@ -277,6 +277,7 @@ def short_walk():
 
 
 def test_exp5_short_run_takes_steps_without_falling(short_walk):
+    """A short exp5 run takes its three planned steps, each lifted, without falling."""
     sc, (metrics, log) = short_walk
     assert not metrics["fell"], metrics["fall_reason"]
     # Measured from the plant (unload, lift ≥ 5 mm, reload), as planned; each swing lifted.
@@ -313,6 +314,7 @@ def test_exp5_short_run_takes_steps_without_falling(short_walk):
 
 
 def test_walking_figure_is_written(short_walk, tmp_path):
+    """PlotWalking draws a walking run's figure."""
     from coman_drake.plotting import PlotWalking
 
     sc, (metrics, log) = short_walk

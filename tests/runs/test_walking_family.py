@@ -1,4 +1,4 @@
-"""runs.walking_family and `coman-drake walking`: issue 16's acceptance over a walking family."""
+"""runs.walking_family and `coman-drake walking`: the walking acceptance over a walking family."""
 
 import json
 from pathlib import Path
@@ -48,6 +48,7 @@ def _family(ratios, edges=None):
 
 
 def test_cases_pair_by_seed_and_swept_values_and_ignore_other_baselines():
+    """Rows pair into cases by seed and swept values; other baselines are ignored."""
     rows = [_row(0, None, 5.0, step_time=0.8), _row(0, "no_stabilizer", 10.0, step_time=0.8),
             _row(0, None, 6.0, step_time=1.2), _row(0, "no_stabilizer", 3.0, step_time=1.2),
             _row(0, "no_adaptation", 1.0, step_time=0.8)]
@@ -97,13 +98,15 @@ def test_the_drift_diagnostics_are_reported_beside_the_acceptance_but_do_not_dec
     assert "neighbouring cycles (a slow drift removed) 0.75" in text and "median 80%" in text
 
 def test_two_rows_of_one_case_or_no_stabilised_row_are_refused():
+    """Two stabilised rows of one case, or none at all, are refused."""
     with pytest.raises(ValueError, match="two stabilised rows"):
         PairWalkingRows([_row(0, None, 1.0), _row(0, None, 2.0) | {"run_id": "other"}])
     with pytest.raises(ValueError, match="no stabilised walking row"):
         PairWalkingRows([_row(0, "no_stabilizer", 1.0)])
 
 
-def test_the_acceptance_items_follow_the_issue_thresholds():
+def test_the_acceptance_items_follow_the_walking_acceptance_thresholds():
+    """Each acceptance item is met or missed at its threshold, independently of the others."""
     # Nine of ten at or below the baseline, median 0.7, edges lower: every item met.
     report = WalkingFamilyReport(_family([0.5, 0.6, 0.6, 0.7, 0.7, 0.7, 0.7, 0.8, 0.9, 1.2]))
     s = report["summary"]
@@ -123,6 +126,7 @@ def test_the_acceptance_items_follow_the_issue_thresholds():
 
 
 def test_a_fall_where_the_baseline_walks_fails_and_is_not_compared():
+    """A stabilised fall where the baseline walks is a loss and no ratio; where both fall, not a loss."""
     rows = _family([0.5, 0.5, 0.5])
     rows[0] = _row(0, None, 2.0, fell=True, steps=6)
     report = WalkingFamilyReport(rows)
@@ -138,6 +142,7 @@ def test_a_fall_where_the_baseline_walks_fails_and_is_not_compared():
 
 
 def test_torso_limits_are_the_papers():
+    """The torso item reads the paper's limits (pitch ±5°, roll ±10°), or stricter ones given."""
     rows = _family([0.5, 0.5])
     rows[0] = _row(0, None, 5.0, pitch=(-5.5, 1.0))
     assert not WalkingFamilyReport(rows)["summary"]["items"]["torso"]
@@ -148,6 +153,7 @@ def test_torso_limits_are_the_papers():
 
 
 def test_markdown_lists_every_case_and_every_item():
+    """The markdown report has a row per case and a line per acceptance item."""
     report = WalkingFamilyReport(_family([0.5, 1.5]), name="fam")
     text = FormatWalkingReport(report)
     assert text.startswith("## fam: 2 cases, 2 where both walked")
@@ -156,6 +162,7 @@ def test_markdown_lists_every_case_and_every_item():
 
 
 def test_cli_walking_writes_the_report_table_and_figure(tmp_path, capsys):
+    """`coman-drake walking DIR` judges one family and writes walking.json, .md and .png."""
     fam = tmp_path / "fam"
     _SweepDir(fam, "walking_train_constant.yaml")
     for r in _family([0.5, 0.7, 1.1]):
@@ -195,13 +202,14 @@ def test_cli_walking_pools_several_families(tmp_path, capsys):
 
 
 def test_cli_walking_refuses_a_directory_that_is_not_a_sweep(tmp_path, capsys):
+    """`walking` on a directory without sweep.yaml is refused, and writes nothing."""
     assert main(["walking", str(tmp_path), "--out", str(tmp_path / "out")]) != 0
     assert "no sweep.yaml" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
 
 
 def test_the_baselines_torso_pitch_is_reported_but_does_not_decide_the_torso_item():
-    """The baseline's pitch range is a per-case diagnostic column (issue 16 E: a levelled
+    """The baseline's pitch range is a per-case diagnostic column (a levelled
     baseline that rocks); the torso item reads the stabilised runs only.
     """
     rows = [_row(0, None, 5.0), _row(0, "no_stabilizer", 10.0, pitch=(-7.0, 7.5)),
@@ -256,11 +264,13 @@ def test_each_case_carries_the_plates_peak_rate_drawn_by_the_spec():
 
 
 def test_the_rates_figure_needs_rates():
+    """The rates figure refuses reports whose cases carry no plate rate."""
     with pytest.raises(ValueError, match="platform_peak_rate_deg_s"):
         PlotWalkingRates([WalkingFamilyReport(_family([0.5, 0.7]))])
 
 
 def test_cli_walking_draws_the_outcomes_against_the_plates_rate(tmp_path, capsys):
+    """With the spec's own draws `walking` writes the outcomes against the plate's rate."""
     fam = tmp_path / "fam"
     _SweepDir(fam, "walking_train_ramp.yaml")
     spec = ParseSweepSpec(fam / "sweep.yaml")
@@ -286,6 +296,7 @@ def _run_metrics(name, grf, base_grf, fell=False, edge=(0.25, 0.3)):
 
 
 def test_a_single_walking_run_is_one_case_named_by_its_scenario():
+    """A `coman-drake run` of a walking scenario with its baseline is one case, by its name."""
     rows = RunCaseRows(_run_metrics("exp5-lateral", 4.0, 5.0))
     assert [r["baseline"] for r in rows] == [None, "no_stabilizer"]
     report = WalkingFamilyReport(rows + RunCaseRows(_run_metrics("exp5", 1.0, 4.0)))
@@ -302,6 +313,7 @@ def test_a_single_walking_run_is_one_case_named_by_its_scenario():
 
 
 def test_a_run_without_its_baseline_or_without_walking_is_refused():
+    """A run without its no-stabilizer baseline, with another one, or not walking is refused."""
     alone = _run_metrics("exp5", 1.0, 4.0)
     del alone["baseline"]
     with pytest.raises(ValueError, match="no no_stabilizer baseline beside it"):

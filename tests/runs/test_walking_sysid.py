@@ -1,4 +1,4 @@
-"""The per-support-phase identification from a walking log (runs/walking_sysid.py, issue 16)."""
+"""The per-support-phase identification from a walking log (runs/walking_sysid.py)."""
 
 import numpy as np
 import pytest
@@ -29,6 +29,7 @@ def _log(K, B, c=(1.0, -2.0), period_s=0.005, duration_s=12.0):
 
 
 def test_recovers_stiffness_and_damping_per_phase_and_axis():
+    """A synthetic log's stiffness and damping are recovered per support phase and axis."""
     K = {"double": np.array([2800.0, 220.0]), "single": np.array([700.0, 95.0])}
     B = {"double": np.array([40.0, 3.0]), "single": np.array([60.0, 1.0])}
     result = IdentifySupportStiffness(_log(K, B), 1.0, 11.0, guard_s=0.02)
@@ -41,6 +42,7 @@ def test_recovers_stiffness_and_damping_per_phase_and_axis():
 
 
 def test_bad_windows_are_refused():
+    """An empty or inverted window or a negative guard is refused, naming it."""
     log = _log({"double": np.ones(2), "single": np.ones(2)},
                {"double": np.zeros(2), "single": np.zeros(2)})
     with pytest.raises(ValueError, match="walk_end_s = 1.0: must exceed walk_start_s = 2.0"):

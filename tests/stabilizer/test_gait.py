@@ -405,6 +405,7 @@ def Pattern(**kwargs):
 
 
 def test_planned_weight_is_half_standing_one_or_zero_on_one_foot():
+    """The planned weight share is ½ standing, 1 or 0 in single support, within [0, 1]."""
     p = Pattern()
     feet = np.tile([1.0, 0, 0, 0, 0, 0, 0], (2, 1))
     for t in np.arange(0.0, p.total_duration_s() + 1.0, 0.005):
@@ -420,6 +421,7 @@ def test_planned_weight_is_half_standing_one_or_zero_on_one_foot():
 
 
 def test_planned_weight_is_smooth_and_moves_across_double_support():
+    """The planned weight moves smoothly across each double support, ½ half-way through."""
     p = Pattern()
     t = np.arange(p.walk_start_s() - 0.5, p.total_duration_s(), 1e-4)
     w = np.array([PlannedLeftSupportWeight(p, s) for s in t])
@@ -433,6 +435,7 @@ def test_planned_weight_is_smooth_and_moves_across_double_support():
 
 
 def test_pattern_block_outputs_the_planned_weight():
+    """The block's support_weight_l at tick n is PlannedLeftSupportWeight at n·period_s."""
     p = Pattern(first_swing="left")
     feet = StandingFootPoses(StandingJointPositions(MakeComanPlant(), StandingPose()))
     block = WalkInPlacePattern(p, WALK_PERIOD_S, feet)
