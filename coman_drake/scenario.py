@@ -321,6 +321,47 @@ def _at_most(field, value, hi, hi_label, hi_open=False, extra="", note=""):
                          f" s{extra}" + (f" ({note})" if note else ""))
 
 
+#: Keys of earlier versions that moved with their concept (an extension, named in
+#: ``controller.extensions``) or were tried and rejected: an unknown key that is one of them is
+#: refused with where it went. The CHANGELOG lists the same moves.
+_MOVED_KEYS = {
+    "controller.sag_slope_range_deg": "controller.sag_compensation.slope_range_deg",
+    "controller.sag_single_support": "controller.sag_compensation.follow_support",
+    "controller.com_filter_hz": "the extension 'com_filter' (controller.com_filter.cutoff_hz)",
+    "controller.admittance.equilibrium_filter_hz":
+        "the extension 'com_filter' (controller.com_filter.match_equilibrium)",
+    "controller.swing_levelling": "the extension 'swing_levelling' in controller.extensions",
+    "controller.torso_feedback_gain_xy":
+        "the extension 'torso_feedback' (controller.torso_feedback.gain_xy)",
+    "controller.torso_feedback_filter_hz":
+        "the extension 'torso_feedback' (controller.torso_feedback.filter_hz)",
+    "controller.admittance.single_support_authority_xy":
+        "the extension 'support_authority' (controller.support_authority.authority_xy)",
+    "controller.terrain.fresh_feet_only": "the extension 'fresh_feet' in controller.extensions",
+    "controller.terrain.double_support_roll_probe":
+        "the extension 'roll_probe' in controller.extensions",
+    "controller.terrain.double_support_edge_pitch":
+        "the extension 'edge_pitch' in controller.extensions",
+    "controller.terrain.filter_type":
+        "'tracking' is the extension 'tracking_filter' in controller.extensions; the paper's "
+        "first-order filter is the block's own",
+    "walking.pattern.sway_stop":
+        "'settle_step' is the extension 'stopping_step' in controller.extensions",
+    "sensing.imu_latency_compensation_ticks":
+        "the extension 'imu_latency_compensation' (controller.imu_latency_compensation.ticks)",
+    "controller.terrain.edge_hold_max_s":
+        "removed: tried and rejected (docs/decisions/0040-rejected-edge-hold.md)",
+    "controller.terrain.per_axis_bands":
+        "removed: tried and rejected (docs/decisions/0041-rejected-per-axis-bands.md)",
+    "controller.admittance.single_support_stiffness":
+        "removed: tried and rejected (docs/decisions/0042-rejected-one-foot-stiffness-schedule.md)",
+    "controller.admittance.single_support_damping":
+        "removed: tried and rejected (docs/decisions/0042-rejected-one-foot-stiffness-schedule.md)",
+    "controller.admittance.single_support_authority":
+        "removed: tried and rejected (docs/decisions/0043-rejected-scalar-authority.md)",
+}
+
+
 def _check_keys(data, schema, path):
     """Walks YAML data against a dataclass schema; an unknown key or a value of the wrong type
     raises ScenarioError naming its dotted path (and the field's accepted range, where it has one).
@@ -328,14 +369,21 @@ def _check_keys(data, schema, path):
     if not dataclasses.is_dataclass(schema):
         return
     if not isinstance(data, dict):
-        raise ScenarioError(f"{path or 'scenario'}: expected a mapping of fields, got {data!r}")
+        name = path.removeprefix("controller.")
+        switch = (f"; an extension is switched on by naming {name!r} in controller.extensions, "
+                  "this section holds its settings" if isinstance(data, bool)
+                  and name in EXTENSIONS else "")
+        raise ScenarioError(f"{path or 'scenario'}: expected a mapping of fields, got {data!r}"
+                            + switch)
     hints = typing.get_type_hints(schema)
     fields = {f.name: f for f in dataclasses.fields(schema)}
     for key, value in data.items():
         if key not in hints:
+            full = f"{path + '.' if path else ''}{key}"
+            if full in _MOVED_KEYS:
+                raise ScenarioError(f"{full}: no longer a key; now {_MOVED_KEYS[full]}")
             known = ", ".join(sorted(hints))
-            raise ScenarioError(f"{path + '.' if path else ''}{key}: unknown key (accepted: "
-                                f"{known})")
+            raise ScenarioError(f"{full}: unknown key (accepted: {known})")
         _CheckType(value, hints[key], f"{path + '.' if path else ''}{key}",
                    fields[key].metadata if key in fields else {})
 

@@ -1,6 +1,8 @@
 """Tests of strict scenario loading: YAML text and files, unknown keys, ranges, round trips."""
 
 import dataclasses
+import re
+from pathlib import Path
 
 import pytest
 from pydrake.common.yaml import yaml_load_typed
@@ -231,6 +233,39 @@ def test_default_scenario_is_valid():
     """The default Scenario validates and validate() returns it."""
     scenario = Scenario()
     assert scenario.validate() is scenario
+
+
+@pytest.mark.parametrize("text, pattern", [
+    ("controller: {terrain: {fresh_feet_only: true}}\n",
+     r"^controller\.terrain\.fresh_feet_only: no longer a key; now the extension 'fresh_feet'"),
+    ("controller: {terrain: {edge_hold_max_s: 0.5}}\n",
+     r"edge_hold_max_s: no longer a key; now removed: tried and rejected \(docs/decisions/0040"),
+    ("controller: {sag_compensation: true}\n",
+     r"^controller\.sag_compensation: expected a mapping.*naming 'sag_compensation' in "
+     r"controller\.extensions"),
+])
+def test_a_key_of_an_earlier_version_says_where_it_went(text, pattern):
+    """A key that moved with its concept to an extension, or was tried and rejected, is refused
+    with its new place (or the decision record), not only as unknown.
+    """
+    with pytest.raises(ScenarioError, match=pattern):
+        LoadScenario(text)
+
+
+def test_every_moved_key_is_unknown_today_and_points_somewhere_real():
+    """Each entry of the moved-keys table is a key the schema no longer accepts, and a decision
+    record it names exists.
+    """
+    from coman_drake.scenario import _MOVED_KEYS
+    root = Path(__file__).resolve().parents[1]
+    for old, now in _MOVED_KEYS.items():
+        *section, key = old.split(".")
+        text = "".join(f"{'  ' * i}{s}:\n" for i, s in enumerate(section)) + \
+            f"{'  ' * len(section)}{key}: 1\n"
+        with pytest.raises(ScenarioError, match="no longer a key"):
+            LoadScenario(text)
+        for record in re.findall(r"docs/decisions/[\w.-]+\.md", now):
+            assert (root / record).is_file(), record
 
 
 @pytest.mark.parametrize("text, pattern", [
