@@ -18,6 +18,7 @@ too.
 
 import dataclasses
 import math
+import types
 
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
@@ -25,6 +26,7 @@ from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
 from coman_drake._internal.config import Config, Field
+from coman_drake._internal.layout import Layout
 from coman_drake._internal.systems import (
     CheckNumber,
     CheckPeriod,
@@ -93,8 +95,12 @@ def StanceAnchor_(T):
         _NAMES = ("com_B", "sensor_position_l", "sensor_position_r")
         # Position components are named p<x|y|z> (a trailing "_x"/"_y" names a tilt axis, see
         # ``analysis.StateAxes``).
-        _STATE_NAMES = tuple([f"s_{side}_star_p{a}" for side in "lr" for a in "xyz"]
-                             + [f"delta_p{a}" for a in "xyz"] + ["started"])
+        _STATE = Layout(
+            ("s_l_star", 3, tuple(f"s_l_star_p{a}" for a in "xyz")),
+            ("s_r_star", 3, tuple(f"s_r_star_p{a}" for a in "xyz")),
+            ("delta", 3, tuple(f"delta_p{a}" for a in "xyz")), ("started", 1))
+        _OUTPUTS = Layout(*((name, 3) for name in _NAMES))
+        _TICK = _STATE + _OUTPUTS
 
         def _construct(self, period_s: float, release_s: float = 0.1, converter=None):
             LeafSystem_[T].__init__(self, converter)
@@ -104,46 +110,49 @@ def StanceAnchor_(T):
             self._decay = math.exp(-self._period_s / self._release_s)
             self._inputs = [self.DeclareVectorInputPort(n, 3) for n in self._NAMES]
             self._phase = self.DeclareVectorInputPort("support_phase", 1)
-            self._state_index = self.DeclareDiscreteState(10)
-            # Tick vector: [new state (10), com_B (3), sensor_position_l (3), sensor_position_r].
-            self._tick = DeclareTickCache(self, "tick", 19, self._CalcTick, T)
-            for k, name in enumerate(self._NAMES):
-                DeclareTickOutput(self, name, self._tick, 10 + 3 * k, 3)
-            DeclareTickUpdate(self, self._period_s, self._tick, self._state_index, 0, 10)
+            self._state_index = self.DeclareDiscreteState(self._STATE.size)
+            # Tick vector: the new state, then the outputs (_TICK).
+            self._tick = DeclareTickCache(self, "tick", self._TICK.size, self._CalcTick, T)
+            for name in self._NAMES:
+                DeclareTickOutput(self, name, self._tick, *self._TICK.Slice(name))
+            DeclareTickUpdate(self, self._period_s, self._tick, self._state_index, 0,
+                              self._STATE.size)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._period_s, other._release_s, converter=converter)
 
         def state_names(self) -> tuple:
             """Names of the discrete state entries (see the state layout in the class docstring)."""
-            return self._STATE_NAMES
+            return self._STATE.scalar_names()
 
         def _CalcTick(self, context):
-            x = ReadState(context, self._state_index)
+            x = self._STATE.Unpack(ReadState(context, self._state_index))
             com, s_l, s_r = (ReadInput(port, context) for port in self._inputs)
             phase_value = ScalarValue(ReadInput(self._phase, context)[0])
             phase = round(phase_value) if math.isfinite(phase_value) else _DOUBLE
-            latched = [x[0:3], x[3:6]]
-            started = ScalarValue(x[9]) > 0.5
+            started = ScalarValue(x.started) > 0.5
+            delta = np.array(x.delta, dtype=com.dtype)
             if not all(math.isfinite(ScalarValue(v)) for v in list(com) + list(s_l) + list(s_r)):
                 # A sensor fault (DESIGN.md §7: NaN encoders, or Σ_B without an IMU reading):
                 # the state is kept and the outputs carry the NaN to the admittance law, which
                 # holds its last reading.
-                outputs = list(com + x[6:9]) + list(s_l + x[6:9]) + list(s_r + x[6:9])
-                if T is float:
-                    return np.array(list(x) + outputs)
-                return np.array(list(x) + outputs, dtype=object)
-            if phase in (_LEFT, _RIGHT) and started:
-                k = 0 if phase == _LEFT else 1
-                delta = latched[k] - (s_l if k == 0 else s_r)
-                state = list(x[0:6])
+                new = x
+            elif phase in (_LEFT, _RIGHT) and started:
+                latched, stance = ((x.s_l_star, s_l) if phase == _LEFT else (x.s_r_star, s_r))
+                delta = np.array(latched, dtype=com.dtype) - stance
+                new = types.SimpleNamespace(s_l_star=x.s_l_star, s_r_star=x.s_r_star,
+                                            delta=list(delta), started=1.0)
             else:  # double support (or the first tick): latch; the offset decays to 0
-                delta = x[6:9] * self._decay if started else 0.0 * com
-                state = list(s_l) + list(s_r)
-            outputs = list(com + delta) + list(s_l + delta) + list(s_r + delta)
-            if T is float:
-                return np.array(state + list(delta) + [1.0] + outputs)
-            return np.array(state + list(delta) + [T(1.0)] + outputs, dtype=object)
+                delta = delta * self._decay if started else 0.0 * com
+                new = types.SimpleNamespace(s_l_star=list(s_l), s_r_star=list(s_r),
+                                            delta=list(delta), started=1.0)
+            started_new = new.started if T is float or not isinstance(new.started, float) \
+                else T(new.started)
+            tick = self._TICK.Pack(s_l_star=new.s_l_star, s_r_star=new.s_r_star,
+                                   delta=new.delta, started=started_new, com_B=com + delta,
+                                   sensor_position_l=s_l + delta,
+                                   sensor_position_r=s_r + delta)
+            return np.array(tick, dtype=float if T is float else object)
 
     return Impl
 

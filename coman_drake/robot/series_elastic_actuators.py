@@ -151,6 +151,8 @@ def _clip(x, limit):
 #: Layout of the block's discrete state (one group, see SeriesElasticActuators_): the compliant
 #: motors' [θ_m (6), θ̇_m (6)], the held reference (12), the non-finite tick counter (1).
 _MOTOR = slice(0, 12)
+_THETA = slice(0, 6)  # θ_m of the compliant joints (COMPLIANT_INDICES order), rad
+_OMEGA = slice(6, 12)  # θ̇_m of the same, rad/s
 _HELD = slice(12, 12 + NUM_LEG_JOINTS)
 _COUNT = 12 + NUM_LEG_JOINTS
 _NUM_STATES = _COUNT + 1
@@ -297,7 +299,7 @@ def SeriesElasticActuators_(T):
             js = ReadInput(self._joint_state, context)
             n = NUM_LEG_JOINTS
             q, v = js[:n], js[n:]
-            th, om = x[:6], x[6:12]
+            th, om = x[_THETA], x[_OMEGA]
             # The hold: a non-finite entry takes the held (last used) reference.
             held = x[_HELD]
             finite = [math.isfinite(_value(r)) for r in ref]
@@ -358,8 +360,8 @@ def SeriesElasticActuators_(T):
             count = x[_COUNT]
             count_new = (float(round(count)) if isfinite(count) else count) + flag
             th_new, om_new, tau, motor = [], [], [0.0] * n, list(ref)
-            for k, i in enumerate(COMPLIANT_INDICES):
-                th, om, u_ref, u_q = x[k], x[6 + k], ref[i], js[i]
+            for k, (i, th, om) in enumerate(zip(COMPLIANT_INDICES, x[_THETA], x[_OMEGA])):
+                u_ref, u_q = ref[i], js[i]
                 a00, a01, a10, a11, b00, b01, b10, b11, c0, c1, d0, d1 = coeffs[k]
                 # Exact ZOH step of the motor dynamics (see MotorDiscretization).
                 th_new.append(a00 * th + a01 * om + b00 * u_ref + b01 * u_q)
