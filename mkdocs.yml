@@ -131,6 +131,7 @@ nav:
           - decisions/0028-support-authority-per-axis.md
           - decisions/0029-torso-feedback-pitch.md
           - decisions/0030-extensions-apart.md
+          - decisions/0031-comtest-speeds.md
       - Rejected:
           - decisions/0040-rejected-edge-hold.md
           - decisions/0041-rejected-per-axis-bands.md
@@ -156,6 +157,7 @@ nav:
           - Sensing and faults: api/robot-sensor-faults.md
           - Series-elastic actuators: api/robot-series-elastic-actuators.md
           - Disturbances: api/robot-disturbances.md
+          - Sway angle: api/robot-sway.md
       - The paper's blocks:
           - Terrain estimator: api/terrain-estimator.md
           - Admittance controller: api/admittance-controller.md
@@ -193,5 +195,10 @@ nav:
           - Fault suite: api/runs-faults.md
           - Walking families: api/runs-walking-family.md
           - Identification: api/runs-sysid.md
+          - Row schema: api/runs-row-schema.md
           - Analysis: api/analysis.md
+          - Sway frequency response: api/analysis-sway-response.md
+      - The COMTEST bench:
+          - Bench driver: api/bench-comtest.md
+          - Indicators: api/comtest-indicators.md
   - Changelog: changelog.md

@@ -185,8 +185,10 @@ class AnalysisParams(Config):
         com_outside_fall_s: the run ends as a fall once the COM's ground projection has been
             outside the support polygon this long without a break (s).
         contact_force_min_N: a sole counts as in contact above this normal force (N).
+        log_sway: log the body sway angle (``robot.sway``: true and as the robot's sensors
+            estimate it, deg) at 100 Hz, the COMTEST benchmark's rate (``sway_true_deg``,
+            ``sway_estimated_deg`` at ``t_sway`` in the log).
     """
-
 
     VALIDATE_ON_INIT = False  # a scenario section: checked with its path
     PREFIX = "analysis"
@@ -198,6 +200,7 @@ class AnalysisParams(Config):
     torso_tilt_fall_deg: float = Field(35.0, "deg", "(0, 90]")
     com_outside_fall_s: float = Field(1.0, "s", "(0, inf)")
     contact_force_min_N: float = Field(10.0, "N", "[0, inf)")
+    log_sway: bool = Field(False)
 
 
 @dataclasses.dataclass

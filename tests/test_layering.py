@@ -26,8 +26,9 @@ LAYERS = (
     ("coman_drake.diagram", 6, "module"),
     ("coman_drake.runs", 7, "package"),
     ("coman_drake.analysis", 7, "package"),
-    ("coman_drake.plotting", 8, "package"),
-    ("coman_drake.cli", 9, "package"),
+    ("coman_drake.bench", 8, "package"),
+    ("coman_drake.plotting", 9, "package"),
+    ("coman_drake.cli", 10, "package"),
 )
 LEVEL = {name: level for name, level, _ in LAYERS}
 MAX_LINES = 600  # the hard ceiling per module

@@ -163,13 +163,17 @@ def _FixedPoint(diagram, context, max_steps: int = 8, tol: float = 1e-7) -> dict
             "initial_residual": initial, "steps": steps}
 
 
-def QuietStanding(scenario=None, settle_s: float = 1.0, newton_steps: int = 8, tol: float = 1e-7):
+def QuietStanding(scenario=None, settle_s: float = 1.0, newton_steps: int = 8, tol: float = 1e-7,
+                  prebuild=None):
     """The closed loop of Fig. 7 (``MakeStabilizationDiagram``) at its quiet-standing fixed point.
 
     Simulates ``settle_s`` from the scenario's initial state, then refines the state to the fixed
     point of one tick with ``_FixedPoint`` (2-3 Newton steps). After 1 s the robot still rings in
     its lightly damped leg modes (40 Hz and 21 Hz, ζ ≈ 0.005: |v| ≈ 0.03 rad/s); the Jacobian taken
     there has a spurious growing mode (|z| = 1.0000045), which the fixed point does not have.
+
+    ``prebuild`` is passed to ``MakeStabilizationDiagram`` (to add or export what an analysis
+    reads); a diagram input it exports and leaves unconnected is fixed at zero.
 
     Returns:
         (diagram, context, info): ``info`` as ``_FixedPoint`` plus ``settle_s``,
@@ -178,15 +182,17 @@ def QuietStanding(scenario=None, settle_s: float = 1.0, newton_steps: int = 8, t
     """
     import time
 
-
-
     t0 = time.perf_counter()
     scenario = Scenario(duration_s=settle_s) if scenario is None else scenario
     # The linearisation uses ideal sensing: the faults block (noise, delays, faults) is left out
     # (DESIGN §7; its random source and time windows have no Jacobian).
     scenario = dataclasses.replace(scenario, sensing=SensingParams())
-    diagram = MakeStabilizationDiagram(scenario)
+    diagram = MakeStabilizationDiagram(scenario, prebuild=prebuild)
     context = diagram.CreateDefaultContext()
+    for i in range(diagram.num_input_ports()):
+        port = diagram.get_input_port(i)
+        if not port.HasValue(context):
+            port.FixValue(context, np.zeros(port.size()))
     SetInitialState(diagram, context, scenario)
     simulator = Simulator(diagram, context)
     simulator.Initialize()

@@ -83,6 +83,33 @@ class _DiscreteMap:
         # ExtractGradient reads them as zero rows.
         return _Gradient(fx, len(x)), ExtractValue(fx).reshape(-1)
 
+    def _SeedWithInput(self, x, input_name: str, u):
+        """The AutoDiff context with [x; u] seeded: the discrete state x and the diagram input
+        ``input_name`` fixed at u (derivatives n + m wide).
+        """
+        x, u = np.asarray(x, dtype=float), np.asarray(u, dtype=float).reshape(-1)
+        context = self._Seed(x)
+        seeded = InitializeAutoDiff(np.concatenate([x, u])).reshape(-1)
+        SetDiscreteState(context, seeded[:x.size])
+        self._ad_diagram.GetInputPort(input_name).FixValue(context, seeded[x.size:])
+        return context, x.size
+
+    def JacobianWithInput(self, x, input_name: str, u):
+        """(∂f/∂x, ∂f/∂u, f) at (x, u) by AutoDiff, u the value of the diagram input
+        ``input_name``: one tick x⁺ = f(x, u) ≈ f + A (x − x0) + B (u − u0).
+        """
+        context, n = self._SeedWithInput(x, input_name, u)
+        fx = _Flatten(self._ad_diagram.EvalUniquePeriodicDiscreteUpdate(context))
+        G = _Gradient(fx, n + len(np.atleast_1d(u)))
+        return G[:, :n], G[:, n:], ExtractValue(fx).reshape(-1)
+
+    def OutputJacobianWithInput(self, port_name: str, x, input_name: str, u):
+        """(∂y/∂x, ∂y/∂u, y) at (x, u) by AutoDiff for the diagram output ``port_name``."""
+        context, n = self._SeedWithInput(x, input_name, u)
+        y = np.asarray(self._ad_diagram.GetOutputPort(port_name).Eval(context)).reshape(-1)
+        G = _Gradient(y, n + len(np.atleast_1d(u)))
+        return G[:, :n], G[:, n:], ExtractValue(y).reshape(-1)
+
     def OutputJacobian(self, port_name: str, x):
         """(∂y/∂x at x, y(x)) by AutoDiff for the diagram's output port ``port_name``."""
         context = self._Seed(x)

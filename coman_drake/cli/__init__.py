@@ -8,6 +8,8 @@
     coman-drake envelope DIR         success-rate maps and largest survivable values of a sweep
     coman-drake faults --out DIR     exp4 and a walking run under each sensor fault, graded
     coman-drake walking DIR... --out OUT  walking families (and --runs): stabilised vs baseline
+    coman-drake comtest run --out DIR     the Eurobench COMTEST bench on the simulated platform
+    coman-drake comtest score TRIAL.csv --out DIR  score a recorded trial as the benchmark does
 
 Run ``coman-drake COMMAND --help`` for the options of each command.
 """
@@ -17,7 +19,7 @@ import sys
 
 import yaml
 
-from coman_drake.cli import many, single
+from coman_drake.cli import comtest, many, single
 from coman_drake.cli._common import _one_line
 
 
@@ -29,6 +31,7 @@ def main(argv=None) -> int:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     single.AddCommands(sub)
     many.AddCommands(sub)
+    comtest.AddCommands(sub)
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()

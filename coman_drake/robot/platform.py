@@ -6,6 +6,8 @@ then ``platform_pitch`` (about y), pivot on the plate's top surface. Each axis f
 """
 
 import dataclasses
+import functools
+import math
 import typing
 
 import numpy as np
@@ -13,10 +15,40 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
 
+from coman_drake._internal import comtest
 from coman_drake._internal.config import Config, Field
 from coman_drake._internal.systems import CheckNumber
 
-PROFILE_TYPES = ("constant", "sinusoid", "ramp", "piecewise_linear")
+#: The COMTEST stimuli (``coman_drake._internal.comtest``), played as platform profiles.
+STIMULUS_TYPES = ("prts", "raised_cosine", "comtest_sinusoid")
+PROFILE_TYPES = ("constant", "sinusoid", "ramp", "piecewise_linear") + STIMULUS_TYPES
+#: The plate follows a COMTEST stimulus this much after the stimulus's own clock, s: the
+#: hardware's platform moves 40 ms after its command (comtest_facts.md, analysis step 2), so the
+#: published scorer, which aligns each response window with the stimulus 4 samples earlier,
+#: applies to a simulated trial unchanged.
+STIMULUS_DELAY_S = comtest.PLATFORM_DELAY_SAMPLES / comtest.SAMPLE_RATE_HZ
+
+
+@functools.lru_cache(maxsize=64)
+def StimulusSamples(kind: str, amplitude_pp_deg: float, speed_rad_s: float) -> tuple:
+    """The samples (deg, at ``comtest.SAMPLE_RATE_HZ``) of a COMTEST stimulus, as a tuple of
+    floats (cached: a profile is evaluated every tick, the samples computed once).
+    """
+    if kind == "prts":
+        samples = comtest.PrtsStimulus(amplitude_pp_deg)
+    elif kind == "raised_cosine":
+        samples = comtest.RaisedCosineStimulus(amplitude_pp_deg, speed_rad_s)
+    elif kind == "comtest_sinusoid":
+        samples = comtest.SinusoidStimulus(amplitude_pp_deg, speed_rad_s)
+    else:
+        raise ValueError(f"StimulusSamples: kind = {kind!r}: accepted {list(STIMULUS_TYPES)}")
+    return tuple(float(v) for v in samples)
+
+
+def StimulusExtent(kind: str, amplitude_pp_deg: float, speed_rad_s: float) -> tuple:
+    """(lowest, highest) angle of a COMTEST stimulus, deg."""
+    samples = StimulusSamples(kind, amplitude_pp_deg, speed_rad_s)
+    return min(samples), max(samples)
 
 
 @dataclasses.dataclass
@@ -27,8 +59,14 @@ class AxisMotion(Config):
         type: ``constant`` (offset_deg), ``sinusoid`` (offset_deg + amplitude_deg·sin(2π
             frequency_hz (t − start_s) + phase_deg) for t ≥ start_s, offset_deg before; optionally
             faded in over ramp_s), ``ramp`` (offset_deg until start_s, then linear to target_deg
-            over ramp_s, then held) or ``piecewise_linear`` (through times_s / angles_deg, held
-            outside).
+            over ramp_s, then held), ``piecewise_linear`` (through times_s / angles_deg, held
+            outside), or a COMTEST stimulus (comtest_facts.md): ``prts`` (the pseudorandom
+            ternary trial, 63.88 s), ``raised_cosine`` (a smoothed step up and back, speed
+            ``speed_rad_s``) or ``comtest_sinusoid`` (1 s at rest, 60 s of a sinusoid of
+            angular frequency ``speed_rad_s``, a 1 s fade). A stimulus is offset_deg plus its
+            samples at 100 Hz, linearly interpolated (the rate is the segment's slope); its
+            sample 0 is at ``start_s`` and the plate follows it ``STIMULUS_DELAY_S`` (40 ms)
+            later, as the benchmark's platform does.
         offset_deg: constant angle, sinusoid centre, ramp start (deg).
         amplitude_deg: sinusoid amplitude (deg).
         frequency_hz: sinusoid frequency (Hz).
@@ -38,6 +76,11 @@ class AxisMotion(Config):
         target_deg: ramp end angle (deg).
         times_s: piecewise-linear knot times (s), strictly increasing.
         angles_deg: piecewise-linear knot angles (deg), one per time.
+        amplitude_pp_deg: a COMTEST stimulus's peak-to-peak amplitude (deg): the PRTS spans
+            +0.5…−0.5045 of it, the raised cosine rises by all of it, the sinusoid's amplitude
+            is half of it.
+        speed_rad_s: the raised cosine's rise rate (it rises in π/speed s) or the COMTEST
+            sinusoid's angular frequency (rad/s).
     """
 
     VALIDATE_ON_INIT = False  # a scenario section: checked with its path
@@ -53,6 +96,8 @@ class AxisMotion(Config):
     target_deg: float = Field(0.0, "deg", "[-30, 30]")
     times_s: typing.List[float] = Field([], "s", "[0, inf)")
     angles_deg: typing.List[float] = Field([], "deg", "[-30, 30]")
+    amplitude_pp_deg: float = Field(1.0, "deg", "(0, 30]")
+    speed_rad_s: float = Field(math.pi, "rad/s", "(0, 50]")
 
     def _CheckConsistency(self, prefix: str):
         """The sinusoid within ±30°; the knots of a piecewise-linear profile paired, increasing."""
@@ -65,6 +110,29 @@ class AxisMotion(Config):
                                  f"got {len(self.times_s)} and {len(self.angles_deg)}")
             if np.any(np.diff(self.times_s) <= 0):
                 raise ValueError(f"{prefix}.times_s = {self.times_s}: must be strictly increasing")
+        if self.type in STIMULUS_TYPES:
+            lo, hi = StimulusExtent(self.type, self.amplitude_pp_deg, self.speed_rad_s)
+            lo, hi = self.offset_deg + lo, self.offset_deg + hi
+            if lo < -30.0 or hi > 30.0:
+                raise ValueError(f"{prefix}: offset_deg + the {self.type} stimulus spans "
+                                 f"{lo:.3g}…{hi:.3g} deg: accepted range [-30, 30]")
+
+    def _EvaluateStimulus(self, t: float):
+        """(angle_rad, rate_radps) of a COMTEST stimulus at ``t``: offset + the samples, linear
+        between them, the plate ``STIMULUS_DELAY_S`` behind sample 0 at ``start_s``; constant
+        time per call (the sample index is computed, not searched).
+        """
+        samples = StimulusSamples(self.type, self.amplitude_pp_deg, self.speed_rad_s)
+        d2r = math.pi / 180.0
+        position = (t - self.start_s - STIMULUS_DELAY_S) * comtest.SAMPLE_RATE_HZ
+        if position <= 0.0:
+            return (self.offset_deg + samples[0]) * d2r, 0.0
+        k = int(position)
+        if k >= len(samples) - 1:
+            return (self.offset_deg + samples[-1]) * d2r, 0.0
+        slope = samples[k + 1] - samples[k]  # deg per sample
+        angle = self.offset_deg + samples[k] + slope * (position - k)
+        return angle * d2r, slope * comtest.SAMPLE_RATE_HZ * d2r
 
     def evaluate(self, t: float):
         """Returns (angle_rad, rate_radps) at time ``t`` (s)."""
@@ -84,6 +152,8 @@ class AxisMotion(Config):
             angle = self.offset_deg + self.amplitude_deg * fade * s
             rate = self.amplitude_deg * (dfade * s + fade * w * c)
             return angle * d2r, rate * d2r
+        if self.type in STIMULUS_TYPES:
+            return self._EvaluateStimulus(t)
         if self.type == "ramp":
             if t <= self.start_s:
                 return self.offset_deg * d2r, 0.0
@@ -152,13 +222,22 @@ def PlatformMotionSource_(T):
     class Impl(LeafSystem_[T]):
         """Outputs ``desired_state`` (4: [roll, pitch, roll_rate, pitch_rate], rad, rad/s) of the
         platform as a function of time, for the plant's desired-state input.
+
+        Input port ``reference_offset`` (4, the same units; optional: zero when not connected)
+        is added to it: the platform's reference as an input, for the linearisation's
+        frequency response from the tilt to the body sway (``analysis.sway_response``).
         """
 
         def _construct(self, params: PlatformParams = None, converter=None):
             LeafSystem_[T].__init__(self, converter)
             self._params = PlatformParams() if params is None else params
             self._params.validate("platform")
-            self.DeclareVectorOutputPort("desired_state", 4, self._calc)
+            self._offset = self.DeclareVectorInputPort("reference_offset", 4)
+            # Declared dependencies (time and the offset): Drake need not inspect the
+            # calculation symbolically to know its feedthrough.
+            self.DeclareVectorOutputPort(
+                "desired_state", 4, self._calc, prerequisites_of_calc={
+                    self.time_ticket(), self.input_port_ticket(self._offset.get_index())})
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._params, converter=converter)
@@ -166,7 +245,10 @@ def PlatformMotionSource_(T):
         def _calc(self, context, output):
             t = context.get_time()
             t = t.value() if hasattr(t, "value") else t
-            output.SetFromVector(self._params.evaluate(float(t)))
+            state = self._params.evaluate(float(t))
+            if self._offset.HasValue(context):
+                state = state + self._offset.Eval(context)
+            output.SetFromVector(state)
 
     return Impl
 
@@ -182,5 +264,6 @@ def PlatformPose(roll_rad: float, pitch_rad: float) -> RigidTransform:
                           @ RotationMatrix.MakeYRotation(pitch_rad))
 
 
-__all__ = ["AxisMotion", "PlatformPose", "PROFILE_TYPES", "PlatformMotionSource", "PlatformMotionSource_",
+__all__ = ["AxisMotion", "PlatformPose", "PROFILE_TYPES", "STIMULUS_DELAY_S", "STIMULUS_TYPES",
+           "StimulusExtent", "StimulusSamples", "PlatformMotionSource", "PlatformMotionSource_",
            "PlatformParams"]

@@ -11,10 +11,12 @@ import copy
 import dataclasses
 from pathlib import Path
 
+import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.primitives import LogVectorOutput, Multiplexer
 
 from coman_drake.diagram import MakeStabilizationDiagram, SetInitialState
+from coman_drake.robot.sway import AddSwayAngle
 from coman_drake.runs.metrics import (  # noqa: F401 (re-exported: the metrics' old home)
     ComputeMetrics,
     NetCop,
@@ -32,6 +34,8 @@ from coman_drake.runs.monitor import (
 from coman_drake.scenario import LoadScenario, Scenario, ScenarioError
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
+#: The body sway's logging period with ``analysis.log_sway``, s (COMTEST's 100 Hz).
+SWAY_LOG_PERIOD_S = 0.01
 #: Experiment name → (description, the paper's baseline flag).
 EXPERIMENTS = {
     "exp1": ("estimation under pushes on flat ground (Figs. 8-9)", "no_contact_logic"),
@@ -116,7 +120,10 @@ def RunExperiment(scenario: Scenario, meshcat=None, progress=None):
     Returns:
         (metrics, log): the metrics dict (DESIGN.md §5) and the log (every logged signal, with
         ``t``; time series sampled every ``analysis.log_period_s``; walking runs add
-        ``force_z_tick`` (N, 2: [left, right] F_z, N) sampled every control tick at ``t_tick``).
+        ``force_z_tick`` (N, 2: [left, right] F_z, N) sampled every control tick at ``t_tick``;
+        with ``analysis.log_sway``, ``sway_true_deg``, ``sway_estimated_deg`` and
+        ``sway_platform_deg`` (N, 2: about x, about y; the plate's true angles) at ``t_sway``,
+        every 0.01 s).
     """
     scenario.validate()
     period = scenario.analysis.log_period_s
@@ -138,6 +145,13 @@ def RunExperiment(scenario: Scenario, meshcat=None, progress=None):
             columns[name] = (start, start + port.size())
             start += port.size()
         loggers["all"] = LogVectorOutput(mux.get_output_port(), builder, period)
+        if scenario.analysis.log_sway:
+            sway = AddSwayAngle(builder, parts.coman.plant, parts.coman.robot, parts.coman.sensor)
+            both = builder.AddNamedSystem("logged_sway", Multiplexer([2, 2, 2]))
+            builder.Connect(sway.GetOutputPort("sway_true_deg"), both.get_input_port(0))
+            builder.Connect(sway.GetOutputPort("sway_estimated_deg"), both.get_input_port(1))
+            builder.Connect(parts.coman.sensor("true_platform_angles"), both.get_input_port(2))
+            loggers["sway"] = LogVectorOutput(both.get_output_port(), builder, SWAY_LOG_PERIOD_S)
         if parts.stabilizer.gait is not None:
             # The vertical forces at every control tick as well: the walking metrics average
             # them over each logging period (an impact lasts a tick or two, and a sample every
@@ -171,6 +185,11 @@ def RunExperiment(scenario: Scenario, meshcat=None, progress=None):
     data = loggers["all"].FindLog(context).data()
     log = {name: data[a:b].T.copy() for name, (a, b) in columns.items()}
     log["t"] = loggers["all"].FindLog(context).sample_times().copy()
+    if "sway" in loggers:
+        sway_log = loggers["sway"].FindLog(context).data()
+        log["sway_true_deg"], log["sway_estimated_deg"] = sway_log[:2].T.copy(), sway_log[2:4].T.copy()
+        log["sway_platform_deg"] = np.degrees(sway_log[4:]).T
+        log["t_sway"] = loggers["sway"].FindLog(context).sample_times().copy()
     if "ticks" in loggers:
         log["force_z_tick"] = loggers["ticks"].FindLog(context).data().T.copy()
         log["t_tick"] = loggers["ticks"].FindLog(context).sample_times().copy()

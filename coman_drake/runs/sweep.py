@@ -51,6 +51,7 @@ from coman_drake.runs.experiments import (
     PaperOnly,
     RunExperiment,
 )
+from coman_drake.runs.row_schema import RowColumns, RowSchema, RowTable
 from coman_drake.scenario import DeepMerge, DumpScenario, LoadScenario, Scenario, ScenarioError
 
 #: The shipped sweep specs.
@@ -389,23 +390,21 @@ def ExecuteRun(run: SweepRun) -> dict:
     return row
 
 
-def _Cell(value):
-    """A metric value as a Parquet cell: scalars as they are, nested lists as JSON text."""
-    if isinstance(value, (list, tuple)) and any(isinstance(v, (list, tuple)) for v in value):
-        return json.dumps(value)
-    return value
-
-
-def WriteRow(runs_dir: Path, row: dict) -> Path:
-    """Writes one result row as ``runs_dir/<run_id>.parquet`` (to a temporary name, renamed)."""
-    import pyarrow as pa
+def WriteRow(runs_dir: Path, row: dict, schema=None) -> Path:
+    """Writes one result row as ``runs_dir/<run_id>.parquet`` (to a temporary name, renamed),
+    with ``schema`` (``runs.row_schema.RowSchema`` of the folder's runs, so that every file of
+    the folder has the same one; None: the row's own swept values, typed from it).
+    """
     import pyarrow.parquet as pq
 
+    if schema is None:
+        declared = RowColumns()
+        schema = RowSchema([SweepRun(row["run_id"], {k: v for k, v in row.items()
+                                                    if k not in declared}, 0, None, None)])
     runs_dir.mkdir(parents=True, exist_ok=True)
-    table = pa.Table.from_pylist([{k: _Cell(v) for k, v in row.items()}])
     final = runs_dir / f"{row['run_id']}.parquet"
     tmp = runs_dir / f".{row['run_id']}.{os.getpid()}.tmp"
-    pq.write_table(table, tmp)
+    pq.write_table(RowTable(row, schema), tmp)
     os.replace(tmp, final)
     return final
 
@@ -477,10 +476,13 @@ def RunSweep(spec: SweepSpec, out_dir, workers: int = None, scheduler: str = Non
 
 
 def ExecuteRuns(runs, out_dir, name: str = "sweep", workers: int = None, scheduler: str = None,
-                progress=None) -> dict:
+                progress=None, execute=None) -> dict:
     """Runs every run of ``runs`` (:class:`SweepRun`) not yet under ``out_dir/runs/`` on Dask
     and writes one row per run as it finishes (the engine of :func:`RunSweep`, also used by the
-    fault suite, ``coman_drake.runs.faults``).
+    fault suite, ``coman_drake.runs.faults``, and the COMTEST bench, ``coman_drake.bench``).
+
+    ``execute(run) -> row`` runs one (default :func:`ExecuteRun`; a module-level function, so
+    that Dask workers can import it; it must never raise).
 
     Returns:
         ``total``, ``skipped`` (finished before), ``done``, ``failed`` (error rows written now).
@@ -491,6 +493,7 @@ def ExecuteRuns(runs, out_dir, name: str = "sweep", workers: int = None, schedul
     out.mkdir(parents=True, exist_ok=True)
     finished = FinishedRunIds(out)
     todo = [r for r in runs if r.run_id not in finished]
+    schema = RowSchema(runs)  # one schema for every row file of the folder
     summary = {"total": len(runs), "skipped": len(runs) - len(todo), "done": 0, "failed": 0}
     if not todo:
         return summary
@@ -504,7 +507,7 @@ def ExecuteRuns(runs, out_dir, name: str = "sweep", workers: int = None, schedul
         client = Client(scheduler)
     t0 = time.perf_counter()
     try:
-        futures = [client.submit(ExecuteRun, run, key=f"run-{run.run_id}", pure=False)
+        futures = [client.submit(execute or ExecuteRun, run, key=f"run-{run.run_id}", pure=False)
                    for run in todo]
         by_key = {f.key: run for f, run in zip(futures, todo)}
         for future in as_completed(futures):
@@ -516,7 +519,7 @@ def ExecuteRuns(runs, out_dir, name: str = "sweep", workers: int = None, schedul
                        "baseline": run.baseline, "status": "error",
                        "error": f"{type(e).__name__}: {e}", "wall_time_s": None,
                        **_Versions()}
-            WriteRow(out / "runs", row)
+            WriteRow(out / "runs", row, schema)
             summary["done"] += 1
             summary["failed"] += row["status"] != "ok"
             if progress:

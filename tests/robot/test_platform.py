@@ -233,16 +233,68 @@ TIMES = (0.0, 0.25, 0.9, 1.3, 2.0, 3.5)
 
 
 def test_source_output_equals_evaluate():
-    """The desired_state output equals PlatformParams.evaluate(t) at several times."""
+    """The desired_state output equals PlatformParams.evaluate(t) at several times while its
+    optional ``reference_offset`` input is not connected, and that plus the offset once it is.
+    """
     params = make_params()
     source = PlatformMotionSource(params)
-    assert source.num_input_ports() == 0
+    assert [source.get_input_port(i).get_name() for i in range(source.num_input_ports())] == [
+        "reference_offset"]
     port = source.GetOutputPort("desired_state")
     assert port.size() == 4
     context = source.CreateDefaultContext()
     for t in TIMES:
         context.SetTime(t)
         np.testing.assert_array_equal(port.Eval(context), params.evaluate(t))
+    offset = np.array([0.01, -0.02, 0.3, -0.4])
+    source.GetInputPort("reference_offset").FixValue(context, offset)
+    for t in TIMES:
+        context.SetTime(t)
+        np.testing.assert_allclose(port.Eval(context), params.evaluate(t) + offset, rtol=0,
+                                   atol=1e-15)
+
+
+@pytest.mark.parametrize("kind, speed", [("prts", 1.0), ("raised_cosine", np.pi),
+                                         ("comtest_sinusoid", np.pi / 2)])
+def test_a_comtest_stimulus_plays_its_samples_40_ms_late(kind, speed):
+    """A COMTEST profile passes through the benchmark's stimulus samples 40 ms after their own
+    clock (sample k at start_s + 0.04 + k/100 s), linearly between them with the segment's slope
+    as the rate, and holds the first and last sample outside.
+    """
+    from coman_drake._internal import comtest
+    from coman_drake.robot.platform import STIMULUS_DELAY_S
+
+    stimulus = {"prts": lambda: comtest.PrtsStimulus(4.0),
+                "raised_cosine": lambda: comtest.RaisedCosineStimulus(4.0, speed),
+                "comtest_sinusoid": lambda: comtest.SinusoidStimulus(4.0, speed)}[kind]()
+    motion = AxisMotion(type=kind, amplitude_pp_deg=4.0, speed_rad_s=speed, start_s=0.5,
+                        offset_deg=1.0)
+    motion.validate("pitch")
+    assert STIMULUS_DELAY_S == pytest.approx(0.04)
+    k = np.arange(len(stimulus))
+    at_samples = np.degrees([motion.evaluate(0.5 + 0.04 + j / 100)[0] for j in k])
+    np.testing.assert_allclose(at_samples, 1.0 + stimulus, rtol=0, atol=1e-9)
+    j = int(np.argmax(np.abs(np.diff(stimulus))))  # the steepest segment
+    angle, rate = motion.evaluate(0.5 + 0.04 + (j + 0.25) / 100)
+    slope = stimulus[j + 1] - stimulus[j]
+    assert np.degrees(angle) == pytest.approx(1.0 + stimulus[j] + 0.25 * slope, abs=1e-9)
+    assert np.degrees(rate) == pytest.approx(100 * slope, rel=1e-9)
+    assert motion.evaluate(0.0) == (pytest.approx(np.radians(1.0 + stimulus[0])), 0.0)
+    assert motion.evaluate(0.5 + 0.04 + len(stimulus) / 100 + 1.0)[1] == 0.0
+
+
+@pytest.mark.parametrize("motion, pattern", [
+    (AxisMotion(type="prts", amplitude_pp_deg=0.0), r"amplitude_pp_deg = 0\.0: accepted range \(0, 30\]"),
+    (AxisMotion(type="raised_cosine", amplitude_pp_deg=20.0, offset_deg=15.0),
+     r"spans 15…35 deg: accepted range \[-30, 30\]"),
+    (AxisMotion(type="comtest_sinusoid", speed_rad_s=-1.0), r"speed_rad_s = -1\.0: accepted range"),
+])
+def test_a_comtest_stimulus_outside_the_plates_range_is_refused(motion, pattern):
+    """A stimulus of no amplitude, one that would tilt the plate past ±30°, or a negative speed
+    is refused naming the field and the accepted range.
+    """
+    with pytest.raises(ValueError, match=pattern):
+        motion.validate("platform.pitch")
 
 
 def test_source_converts_to_autodiff():

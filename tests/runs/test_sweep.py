@@ -147,6 +147,75 @@ def test_local_cluster_runs_every_run_once_and_resumes(tmp_path):
         assert row["drake_version"]
     again = RunSweep(spec, tmp_path, workers=2)
     assert again == {"total": 4, "skipped": 4, "done": 0, "failed": 0}
+    _ReadsAsOneTable(tmp_path, 4)
+
+
+def _ReadsAsOneTable(out, count):
+    """The folder reads as one table the PyData way: every file has the same schema (the
+    baseline a string column in the stabilised rows' files too), pyarrow.dataset and
+    pandas.read_parquet read it whole.
+    """
+    import pyarrow.dataset as ds
+    import pyarrow.parquet as pq
+
+    files = sorted((Path(out) / "runs").glob("*.parquet"))
+    schemas = {str(pq.read_schema(f)) for f in files}
+    assert len(files) == count and len(schemas) == 1, schemas
+    table = ds.dataset(Path(out) / "runs").to_table()
+    assert table.num_rows == count
+    assert str(table.schema.field("baseline").type) == "string"
+    assert str(table.schema.field("extensions").type.value_type) == "string"
+    assert table.column("extra_json").null_count == count  # every value declared
+    try:
+        import pandas as pd
+    except ImportError:  # pandas is not a dependency; pyarrow.dataset is the check then
+        return
+    assert len(pd.read_parquet(Path(out) / "runs")) == count
+
+
+def test_every_metric_of_a_standing_and_a_walking_run_is_a_declared_column():
+    """The declared row schema covers every key a standing and a walking run report (so no
+    value goes to extra_json), each with the type its value has.
+    """
+    import dataclasses
+
+    from coman_drake.runs.experiments import LoadExperiment
+    from coman_drake.runs.row_schema import RowSchema, RowTable
+    from coman_drake.runs.sweep import ExecuteRun, SweepRun
+
+    rows = []
+    for name, duration in (("exp5", 2.0), ("exp4", 0.5)):
+        scenario = LoadExperiment(name)
+        scenario.duration_s = duration
+        scenario.analysis = dataclasses.replace(scenario.analysis, event_time_s=-1.0)
+        rows.append(ExecuteRun(SweepRun(name, {"platform.pitch.amplitude_deg": 1.0}, 0,
+                                        None, scenario)))
+    schema = RowSchema([SweepRun("x", {"platform.pitch.amplitude_deg": 1.0}, 0, None, None)])
+    for row in rows:
+        assert row["status"] == "ok", row["error"]
+        assert not set(row) - set(schema.names), set(row) - set(schema.names)
+        table = RowTable(row, schema)
+        assert table.column("extra_json")[0].as_py() is None
+        assert table.column("steps")[0].as_py() == row.get("steps")
+
+
+def test_an_undeclared_value_goes_to_extra_json_and_a_swept_type_is_read_from_the_runs():
+    """A value no column declares is kept as JSON text in extra_json; a swept field's column
+    type comes from its values (numbers → float64, names → string); mixed types are refused.
+    """
+    from coman_drake.runs.row_schema import RowSchema, RowTable
+    from coman_drake.runs.sweep import SweepRun
+
+    runs = [SweepRun("a", {"x.y": 1, "fault": "bias"}, 0, None, None),
+            SweepRun("b", {"x.y": 2.5, "fault": "delay"}, 0, None, None)]
+    schema = RowSchema(runs)
+    assert str(schema.field("x.y").type) == "double" and str(schema.field("fault").type) == "string"
+    table = RowTable({"run_id": "a", "x.y": 1, "fault": "bias", "novel_metric": [1, 2]}, schema)
+    assert table.column("x.y")[0].as_py() == 1.0
+    assert table.column("extra_json")[0].as_py() == '{"novel_metric": [1, 2]}'
+    with pytest.raises(ValueError, match="swept field 'x.y'"):
+        RowSchema([SweepRun("a", {"x.y": 1.0}, 0, None, None),
+                   SweepRun("b", {"x.y": "one"}, 0, None, None)])
 
 
 def test_a_failing_run_is_a_row_with_its_error(tmp_path):
