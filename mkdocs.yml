@@ -93,6 +93,7 @@ nav:
       - Stopping step: extensions/stopping-step.md
   - Guides:
       - Configuration: configuration.md
+      - Stabilisers, your own: stabilizers.md
       - Sweeps: sweeps.md
       - Sensing and faults: sensing.md
       - Walking on slopes: walking.md
@@ -182,6 +183,7 @@ nav:
           - Stopping step: api/ext-stopping-step.md
       - Stabilisers, scenarios, builders:
           - Stabiliser kinds: api/controllers.md
+          - Stabiliser interface: api/controllers-interface.md
           - The paper's stabiliser: api/controllers-paper.md
           - The loop under construction: api/controllers-loop.md
           - Scenario: api/scenario.md

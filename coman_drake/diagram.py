@@ -46,7 +46,7 @@ from pydrake.multibody.tree import PdControllerGains
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Demultiplexer, MatrixGain, RandomSource
 
-from coman_drake.controllers import KINDS, StabilizerParts
+from coman_drake.controllers import CheckController, ResolveKind, StabilizerParts
 from coman_drake.robot.disturbances import PendulumCatcher, PushDisturbance
 from coman_drake.robot.model import (
     SOLE_X_RANGE_M,
@@ -396,7 +396,8 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
         The :class:`~coman_drake.controllers.StabilizerParts`, with the joint references the
         loop commands at rest.
     """
-    kind = KINDS[scenario.controller.kind]
+    CheckController(scenario)
+    kind = ResolveKind(scenario.controller.kind)
     return kind.Add(builder, parts, scenario, StandingStartOf(scenario.robot.standing))
 
 
@@ -423,7 +424,8 @@ def MakeStabilizationDiagram(scenario: Scenario, meshcat=None, *, prebuild=None,
         context before simulating.
     """
     scenario.validate()
-    kind = KINDS[scenario.controller.kind]
+    CheckController(scenario)
+    kind = ResolveKind(scenario.controller.kind)
     builder = DiagramBuilder()
     parts = AddComanOnPlatform(builder, scenario, meshcat, use_sampled_output_ports,
                                **kind.SensorOptions(scenario))
@@ -434,7 +436,11 @@ def MakeStabilizationDiagram(scenario: Scenario, meshcat=None, *, prebuild=None,
     builder.ExportOutput(parts.actuators.GetOutputPort("joint_torque"), "coman.joint_torque")
     builder.ExportOutput(parts.pushes.GetOutputPort("push_force"), "coman.push_force")
     for name in kind.EXPORTED_BLOCKS:
-        block = stab.systems[name]
+        block = stab.systems.get(name)
+        if block is None:
+            raise ValueError(f"stabiliser {scenario.controller.kind!r}: its diagnostics name the "
+                             f"system {name!r}, which it did not add (added: "
+                             f"{sorted(stab.systems)})")
         for i in range(block.num_output_ports()):
             port = block.get_output_port(i)
             builder.ExportOutput(port, f"controller.{block.get_name()}.{port.get_name()}")

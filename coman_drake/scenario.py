@@ -6,13 +6,14 @@ The parameter dataclasses of each block live in the block's own module and are n
 """
 
 import dataclasses
+import re
 import typing
 from pathlib import Path
 
 import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
-from coman_drake._internal.config import Accepted, Config, Field, Validate
+from coman_drake._internal.config import Accepted, Config, Field, PlainYaml, PopMapping, Validate
 from coman_drake.extensions import EXTENSIONS, ExpandExtensions
 from coman_drake.extensions.com_filter import ComFilterParams
 from coman_drake.extensions.imu_latency import ImuLatencyParams
@@ -88,8 +89,12 @@ class RobotParams(Config):
     mass_scale: float = Field(1.0, "", "[0.5, 1.5]")
 
 
-#: The stabilisers a scenario may select (``controller.kind``).
+#: The stabilisers of this package a scenario may select by name (``controller.kind``); any
+#: other stabiliser is named by its import path, ``package.module:Class``
+#: (``coman_drake.controllers``).
 CONTROLLER_KINDS = ("paper",)
+#: A stabiliser named by import path: ``package.module:Class``.
+KIND_IMPORT_PATH = re.compile(r"^[A-Za-z_][\w]*(\.[A-Za-z_][\w]*)*:[A-Za-z_][\w]*$")
 
 
 @dataclasses.dataclass
@@ -98,7 +103,11 @@ class ControllerParams(Config):
     parameters, and the extensions on with their settings.
 
     Attributes:
-        kind: the stabiliser: ``paper`` (Li et al. 2016, Fig. 7; ``coman_drake.controllers``).
+        kind: the stabiliser: ``paper`` (Li et al. 2016, Fig. 7), or one registered by its
+            import path, ``package.module:Class`` (``coman_drake.controllers``).
+        params: the parameters of a stabiliser other than ``paper``, as a mapping its own
+            parameter dataclass validates (``controller.params.<field>`` in its messages);
+            empty for ``paper``, whose parameters are the sections below.
         extensions: the extensions on (``coman_drake.extensions``): names, or a preset's name
             (``standing``, ``walking``); ``[]`` is the paper's controller alone. A YAML string
             is one name. Default: the ``standing`` preset.
@@ -126,7 +135,9 @@ class ControllerParams(Config):
     VALIDATE_ON_INIT = False  # a scenario section: checked with its path
     PREFIX = "controller"
 
-    kind: str = Field("paper", choices=CONTROLLER_KINDS)
+    kind: str = Field("paper")
+    # Read from YAML as a plain mapping (the kind's own dataclass types it; LoadScenario).
+    params: typing.Dict[str, float] = dataclasses.field(default_factory=dict)
     extensions: typing.List[str] = Field(["standing"])
     support_frame: str = Field("estimate", choices=("estimate", "feet"))
     terrain: TerrainEstimatorParams = Field(factory=TerrainEstimatorParams)
@@ -146,8 +157,21 @@ class ControllerParams(Config):
         return ExpandExtensions(self.extensions)
 
     def _CheckConsistency(self, prefix: str):
-        """Every name a known extension or preset, each with the extensions it needs."""
-        ExpandExtensions(self.extensions, f"{prefix}.extensions" if prefix else "extensions")
+        """Every name a known extension or preset, each with the extensions it needs; the kind
+        a name of this package's or an import path; params a mapping, empty for ``paper``.
+        """
+        path = f"{prefix}." if prefix else ""
+        ExpandExtensions(self.extensions, f"{path}extensions")
+        if self.kind not in CONTROLLER_KINDS and not KIND_IMPORT_PATH.match(self.kind):
+            raise ValueError(f"{path}kind = {self.kind!r}: accepted {list(CONTROLLER_KINDS)} or "
+                             "an import path package.module:Class (e.g. "
+                             "mypkg.stabilizers:AnkleStrategy)")
+        if not isinstance(self.params, dict) or not all(isinstance(k, str) for k in self.params):
+            raise ValueError(f"{path}params = {self.params!r}: expected a mapping of field names")
+        if self.kind == "paper" and self.params:
+            raise ValueError(f"{path}params = {self.params!r}: the paper's stabiliser takes its "
+                             f"parameters from {path}terrain, {path}admittance and {path}ik; "
+                             "params is for the other kinds")
 
 
 @dataclasses.dataclass
@@ -528,19 +552,30 @@ def LoadScenario(source, schema=Scenario):
     """
     data = ScenarioData(source)
     _ScalarsToLists(data)  # ``value: 3`` is ``value: [3]``; ``extensions: walking`` a list
+    params = PopMapping(data, "controller", "params", ScenarioError)
     _check_keys(data, schema, "")
     try:
         scenario = yaml_load_typed(schema=schema, data=yaml.safe_dump(data))
     except (RuntimeError, ValueError, TypeError) as e:
         raise ScenarioError(f"scenario does not match its schema: {e}") from None
+    scenario.controller.params = params
     return scenario.validate()
 
 
 def DumpScenario(scenario) -> str:
-    """The scenario as YAML text (``yaml_dump_typed``), for writing beside results."""
-    return yaml_dump_typed(scenario)
+    """The scenario as YAML text (``yaml_dump_typed``; ``controller.params`` as plain YAML), for
+    writing beside results; :func:`LoadScenario` reads it back.
+    """
+    params = scenario.controller.params
+    if not params:  # no params line: the text (and every run id hashed from it) as before
+        return yaml_dump_typed(scenario).replace("\n  params: {}\n", "\n", 1)
+    bare = dataclasses.replace(scenario, controller=dataclasses.replace(scenario.controller,
+                                                                         params={}))
+    data = yaml.safe_load(yaml_dump_typed(bare))
+    data["controller"]["params"] = PlainYaml(params)
+    return yaml.safe_dump(data, sort_keys=False)
 
 
-__all__ = ["CONTACT_MODELS", "CONTROLLER_KINDS", "ContactParams", "ControllerParams",
+__all__ = ["CONTACT_MODELS", "CONTROLLER_KINDS", "KIND_IMPORT_PATH", "ContactParams", "ControllerParams",
            "DeepMerge", "DumpScenario", "LoadScenario", "RobotParams", "SHIPPED_SCENARIOS_DIR",
            "Scenario", "ScenarioData", "ScenarioError"]

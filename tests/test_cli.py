@@ -254,3 +254,24 @@ def test_a_run_records_the_extensions_it_ran_with(tmp_path):
     m = json.loads((tmp_path / "metrics.json").read_text())
     assert m["controller"] == "paper"
     assert m["extensions"] == ["imu_latency_compensation", "sag_compensation"]
+
+
+def test_ctrl_c_ends_a_command_in_one_line_with_exit_code_130(monkeypatch, capsys):
+    """Ctrl-C (KeyboardInterrupt) is no traceback: one line saying what is kept, exit 130."""
+    def interrupted(args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(single, "cmd_stand", interrupted)
+    import argparse
+    real = argparse.ArgumentParser.parse_args
+
+    def parse(self, argv=None, namespace=None):
+        args = real(self, argv, namespace)
+        if getattr(args, "command", None) == "stand":
+            args.func = interrupted
+        return args
+
+    monkeypatch.setattr(argparse.ArgumentParser, "parse_args", parse)
+    assert cli.main(["stand", "--duration", "0.1", "--out", "/tmp/never_written", "--quiet"]) == 130
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "interrupted; what finished is kept" in err[0]

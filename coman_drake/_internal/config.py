@@ -285,5 +285,34 @@ def FieldRanges(config_type, prefix: str = "") -> list:
     return out
 
 
+
+
+
+def PopMapping(data, section: str, key: str, error=ValueError) -> dict:
+    """Takes ``data[section][key]`` out of YAML data: a mapping of any values (checked by its
+    own dataclass later), which a typed loader cannot read; ``{}`` when absent.
+
+    Raises:
+        ``error``: the value is not a mapping of names to values (naming ``section.key``).
+    """
+    holder = data.get(section) if isinstance(data, dict) else None
+    if not isinstance(holder, dict) or key not in holder:
+        return {}
+    value = holder.pop(key)
+    value = {} if value is None else value
+    if not isinstance(value, dict) or not all(isinstance(k, str) for k in value):
+        raise error(f"{section}.{key} = {value!r}: expected a mapping of field names to values")
+    return value
+
+
+def PlainYaml(value):
+    """A parameter mapping as YAML-safe values (tuples and numpy values to lists and numbers)."""
+    if isinstance(value, dict):
+        return {str(k): PlainYaml(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [PlainYaml(v) for v in value]
+    return value.item() if hasattr(value, "item") else value
+
+
 __all__ = ["Accepted", "CHOICES", "CheckBool", "CheckFloat", "CheckInt", "CheckStr", "Config", "Field",
-           "FieldRanges", "Interval", "RANGE", "SIZE", "UNIT", "Validate"]
+           "FieldRanges", "Interval", "PlainYaml", "PopMapping", "RANGE", "SIZE", "UNIT", "Validate"]

@@ -21,7 +21,7 @@ import yaml
 
 from coman_drake._internal import comtest
 from coman_drake.analysis.sway_response import PredictPrtsBins, SwayStateSpace
-from coman_drake.runs.experiments import ApplyBaseline, PaperOnly, RunExperiment
+from coman_drake.runs.experiments import ApplyBaseline, PaperOnly, RunExperiment, WithController
 from coman_drake.runs.sweep import ExecuteRuns, LoadSweepResults, RunId, SweepRun, _Versions
 from coman_drake.scenario import LoadScenario
 
@@ -61,6 +61,8 @@ class BenchConfig:
         sensing: the sensing preset of every trial (``ideal`` or ``coman``).
         sensing_seed: the seed of the sensing noise.
         paper_only: the paper's controller alone (no extension) in every configuration.
+        controller: the stabiliser of the ``stabilised`` configuration (``controller.kind``;
+            None: the paper's, as shipped); the baselines are the paper's.
     """
 
     protocols: list = dataclasses.field(default_factory=lambda: list(PROTOCOLS))
@@ -70,6 +72,7 @@ class BenchConfig:
     sensing: str = "ideal"
     sensing_seed: int = 0
     paper_only: bool = False
+    controller: str = None
 
     def validate(self) -> "BenchConfig":
         """Checks every field; a ValueError names the field and what it accepts."""
@@ -85,6 +88,9 @@ class BenchConfig:
             if not amps or any(isinstance(a, bool) or not isinstance(a, (int, float))
                                or not 0 < a <= 30 for a in amps):
                 raise ValueError(f"amplitudes_pp_deg = {amps!r}: accepted numbers in (0, 30] deg")
+        if self.paper_only and self.controller not in (None, "paper"):
+            raise ValueError(f"controller = {self.controller!r} with paper_only: paper_only is "
+                             "the paper's stabiliser alone; give one or the other")
         if self.sensing not in ("ideal", "coman"):
             raise ValueError(f"sensing = {self.sensing!r}: accepted 'ideal' or 'coman'")
         return self
@@ -146,7 +152,9 @@ def TrialScenario(protocol: str, axis: str, amplitude_pp_deg: float, sensing: st
     return LoadScenario(yaml.safe_dump(data, sort_keys=False))
 
 
-def _Configured(scenario, configuration: str, paper_only: bool):
+def _Configured(scenario, configuration: str, paper_only: bool, controller: str = None):
+    if controller is not None:
+        scenario = WithController(scenario, controller)
     if paper_only:
         scenario = PaperOnly(scenario)
     baseline = CONFIGURATIONS[configuration]
@@ -165,7 +173,8 @@ def BenchRuns(config: BenchConfig) -> list:
                 base = TrialScenario(protocol, axis, amplitude, config.sensing,
                                      config.sensing_seed)
                 for configuration in config.configurations:
-                    scenario = _Configured(base, configuration, config.paper_only)
+                    scenario = _Configured(base, configuration, config.paper_only,
+                                           config.controller)
                     baseline = CONFIGURATIONS[configuration]
                     values = {"protocol": protocol, "axis": axis, "amplitude_pp_deg": amplitude,
                               "configuration": configuration}
@@ -243,14 +252,15 @@ def ScoreResponse(protocol: str, amplitude_pp_deg: float, sway_deg, axis: str = 
             for k, v in dataclasses.asdict(result).items()}
 
 
-def Predictions(axes, configurations, paper_only: bool = False, progress=None) -> dict:
+def Predictions(axes, configurations, paper_only: bool = False, progress=None,
+                controller: str = None) -> dict:
     """The linearised loop's PRTS FRF per (axis, configuration) (``PredictPrtsBins``), about the
     trial scenario's quiet standing with ideal sensing (as every linearisation).
     """
     out = {}
     for configuration in configurations:
         scenario = _Configured(TrialScenario("prts", "pitch", 1.0, still=True), configuration,
-                               paper_only)
+                               paper_only, controller)
         scenario.duration_s = 1.0
         model = SwayStateSpace(scenario)
         for axis in axes:
@@ -311,7 +321,7 @@ def RunBench(out_dir, config: BenchConfig = None, workers: int = None, scheduler
                           execute=execute or ExecuteTrial)
     t1 = time.perf_counter()
     predictions = Predictions(config.axes, config.configurations, config.paper_only,
-                              progress) if predict and "prts" in config.protocols else {}
+                              progress, config.controller) if predict and "prts" in config.protocols else {}
     ids = {run.run_id for run in runs}
     rows = [r for r in LoadSweepResults(out_dir).to_pylist() if r["run_id"] in ids]
     order = {run.run_id: i for i, run in enumerate(runs)}

@@ -43,6 +43,13 @@ def main(argv=None) -> int:
     except (ValueError, yaml.YAMLError, FileNotFoundError) as e:
         print(f"coman-drake: error: {_one_line(e)}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        # Ctrl-C: the runs already finished are on disk (one file each); the commands that
+        # run many skip them when given the same arguments again.
+        print(f"coman-drake {args.command}: interrupted; what finished is kept (the sweep, "
+              "faults, walking and comtest commands resume from it when run again)",
+              file=sys.stderr)
+        return 130
 
 
 __all__ = ["main"]

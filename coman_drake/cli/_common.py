@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from coman_drake.controllers import ResolveKind
 from coman_drake.runs.metrics import StrictJson
 from coman_drake.scenario import LoadScenario, Scenario, ScenarioError
 
@@ -113,6 +114,29 @@ def _AddPaperOnlyArgument(p):
     p.add_argument("--paper-only", action="store_true",
                    help="the paper's controller alone: controller.kind paper with no extension "
                    "(the metrics then list extensions: [])")
+
+
+def _AddControllerArgument(p):
+    """``--paper-only`` and ``--controller KIND``: which stabiliser runs."""
+    _AddPaperOnlyArgument(p)
+    p.add_argument("--controller", metavar="KIND",
+                   help="the stabiliser (controller.kind): paper, or a stabiliser of your own by "
+                   "import path package.module:Class (see the stabiliser interface); its "
+                   "parameters are the scenario's controller.params (default: the scenario's)")
+
+
+def _Controller(args):
+    """``--controller``, checked against ``--paper-only`` and resolved (it must import) before
+    anything runs; None when not given.
+    """
+    kind = getattr(args, "controller", None)
+    if kind is None:
+        return None
+    if getattr(args, "paper_only", False) and kind != "paper":
+        raise ValueError(f"--controller {kind} with --paper-only: --paper-only is the paper's "
+                         "stabiliser alone; give one or the other")
+    ResolveKind(kind, "--controller")
+    return kind
 
 
 def _AddClusterArguments(p):

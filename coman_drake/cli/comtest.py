@@ -19,7 +19,8 @@ from coman_drake.bench.comtest import (
 )
 from coman_drake.cli._common import (
     _AddClusterArguments,
-    _AddPaperOnlyArgument,
+    _AddControllerArgument,
+    _Controller,
     _existing_file,
     _prepare_out,
     _progress,
@@ -74,7 +75,8 @@ def cmd_comtest_run(args):
                          configurations=_Names(args.configurations, "--configurations",
                                                CONFIGURATIONS),
                          sensing=args.sensing, sensing_seed=args.sensing_seed,
-                         paper_only=args.paper_only).validate()
+                         paper_only=args.paper_only,
+                         controller=_Controller(args)).validate()
     runs = BenchRuns(config)  # every scenario checked before anything runs
     if args.dry_run:
         finished = FinishedRunIds(args.out) if Path(args.out).is_dir() else set()
@@ -162,7 +164,7 @@ def AddCommands(sub):
                    help="sensing preset of every trial (default ideal)")
     p.add_argument("--sensing-seed", type=int, default=0, help="seed of the sensing noise")
     _AddClusterArguments(p)
-    _AddPaperOnlyArgument(p)
+    _AddControllerArgument(p)
     p.add_argument("--dry-run", action="store_true", help="list the trials; run nothing")
     p.add_argument("--quiet", action="store_true", help="no progress messages")
     p.set_defaults(func=cmd_comtest_run)

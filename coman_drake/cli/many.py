@@ -7,7 +7,8 @@ from pathlib import Path
 
 from coman_drake.cli._common import (
     _AddClusterArguments,
-    _AddPaperOnlyArgument,
+    _AddControllerArgument,
+    _Controller,
     _existing_file,
     _prepare_out,
     _progress,
@@ -47,6 +48,7 @@ def cmd_sweep(args):
     """Runs a sweep spec on Dask (a local cluster or --scheduler) and writes DIR/runs/*.parquet."""
     spec = ParseSweepSpec(_existing_file(args.spec, "SPEC"))
     spec.paper_only = spec.paper_only or args.paper_only
+    spec.controller = _Controller(args) or spec.controller
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers = {args.workers}: accepted an integer >= 1")
     runs = ExpandSweep(spec)  # every scenario checked before anything runs
@@ -80,7 +82,8 @@ def cmd_faults(args):
     """Runs the sensor-fault suite (coman_drake.runs.faults) and writes its table and figure."""
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers = {args.workers}: accepted an integer >= 1")
-    config = SuiteConfig(experiments=list(args.experiments), paper_only=args.paper_only)
+    config = SuiteConfig(experiments=list(args.experiments), paper_only=args.paper_only,
+                         controller=_Controller(args))
     if args.classes:
         config.classes = list(args.classes)
     if args.no_baseline:
@@ -199,6 +202,7 @@ def cmd_walking(args):
     for kind, item in given:
         if kind == "spec":  # a family spec: run it first (resumable)
             item.paper_only = item.paper_only or args.paper_only
+            item.controller = _Controller(args) or item.controller
             path = out / item.name
             RunSweep(item, path, workers=args.workers, scheduler=args.scheduler,
                      progress=None if args.quiet else _progress)
@@ -249,7 +253,7 @@ def AddCommands(sub):
     p.add_argument("--dry-run", action="store_true",
                    help="list the runs and estimate the CPU time; run nothing")
     p.add_argument("--quiet", action="store_true", help="no progress messages")
-    _AddPaperOnlyArgument(p)
+    _AddControllerArgument(p)
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("envelope", help="success-rate maps of a sweep's results",
@@ -274,7 +278,7 @@ def AddCommands(sub):
                    "group, also in the pooled reading")
     p.add_argument("--out", required=True, help="output directory")
     _AddClusterArguments(p)
-    _AddPaperOnlyArgument(p)
+    _AddControllerArgument(p)
     p.add_argument("--quiet", action="store_true", help="no progress messages")
     p.set_defaults(func=cmd_walking)
 
@@ -297,6 +301,6 @@ def AddCommands(sub):
     _AddClusterArguments(p)
     p.add_argument("--dry-run", action="store_true", help="list the runs; run nothing")
     p.add_argument("--quiet", action="store_true", help="no progress messages")
-    _AddPaperOnlyArgument(p)
+    _AddControllerArgument(p)
     p.set_defaults(func=cmd_faults)
 

@@ -9,7 +9,8 @@ from pydrake.geometry import Meshcat, MeshcatParams
 
 from coman_drake import analysis
 from coman_drake.cli._common import (
-    _AddPaperOnlyArgument,
+    _AddControllerArgument,
+    _Controller,
     _json_default,
     _load_file,
     _load_scenario,
@@ -34,6 +35,7 @@ from coman_drake.runs.experiments import (
     LoadExperiment,
     PaperOnly,
     RunExperiment,
+    WithController,
 )
 from coman_drake.runs.standing import RunStanding
 from coman_drake.runs.sysid import PendulumInertia, RunIdentification, SysIdParams
@@ -98,6 +100,9 @@ def cmd_run(args):
         scenario.sensing = dataclasses.replace(scenario.sensing, seed=args.sensing_seed)
     if args.paper_only:
         scenario = PaperOnly(scenario)
+    kind = _Controller(args)
+    if kind is not None:
+        scenario = WithController(scenario, kind)
     for flag in ("no_stabilizer", "no_contact_logic", "no_adaptation"):
         if getattr(args, flag):
             scenario = ApplyBaseline(scenario, flag)
@@ -302,7 +307,7 @@ def AddCommands(sub):
                    "scenario's sensing.seed)")
     p.add_argument("--meshcat", action="store_true",
                    help="visualise in Meshcat (localhost) and write replay.html")
-    _AddPaperOnlyArgument(p)
+    _AddControllerArgument(p)
     p.add_argument("--quiet", action="store_true", help="no progress messages")
     p.set_defaults(func=cmd_run)
 

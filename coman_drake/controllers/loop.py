@@ -43,13 +43,13 @@ class StabilizerParts:
 
     @property
     def terrain_estimator(self):
-        """The terrain estimator (eqs. 14-20)."""
-        return self.systems["terrain_estimator"]
+        """The terrain estimator (eqs. 14-20), or None (a stabiliser without one)."""
+        return self.systems.get("terrain_estimator")
 
     @property
     def com_ik(self):
-        """The COM inverse kinematics."""
-        return self.systems["com_ik"]
+        """The COM inverse kinematics, or None (a stabiliser without one)."""
+        return self.systems.get("com_ik")
 
 
 class StabilizerLoop:

@@ -16,6 +16,7 @@ import dataclasses
 import numpy as np
 from pydrake.systems.primitives import Adder, ConstantVectorSource
 
+from coman_drake.controllers.interface import Stabilizer
 from coman_drake.controllers.loop import StabilizerLoop, StabilizerParts
 from coman_drake.extensions import EXTENSIONS
 from coman_drake.robot.model import MakeComanPlant
@@ -188,5 +189,34 @@ def AddPaperStabilizer(builder, coman, scenario, start) -> StabilizerParts:
     return StabilizerParts(loop.systems, reference_q, "paper", loop.active)
 
 
-__all__ = ["AddPaperStabilizer", "Extensions", "GAIT_SIGNALS", "SENSOR_READS", "SensorOptions",
-           "TERRAIN_INPUTS"]
+class PaperStabilizer(Stabilizer):
+    """The kind ``paper``: Li et al. 2016, Fig. 7, with the extensions the scenario names (its
+    parameters are the scenario's ``controller`` sections, not ``controller.params``).
+    """
+
+    NAME = "paper"
+    #: The blocks' outputs the runners log (estimates, the law's internals, the IK's residual).
+    DIAGNOSTICS = (
+        ("terrain_estimator", "terrain_inclination"),
+        ("terrain_estimator", "terrain_inclination_raw"), ("terrain_estimator", "equilibrium"),
+        ("terrain_estimator", "foot_inclination_l"), ("terrain_estimator", "foot_inclination_r"),
+        ("terrain_estimator", "foot_valid"), ("admittance", "pendulum_angle"),
+        ("admittance", "com_position"), ("admittance", "resultant_torque"),
+        ("com_ik", "ik_residual"), ("com_ik", "ik_status"))
+
+    def SensorOptions(self, scenario) -> dict:
+        """See :func:`SensorOptions`."""
+        return SensorOptions(scenario)
+
+    def Add(self, builder, coman, scenario, start) -> StabilizerParts:
+        """See :func:`AddPaperStabilizer`."""
+        return AddPaperStabilizer(builder, coman, scenario, start)
+
+    @property
+    def EXPORTED_BLOCKS(self) -> tuple:
+        """The Fig. 7 blocks whose outputs the closed loop exports."""
+        return ("terrain_estimator", "admittance", "attitude", "com_ik")
+
+
+__all__ = ["AddPaperStabilizer", "Extensions", "GAIT_SIGNALS", "PaperStabilizer", "SENSOR_READS",
+           "SensorOptions", "TERRAIN_INPUTS"]

@@ -90,13 +90,15 @@ def PlotExperiment(runs, path, title=""):
         fell = _Ended(metrics)
         for k, axis in enumerate(("x", "y")):
             ax = axes[0, k]
-            ax.plot(t, np.degrees(log["terrain_inclination"][:, k]), ls, color="tab:blue",
-                    label=f"estimate α̂ filtered, {label}{fell}")
+            if "terrain_inclination" in log:  # a stabiliser with an inclination estimate
+                ax.plot(t, np.degrees(log["terrain_inclination"][:, k]), ls, color="tab:blue",
+                        label=f"estimate α̂ filtered, {label}{fell}")
             if j == 0:
                 ax.plot(t, np.degrees(log["true_platform_angles"][:, k]), color="k", lw=1,
                         label="true platform angle")
-                ax.plot(t, np.degrees(log["foot_inclination_l"][:, k]), color="tab:green",
-                        lw=0.8, alpha=0.7, label="left foot inclination α_f")
+                if "foot_inclination_l" in log:
+                    ax.plot(t, np.degrees(log["foot_inclination_l"][:, k]), color="tab:green",
+                            lw=0.8, alpha=0.7, label="left foot inclination α_f")
             ax.set_ylabel(f"about {axis} [deg]")
             ax.set_title(f"terrain inclination about {axis}")
             cop = NetCop(log)
@@ -111,13 +113,13 @@ def PlotExperiment(runs, path, title=""):
             ax.set_title(f"torso orientation ({'roll' if k == 0 else 'pitch'}, IMU)")
             ax = axes[3, k]
             ax.plot(t, 100 * log["com_B"][:, k], ls, color="tab:brown", label=f"COM, {label}")
-            if j == 0:
+            if j == 0 and "com_position" in log:
                 ax.plot(t, 100 * log["com_position"][:, k], color="gray", lw=0.8,
                         label="COM reference (eq. 25)")
             ax.set_ylabel(f"COM {'xy'[k]} in Σ_B [cm]")
             ax.set_title(f"COM along {'xy'[k]}")
             ax.set_xlabel("time [s]")
-        if j == 0:
+        if j == 0 and "foot_valid" in log:
             for ax in axes.ravel():
                 _shade_underactuation(ax, t, log["foot_valid"])
     return _Finish(fig, axes, path, title + "  (shaded: a foot fails the contact logic X∩Y∩F)")
@@ -152,8 +154,9 @@ def PlotWalking(runs, path, title=""):
             axes[2, k].plot(t, 100 * cop[:, k], ls, color=color, label=name)
             axes[2, k].set_ylabel(f"net COP {axis} in Σ_B [cm]")
             axes[2, k].set_title(f"centre of pressure along {axis}")
-            axes[3, k].plot(t, np.degrees(log["terrain_inclination"][:, k]), ls, color=color,
-                            label=f"estimate α̂ filtered, {label}")
+            if "terrain_inclination" in log:
+                axes[3, k].plot(t, np.degrees(log["terrain_inclination"][:, k]), ls,
+                                color=color, label=f"estimate α̂ filtered, {label}")
             if j == 0:
                 axes[3, k].plot(t, np.degrees(log["true_platform_angles"][:, k]), color="k",
                                 lw=1, label="true platform angle")

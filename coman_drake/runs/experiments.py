@@ -15,6 +15,8 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.primitives import LogVectorOutput, Multiplexer
 
+from coman_drake.controllers import ResolveKind
+from coman_drake.controllers.paper import PaperStabilizer
 from coman_drake.diagram import MakeStabilizationDiagram, SetInitialState
 from coman_drake.robot.sway import AddSwayAngle
 from coman_drake.runs.metrics import (  # noqa: F401 (re-exported: the metrics' old home)
@@ -51,20 +53,18 @@ EXPERIMENTS = {
 }
 BASELINE_FLAGS = ("no_stabilizer", "no_contact_logic", "no_adaptation")
 
-#: Sensor and controller outputs logged in every run: (system name, port name).
-LOGGED = (
+#: Sensor outputs logged in every run: (system name, port name); the stabiliser's own
+#: diagnostics (``Stabilizer.DIAGNOSTICS``) are logged beside them.
+SENSORS_LOGGED = (
     ("sensors", "imu_rpy"), ("sensors", "cop_l"), ("sensors", "cop_r"),
     ("sensors", "force_z_l"), ("sensors", "force_z_r"), ("sensors", "sensor_position_l"),
     ("sensors", "sensor_position_r"), ("sensors", "com_B"), ("sensors", "true_platform_angles"),
     ("sensors", "true_com_W"), ("sensors", "true_torso_tilt"), ("sensors", "true_sole_pose_l_W"),
     ("sensors", "true_sole_pose_r_W"), ("sensors", "true_foot_tilt"),
     ("sensors", "true_platform_pose_W"), ("pushes", "push_force"),
-    ("terrain_estimator", "terrain_inclination"), ("terrain_estimator", "terrain_inclination_raw"),
-    ("terrain_estimator", "equilibrium"), ("terrain_estimator", "foot_inclination_l"),
-    ("terrain_estimator", "foot_inclination_r"), ("terrain_estimator", "foot_valid"),
-    ("admittance", "pendulum_angle"), ("admittance", "com_position"),
-    ("admittance", "resultant_torque"), ("com_ik", "ik_residual"), ("com_ik", "ik_status"),
 )
+#: What a run of the paper's stabiliser logs: the sensors and the Fig. 7 blocks' diagnostics.
+LOGGED = SENSORS_LOGGED + PaperStabilizer.DIAGNOSTICS
 
 #: Logged in walking runs as well (the pattern's plan); with the swing-sole levelling also the
 #: correction's angle (``swing_levelling.levelling_angle``, rad, [l_sole, r_sole]).
@@ -91,12 +91,25 @@ def PaperOnly(scenario: Scenario) -> Scenario:
     return sc.validate()
 
 
+def WithController(scenario: Scenario, kind: str) -> Scenario:
+    """A copy of ``scenario`` with the stabiliser ``kind`` (``--controller``): its parameters
+    kept when the kind is the scenario's own, else the kind's defaults (``params: {}``).
+    """
+    sc = copy.deepcopy(scenario)
+    if kind != sc.controller.kind:
+        sc.controller.kind = kind
+        sc.controller.params = {}
+    return sc.validate()
+
+
 def ApplyBaseline(scenario: Scenario, flag: str) -> Scenario:
-    """A copy of ``scenario`` with one of the paper's baselines switched on."""
+    """A copy of ``scenario`` with one of the paper's baselines switched on: the paper's
+    stabiliser (kind ``paper``, whatever the scenario's kind) with that switch.
+    """
     if flag not in BASELINE_FLAGS:
         raise ValueError(f"baseline {flag!r}: accepted {list(BASELINE_FLAGS)}")
     sc = dataclasses.replace(scenario)
-    ctrl = dataclasses.replace(sc.controller)
+    ctrl = dataclasses.replace(sc.controller, kind="paper", params={})
     ctrl.terrain = dataclasses.replace(ctrl.terrain)
     ctrl.admittance = dataclasses.replace(ctrl.admittance)
     if flag == "no_stabilizer":
@@ -133,7 +146,8 @@ def RunExperiment(scenario: Scenario, meshcat=None, progress=None):
         # One logger for every signal: a Multiplexer (C++) stacks them, so the run has one
         # logging event per period instead of one per signal (columns split after the run).
         systems = parts.systems()
-        logged = LOGGED + (WALKING_LOGGED if parts.stabilizer.gait is not None else ())
+        logged = SENSORS_LOGGED + ResolveKind(scenario.controller.kind).DIAGNOSTICS + (
+            WALKING_LOGGED if parts.stabilizer.gait is not None else ())
         if parts.stabilizer.swing_levelling is not None:
             logged += (("swing_levelling", "levelling_angle"),)
         ports = [parts.coman.sensor(name) if sys == "sensors" else
@@ -193,15 +207,14 @@ def RunExperiment(scenario: Scenario, meshcat=None, progress=None):
     if "ticks" in loggers:
         log["force_z_tick"] = loggers["ticks"].FindLog(context).data().T.copy()
         log["t_tick"] = loggers["ticks"].FindLog(context).sample_times().copy()
-    counters = {
-        "nonfinite_command_ticks": coman.actuators.NonfiniteCommandTicks(
-            coman.actuators.GetMyContextFromRoot(context)),
-        "ik_held_ticks": parts.stabilizer.com_ik.HeldTicks(
-            parts.stabilizer.com_ik.GetMyContextFromRoot(context)),
-    }
+    counters = {"nonfinite_command_ticks": coman.actuators.NonfiniteCommandTicks(
+        coman.actuators.GetMyContextFromRoot(context))}
+    ik = parts.stabilizer.com_ik
+    if ik is not None and hasattr(ik, "HeldTicks"):
+        counters["ik_held_ticks"] = ik.HeldTicks(ik.GetMyContextFromRoot(context))
     metrics = ComputeMetrics(log, scenario, monitor, wall, counters)
     return metrics, log
 
 
 __all__ = ["ApplyBaseline", "BASELINE_FLAGS", "EXPERIMENTS", "LOGGED", "LoadExperiment", "PaperOnly",
-           "RunExperiment", "WALKING_LOGGED"]
+           "RunExperiment", "SENSORS_LOGGED", "WALKING_LOGGED", "WithController"]

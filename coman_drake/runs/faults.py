@@ -23,7 +23,7 @@ import math
 from pathlib import Path
 
 from coman_drake.robot.sensor_faults import SensorFault
-from coman_drake.runs.experiments import ApplyBaseline, LoadExperiment, PaperOnly
+from coman_drake.runs.experiments import ApplyBaseline, LoadExperiment, PaperOnly, WithController
 from coman_drake.runs.sweep import ExecuteRuns, LoadSweepResults, RunId, SweepRun
 
 #: When the faults start (s): the platform of exp4 is moving (faded in over 2 s).
@@ -92,6 +92,8 @@ class SuiteConfig:
         fault_start_s: when the faults start (s).
         seed: ``sensing.seed`` of every run.
         paper_only: every run with the paper's controller alone (no extension).
+        controller: every run with this stabiliser (``controller.kind``); None: the
+            experiments' own.
     """
 
     experiments: list = dataclasses.field(default_factory=lambda: ["exp4", "exp5"])
@@ -102,6 +104,7 @@ class SuiteConfig:
     fault_start_s: float = FAULT_START_S
     seed: int = 0
     paper_only: bool = False
+    controller: str = None
 
 
 def SuiteRuns(config: SuiteConfig = None) -> list:
@@ -114,6 +117,8 @@ def SuiteRuns(config: SuiteConfig = None) -> list:
     runs = []
     for experiment in config.experiments:
         base = LoadExperiment(experiment)
+        if config.controller is not None:
+            base = WithController(base, config.controller)
         if config.paper_only:
             base = PaperOnly(base)
         base.duration_s = config.duration_s.get(experiment, base.duration_s)

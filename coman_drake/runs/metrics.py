@@ -86,12 +86,16 @@ def ComputeMetrics(log, scenario: Scenario, monitor, wall_s, counters=None):
     duration = float(t[-1]) if len(t) else 0.0
     margins = SupportMargins(log, a.contact_force_min_N)
     dt = np.diff(t, prepend=t[0])
-    est = log["terrain_inclination"]
     true = log["true_platform_angles"]
     late = t >= a.estimate_start_s
-    err = np.degrees(est[late] - true[late]) if late.any() else np.zeros((0, 2))
-    foot_err = np.degrees(np.concatenate([log[f"foot_inclination_{s}"][late] - true[late]
-                                          for s in "lr"])) if late.any() else np.zeros((0, 2))
+    # A stabiliser without an inclination estimate (or per-foot ones) has no error to report.
+    estimates = late.any() and "terrain_inclination" in log
+    err = (np.degrees(log["terrain_inclination"][late] - true[late]) if estimates
+           else np.zeros((0, 2)))
+    foot_err = (np.degrees(np.concatenate([log[f"foot_inclination_{s}"][late] - true[late]
+                                           for s in "lr"]))
+                if late.any() and "foot_inclination_l" in log else np.zeros((0, 2)))
+    ik_residual = np.max(log["ik_residual"]) if "ik_residual" in log else None
     cop = NetCop(log)
     has_event = a.event_time_s >= 0
     ended = monitor.fell or monitor.diverged
@@ -118,7 +122,8 @@ def ComputeMetrics(log, scenario: Scenario, monitor, wall_s, counters=None):
         "name": scenario.name,
         # The stabiliser and the extensions on ([] for the paper's controller alone).
         "controller": scenario.controller.kind,
-        "extensions": list(scenario.controller.ActiveExtensions()),
+        "extensions": (list(scenario.controller.ActiveExtensions())
+                       if scenario.controller.kind == "paper" else []),
         "fell": bool(monitor.fell),
         "fall_reason": monitor.reason if monitor.fell else "",
         "fall_time_s": monitor.time_s if monitor.fell else None,
@@ -157,11 +162,11 @@ def ComputeMetrics(log, scenario: Scenario, monitor, wall_s, counters=None):
                                       for k in range(2)],
         "platform_amplitude_deg": [float(np.degrees(np.max(np.abs(true[:, k]))))
                                    for k in range(2)],
-        "ik_residual_max": _Finite(np.max(log["ik_residual"])),
+        "ik_residual_max": None if ik_residual is None else _Finite(ik_residual),
     }
     if any(v is None for pair in cop_range for v in pair):
         m["cop_range_m_note"] = "no sample with a loaded foot: the net COP is undefined"
-    if not np.isfinite(np.max(log["ik_residual"])):
+    if ik_residual is not None and not np.isfinite(ik_residual):
         m["ik_residual_note"] = "non-finite: the IK had invalid inputs on some tick"
     m.update({k: int(v) for k, v in (counters or {}).items()})
     if "step_count" in log and scenario.walking.enabled:

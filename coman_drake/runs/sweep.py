@@ -43,6 +43,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from coman_drake.controllers import CheckController
 from coman_drake.runs.experiments import (
     BASELINE_FLAGS,
     EXPERIMENTS,
@@ -50,6 +51,7 @@ from coman_drake.runs.experiments import (
     LoadExperiment,
     PaperOnly,
     RunExperiment,
+    WithController,
 )
 from coman_drake.runs.row_schema import RowColumns, RowSchema, RowTable
 from coman_drake.scenario import DeepMerge, DumpScenario, LoadScenario, Scenario, ScenarioError
@@ -113,6 +115,8 @@ class SweepSpec:
     text: str = ""
     #: Every run with the paper's controller alone (``--paper-only``: no extension).
     paper_only: bool = False
+    #: Every run with this stabiliser (``controller.kind``; ``--controller``); None: the base's.
+    controller: str = None
 
 
 @dataclasses.dataclass
@@ -219,7 +223,7 @@ def ParseSweepSpec(source) -> SweepSpec:
     data = SpecData(source)
     text = yaml.safe_dump(data, sort_keys=False)  # the effective spec (its extends merged in)
     known = {"base", "axes", "repeats", "seed", "baselines", "duration_s", "success", "name",
-             "paper_only"}
+             "paper_only", "controller"}
     unknown = sorted(set(data) - known)
     if unknown:
         raise SweepError(f"unknown key(s) {unknown}: accepted {sorted(known)}")
@@ -250,10 +254,15 @@ def ParseSweepSpec(source) -> SweepSpec:
     paper_only = data.get("paper_only", False)
     if not isinstance(paper_only, bool):
         raise SweepError(f"paper_only = {paper_only!r}: must be true or false")
+    controller = data.get("controller")
+    if controller is not None and (not isinstance(controller, str) or not controller):
+        raise SweepError(f"controller = {controller!r}: accepted a stabiliser kind (paper, or "
+                         "package.module:Class)")
     return SweepSpec(base=data["base"], axes=[_ParseAxis(f, v) for f, v in axes.items()],
                      repeats=repeats, seed=seed, baselines=list(baselines), duration_s=duration,
                      success=SuccessSpec(**success), name=str(data.get("name", name)),
-                     directory=directory, text=text, paper_only=paper_only)
+                     directory=directory, text=text, paper_only=paper_only,
+                     controller=controller)
 
 
 def _BaseScenario(spec: SweepSpec) -> Scenario:
@@ -270,6 +279,14 @@ def _BaseScenario(spec: SweepSpec) -> Scenario:
                              f"nor a readable scenario: {e}") from None
     if spec.duration_s is not None:
         scenario.duration_s = spec.duration_s
+    if spec.paper_only and spec.controller not in (None, "paper"):
+        raise SweepError(f"controller = {spec.controller!r} with paper_only: paper_only is the "
+                         "paper's stabiliser alone; give one or the other")
+    if spec.controller is not None:
+        try:
+            scenario = WithController(scenario, spec.controller)
+        except ValueError as e:
+            raise SweepError(f"controller: {e}") from None
     if spec.paper_only:
         scenario = PaperOnly(scenario)
     return scenario
@@ -291,6 +308,11 @@ def _Set(data, field, value):
     """Sets ``field`` in the scenario's dict form; raises SweepError if it does not exist."""
     tokens = _Path(field)
     node = data
+    if tokens[:2] == ["controller", "params"] and len(tokens) == 3:
+        # The stabiliser's own parameters: any name (its dataclass checks it when the run's
+        # scenario is built).
+        data.setdefault("controller", {}).setdefault("params", {})[tokens[2]] = value
+        return
     for depth, token in enumerate(tokens):
         where = field if depth == len(tokens) - 1 else ".".join(map(str, tokens[:depth + 1]))
         last = depth == len(tokens) - 1
@@ -348,7 +370,8 @@ def ExpandSweep(spec: SweepSpec) -> list:
                 _Set(data, field, v)
             try:
                 scenario = LoadScenario(yaml.safe_dump(data, sort_keys=False))
-            except ScenarioError as e:
+                CheckController(scenario)  # the kind imports, its params validate
+            except (ScenarioError, ValueError) as e:
                 raise SweepError(f"axes {values}: {e}") from None
             for baseline in [None] + spec.baselines:
                 sc = scenario if baseline is None else ApplyBaseline(scenario, baseline)
@@ -471,6 +494,8 @@ def RunSweep(spec: SweepSpec, out_dir, workers: int = None, scheduler: str = Non
         text = spec.text
         if spec.paper_only and not re.search(r"(?m)^paper_only:", text):
             text += "\npaper_only: true\n"
+        if spec.controller and not re.search(r"(?m)^controller:", text):
+            text += f"\ncontroller: {spec.controller!r}\n"
         (out / "sweep.yaml").write_text(text)
     return ExecuteRuns(runs, out, spec.name, workers, scheduler, progress)
 
