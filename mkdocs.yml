@@ -184,6 +184,7 @@ nav:
       - Stabilisers, scenarios, builders:
           - Stabiliser kinds: api/controllers.md
           - Stabiliser interface: api/controllers-interface.md
+          - "DCM stabiliser: estimator": api/controllers-dcm-estimator.md
           - The paper's stabiliser: api/controllers-paper.md
           - The loop under construction: api/controllers-loop.md
           - Scenario: api/scenario.md
