@@ -59,8 +59,9 @@ def SwayStateSpace(scenario=None, settle_s: float = 1.0) -> dict:
     Returns:
         dict with ``A`` (n × n), ``B`` (n × 4), ``C_sway`` (2 × n, deg per state unit),
         ``D_sway`` (2 × 4, deg per rad), ``C_plate`` / ``D_plate`` (rad per unit),
-        ``period_s``, ``eigenvalues``, ``right`` / ``left`` eigenvectors (V and V⁻¹),
-        ``neutral`` (indices of the neutral eigenvalues), ``operating_point`` (the
+        ``period_s``, ``eigenvalues``, ``right`` eigenvectors (V), ``neutral`` (indices of the
+        neutral eigenvalues), ``neutral_projector`` (P, n × n: the spectral projector onto the
+        neutral modes along the others, :func:`_NeutralProjector`), ``operating_point`` (the
         ``QuietStanding`` info without the state).
     """
     diagram, context, info = QuietStanding(scenario, settle_s, prebuild=_Prebuild)
@@ -75,8 +76,27 @@ def SwayStateSpace(scenario=None, settle_s: float = 1.0) -> dict:
     neutral = [i for i, match in enumerate(_NeutralMatch(evals, V, R)) if match is not None]
     return {"A": A, "B": B, "C_sway": C_sway, "D_sway": D_sway, "C_plate": C_plate,
             "D_plate": D_plate, "period_s": float(diagram.GetSubsystemByName("plant").time_step()),
-            "eigenvalues": evals, "right": V, "left": np.linalg.inv(V), "neutral": neutral,
+            "eigenvalues": evals, "right": V, "neutral": neutral,
+            "neutral_projector": _NeutralProjector(A, evals, V, neutral),
             "operating_point": info}
+
+
+def _NeutralProjector(A, evals, V, neutral):
+    """The spectral projector P = V_n (W_nᵀ V_n)⁻¹ W_nᵀ onto the neutral modes' invariant subspace
+    along the others' (P A = A P), from the neutral right eigenvectors V_n and the left ones W_n
+    (eigenvectors of Aᵀ at the same eigenvalues). Unlike V⁻¹ it exists when A is defective
+    elsewhere (the loop's pure delays are Jordan blocks at 0).
+    """
+    n = A.shape[0]
+    if not neutral:
+        return np.zeros((n, n))
+    left_evals, left = np.linalg.eig(A.T)
+    chosen = []
+    for i in neutral:  # the left eigenvalue nearest each neutral one, each taken once
+        order = np.argsort(np.abs(left_evals - evals[i]))
+        chosen.append(next(j for j in order if j not in chosen))
+    Vn, Wn = V[:, neutral], left[:, chosen]
+    return Vn @ np.linalg.solve(Wn.T @ Vn, Wn.T)
 
 
 def FrequencyResponse(model: dict, axis: str, frequencies_hz) -> dict:
@@ -103,16 +123,15 @@ def FrequencyResponse(model: dict, axis: str, frequencies_hz) -> dict:
     n = A.shape[0]
     C = np.vstack([model["C_sway"][k], np.degrees(model["C_plate"][k])])  # deg per state unit
     D = np.vstack([model["D_sway"][k], np.degrees(model["D_plate"][k])])  # deg per rad of u
-    V, W, evals = model["right"], model["left"], model["eigenvalues"]
-    neutral = model["neutral"]
+    P = model["neutral_projector"]
     sway, plate, share = [], [], 0.0
     for fi in f:
         w = 2.0 * np.pi * fi
         b = B[:, k] + 1j * w * B[:, 2 + k]  # per rad of the reference (its rate jω along)
         z = np.exp(1j * w * T)
-        H = C @ np.linalg.solve(z * np.eye(n) - A, b) + D[:, k] + 1j * w * D[:, 2 + k]
-        H_neutral = sum(((C @ V[:, i]) * (W[i] @ b) / (z - evals[i]) for i in neutral),
-                        np.zeros(2, dtype=complex))
+        x = np.linalg.solve(z * np.eye(n) - A, b)
+        H = C @ x + D[:, k] + 1j * w * D[:, 2 + k]
+        H_neutral = C @ (P @ x)  # the neutral modes' part: P commutes with (zI − A)⁻¹
         H = (H - H_neutral) * (np.pi / 180.0)  # deg per deg of the reference
         share = max(share, abs(H_neutral[0]) * np.pi / 180.0 / max(abs(H[0]), 1e-300))
         sway.append(H[0])

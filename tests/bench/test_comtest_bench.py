@@ -140,7 +140,8 @@ def test_the_linearised_prediction_of_a_noiseless_linear_loop_is_what_the_scorer
              "C_sway": np.array([[np.degrees(1.0)], [0.0]]),
              "D_sway": np.zeros((2, 4)), "C_plate": np.zeros((2, 1)),
              "D_plate": np.array([[1.0, 0, 0, 0], [0, 0, 0, 0]]), "period_s": T,
-             "eigenvalues": np.array([a]), "right": np.eye(1), "left": np.eye(1), "neutral": []}
+             "eigenvalues": np.array([a]), "right": np.eye(1), "neutral": [],
+             "neutral_projector": np.zeros((1, 1))}
     predicted = PredictPrtsBins(model, "roll")
     stimulus = comtest.PrtsStimulus(1.0)
     reference = np.concatenate([np.zeros(4), stimulus[:-4]])  # the plate 40 ms late
@@ -151,6 +152,29 @@ def test_the_linearised_prediction_of_a_noiseless_linear_loop_is_what_the_scorer
     score = comtest.ScorePrts(stimulus, np.array(sway))
     np.testing.assert_allclose(predicted["frf"], score.frf, rtol=1e-6)
     np.testing.assert_allclose(np.abs(predicted["plate_frf"]), 1.0)
+
+
+def test_the_neutral_projector_exists_where_the_eigenvectors_are_not_a_basis():
+    """A loop with a neutral mode (z = 1), a stable mode and a pure two-tick delay (a Jordan
+    block at 0, so V is singular): the projector onto the neutral mode is idempotent, commutes
+    with A and keeps the neutral eigenvector; the response with it removed equals the response
+    of the loop without that mode.
+    """
+    from coman_drake.analysis.sway_response import _NeutralProjector
+
+    A = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 0.5, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0],
+                  [0.0, 0.0, 0.0, 0.0]])
+    S = np.array([[1.0, 0.3, 0.1, 0.2], [0.0, 1.0, 0.4, 0.0], [0.2, 0.0, 1.0, 0.5],
+                  [0.0, 0.1, 0.0, 1.0]])  # a change of coordinates mixes the modes
+    A = S @ A @ np.linalg.inv(S)
+    evals, V = np.linalg.eig(A)
+    assert np.linalg.matrix_rank(V, tol=1e-8) < 4
+    neutral = [int(np.argmin(np.abs(evals - 1.0)))]
+    P = _NeutralProjector(A, evals, V, neutral)
+    np.testing.assert_allclose(P @ P, P, atol=1e-10)
+    np.testing.assert_allclose(P @ A, A @ P, atol=1e-10)
+    np.testing.assert_allclose(P @ S[:, 0], S[:, 0], atol=1e-10)
+    np.testing.assert_allclose(P @ S[:, 1], 0.0, atol=1e-10)
 
 
 def test_cli_comtest_run_writes_the_records_figures_and_tables(tmp_path, monkeypatch, capsys):
