@@ -95,6 +95,7 @@ nav:
       - Configuration: configuration.md
       - Stabilisers, your own: stabilizers.md
       - Sweeps: sweeps.md
+      - The COMTEST bench: comtest.md
       - Sensing and faults: sensing.md
       - Walking on slopes: walking.md
       - Linearised stability: stability.md

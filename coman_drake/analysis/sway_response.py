@@ -148,21 +148,27 @@ def PredictPrtsBins(model: dict, axis: str) -> dict:
 
     Returns:
         dict with ``frequencies_hz`` (11), ``frf`` (complex, 11), ``gain``, ``phase_deg``
-        (unwrapped from the first bin on, as the scorer), ``plate_frf`` (the plate's own
-        tracking, 11, complex) and ``neutral_share``.
+        (unwrapped from the first bin on, as the scorer), ``coherence`` (11: what the scorer's
+        bin coherence is for this noiseless linear loop, below 1 only where H varies across a
+        bin), ``plate_frf`` (the plate's own tracking, 11, complex) and ``neutral_share``.
     """
     stimulus = comtest.PrtsStimulus(1.0)
     # The scorer's own per-harmonic stimulus power (Gxx reads the stimulus windows only).
     freqs, gxx, _, _, _ = comtest.PrtsSpectra(stimulus, stimulus)
     response = FrequencyResponse(model, axis, freqs)
-    frf, plate, centres = [], [], []
+    frf, plate, centres, coherence = [], [], [], []
     for lo, hi in comtest.PRTS_BINS:
         centres.append(float(np.mean(freqs[lo - 1:hi])))  # the scorer's bin frequency
         weights = gxx[lo - 1:hi]
-        frf.append(np.sum(weights * response["sway"][lo - 1:hi]) / np.sum(weights))
+        h = response["sway"][lo - 1:hi]
+        frf.append(np.sum(weights * h) / np.sum(weights))
+        # A noiseless linear loop's bin coherence: |Σ Gxx H|² / (Σ Gxx · Σ Gxx |H|²), below 1
+        # where H changes across the bin's harmonics (a resonance).
+        coherence.append(float(np.abs(np.sum(weights * h)) ** 2
+                               / (np.sum(weights) * np.sum(weights * np.abs(h) ** 2))))
         plate.append(np.sum(weights * response["plate"][lo - 1:hi]) / np.sum(weights))
     frf = np.array(frf)
-    return {"frequencies_hz": centres, "frf": frf,
+    return {"frequencies_hz": centres, "frf": frf, "coherence": coherence,
             "gain": np.abs(frf).tolist(), "phase_deg": np.degrees(np.unwrap(np.angle(frf))).tolist(),
             "plate_frf": np.array(plate), "neutral_share": response["neutral_share"]}
 

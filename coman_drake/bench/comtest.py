@@ -275,7 +275,8 @@ def ScoreTrial(row: dict, predictions: dict = None) -> dict:
     amplitude_pp_deg, controller, baseline, configuration, sensing, fell, fall_time_s), and,
     unless it fell, its score (:func:`ScoreResponse` of the true sway; the estimated sway's
     score under ``estimated``; the plate's own under ``plate``) and, for the PRTS, the
-    linearisation's ``predicted_gain`` and ``predicted_phase_deg``.
+    linearisation's ``predicted_gain``, ``predicted_phase_deg`` and ``predicted_coherence``
+    (what the bin coherence of that noiseless linear loop is).
     """
     record = {k: row.get(k) for k in ("run_id", "protocol", "axis", "amplitude_pp_deg",
                                       "controller", "baseline", "configuration", "sensing",
@@ -297,6 +298,7 @@ def ScoreTrial(row: dict, predictions: dict = None) -> dict:
         predicted = (predictions or {}).get((axis, row.get("configuration")))
         record["predicted_gain"] = predicted["gain"] if predicted else None
         record["predicted_phase_deg"] = predicted["phase_deg"] if predicted else None
+        record["predicted_coherence"] = predicted["coherence"] if predicted else None
     return record
 
 

@@ -115,7 +115,7 @@ _INDICATORS = {
     "raised_cosine": [("delay_time_s", "delay (s)"), ("rise_time_s", "rise (s)"),
                       ("peak_time_s", "peak (s)"), ("overshoot_pct", "overshoot (%)"),
                       ("settling_time_s", "settling (s)"), ("final_value_deg", "final (deg)")],
-    "sinusoid": [("peak_to_peak_gain", "p-p gain"), ("gain", "gain"),
+    "sinusoid": [("pp_gain", "p-p gain"), ("gain", "gain"),
                  ("phase_deg", "phase (deg)"), ("power_ratio", "power ratio")],
 }
 

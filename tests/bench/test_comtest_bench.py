@@ -157,8 +157,7 @@ def test_the_linearised_prediction_of_a_noiseless_linear_loop_is_what_the_scorer
 def test_the_neutral_projector_exists_where_the_eigenvectors_are_not_a_basis():
     """A loop with a neutral mode (z = 1), a stable mode and a pure two-tick delay (a Jordan
     block at 0, so V is singular): the projector onto the neutral mode is idempotent, commutes
-    with A and keeps the neutral eigenvector; the response with it removed equals the response
-    of the loop without that mode.
+    with A, keeps the neutral eigenvector and removes the stable one.
     """
     from coman_drake.analysis.sway_response import _NeutralProjector
 
@@ -175,6 +174,20 @@ def test_the_neutral_projector_exists_where_the_eigenvectors_are_not_a_basis():
     np.testing.assert_allclose(P @ A, A @ P, atol=1e-10)
     np.testing.assert_allclose(P @ S[:, 0], S[:, 0], atol=1e-10)
     np.testing.assert_allclose(P @ S[:, 1], 0.0, atol=1e-10)
+
+
+@pytest.mark.parametrize("protocol", ["raised_cosine", "sinusoid"])
+def test_the_indicator_table_has_a_number_in_every_cell_of_a_scored_trial(protocol):
+    """The table's columns are the indicators the scorer returns (none missing, none renamed)."""
+    from coman_drake.plotting.comtest import IndicatorTable
+
+    stimulus = bench.Stimulus(protocol, 4.0)
+    record = {"protocol": protocol, "axis": "pitch", "configuration": "stabilised",
+              "amplitude_pp_deg": 4.0, "scored": True,
+              **bench.ScoreResponse(protocol, 4.0, 0.5 * stimulus)}
+    row = IndicatorTable([record], protocol).strip().splitlines()[-1]
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert "–" not in cells and "" not in cells
 
 
 def test_cli_comtest_run_writes_the_records_figures_and_tables(tmp_path, monkeypatch, capsys):
