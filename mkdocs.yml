@@ -186,6 +186,7 @@ nav:
           - Stabiliser kinds: api/controllers.md
           - Stabiliser interface: api/controllers-interface.md
           - "DCM stabiliser: estimator": api/controllers-dcm-estimator.md
+          - "DCM stabiliser: feedback": api/controllers-dcm-feedback.md
           - The paper's stabiliser: api/controllers-paper.md
           - The loop under construction: api/controllers-loop.md
           - Scenario: api/scenario.md
