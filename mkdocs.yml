@@ -187,6 +187,7 @@ nav:
           - Stabiliser interface: api/controllers-interface.md
           - "DCM stabiliser: estimator": api/controllers-dcm-estimator.md
           - "DCM stabiliser: feedback": api/controllers-dcm-feedback.md
+          - "DCM stabiliser: wrench distribution": api/controllers-dcm-distribution.md
           - The paper's stabiliser: api/controllers-paper.md
           - The loop under construction: api/controllers-loop.md
           - Scenario: api/scenario.md

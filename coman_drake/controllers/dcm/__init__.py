@@ -1,12 +1,14 @@
 """The DCM stabiliser's blocks (LIPM/DCM with whole-body admittance, after Caron, Kheddar and
 Tempier, ICRA 2019, and Englsberger et al., IEEE T-RO 2015), each a LeafSystem at the control
 period: the estimator of the COM and the DCM in a gravity-aligned frame
-(:mod:`~coman_drake.controllers.dcm.estimator`) and the DCM feedback that gives the desired ZMP
-(:mod:`~coman_drake.controllers.dcm.feedback`).
+(:mod:`~coman_drake.controllers.dcm.estimator`) the DCM feedback that gives the desired ZMP
+(:mod:`~coman_drake.controllers.dcm.feedback`), and the wrench distribution that shares it
+between the feet (:mod:`~coman_drake.controllers.dcm.distribution`).
 """
 
+from coman_drake.controllers.dcm.distribution import WrenchDistribution, WrenchDistribution_
 from coman_drake.controllers.dcm.estimator import DcmEstimator, DcmEstimator_, DcmEstimatorParams
 from coman_drake.controllers.dcm.feedback import DcmFeedback, DcmFeedback_, DcmFeedbackParams
 
 __all__ = ["DcmEstimator", "DcmEstimatorParams", "DcmEstimator_", "DcmFeedback",
-           "DcmFeedbackParams", "DcmFeedback_"]
+           "DcmFeedbackParams", "DcmFeedback_", "WrenchDistribution", "WrenchDistribution_"]
