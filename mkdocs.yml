@@ -188,6 +188,7 @@ nav:
           - "DCM stabiliser: estimator": api/controllers-dcm-estimator.md
           - "DCM stabiliser: feedback": api/controllers-dcm-feedback.md
           - "DCM stabiliser: wrench distribution": api/controllers-dcm-distribution.md
+          - "DCM stabiliser: foot control": api/controllers-dcm-foot-control.md
           - The paper's stabiliser: api/controllers-paper.md
           - The loop under construction: api/controllers-loop.md
           - Scenario: api/scenario.md
