@@ -189,6 +189,8 @@ nav:
           - "DCM stabiliser: feedback": api/controllers-dcm-feedback.md
           - "DCM stabiliser: wrench distribution": api/controllers-dcm-distribution.md
           - "DCM stabiliser: foot control": api/controllers-dcm-foot-control.md
+          - "DCM stabiliser: targets": api/controllers-dcm-targets.md
+          - "DCM stabiliser: the kind": api/controllers-dcm-kind.md
           - The paper's stabiliser: api/controllers-paper.md
           - The loop under construction: api/controllers-loop.md
           - Scenario: api/scenario.md

@@ -92,7 +92,7 @@ class RobotParams(Config):
 #: The stabilisers of this package a scenario may select by name (``controller.kind``); any
 #: other stabiliser is named by its import path, ``package.module:Class``
 #: (``coman_drake.controllers``).
-CONTROLLER_KINDS = ("paper",)
+CONTROLLER_KINDS = ("paper", "dcm")
 #: A stabiliser named by import path: ``package.module:Class``.
 KIND_IMPORT_PATH = re.compile(r"^[A-Za-z_][\w]*(\.[A-Za-z_][\w]*)*:[A-Za-z_][\w]*$")
 
@@ -103,8 +103,9 @@ class ControllerParams(Config):
     parameters, and the extensions on with their settings.
 
     Attributes:
-        kind: the stabiliser: ``paper`` (Li et al. 2016, Fig. 7), or one registered by its
-            import path, ``package.module:Class`` (``coman_drake.controllers``).
+        kind: the stabiliser: ``paper`` (Li et al. 2016, Fig. 7), ``dcm`` (a LIPM/DCM
+            stabiliser with foot damping), or one registered by its import path,
+            ``package.module:Class`` (``coman_drake.controllers``).
         params: the parameters of a stabiliser other than ``paper``, as a mapping its own
             parameter dataclass validates (``controller.params.<field>`` in its messages);
             empty for ``paper``, whose parameters are the sections below.

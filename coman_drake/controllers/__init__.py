@@ -4,7 +4,8 @@ robot's sensors and its actuators, on the interface of :mod:`coman_drake.control
 
 A kind is a :class:`~coman_drake.controllers.interface.Stabilizer`: this package's by name
 (``paper``: the controller of Li et al. 2016, Fig. 7, with the extensions the scenario names,
-:mod:`coman_drake.controllers.paper`), any other by its import path ``package.module:Class``,
+:mod:`coman_drake.controllers.paper`; ``dcm``: a LIPM/DCM stabiliser with foot damping,
+:mod:`coman_drake.controllers.dcm`), any other by its import path ``package.module:Class``,
 imported where the diagram is built (so a sweep's Dask workers import it too) without editing
 this package. :func:`ResolveKind` finds one; :func:`CheckController` checks a scenario's kind
 and parameters before anything is simulated.
@@ -13,6 +14,7 @@ and parameters before anything is simulated.
 import importlib
 
 from coman_drake.controllers import paper
+from coman_drake.controllers.dcm.kind import DcmStabilizer
 from coman_drake.controllers.interface import (
     NUM_JOINTS,
     READABLE_SENSORS,
@@ -23,7 +25,7 @@ from coman_drake.controllers.loop import StabilizerLoop, StabilizerParts
 from coman_drake.scenario import CONTROLLER_KINDS, KIND_IMPORT_PATH
 
 #: This package's kinds by name.
-KINDS = {"paper": paper.PaperStabilizer()}
+KINDS = {"paper": paper.PaperStabilizer(), "dcm": DcmStabilizer()}
 assert tuple(KINDS) == CONTROLLER_KINDS  # the scenario's list of names is this one
 
 

@@ -39,7 +39,7 @@ def test_a_bad_import_path_is_refused_with_the_reason(kind, pattern):
 
 
 def test_a_malformed_kind_is_refused_when_the_scenario_loads():
-    with pytest.raises(ScenarioError, match=r"controller.kind = 'dcm-ish': accepted \['paper'\] or an "
+    with pytest.raises(ScenarioError, match=r"controller.kind = 'dcm-ish': accepted \['paper', 'dcm'\] or an "
                                             r"import path package.module:Class"):
         _Scenario("dcm-ish")
 
