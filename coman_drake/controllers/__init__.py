@@ -69,6 +69,9 @@ def CheckController(scenario):
         ValueError: naming ``controller.kind`` or ``controller.params.<field>``.
     """
     kind = ResolveKind(scenario.controller.kind)
+    if scenario.walking.enabled and not kind.WALKS:
+        raise ValueError(f"controller.kind = {scenario.controller.kind!r} with walking.enabled: "
+                         f"this stabiliser does not walk ({kind.WHY_NOT_WALKING})")
     if kind.NAME == "paper" and scenario.controller.kind == "paper":
         return None
     return kind.MakeParams(scenario.controller.params)

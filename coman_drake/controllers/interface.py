@@ -144,11 +144,16 @@ class Stabilizer:
             arguments and validated with the prefix ``controller.params``), or None.
         DIAGNOSTICS: ``(system name, output port name)`` of the outputs the runners log (each
             logged under its port name).
+        WALKS: whether it walks with ``walking.enabled`` (it reads the gait's plan); a kind
+            that does not is refused for a walking scenario before anything is built.
+        WHY_NOT_WALKING: the reason given then.
     """
 
     NAME = None
     Params = None
     DIAGNOSTICS = ()
+    WALKS = False
+    WHY_NOT_WALKING = "it does not read the walking pattern's plan"
 
     def MakeParams(self, mapping: dict, prefix: str = "controller.params"):
         """The validated parameters from ``mapping``; a ValueError names ``prefix.<field>``."""

@@ -195,6 +195,7 @@ class PaperStabilizer(Stabilizer):
     """
 
     NAME = "paper"
+    WALKS = True
     #: The blocks' outputs the runners log (estimates, the law's internals, the IK's residual).
     DIAGNOSTICS = (
         ("terrain_estimator", "terrain_inclination"),

@@ -86,6 +86,8 @@ class DcmStabilizer(Stabilizer):
 
     NAME = "dcm"
     Params = DcmParams
+    WHY_NOT_WALKING = ("the walking pattern plans joint-space support phases and sole poses, not "
+                       "the ZMP and DCM references this stabiliser tracks")
     DIAGNOSTICS = (("dcm_estimator", "dcm_G"), ("dcm_estimator", "zmp_G"),
                    ("dcm_feedback", "zmp_desired_G"), ("dcm_feedback", "zmp_clamped"),
                    ("foot_damping", "ankle_offsets"),
