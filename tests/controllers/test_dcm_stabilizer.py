@@ -80,7 +80,8 @@ def test_the_dcm_stabiliser_stands_on_the_still_platform():
 
 def test_a_walking_scenario_with_the_dcm_stabiliser_is_refused_with_the_reason():
     """The DCM stabiliser does not walk here: the pattern plans joint-space support phases, not
-    a ZMP; a walking scenario of kind dcm fails before anything is built, saying so."""
+    a ZMP; a walking scenario of kind dcm fails before anything is built, saying so.
+    """
     scenario = LoadScenario("base: exp5\ncontroller: {kind: dcm}\n")
     with pytest.raises(ValueError, match=r"controller.kind = 'dcm' with walking.enabled: this "
                                          r"stabiliser does not walk \(the walking pattern plans"):
