@@ -468,15 +468,22 @@ def Walking(runner: Runner):
         rows = []
         for family in report["families"] + ([report["pooled"]] if report.get("pooled") else []):
             s = family["summary"]
-            rows.append([family["name"], s["cases"], s.get("walked", "–"),
-                         F(s.get("grf_ratio_median"), 2), s.get("grf_not_above", "–"),
-                         s.get("fell_where_baseline_walks", "–"),
+            edge = s.get("edge_fraction_median") or [None, None]
+            rows.append([family["name"], s["cases"],
+                         f"{s.get('stabilised_walked', '–')} / {s.get('baseline_walked', '–')}",
+                         F(s.get("grf_ratio_median"), 2) + " (" + Range(s.get("grf_ratio_range"),
+                                                                       2, "") + ")",
+                         f"{100 * s['grf_not_above_fraction']:.0f} %"
+                         if s.get("grf_not_above_fraction") is not None else "–",
+                         " / ".join("–" if e is None else f"{100 * e:.0f} %" for e in edge),
+                         s.get("fell_where_baseline_walks", "–"), s.get("torso_outside_limits", "–"),
                          "met" if s["met"] else "missed: " + ", ".join(
                              k for k, ok in s["items"].items() if not ok)])
         Write(f"walking_{group}", f"coman-drake walking walking_{group}_*.yaml"
               + (" --runs exp5 exp5-sagittal exp5-lateral" if trio else ""),
-              ["family", "cases", "walked", "GRF ratio median", "GRF ≤ baseline",
-               "falls where the baseline walks", "acceptance"], rows)
+              ["family", "cases", "walked, stabilised / baseline", "GRF ratio median (range)",
+               "GRF ≤ baseline", "edge loading median, stabilised / baseline",
+               "falls where the baseline walks", "torso outside limits", "acceptance"], rows)
 
 
 def Speed(runner: Runner):
