@@ -22,6 +22,7 @@ import json
 import math
 from pathlib import Path
 
+from coman_drake.controllers import CheckController
 from coman_drake.robot.sensor_faults import SensorFault
 from coman_drake.runs.experiments import ApplyBaseline, LoadExperiment, PaperOnly, WithController
 from coman_drake.runs.sweep import ExecuteRuns, LoadSweepResults, RunId, SweepRun
@@ -121,6 +122,10 @@ def SuiteRuns(config: SuiteConfig = None) -> list:
             base = WithController(base, config.controller)
         if config.paper_only:
             base = PaperOnly(base)
+        try:
+            CheckController(base)  # the kind imports, its params validate, it walks if need be
+        except ValueError as e:
+            raise ValueError(f"faults: {experiment}: {e}; leave it out of --experiments")
         base.duration_s = config.duration_s.get(experiment, base.duration_s)
         if not 0.0 <= config.fault_start_s < base.duration_s:
             raise ValueError(f"faults: fault_start_s = {config.fault_start_s} must lie in "

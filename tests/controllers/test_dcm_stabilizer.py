@@ -87,3 +87,13 @@ def test_a_walking_scenario_with_the_dcm_stabiliser_is_refused_with_the_reason()
                                          r"stabiliser does not walk \(the walking pattern plans"):
         CheckController(scenario)
 
+
+
+def test_the_fault_suite_refuses_a_walking_experiment_for_the_dcm_stabiliser_before_running():
+    from coman_drake.runs.faults import SuiteConfig, SuiteRuns
+
+    with pytest.raises(ValueError, match=r"faults: exp5: controller.kind = 'dcm' with "
+                                         r"walking.enabled: this stabiliser does not walk"):
+        SuiteRuns(SuiteConfig(experiments=["exp4", "exp5"], controller="dcm"))
+    runs = SuiteRuns(SuiteConfig(experiments=["exp4"], controller="dcm", classes=["imu_bias"]))
+    assert runs and all(r.scenario.controller.kind == "dcm" or r.baseline for r in runs)
