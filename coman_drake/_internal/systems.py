@@ -93,6 +93,26 @@ def DeclareTickOutput(system, name: str, tick, start: int, size: int):
                                           prerequisites_of_calc={tick.ticket()})
 
 
+def DeclareTickOutputs(system, tick, start: int, outputs) -> int:
+    """Declares an output port per ``(name, size)`` of ``outputs``, reading consecutive slices of
+    ``tick`` from ``start``; returns the index after the last.
+    """
+    for name, size in outputs:
+        DeclareTickOutput(system, name, tick, start, size)
+        start += size
+    return start
+
+
+def TickVector(values, T):
+    """A tick vector of scalar type T from a list of floats and T values (AutoDiffXd values kept,
+    floats converted), for a tick-cache calc.
+    """
+    if T is float:
+        return np.array([float(v) for v in values])
+    return np.array([v if not isinstance(v, (int, float)) else T(float(v)) for v in values],
+                    dtype=object)
+
+
 def DeclareTickUpdate(system, period_s: float, tick, state_index, start: int, size: int):
     """Declares the periodic update that stores ``tick[start:start + size]`` as the new state."""
     stop = start + size

@@ -139,6 +139,18 @@ def _Controller(args):
     return kind
 
 
+def _ListRuns(runs, out: str, describe) -> set:
+    """``--dry-run``: prints each run's id, whether its row is already under ``out``, and
+    ``describe(run)``; returns the finished run ids.
+    """
+    from coman_drake.runs.sweep import FinishedRunIds
+
+    finished = FinishedRunIds(out) if Path(out).is_dir() else set()
+    for run in runs:
+        print(f"{run.run_id}  {'done' if run.run_id in finished else 'todo'}  {describe(run)}")
+    return finished
+
+
 def _AddClusterArguments(p):
     """``--workers N | --scheduler ADDRESS``: where a command's runs go (Dask)."""
     where = p.add_mutually_exclusive_group()

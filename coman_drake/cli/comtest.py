@@ -4,7 +4,6 @@ comtest score`` (one recorded trial, simulated, hardware or human, scored by the
 
 import json
 import os
-from pathlib import Path
 
 from coman_drake._internal import comtest
 from coman_drake.bench.comtest import (
@@ -22,12 +21,12 @@ from coman_drake.cli._common import (
     _AddControllerArgument,
     _Controller,
     _existing_file,
+    _ListRuns,
     _prepare_out,
     _progress,
     _WriteJson,
 )
 from coman_drake.plotting.comtest import IndicatorTable, PlotComtestBode, PlotScoredTrial
-from coman_drake.runs.sweep import FinishedRunIds
 
 
 def _Names(text: str, what: str, accepted) -> list:
@@ -79,12 +78,10 @@ def cmd_comtest_run(args):
                          controller=_Controller(args)).validate()
     runs = BenchRuns(config)  # every scenario checked before anything runs
     if args.dry_run:
-        finished = FinishedRunIds(args.out) if Path(args.out).is_dir() else set()
-        for run in runs:
-            v = run.values
-            print(f"{run.run_id}  {'done' if run.run_id in finished else 'todo'}  "
-                  f"{v['protocol']:13s} {v['axis']:5s} {v['amplitude_pp_deg']:5g} deg  "
-                  f"{v['configuration']}  ({run.scenario.duration_s:.1f} s)")
+        finished = _ListRuns(runs, args.out, lambda run: (
+            f"{run.values['protocol']:13s} {run.values['axis']:5s} "
+            f"{run.values['amplitude_pp_deg']:5g} deg  {run.values['configuration']}  "
+            f"({run.scenario.duration_s:.1f} s)"))
         todo = sum(r.scenario.duration_s for r in runs if r.run_id not in finished)
         print(f"{len(runs)} trials; {todo / 60:.1f} simulated minutes to run "
               f"on {args.workers or os.cpu_count() or 1} workers")

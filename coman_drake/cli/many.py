@@ -10,6 +10,7 @@ from coman_drake.cli._common import (
     _AddControllerArgument,
     _Controller,
     _existing_file,
+    _ListRuns,
     _prepare_out,
     _progress,
     _WriteJson,
@@ -53,12 +54,10 @@ def cmd_sweep(args):
         raise ValueError(f"--workers = {args.workers}: accepted an integer >= 1")
     runs = ExpandSweep(spec)  # every scenario checked before anything runs
     if args.dry_run:
-        finished = FinishedRunIds(args.out) if Path(args.out).is_dir() else set()
-        for run in runs:
-            mark = "done" if run.run_id in finished else "todo"
-            print(f"{run.run_id}  {mark}  baseline={run.baseline}  seed={run.seed}  "
-                  + "  ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
-                              for k, v in run.values.items()))
+        finished = _ListRuns(runs, args.out, lambda run: (
+            f"baseline={run.baseline}  seed={run.seed}  " + "  ".join(
+                f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
+                for k, v in run.values.items())))
         probe = dataclasses.replace(runs[0].scenario, duration_s=1.0)
         probe.pushes = [p for p in probe.pushes if p.start_s < 1.0]
         probe.analysis = dataclasses.replace(probe.analysis, event_time_s=-1.0)
@@ -96,12 +95,9 @@ def cmd_faults(args):
         config.fault_start_s = float(args.fault_start)
     runs = SuiteRuns(config)  # every scenario checked before anything runs
     if args.dry_run:
-        finished = FinishedRunIds(args.out) if Path(args.out).is_dir() else set()
-        for run in runs:
-            v = run.values
-            print(f"{run.run_id}  {'done' if run.run_id in finished else 'todo'}  "
-                  f"{v['experiment']}  {v['fault']}  {v['severity']} {v['severity_unit']}  "
-                  f"baseline={run.baseline}")
+        _ListRuns(runs, args.out, lambda run: (
+            f"{run.values['experiment']}  {run.values['fault']}  {run.values['severity']} "
+            f"{run.values['severity_unit']}  baseline={run.baseline}"))
         print(f"{len(runs)} runs")
         return 0
     out = _prepare_out(args.out)

@@ -36,11 +36,12 @@ from coman_drake._internal.scalar_math import _QuaternionToRotation
 from coman_drake._internal.systems import (
     CheckPeriod,
     DeclareTickCache,
-    DeclareTickOutput,
+    DeclareTickOutputs,
     DeclareTickUpdate,
     ReadInput,
     ReadState,
     ScalarValue,
+    TickVector,
 )
 
 #: Gravity, m/s².
@@ -116,10 +117,7 @@ def DcmEstimator_(T):
             self._state = self.DeclareDiscreteState(5)  # [ĉ (2), v̂ (2), started]
             size = 5 + sum(n for _, n in OUTPUTS)
             self._tick = DeclareTickCache(self, "tick", size, self._CalcTick, T)
-            start = 5
-            for name, n in OUTPUTS:
-                DeclareTickOutput(self, name, self._tick, start, n)
-                start += n
+            DeclareTickOutputs(self, self._tick, 5, OUTPUTS)
             DeclareTickUpdate(self, self._period_s, self._tick, self._state, 0, 5)
 
         def _construct_copy(self, other, converter=None):
@@ -180,11 +178,7 @@ def DcmEstimator_(T):
             dcm = c + v / self._omega  # ξ = c + ċ/ω
             values = (list(c) + list(v) + [1.0] + list(com) + list(v) + list(dcm) + list(zmp)
                       + [1.0 if valid else 0.0] + list(ankles[0]) + list(ankles[1]))
-            if T is float:
-                return np.array([float(ScalarValue(vv)) if not isinstance(vv, float) else vv
-                                 for vv in values])
-            return np.array([vv if isinstance(vv, AutoDiffXd) else T(float(vv))
-                             for vv in values], dtype=object)
+            return TickVector(values, T)
 
     return Impl
 

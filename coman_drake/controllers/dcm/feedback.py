@@ -14,7 +14,6 @@ a ZMP outside it cannot be produced. While an axis is clamped its integral is he
 
 import dataclasses
 
-import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import LeafSystem_
 from pydrake.systems.scalar_conversion import TemplateSystem
@@ -23,11 +22,12 @@ from coman_drake._internal.config import Config, Field
 from coman_drake._internal.systems import (
     CheckPeriod,
     DeclareTickCache,
-    DeclareTickOutput,
+    DeclareTickOutputs,
     DeclareTickUpdate,
     ReadInput,
     ReadState,
     ScalarValue,
+    TickVector,
 )
 
 #: The outputs and their sizes, in the tick vector's order after the state (2).
@@ -105,10 +105,7 @@ def DcmFeedback_(T):
             self._state = self.DeclareDiscreteState(2)
             size = 2 + sum(n for _, n in OUTPUTS)
             self._tick = DeclareTickCache(self, "tick", size, self._CalcTick, T)
-            start = 2
-            for name, n in OUTPUTS:
-                DeclareTickOutput(self, name, self._tick, start, n)
-                start += n
+            DeclareTickOutputs(self, self._tick, 2, OUTPUTS)
             DeclareTickUpdate(self, self._period_s, self._tick, self._state, 0, 2)
 
         def _construct_copy(self, other, converter=None):
@@ -137,10 +134,7 @@ def DcmFeedback_(T):
                 new.append(integral[k] if hit else integral[k] + self._period_s * (
                     error[k] - integral[k] / p.integrator_time_constant_s))
             values = list(new) + zmp + clamped + list(error) + list(integral)
-            if T is float:
-                return np.array([float(v) for v in values])
-            return np.array([v if isinstance(v, AutoDiffXd) else T(float(v)) for v in values],
-                            dtype=object)
+            return TickVector(values, T)
 
     return Impl
 

@@ -41,6 +41,7 @@ from coman_drake._internal.systems import (
     ReadInput,
     ReadState,
     ScalarValue,
+    TickVector,
 )
 
 
@@ -79,13 +80,6 @@ class ForceDifferenceParams(Config):
 
 def _Clip(value, limit):
     return min(max(value, -limit, key=ScalarValue), limit, key=ScalarValue)
-
-
-def _Values(values, T):
-    if T is float:
-        return np.array([float(v) for v in values])
-    return np.array([v if isinstance(v, AutoDiffXd) else T(float(v)) for v in values],
-                    dtype=object)
 
 
 @TemplateSystem.define("FootDamping_", T_list=[float, AutoDiffXd])
@@ -137,7 +131,7 @@ def FootDamping_(T):
                 for i, drive in ((2 * k, -ky * error[1]), (2 * k + 1, kx * error[0])):
                     rate = _Clip(drive, p.velocity_max_rad_s) - theta[i] / p.leak_time_constant_s
                     new.append(theta[i] + self._period_s * rate)
-            return _Values(new, T)
+            return TickVector(new, T)
 
     return Impl
 
@@ -188,7 +182,7 @@ def ForceDifferenceControl_(T):
             rate = p.gain_m_per_N_s * (measured - (desired[0] - desired[1])) \
                 - dz / p.leak_time_constant_s  # Δż = K_z (Δf_m − Δf_d) − Δz/τ_z
             new = _Clip(dz + self._period_s * rate, p.height_max_m)
-            return _Values([new, 0.5 * new, -0.5 * new], T)
+            return TickVector([new, 0.5 * new, -0.5 * new], T)
 
     return Impl
 
