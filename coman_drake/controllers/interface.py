@@ -55,6 +55,7 @@ import dataclasses
 import numpy as np
 from pydrake.systems.primitives import ConstantVectorSource
 
+from coman_drake._internal.config import Config
 from coman_drake.controllers.loop import StabilizerParts
 from coman_drake.robot.model import MakeComanPlant
 from coman_drake.robot.sensor_ports import SENSOR_OUTPUTS, TRUTH_OUTPUTS
@@ -175,12 +176,10 @@ class Stabilizer:
             own = f"{self.Params.__name__}."
             raise ValueError(f"{prefix}.{message[len(own):]}" if message.startswith(own)
                              else f"{prefix}: {message}") from None
-        validate = getattr(params, "validate", None)
-        if validate is not None:
-            try:
-                validate(prefix)
-            except TypeError:  # a validate() without a prefix argument
-                validate()
+        if isinstance(params, Config):
+            params.validate(prefix)  # the fields by their paths under controller.params
+        elif callable(getattr(params, "validate", None)):
+            params.validate()  # a dataclass with checks of its own
         return params
 
     def SensorOptions(self, scenario) -> dict:
