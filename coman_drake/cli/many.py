@@ -22,7 +22,7 @@ from coman_drake.plotting import (
     PlotWalkingFamily,
     PlotWalkingRates,
 )
-from coman_drake.runs.envelope import Envelope
+from coman_drake.runs.envelope import Envelope, SweepRows
 from coman_drake.runs.experiments import (
     EXPERIMENTS,
     RunExperiment,
@@ -50,6 +50,8 @@ def cmd_sweep(args):
     spec = ParseSweepSpec(_existing_file(args.spec, "SPEC"))
     spec.paper_only = spec.paper_only or args.paper_only
     spec.controller = _Controller(args) or spec.controller
+    if args.no_baseline:
+        spec.baselines = []
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers = {args.workers}: accepted an integer >= 1")
     runs = ExpandSweep(spec)  # every scenario checked before anything runs
@@ -140,9 +142,9 @@ def _RunDirCase(d: str) -> list:
 def cmd_envelope(args):
     """Success-rate maps and curves of a finished (or partial) sweep; writes envelope.json."""
     out = _FinishedSweepDir(args.dir)
-    env = Envelope(out)
-    spec = ParseSweepSpec(out / "sweep.yaml")
-    rows = LoadSweepResults(out).to_pylist()
+    more = [_FinishedSweepDir(d) for d in args.more]
+    env = Envelope(out, *more)
+    spec, rows = SweepRows(out, *more)
     grid = env["grid_axes"]
     if args.axes:
         unknown = [a for a in args.axes if a not in grid]
@@ -249,6 +251,8 @@ def AddCommands(sub):
     p.add_argument("--dry-run", action="store_true",
                    help="list the runs and estimate the CPU time; run nothing")
     p.add_argument("--quiet", action="store_true", help="no progress messages")
+    p.add_argument("--no-baseline", action="store_true",
+                   help="stabilised runs only: the spec's baselines left out")
     _AddControllerArgument(p)
     p.set_defaults(func=cmd_sweep)
 
@@ -257,7 +261,12 @@ def AddCommands(sub):
                        "one colour scale with the 50 % boundary; per axis the largest value at "
                        "which at least half the runs succeed; Monte Carlo success rates with "
                        "95 % Wilson intervals.")
-    p.add_argument("dir", help="the --out directory of `coman-drake sweep`")
+    p.add_argument("dir", help="the --out directory of `coman-drake sweep` (envelope.json and "
+                   "the figures are written there)")
+    p.add_argument("more", nargs="*", metavar="MORE",
+                   help="--out directories of the same spec run with another stabiliser "
+                   "(--controller) or --no-baseline, read beside DIR: one configuration per "
+                   "stabiliser")
     p.add_argument("--axes", nargs=2, metavar=("X", "Y"),
                    help="the two grid axes of the map (default: the first two)")
     p.set_defaults(func=cmd_envelope)

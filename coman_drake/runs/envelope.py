@@ -1,7 +1,8 @@
 """Robustness envelopes from a sweep's rows (``coman-drake envelope DIR``).
 
 Success (the spec's ``success``: by default no fall and no divergence) is counted per
-configuration — the stabilised runs and each baseline — and per value of the swept axes:
+configuration — the stabilised runs (``stabilised``: the paper's stabiliser; another kind by its
+name, e.g. ``dcm``) and each baseline — and per value of the swept axes:
 
 - :func:`SuccessRates`: success rate and run count per configuration and axis value (one axis, or
   two, the others pooled);
@@ -23,7 +24,13 @@ STABILISED = "stabilised"
 
 
 def _Config(row) -> str:
-    return row.get("baseline") or STABILISED
+    """A row's configuration: its baseline, else its stabiliser (``stabilised`` for the paper's,
+    another kind by its name).
+    """
+    if row.get("baseline"):
+        return row["baseline"]
+    kind = row.get("controller")
+    return STABILISED if kind in (None, "paper") else kind
 
 
 def WilsonInterval(successes: int, n: int, z: float = 1.96):
@@ -68,11 +75,28 @@ def LargestSurvivable(rates_1d: dict):
     return values[lo], values[hi]
 
 
-def Envelope(out_dir) -> dict:
-    """The envelope of the sweep in ``out_dir`` (its ``sweep.yaml`` and ``runs/``)."""
+def SweepRows(out_dir, *more_dirs):
+    """The spec and the rows of the sweep in ``out_dir`` and of ``more_dirs``: the same spec run
+    again with another stabiliser (``--controller``) or without its baselines; their axes must be
+    the first's (else ``ValueError`` naming the folder).
+    """
     out = Path(out_dir)
     spec = ParseSweepSpec(out / "sweep.yaml")
     rows = LoadSweepResults(out).to_pylist()
+    for other in more_dirs:
+        other_spec = ParseSweepSpec(Path(other) / "sweep.yaml")
+        if other_spec.axes != spec.axes:
+            raise ValueError(f"DIR {str(other)!r}: its sweep's axes differ from {str(out)!r}'s: "
+                             "only runs of the same spec are read together")
+        rows += LoadSweepResults(other).to_pylist()
+    return spec, rows
+
+
+def Envelope(out_dir, *more_dirs) -> dict:
+    """The envelope of the sweep in ``out_dir`` (its ``sweep.yaml`` and ``runs/``), with the
+    rows of ``more_dirs`` (:func:`SweepRows`) beside them.
+    """
+    spec, rows = SweepRows(out_dir, *more_dirs)
     grid = [a.field for a in spec.axes if a.kind == "grid" and len(a.values) > 1]
     random_axes = [a.field for a in spec.axes if a.kind != "grid"]
     result = {"name": spec.name, "runs": len(rows),
@@ -102,4 +126,5 @@ def Envelope(out_dir) -> dict:
     return result
 
 
-__all__ = ["Envelope", "LargestSurvivable", "STABILISED", "SuccessRates", "WilsonInterval"]
+__all__ = ["Envelope", "LargestSurvivable", "STABILISED", "SuccessRates", "SweepRows",
+           "WilsonInterval"]

@@ -75,8 +75,11 @@ def _ValueType(field: str, values):
         return pa.bool_()
     if kinds <= {int, float}:
         return pa.float64()
+    if kinds <= {list}:
+        return pa.list_(pa.float64())
     raise ValueError(f"swept field {field!r}: values of types {sorted(k.__name__ for k in kinds)}"
-                     " (accepted: all numbers, all strings or all booleans)")
+                     " (accepted: all numbers, all lists of numbers, all strings or all "
+                     "booleans)")
 
 
 def RowSchema(runs):

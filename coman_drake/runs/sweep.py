@@ -136,14 +136,26 @@ def _Number(field, value, what):
     return float(value)
 
 
+def _GridValue(field, value):
+    """One value of a grid axis: a switch, a name, a number, or a list of numbers (a per-axis
+    field's whole value, e.g. ``[3.2, 3.2]``).
+    """
+    if isinstance(value, (bool, str)):
+        return value
+    if isinstance(value, list):
+        if not value:
+            raise SweepError(f"axes.{field}: an empty list as a value")
+        return [_Number(field, v, "values in a list value") for v in value]
+    return _Number(field, value, "values")
+
+
 def _ParseAxis(field, value) -> Axis:
     if not isinstance(field, str) or not field:
         raise SweepError(f"axes: a field must be a dotted scenario field, got {field!r}")
     if isinstance(value, list):
         if not value:
             raise SweepError(f"axes.{field}: empty list of values")
-        return Axis(field, "grid", tuple(v if isinstance(v, (bool, str)) else
-                                         _Number(field, v, "values") for v in value))
+        return Axis(field, "grid", tuple(_GridValue(field, v) for v in value))
     if isinstance(value, dict) and len(value) == 1:
         (form, args), = value.items()
         if form not in AXIS_FORMS:

@@ -153,3 +153,25 @@ def test_the_estimator_converts_to_autodiff():
         ad.GetInputPort(name).FixValue(context, [v for v in np.asarray(values[name], float)])
     out = ad.GetOutputPort("com_G").Eval(context)
     assert [v.value() for v in out] == pytest.approx([0.01, 0.0, 0.26], abs=1e-12)
+
+
+def test_a_lost_imu_reading_holds_the_observer_and_the_last_ankles():
+    """After a finite tick, a NaN IMU reading holds ĉ, v̂ and reports the last finite ankles;
+    a foot with a NaN force counts as unloaded.
+    """
+    system = _Estimator()
+    context = system.CreateDefaultContext()
+    values = _Pose(0.0, 0.0, [0.01, 0.0, 0.26])
+    for name, _ in INPUTS:
+        system.GetInputPort(name).FixValue(context, values[name])
+    first = {n: system.GetOutputPort(n).Eval(context).copy() for n in ("ankles_G", "dcm_G")}
+    context.SetDiscreteState(system.EvalUniquePeriodicDiscreteUpdate(context).get_vector()
+                             .CopyToVector())
+    system.GetInputPort("imu_rpy").FixValue(context, [math.nan, 0.0, 0.0])
+    system.GetInputPort("force_z_l").FixValue(context, [math.nan])
+    held = {n: system.GetOutputPort(n).Eval(context).copy() for n in ("ankles_G", "dcm_G",
+                                                                      "zmp_valid")}
+    assert held["ankles_G"] == pytest.approx(first["ankles_G"])
+    assert np.all(np.isfinite(held["dcm_G"])) and held["zmp_valid"][0] == 0.0
+    state = system.EvalUniquePeriodicDiscreteUpdate(context).get_vector().CopyToVector()
+    assert np.all(np.isfinite(state))

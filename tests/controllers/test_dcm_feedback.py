@@ -101,3 +101,19 @@ def test_the_feedback_converts_to_autodiff():
     ad.GetInputPort("ankles_G").FixValue(context, ANKLES)
     out = ad.GetOutputPort("zmp_desired_G").Eval(context)
     assert [v.value() for v in out] == pytest.approx([0.03, 0.0])
+
+
+def test_a_lost_reading_holds_the_integral_and_repeats_the_last_desired_zmp():
+    """A non-finite ξ (a lost IMU or encoder reading upstream) holds I and repeats the last
+    finite p_d; the next finite tick goes on from there.
+    """
+    block = _Block(dcm_gain=1.0, integral_gain_per_s=1.0)
+    context = block.CreateDefaultContext()
+    for _ in range(5):
+        before = _Step(block, context, [0.01, -0.005])
+    held = _Step(block, context, [math.nan, 0.0])
+    assert held["zmp_desired_G"] == pytest.approx(before["zmp_desired_G"])
+    assert np.all(np.isfinite(context.get_discrete_state_vector().CopyToVector()))
+    after = _Step(block, context, [0.01, -0.005])
+    assert after["dcm_integral_G"] == pytest.approx(held["dcm_integral_G"])
+    assert np.all(np.isfinite(after["zmp_desired_G"]))

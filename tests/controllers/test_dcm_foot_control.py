@@ -3,6 +3,8 @@ against its equations: foot damping's signs, rate limit, leak and unloaded-foot 
 difference control's rate, leak, limit and the split ±Δz/2; both in AutoDiff.
 """
 
+import math
+
 import numpy as np
 import pytest
 
@@ -92,3 +94,16 @@ def test_both_convert_to_autodiff():
         for name, value in inputs.items():
             ad.GetInputPort(name).FixValue(context, np.asarray(value, float))
         assert len(ad.get_output_port(0).Eval(context)) in (2, 4)
+
+
+def test_a_lost_force_reading_drives_nothing_and_keeps_the_state_finite():
+    """An F/T dropout (NaN COP and force) leaves foot damping and the force difference control
+    leaking, never NaN.
+    """
+    lost = _Feet(cop_error_l=(0.02, 0.01))
+    lost["cop_l"], lost["force_z_l"] = [math.nan, math.nan], [math.nan]
+    assert np.all(np.isfinite(_Run(_Damping(), lost, 50)))
+    control = ForceDifferenceControl(ForceDifferenceParams(), T)
+    out = _Run(control, {"force_z_desired": [100.0, 100.0], "force_z_l": [math.nan],
+                         "force_z_r": [100.0]}, 50)
+    assert np.all(np.isfinite(out))

@@ -97,3 +97,33 @@ def test_the_fault_suite_refuses_a_walking_experiment_for_the_dcm_stabiliser_bef
         SuiteRuns(SuiteConfig(experiments=["exp4", "exp5"], controller="dcm"))
     runs = SuiteRuns(SuiteConfig(experiments=["exp4"], controller="dcm", classes=["imu_bias"]))
     assert runs and all(r.scenario.controller.kind == "dcm" or r.baseline for r in runs)
+
+
+def test_the_sag_offset_is_the_shared_block_and_holds_the_standing_pose_at_rest():
+    """With ``sag_compensation`` the references at rest are the standing pose plus the paper's
+    flat-ground sag offset Δ = τ_j / K_j (the shared ``SagCompensation``), a constant block
+    added to the IK's references; without it no such block.
+    """
+    from pydrake.systems.framework import DiagramBuilder
+
+    from coman_drake.diagram import AddComanOnPlatform, AddStabilizer
+    from coman_drake.extensions.sag_compensation import SagCompensation, SagTableSpec
+    from coman_drake.robot.model import StandingStartOf
+    from coman_drake.robot.series_elastic_actuators import JointStiffness
+
+    def Parts(text):
+        scenario = LoadScenario(text).validate()
+        builder = DiagramBuilder()
+        coman = AddComanOnPlatform(builder, scenario)
+        return scenario, AddStabilizer(builder, coman, scenario)
+
+    on, parts = Parts("base: exp4\ncontroller: {kind: dcm, params: {sag_compensation: true}}\n")
+    standing_q = StandingStartOf(on.robot.standing).standing_q
+    sag = SagCompensation(standing_q, SagTableSpec(tuple(JointStiffness(on.robot.actuators)),
+                                                   slope_range_deg=0.0))
+    assert np.max(np.abs(sag)) > 1e-3  # rad: the weight bends the joints measurably
+    assert parts.reference_q == pytest.approx(standing_q + sag, abs=1e-12)
+    assert "sag_offset" in parts.systems
+    _, off = Parts("base: exp4\ncontroller: {kind: dcm}\n")
+    assert "sag_offset" not in off.systems
+    assert off.reference_q == pytest.approx(standing_q, abs=1e-12)

@@ -316,9 +316,11 @@ def test_shipped_sweeps_expand():
              "walking_heldout_constant": 8 * 2, "walking_heldout_ramp": 8 * 2,
              "walking_heldout_sinusoid": 8 * 2,
              "walking_train_constant": 8 * 2, "walking_train_ramp": 8 * 2,
-             "walking_train_sinusoid": 8 * 2}
+             "walking_train_sinusoid": 8 * 2,
+             # the stabiliser training set: 8 cases for each of 3 × 3 candidates, no baseline
+             "stabilizer_training": 8 * 9, "stabilizer_training_sag": 8 * 2}
     #: The base scenarios the specs name (scenarios, not specs): each loads and validates.
-    bases = ("push_base", "walking_constant", "walking_ramp", "walking_sinusoid")
+    bases = ("push_base", "stabilizer_training_base", "walking_constant", "walking_ramp", "walking_sinusoid")
     found = {}
     for path in sorted(SWEEP_DIR.glob("*.yaml")):
         if path.stem in bases:
@@ -326,6 +328,41 @@ def test_shipped_sweeps_expand():
             continue
         found[path.stem] = len(ExpandSweep(ParseSweepSpec(path)))
     assert found == sizes
+
+
+def test_a_list_value_sets_a_per_axis_field_whole_and_is_a_list_column():
+    """A grid value that is a list of numbers sets a per-axis field (here the DCM stabiliser's
+    foot damping gains) whole; its column is a list of doubles; an empty list or a list with a
+    name in it is refused naming the field.
+    """
+    from coman_drake.runs.row_schema import RowSchema
+
+    spec = ParseSweepSpec("""base: exp4
+duration_s: 1.0
+controller: dcm
+axes:
+  controller.params.cop_gain_rad_per_m_s: [[3.0, 4.0], [5.0, 6.0]]
+""")
+    runs = ExpandSweep(spec)
+    assert [r.scenario.controller.params["cop_gain_rad_per_m_s"] for r in runs] == \
+        [[3.0, 4.0], [5.0, 6.0]]
+    assert len({r.run_id for r in runs}) == 2
+    assert str(RowSchema(runs).field("controller.params.cop_gain_rad_per_m_s").type) == \
+        "list<item: double>"
+    for bad in ("[[]]", "[[1.0, far]]"):
+        with pytest.raises(SweepError, match="cop_gain_rad_per_m_s"):
+            ParseSweepSpec(f"base: exp4\ncontroller: dcm\naxes:\n"
+                           f"  controller.params.cop_gain_rad_per_m_s: {bad}\n")
+
+
+def test_cli_sweep_no_baseline_lists_the_stabilised_runs_only(tmp_path, capsys):
+    """`coman-drake sweep --no-baseline --dry-run` lists the stabilised runs and no baseline."""
+    spec = tmp_path / "small.yaml"
+    spec.write_text(SMALL)
+    assert cli.main(["sweep", str(spec), "--out", str(tmp_path / "out"), "--dry-run",
+                     "--no-baseline"]) == 0
+    listed = [line for line in capsys.readouterr().out.splitlines() if "baseline=" in line]
+    assert len(listed) == 2 and all("baseline=None" in line for line in listed)
 
 
 def test_cli_sweep_refuses_a_bad_spec_before_running(tmp_path, capsys):
@@ -374,6 +411,43 @@ def test_envelope_of_known_rows(tmp_path):
     assert cli.main(["envelope", str(tmp_path)]) == 0
     for name in ("envelope.json", "envelope_map.png", "envelope_curves.png"):
         assert (tmp_path / name).stat().st_size > 500
+
+
+def test_envelope_reads_another_stabilisers_run_of_the_same_spec_beside(tmp_path):
+    """The same spec run with --controller dcm --no-baseline in a second folder: its rows are a
+    configuration of their own ("dcm") beside the paper's stabilised and its baseline, in the
+    JSON and the map; a folder of another spec is refused naming it.
+    """
+    from coman_drake.runs.envelope import Envelope
+    from coman_drake.runs.sweep import WriteRow
+
+    spec = "base: exp4\naxes:\n  platform.pitch.amplitude_deg: [0.0, 10.0]\n" \
+           "  platform.pitch.frequency_hz: [0.1, 0.2]\nbaselines: [no_adaptation]\n"
+    paper, dcm, other = tmp_path / "paper", tmp_path / "dcm", tmp_path / "other"
+    for folder in (paper, dcm, other):
+        folder.mkdir()
+        (folder / "sweep.yaml").write_text(spec if folder != other else spec.replace("10.0", "9.0"))
+    n = 0
+    for folder, configs in ((paper, ((None, "paper", 20.0), ("no_adaptation", "paper", 5.0))),
+                            (dcm, ((None, "dcm", 5.0),)), (other, ((None, "dcm", 5.0),))):
+        for amp in (0.0, 10.0):
+            for f in (0.1, 0.2):
+                for baseline, kind, limit in configs:
+                    n += 1
+                    WriteRow(folder / "runs", {
+                        "run_id": f"r{n:03d}", "platform.pitch.amplitude_deg": amp,
+                        "platform.pitch.frequency_hz": f, "seed": 0, "baseline": baseline,
+                        "controller": kind, "fell": amp > limit, "diverged": False,
+                        "status": "ok", "error": None})
+    env = Envelope(dcm, paper)
+    assert {c: o["success_rate"] for c, o in env["overall"].items()} == \
+        {"dcm": 0.5, "stabilised": 1.0, "no_adaptation": 0.5}
+    assert env["axes"]["platform.pitch.amplitude_deg"]["dcm"]["largest_survivable"] == 0.0
+    with pytest.raises(ValueError, match="other"):
+        Envelope(dcm, other)
+    assert cli.main(["envelope", str(dcm), str(paper)]) == 0
+    assert (dcm / "envelope_map.png").stat().st_size > 500
+    assert not (paper / "envelope.json").exists()
 
 
 def test_envelope_edges_walk_outward_from_the_nominal_value():

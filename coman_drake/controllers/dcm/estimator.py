@@ -51,7 +51,9 @@ INPUTS = (("imu_rpy", 3), ("support_pose_in_waist", 7), ("com_B", 3),
           ("sole_position_l", 3), ("sole_position_r", 3), ("foot_orientation_l", 4),
           ("foot_orientation_r", 4), ("cop_l", 2), ("cop_r", 2), ("force_z_l", 1),
           ("force_z_r", 1))
-#: The outputs and their sizes, in the tick vector's order after the state (4).
+#: The discrete state's size: [ĉ (2), v̂ (2), started, COM height, ankles (6)].
+STATE_SIZE = 12
+#: The outputs and their sizes, in the tick vector's order after the state.
 OUTPUTS = (("com_G", 3), ("com_velocity_G", 2), ("dcm_G", 2), ("zmp_G", 2), ("zmp_valid", 1),
            ("ankles_G", 6))
 
@@ -93,8 +95,12 @@ def DcmEstimator_(T):
         (1: 1 when a foot carries more than ``force_min_N``), ``ankles_G`` (6, m: the left and
         right ankle joints in G).
 
-        Discrete state: [ĉ_x, ĉ_y, v̂_x, v̂_y] (m, m/s), one periodic update every
-        ``period_s``; on the first tick ĉ is the kinematic COM and v̂ zero.
+        Discrete state: [ĉ_x, ĉ_y, v̂_x, v̂_y] (m, m/s), a started flag, and the last finite
+        kinematics [COM height in G (m), ankles in G (6, m)], one periodic update every
+        ``period_s``; on the first tick ĉ is the kinematic COM and v̂ zero. A tick whose
+        kinematics are not finite (an IMU or encoder reading lost) holds ĉ and v̂ and reports
+        the last finite ankles and COM height, as the paper's stabiliser holds through a lost
+        reading; a foot whose force is not finite counts as unloaded.
 
         Args:
             params: :class:`DcmEstimatorParams` (``com_height_m`` resolved, not None).
@@ -114,11 +120,12 @@ def DcmEstimator_(T):
             lam = 2.0 * math.pi * params.observer_bandwidth_hz
             self._l1, self._l2 = 2.0 * lam, lam * lam + self._omega ** 2  # poles at −λ, −λ
             self._in = {name: self.DeclareVectorInputPort(name, n) for name, n in INPUTS}
-            self._state = self.DeclareDiscreteState(5)  # [ĉ (2), v̂ (2), started]
-            size = 5 + sum(n for _, n in OUTPUTS)
+            # [ĉ (2), v̂ (2), started, the last finite COM height and ankles (1 + 6)]
+            self._state = self.DeclareDiscreteState(STATE_SIZE)
+            size = STATE_SIZE + sum(n for _, n in OUTPUTS)
             self._tick = DeclareTickCache(self, "tick", size, self._CalcTick, T)
-            DeclareTickOutputs(self, self._tick, 5, OUTPUTS)
-            DeclareTickUpdate(self, self._period_s, self._tick, self._state, 0, 5)
+            DeclareTickOutputs(self, self._tick, STATE_SIZE, OUTPUTS)
+            DeclareTickUpdate(self, self._period_s, self._tick, self._state, 0, STATE_SIZE)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._params, other._period_s, other._ankles,
@@ -126,7 +133,9 @@ def DcmEstimator_(T):
 
         def state_names(self) -> tuple:
             """Names of the discrete state entries (m, m/s, flag)."""
-            return ("com_x", "com_y", "com_velocity_x", "com_velocity_y", "started")
+            return ("com_x", "com_y", "com_velocity_x", "com_velocity_y", "started", "com_z",
+                    "ankle_l_x", "ankle_l_y", "ankle_l_z", "ankle_r_x", "ankle_r_y",
+                    "ankle_r_z")
 
         def omega(self) -> float:
             """ω = √(g/h), 1/s."""
@@ -152,7 +161,8 @@ def DcmEstimator_(T):
             weight, zmp = 0.0, np.zeros(2, dtype=object if T is not float else float)
             for (p, Rf), side in zip(feet, "lr"):
                 force = read(f"force_z_{side}")[0]
-                if ScalarValue(force) > self._params.force_min_N:
+                if ScalarValue(force) > self._params.force_min_N and all(
+                        math.isfinite(ScalarValue(c)) for c in read(f"cop_{side}")):
                     cop = read(f"cop_{side}")
                     point = R @ (p + Rf @ np.array([cop[0], cop[1], 0.0 * cop[0]]) - mid)
                     zmp = zmp + force * point[:2]
@@ -165,7 +175,14 @@ def DcmEstimator_(T):
             x = ReadState(context, self._state)
             com, ankles, zmp, valid = self._Kinematics(context)
             T_ = self._period_s
-            if ScalarValue(x[4]) < 0.5:  # the first tick: the kinematic COM, at rest
+            finite = all(math.isfinite(ScalarValue(v)) for v in list(com) + list(ankles[0])
+                         + list(ankles[1]))
+            if not finite and ScalarValue(x[4]) > 0.5:  # a lost reading: hold
+                c, v = x[0:2], x[2:4]
+                com = np.array([c[0], c[1], x[5]])
+                ankles = [x[6:9], x[9:12]]
+                zmp, valid = np.array([c[0], c[1]]), False
+            elif ScalarValue(x[4]) < 0.5:  # the first tick: the kinematic COM, at rest
                 c, v = np.array([com[0], com[1]]), np.array([0.0 * com[0], 0.0 * com[1]])
             else:
                 c, v = x[0:2], x[2:4]
@@ -176,8 +193,9 @@ def DcmEstimator_(T):
                 c = c_pred + T_ * self._l1 * innovation  # correction by the kinematic COM
                 v = v_pred + T_ * self._l2 * innovation
             dcm = c + v / self._omega  # ξ = c + ċ/ω
-            values = (list(c) + list(v) + [1.0] + list(com) + list(v) + list(dcm) + list(zmp)
-                      + [1.0 if valid else 0.0] + list(ankles[0]) + list(ankles[1]))
+            kept = [com[2]] + list(ankles[0]) + list(ankles[1])
+            values = (list(c) + list(v) + [1.0] + kept + list(com) + list(v) + list(dcm)
+                      + list(zmp) + [1.0 if valid else 0.0] + list(ankles[0]) + list(ankles[1]))
             return TickVector(values, T)
 
     return Impl
@@ -187,4 +205,4 @@ DcmEstimator = DcmEstimator_[None]
 
 
 __all__ = ["DcmEstimator", "DcmEstimatorParams", "DcmEstimator_", "GRAVITY_M_S2", "INPUTS",
-           "OUTPUTS"]
+           "OUTPUTS", "STATE_SIZE"]

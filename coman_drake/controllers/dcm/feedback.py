@@ -13,6 +13,7 @@ a ZMP outside it cannot be produced. While an axis is clamped its integral is he
 """
 
 import dataclasses
+import math
 
 from pydrake.autodiffutils import AutoDiffXd
 from pydrake.systems.framework import LeafSystem_
@@ -30,7 +31,7 @@ from coman_drake._internal.systems import (
     TickVector,
 )
 
-#: The outputs and their sizes, in the tick vector's order after the state (2).
+#: The outputs and their sizes, in the tick vector's order after the state (4).
 OUTPUTS = (("zmp_desired_G", 2), ("zmp_clamped", 2), ("dcm_error_G", 2),
            ("dcm_integral_G", 2))
 
@@ -84,7 +85,9 @@ def DcmFeedback_(T):
         ``zmp_clamped`` (2: 1 on an axis the clamp acted on), ``dcm_error_G`` (2, m: e),
         ``dcm_integral_G`` (2, m·s: I).
 
-        Discrete state: the integral I [x, y], m·s, one periodic update every ``period_s``.
+        Discrete state: the integral I [x, y], m·s, and the last desired ZMP [x, y], m, one
+        periodic update every ``period_s``. A tick with a non-finite input (a lost reading
+        upstream) holds I and repeats the last desired ZMP.
 
         Args:
             params: :class:`DcmFeedbackParams`.
@@ -102,11 +105,11 @@ def DcmFeedback_(T):
             self._xi = self.DeclareVectorInputPort("dcm_G", 2)
             self._target = self.DeclareVectorInputPort("dcm_target_G", 2)
             self._ankles = self.DeclareVectorInputPort("ankles_G", 6)
-            self._state = self.DeclareDiscreteState(2)
-            size = 2 + sum(n for _, n in OUTPUTS)
+            self._state = self.DeclareDiscreteState(4)  # [I (2), the last p_d (2)]
+            size = 4 + sum(n for _, n in OUTPUTS)
             self._tick = DeclareTickCache(self, "tick", size, self._CalcTick, T)
-            DeclareTickOutputs(self, self._tick, 2, OUTPUTS)
-            DeclareTickUpdate(self, self._period_s, self._tick, self._state, 0, 2)
+            DeclareTickOutputs(self, self._tick, 4, OUTPUTS)
+            DeclareTickUpdate(self, self._period_s, self._tick, self._state, 0, 4)
 
         def _construct_copy(self, other, converter=None):
             Impl._construct(self, other._params, other._period_s, other._sole[0], other._sole[1],
@@ -114,13 +117,20 @@ def DcmFeedback_(T):
 
         def state_names(self) -> tuple:
             """Names of the discrete state entries (m·s)."""
-            return ("dcm_integral_x", "dcm_integral_y")
+            return ("dcm_integral_x", "dcm_integral_y", "zmp_desired_x", "zmp_desired_y")
 
         def _CalcTick(self, context):
             p = self._params
-            integral = ReadState(context, self._state)
+            state = ReadState(context, self._state)
+            integral = state[0:2]
             xi, target = ReadInput(self._xi, context), ReadInput(self._target, context)
-            box = SupportBox(ReadInput(self._ankles, context), *self._sole, p.support_margin_m)
+            ankles = ReadInput(self._ankles, context)
+            if not all(math.isfinite(ScalarValue(v)) for v in list(xi) + list(target)
+                       + list(ankles)):  # a lost reading upstream: hold
+                zeros = [0.0 * integral[0]] * 2
+                return TickVector(list(integral) + list(state[2:4]) + list(state[2:4])
+                                  + [0.0, 0.0] + zeros + list(integral), T)
+            box = SupportBox(ankles, *self._sole, p.support_margin_m)
             error = xi - target
             zmp, clamped, new = [], [], []
             for k in range(2):
@@ -133,7 +143,7 @@ def DcmFeedback_(T):
                 # İ = e − I/τ_i, held while clamped (conditional integration: anti-windup)
                 new.append(integral[k] if hit else integral[k] + self._period_s * (
                     error[k] - integral[k] / p.integrator_time_constant_s))
-            values = list(new) + zmp + clamped + list(error) + list(integral)
+            values = list(new) + zmp + zmp + clamped + list(error) + list(integral)
             return TickVector(values, T)
 
     return Impl

@@ -26,6 +26,7 @@ onto the ground, which loads it.
 """
 
 import dataclasses
+import math
 
 import numpy as np
 from pydrake.autodiffutils import AutoDiffXd
@@ -127,6 +128,8 @@ def FootDamping_(T):
                 read = lambda name: ReadInput(self._in[f"{name}_{side}"], context)  # noqa: E731
                 loaded = ScalarValue(read("force_z")[0]) > p.force_min_N
                 error = read("cop_desired") - read("cop") if loaded else np.zeros(2)
+                if not all(math.isfinite(ScalarValue(v)) for v in error):
+                    error = np.zeros(2)  # a lost reading: the foot is not driven, only leaks
                 # lateral: −K·e_y (a +AnkLat turn moves the COP to −y); sagittal: +K·e_x
                 for i, drive in ((2 * k, -ky * error[1]), (2 * k + 1, kx * error[0])):
                     rate = _Clip(drive, p.velocity_max_rad_s) - theta[i] / p.leak_time_constant_s
@@ -179,8 +182,10 @@ def ForceDifferenceControl_(T):
             dz = ReadState(context, self._state)[0]
             desired = ReadInput(self._desired, context)
             measured = ReadInput(self._left, context)[0] - ReadInput(self._right, context)[0]
-            rate = p.gain_m_per_N_s * (measured - (desired[0] - desired[1])) \
-                - dz / p.leak_time_constant_s  # Δż = K_z (Δf_m − Δf_d) − Δz/τ_z
+            drive = p.gain_m_per_N_s * (measured - (desired[0] - desired[1]))
+            if not math.isfinite(ScalarValue(drive)):
+                drive = 0.0 * dz  # a lost reading: no drive, only the leak
+            rate = drive - dz / p.leak_time_constant_s  # Δż = K_z (Δf_m − Δf_d) − Δz/τ_z
             new = _Clip(dz + self._period_s * rate, p.height_max_m)
             return TickVector([new, 0.5 * new, -0.5 * new], T)
 

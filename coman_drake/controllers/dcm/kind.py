@@ -13,6 +13,22 @@ The loop, each block a LeafSystem at the control period:
 It gets the slope through the IMU and the legs' kinematics (the support's tilt from gravity,
 R_BG), not through an estimator; it complies at the ankles through foot damping. The paper's
 extensions do not apply to it (``controller.extensions`` is not read).
+
+Defaults (``DcmParams``; decision record 0032). The published HRP-4 values — the HRP-4
+configuration of Caron's ``lipm_walking_controller`` (ICRA 2019): DCM gains prop 5 /s and
+integral 10 /s with a 10 s integrator time constant, CoP admittance 0.01 rad/(s·N·m), dfz
+admittance 1e-4 m/(N·s), COM height 0.78 m; mc_rtc's foot-damping rate limit 0.3 rad/s;
+HRP-4's mass 39 kg (Kaneko et al., IROS 2011) — scaled to COMAN by Froude similarity (the
+same g; lengths by h = 0.3497 m / 0.78 m, masses by 15.95 kg / 39 kg, times by √ of the
+length ratio, 0.670): k_ξ = prop/ω_HRP4 = 1.41 (dimensionless, the same on both robots);
+τ_i = 10 s × 0.670 = 6.7 s; k_i = integral/(ω τ_i) = 0.42 /s; foot damping K = admittance ×
+the double-support load per foot, 1.91 rad/(m·s) on HRP-4, × (length ratio)^-1.5 = 6.4
+rad/(m·s); rate limit 0.3 / 0.670 = 0.45 rad/s; K_z = 1e-4 × √0.448 × 39/15.95 = 1.64e-4
+m/(N·s). The two gains with the most effect, k_ξ and K, were then chosen on a training set of
+standing cases that are none of the experiments', sweeps' or COMTEST's
+(``runs/sweeps/stabilizer_training.yaml``), a factor of two either side of these values, after
+the full loop's linearisation found every candidate stable; the sag offset on or off on the same
+set (``stabilizer_training_sag.yaml``).
 """
 
 import dataclasses
@@ -33,6 +49,7 @@ from coman_drake.controllers.dcm.foot_control import (
 )
 from coman_drake.controllers.dcm.targets import SupportTargets
 from coman_drake.controllers.interface import Stabilizer
+from coman_drake.extensions.sag_compensation import SagCompensation, SagTableSpec
 from coman_drake.robot.model import (
     LEG_JOINT_NAMES,
     SOLE_X_RANGE_M,
@@ -64,21 +81,25 @@ class DcmParams(Config):
         force_difference_time_constant_s: τ_z, s.
         force_difference_height_max_m: the largest foot height difference, m.
         force_min_N: a foot's COP is trusted above this normal force, N.
+        sag_compensation: add the flat-ground sag offset to the references (the shared block
+            of the paper's stabiliser's sag compensation, ``SagCompensation``: references
+            standing_q + Δ hold standing_q statically under the robot's weight on the SEA).
     """
 
     com_height_m: typing.Optional[float] = Field(None, "m", "(0.1, 1]")
     observer_bandwidth_hz: float = Field(4.0, "Hz", "(0, 100]")
-    dcm_gain: float = Field(1.0, "", "(0, 20]")
-    integral_gain_per_s: float = Field(0.0, "1/s", "[0, 50]")
-    integrator_time_constant_s: float = Field(10.0, "s", "(0, 1000]")
+    dcm_gain: float = Field(1.41, "", "(0, 20]")
+    integral_gain_per_s: float = Field(0.42, "1/s", "[0, 50]")
+    integrator_time_constant_s: float = Field(6.7, "s", "(0, 1000]")
     support_margin_m: float = Field(0.01, "m", "[0, 0.05]")
-    cop_gain_rad_per_m_s: list[float] = Field([4.0, 4.0], "rad/(m·s)", "[0, 100]", size=2)
-    damping_velocity_max_rad_s: float = Field(0.5, "rad/s", "(0, 5]")
+    cop_gain_rad_per_m_s: list[float] = Field([6.4, 6.4], "rad/(m·s)", "[0, 100]", size=2)
+    damping_velocity_max_rad_s: float = Field(0.45, "rad/s", "(0, 5]")
     damping_time_constant_s: float = Field(1.0, "s", "(0, 100]")
-    force_difference_gain_m_per_N_s: float = Field(1e-4, "m/(N·s)", "[0, 0.01]")
+    force_difference_gain_m_per_N_s: float = Field(1.64e-4, "m/(N·s)", "[0, 0.01]")
     force_difference_time_constant_s: float = Field(1.0, "s", "(0, 100]")
     force_difference_height_max_m: float = Field(0.02, "m", "(0, 0.1]")
     force_min_N: float = Field(20.0, "N", "[0, 500]")
+    sag_compensation: bool = Field(False)
 
 
 class DcmStabilizer(Stabilizer):
@@ -128,7 +149,20 @@ class DcmStabilizer(Stabilizer):
                            targets.GetOutputPort("torso_orientation"),
                            [targets.GetOutputPort("foot_pose_l"),
                             targets.GetOutputPort("foot_pose_r")])
-        return self._AddAnkleOffsets(loop, ik, damping)
+        return self._AddAnkleOffsets(loop, ik, damping, self._SagOffset(loop, params))
+
+    def _SagOffset(self, loop, params):
+        """The flat-ground sag offset (12, rad), or None without ``sag_compensation``."""
+        if not params.sag_compensation:
+            return None
+        return SagCompensation(loop.start.standing_q,
+                               SagTableSpec(loop.joint_stiffness_Nm_per_rad, slope_range_deg=0.0))
+
+    def ReferenceAtRest(self, loop, params):
+        """The standing pose, plus the sag offset when it is on."""
+        sag = self._SagOffset(loop, params)
+        rest = np.asarray(loop.start.standing_q, dtype=float)
+        return rest if sag is None else rest + sag
 
     def _AddFootControl(self, loop, params, share, targets):
         connect, sensor = loop.builder.Connect, loop.Sensor
@@ -153,8 +187,10 @@ class DcmStabilizer(Stabilizer):
                 targets.GetInputPort("foot_height_offsets"))
         return damping
 
-    def _AddAnkleOffsets(self, loop, ik, damping):
-        """The IK's references plus foot damping's ankle offsets (C++ plumbing)."""
+    def _AddAnkleOffsets(self, loop, ik, damping, sag=None):
+        """The IK's references plus foot damping's ankle offsets (and the sag offset, when on;
+        C++ plumbing).
+        """
         split = loop.AddSystem("ankle_offsets_split", Demultiplexer(4, 1))
         loop.builder.Connect(damping.GetOutputPort("ankle_offsets"), split.get_input_port())
         zero = [None] * len(LEG_JOINT_NAMES)
@@ -166,10 +202,14 @@ class DcmStabilizer(Stabilizer):
         for i, k in enumerate(zero):
             source = nothing.get_output_port() if k is None else split.get_output_port(k)
             loop.builder.Connect(source, stack.get_input_port(i))
-        total = loop.AddSystem("references", Adder(2, len(LEG_JOINT_NAMES)))
+        total = loop.AddSystem("references", Adder(2 if sag is None else 3,
+                                                   len(LEG_JOINT_NAMES)))
         loop.builder.Connect(ik.GetOutputPort("joint_position_reference"),
                              total.get_input_port(0))
         loop.builder.Connect(stack.get_output_port(), total.get_input_port(1))
+        if sag is not None:
+            offset = loop.AddSystem("sag_offset", ConstantVectorSource(sag))
+            loop.builder.Connect(offset.get_output_port(), total.get_input_port(2))
         return total.get_output_port()
 
 
