@@ -54,6 +54,7 @@ plugins:
 # snippets; they are not pages of their own.
 exclude_docs: |
   /generate.py
+  /generate_stabilizers.py
 
 not_in_nav: |
   /generated/
@@ -94,6 +95,7 @@ nav:
   - Guides:
       - Configuration: configuration.md
       - Stabilisers, your own: stabilizers.md
+      - Two stabilisers compared: stabilizers-compared.md
       - Sweeps: sweeps.md
       - The COMTEST bench: comtest.md
       - Sensing and faults: sensing.md
@@ -134,6 +136,7 @@ nav:
           - decisions/0029-torso-feedback-pitch.md
           - decisions/0030-extensions-apart.md
           - decisions/0031-comtest-speeds.md
+          - decisions/0032-dcm-gains.md
       - Rejected:
           - decisions/0040-rejected-edge-hold.md
           - decisions/0041-rejected-per-axis-bands.md

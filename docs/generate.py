@@ -17,6 +17,8 @@ resumes), then writes its tables and copies its figures. Sections (default: all)
 - ``faults``: the sensor-fault suite;
 - ``sweeps``: the shipped standing sweeps and their envelopes;
 - ``walking``: the walking families (training and held-out) beside the exp5 trio;
+- ``stabilizers``: the DCM stabiliser's training, then every benchmark with the paper's
+  stabiliser, the DCM stabiliser and the paper's baselines side by side;
 - ``speed``: the real-time factors, the tick profile and the sweep throughput.
 
 ``--no-run`` writes the tables from what is under ``RESULTS`` and fails naming what is missing.
@@ -684,9 +686,16 @@ def Comtest(runner: Runner):
             + IndicatorTable(records, protocol))
 
 
+def Stabilizers(runner: Runner):
+    """The stabilisers side by side (``generate_stabilizers``, a module of its own)."""
+    import generate_stabilizers
+
+    generate_stabilizers.Stabilizers(runner)
+
+
 SECTIONS = {"experiments": Experiments, "sysid": SysId, "linearize": Linearize,
             "sensing": Sensing, "faults": Faults, "sweeps": Sweeps, "walking": Walking,
-            "comtest": Comtest, "speed": Speed}
+            "comtest": Comtest, "stabilizers": Stabilizers, "speed": Speed}
 
 
 def main(argv=None) -> int:
