@@ -8,6 +8,7 @@ import math
 import numpy as np
 from pydrake.math import RotationMatrix, RotationMatrix_
 
+from coman_drake.robot.kinematics_kernel import TreeKinematics
 from coman_drake.robot.model import LEG_JOINT_NAMES, MakeComanPlant
 
 
@@ -57,6 +58,16 @@ class _RobotKinematics:
             robot_instance, np.arange(nv, dtype=float)).astype(int) + nq
         self.w_waist = v_robot[:3]
         self.joint_state = np.concatenate([ix.q_idx, ix.v_idx])
+        # The compiled kinematics on this plant's own positions [quaternion, p, legs in their
+        # position order]: the waist's and the plates' poses (a body's own frame) and the COM.
+        joints = sorted((self.plant.get_joint(i) for i in self.plant.GetJointIndices()
+                         if self.plant.get_joint(i).num_positions() == 1),
+                        key=lambda j: j.position_start())
+        if [j.position_start() for j in joints] != list(range(7, 7 + len(joints))) or \
+                self.plant.num_positions() != 7 + len(joints):
+            raise ValueError("the robot-only plant's positions are not [quaternion, p, joints]")
+        self.kinematics = TreeKinematics(self.plant, joints,
+                                         ("waist", "l_foot_plate", "r_foot_plate"))
 
 
 def _rot(X):

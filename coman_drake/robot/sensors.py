@@ -499,7 +499,6 @@ def ComanSensors_(T):
             with the IMU latency compensation where the block has it.
             """
             fk = self._fast
-            plant, plant_context = fk.plant, fk.context
             q = x[fk.q_robot]
             lost = False
             if raw is not None:
@@ -510,17 +509,19 @@ def ComanSensors_(T):
                 lost = not np.all(np.isfinite(q_encoders))
                 q[7:19] = np.where(np.isfinite(q_encoders), q_encoders, 0.0) if lost \
                     else q_encoders
-            plant.SetPositions(plant_context, q)
-            X_WWaist = plant.EvalBodyPoseInWorld(plant_context, fk.waist)
+            # The compiled kinematics (equal to the plant's to 1e-12): the waist's and the
+            # plates' poses as rows [R | p] and the COM. The plate body frame is the F/T sensor
+            # frame; the sole frame is 0.025 m below it.
+            o = fk.kinematics.Poses(np.ascontiguousarray(q, dtype=float)).tolist()
+            M_WWaist, M_plate_l, M_plate_r = (
+                [[o[k], o[k + 1], o[k + 2], o[k + 9]], [o[k + 3], o[k + 4], o[k + 5], o[k + 10]],
+                 [o[k + 6], o[k + 7], o[k + 8], o[k + 11]]] for k in (3, 15, 27))
             if raw is None:
-                rpy = RollPitchYaw(X_WWaist.rotation()).vector()
+                rpy = RollPitchYaw(RotationMatrix(np.array(M_WWaist)[:, :3])).vector()
             else:
                 rpy = np.array(rpy_measured, copy=True)
-            M_WWaist = X_WWaist.GetAsMatrix34().tolist()
-            # The plate body frame is the F/T sensor frame; the sole frame is 0.025 m below it.
-            M_WFt = [plant.EvalBodyPoseInWorld(plant_context, plate).GetAsMatrix34().tolist()
-                     for plate in fk.plates]
-            com = plant.CalcCenterOfMassPositionInWorld(plant_context).tolist()
+            M_WFt = [M_plate_l, M_plate_r]
+            com = o[0:3]
             if self._latency and raw is not None and not lost and \
                     np.all(np.isfinite(rpy_measured)):
                 history = context.get_discrete_state(self._history).get_value()

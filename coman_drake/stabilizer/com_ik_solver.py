@@ -9,7 +9,10 @@ and the joint limits, and takes the damped, weighted Newton steps of one tick:
                    r_sole rotation error (3, rad), r_sole position error (3, m)]     (15)
 
 on Drake's own Jacobians (``CalcJacobianCenterOfMassTranslationalVelocity``,
-``CalcJacobianSpatialVelocity``). The method, its scalar types and its limits are documented on
+``CalcJacobianSpatialVelocity``) for AutoDiffXd, and for float on the compiled kernel of the
+robot's tree (:class:`~coman_drake.robot.kinematics_kernel.TreeKinematics`, equal to the
+plant's to 1e-12; one call gives the COM, both sole poses and the 15 × 15 Jacobian). The
+method, its scalar types and its limits are documented on
 :class:`~coman_drake.stabilizer.com_inverse_kinematics.ComInverseKinematics`; the block shell
 owns the ports, the state and the tick, and calls :meth:`ComIkSolver.Targets`,
 :meth:`ComIkSolver.Solve` and :meth:`ComIkSolver.Clamp`.
@@ -25,7 +28,6 @@ from pydrake.multibody.tree import JacobianWrtVariable
 
 from coman_drake._internal import rows as _rows
 from coman_drake._internal.scalar_math import (
-    _SOLVE1,
     _AsSlice,
     _AutoDiffValue,
     _FloatValue,
@@ -36,7 +38,9 @@ from coman_drake._internal.scalar_math import (
     _SolveLinear,
     _SplitAutoDiff,
 )
+from coman_drake.robot.kinematics_kernel import TreeKinematics
 from coman_drake.robot.model import LEG_JOINT_NAMES, NUM_LEG_JOINTS, LegJoints, SetStandingState
+from coman_drake.stabilizer._com_ik_kernel import TARGETS_SIZE, NewtonSolve
 
 #: ``ik_status`` values.
 IK_STATUS_CONVERGED = 0
@@ -91,11 +95,6 @@ class ComIkSolver:
         v_columns = np.concatenate([np.arange(v0 + 3, v0 + 6),
                                     [j.velocity_start() for j in joints]]).astype(int)
         self._v_columns = _AsSlice(v_columns)
-        # _StepFloat's Gram-matrix trick: a spare column just before the x columns.
-        self._e_column = self._gram_columns = None
-        if isinstance(self._v_columns, slice) and self._v_columns.start >= 1:
-            self._e_column = self._v_columns.start - 1
-            self._gram_columns = slice(self._e_column, self._v_columns.stop)
         # Slices where the index runs are contiguous (they are for MakeComanPlant()).
         self._q_x = _AsSlice(np.concatenate([self._q_waist, self._q_legs]))
         self._q_quaternion = _AsSlice(self._q_quaternion)
@@ -131,6 +130,23 @@ class ComIkSolver:
         self._weights_column = self._weights[:, None].copy()  # W as a 15×1 column
         # (sole quaternion targets [l; r], their rotation matrices) of the last float tick.
         self._sole_rotations = (None, None)
+        # T = float: the compiled kinematics and Newton solve, the input [torso quaternion, x]
+        # and the Jacobian buffer [· | J_x] (column 0 is the kernel's spare).
+        self._kinematics = None
+        if not self._is_autodiff:
+            self._kinematics = TreeKinematics(plant, joints, ("l_sole", "r_sole"))
+            self._qx = np.zeros(4 + NUM_UNKNOWNS)
+            self._J_kernel = np.zeros((_NUM_TASKS, 1 + NUM_UNKNOWNS))
+            k = self._kinematics
+            self._tree = (k.ints, k.floats, k.subtree, k.frame_body, k.frame_pose)
+            self._targets = np.zeros(TARGETS_SIZE)
+            self._result = np.zeros(2)
+            p = self._params
+            self._kernel_params = np.array([
+                p.max_newton_steps, p.min_newton_steps, p.damping, p.error_damping_threshold,
+                p.error_damping_gain, p.max_joint_step_rad, p.max_waist_step_m,
+                self._tolerance_m2, self._tolerance_rad2, _STALL_RATIO, _AT_LIMIT_RAD],
+                dtype=float)
 
     def StandingWarmStart(self, q_legs):
         """The warm start [p_BWaist_B (3, m), q_legs (12, rad)] of ``SetStandingState`` with the
@@ -146,7 +162,7 @@ class ComIkSolver:
 
         Returns (p_BCom_B, unit torso quaternion, R_BLsole, p_BLsole_B, R_BRsole, p_BRsole_B);
         for T = float the positions are lists and the rotations rows of plain floats
-        (``_TaskErrorFloat``).
+        (``_SolveFloat``).
         """
         value = self._value
         if self._is_autodiff:
@@ -224,49 +240,25 @@ class ComIkSolver:
         return x, residual, IK_STATUS_UNREACHABLE if unreachable else IK_STATUS_NOT_CONVERGED
 
     def _SolveFloat(self, x_prev, targets):
-        """``_Solve`` for T = float: the same steps and decisions, with the task errors as
-        lists of plain floats (``_TaskErrorFloat``, ``_ConvergedList``), which saves about
-        half of the numpy calls of a tick.
+        """``Solve`` for T = float: the same steps and decisions in one compiled call
+        (:func:`~coman_drake.stabilizer._com_ik_kernel.NewtonSolve`, on the compiled
+        kinematics).
         """
-        p = self._params
-        q_full = None if self._q_is_quaternion_then_x else self._q_template.copy()
-        if q_full is not None:
-            q_full[self._q_quaternion] = targets[1]
-        x = x_prev
-        e = self._TaskErrorFloat(q_full, x, targets)
-        e_before = None
-        converged, norm2 = self._ConvergedList(e)
-        converged = p.min_newton_steps == 0 and converged
-        for step in range(p.max_newton_steps):
-            if converged and step >= p.min_newton_steps:
-                break
-            x = self._StepFloat(x, e)
-            e_before, e = e, self._TaskErrorFloat(q_full, x, targets)
-            converged, norm2 = self._ConvergedList(e)
-        if x is x_prev:  # no step taken: a warm start set outside the limits is clamped
-            x = self.Clamp(x)
-        residual = math.sqrt(norm2)
-        if not math.isfinite(residual):  # a numerical failure: hold the previous solution
-            return self.Clamp(x_prev), np.inf, IK_STATUS_UNREACHABLE
-        if converged:
-            return x, residual, IK_STATUS_CONVERGED
-        legs = x[3:]
-        at_limit = np.any(legs <= self._lower_at) or np.any(legs >= self._upper_at)
-        w = self._weights
-        stalled = e_before is not None and \
-            _Norm2(w * np.array(e)) >= _STALL_RATIO ** 2 * _Norm2(w * np.array(e_before))
-        unreachable = at_limit or stalled
-        return x, residual, IK_STATUS_UNREACHABLE if unreachable else IK_STATUS_NOT_CONVERGED
-
-    def _ConvergedList(self, e):
-        """(``_Converged``, ‖e‖²) for the errors as a list of plain floats."""
-        s = [v * v for v in e]
-        tol_m2, tol_rad2 = self._tolerance_m2, self._tolerance_rad2
-        blocks = (s[0] + s[1] + s[2], s[3] + s[4] + s[5], s[6] + s[7] + s[8],
-                  s[9] + s[10] + s[11], s[12] + s[13] + s[14])
-        converged = (blocks[0] <= tol_m2 and blocks[1] <= tol_rad2 and blocks[2] <= tol_m2
-                     and blocks[3] <= tol_rad2 and blocks[4] <= tol_m2)
-        return converged, blocks[0] + blocks[1] + blocks[2] + blocks[3] + blocks[4]
+        com, torso, R_l, p_l, R_r, p_r = targets
+        t = self._targets
+        t[0:3] = com
+        t[3:12] = R_l[0] + R_l[1] + R_l[2]
+        t[12:15] = p_l
+        t[15:24] = R_r[0] + R_r[1] + R_r[2]
+        t[24:27] = p_r
+        qx = self._qx
+        qx[:4] = torso
+        qx[4:] = x_prev
+        k = self._kinematics
+        NewtonSolve(qx, t, self._weights, self._lower, self._upper, self._kernel_params,
+                    self._tree, k.out, self._J_kernel, k.work, self._result)
+        residual, status = self._result.tolist()
+        return qx[4:].copy(), residual, int(status)
 
     def _Values(self, a):
         return np.array([v.value() for v in a]) if self._is_autodiff else a
@@ -301,43 +293,33 @@ class ComIkSolver:
         return e
 
     def _TaskErrorFloat(self, q_full, x, targets):
-        """``_TaskError`` for T = float, as a list of plain floats: each pose taken once as
-        rows [R | p] (``GetAsMatrix34().tolist()``), the rotation error R_target·Rᵀ unrolled
-        (``_rows.MulT``) and the position errors subtracted on floats.
+        """``_TaskError`` for T = float, as a list of plain floats, outside the solve (which
+        runs compiled): the compiled kinematics at (torso, x) — the COM, each sole pose as rows
+        [R | p] and, kept for ``_TaskJacobian``, the Jacobian — then the rotation error
+        R_target·Rᵀ (``_rows.MulT``) and the position errors. ``q_full`` (the plant's layout)
+        is not needed by the kernel.
         """
         com, torso, R_l, p_l, R_r, p_r = targets
-        plant, context = self._plant_T, self._context_T
-        if q_full is None:  # positions [torso quaternion, x] (MakeComanPlant's layout)
-            plant.SetPositions(context, np.concatenate((torso, x)))
-        else:
-            q_full[self._q_x] = x
-            plant.SetPositions(context, q_full)
-        c = plant.CalcCenterOfMassPositionInWorld(context).tolist()
-        X_l = self._sole_l_T.CalcPoseInWorld(context).GetAsMatrix34().tolist()
-        X_r = self._sole_r_T.CalcPoseInWorld(context).GetAsMatrix34().tolist()
+        qx = self._qx
+        qx[:4] = torso
+        qx[4:] = x
+        o = self._kinematics.EvaluateInto(qx, self._J_kernel, 1).tolist()
+        X_l = [[o[3], o[4], o[5], o[12]], [o[6], o[7], o[8], o[13]], [o[9], o[10], o[11], o[14]]]
+        X_r = [[o[15], o[16], o[17], o[24]], [o[18], o[19], o[20], o[25]],
+               [o[21], o[22], o[23], o[26]]]
         r_l = _RotationLog(_rows.MulT(R_l, X_l), math.sqrt, math.atan2, _FloatValue)
         r_r = _RotationLog(_rows.MulT(R_r, X_r), math.sqrt, math.atan2, _FloatValue)
-        return [com[0] - c[0], com[1] - c[1], com[2] - c[2],
+        return [com[0] - o[0], com[1] - o[1], com[2] - o[2],
                 r_l[0], r_l[1], r_l[2],
                 p_l[0] - X_l[0][3], p_l[1] - X_l[1][3], p_l[2] - X_l[2][3],
                 r_r[0], r_r[1], r_r[2],
                 p_r[0] - X_r[0][3], p_r[1] - X_r[1][3], p_r[2] - X_r[2][3]]
 
-    def _TaskJacobianFull(self):
-        """T = float: the 15 task rows × all velocities (one concatenation)."""
-        plant, context, world, kV = self._plant_T, self._context_T, self._world_T, self._kV
-        return np.concatenate((
-            plant.CalcJacobianCenterOfMassTranslationalVelocity(context, kV, world, world),
-            plant.CalcJacobianSpatialVelocity(context, kV, self._sole_l_T, self._p_zero,
-                                              world, world),
-            plant.CalcJacobianSpatialVelocity(context, kV, self._sole_r_T, self._p_zero,
-                                              world, world)))
-
     def _TaskJacobian(self):
         """15×15 ∂(task)/∂x at the positions set by the last ``_TaskError``."""
         plant, context, world, kV = self._plant_T, self._context_T, self._world_T, self._kV
-        if not self._is_autodiff:
-            return self._TaskJacobianFull()[:, self._v_columns]
+        if not self._is_autodiff:  # the kernel's, at the last _TaskErrorFloat's positions
+            return self._J_kernel[:, 1:].copy()
         J = np.empty((_NUM_TASKS, self._plant_T.num_velocities()), dtype=self._dtype)
         J[0:3] = plant.CalcJacobianCenterOfMassTranslationalVelocity(context, kV, world,
                                                                      world)
@@ -395,54 +377,6 @@ class ComIkSolver:
         if waist_step * scale > p.max_waist_step_m:
             scale, binding = p.max_waist_step_m / waist_step, "waist"
         return dx, scale, binding, Jf, A, r, fixed, d_F
-
-    def _StepFloat(self, x0, e):
-        """``_Step`` for T = float at the positions set by the last ``_TaskErrorFloat``, with
-        the errors ``e`` as a list: ``_Direction``'s unconstrained step, then its joint-limit
-        and step-length logic and the clamp on plain floats (the same comparisons and
-        arithmetic). A step that would cross a joint limit, or a non-finite one, goes
-        through ``_Direction`` itself (which repeats the solve, the general case).
-
-        Gram-matrix trick (numpy calls run on cold caches in the closed loop, ~4 µs each):
-        with M = W [e | J] (15×16), MᵀM holds ‖W e‖², (W J)ᵀ W e and (W J)ᵀ W J, so one
-        product gives what ``_Damping`` and ``_Direction`` need. e is written into the
-        Jacobian array's unused column just before the 15 columns of x (a floating-base
-        angular velocity column) when there is one.
-        """
-        p = self._params
-        J = self._TaskJacobianFull()
-        if self._e_column is None:  # no spare column: the plain products
-            Jw = self._weights_column * J[:, self._v_columns]
-            ew = self._weights * np.array(e)
-            A = Jw.T @ Jw
-            b = Jw.T @ ew
-            ew2 = float(ew @ ew)
-        else:
-            J[:, self._e_column] = e
-            M = self._weights_column * J[:, self._gram_columns]  # W [e | J_x]
-            G = M.T @ M
-            Jw, ew = M[:, 1:], M[:, 0]
-            A, b, ew2 = G[1:, 1:], G[1:, 0], float(G[0, 0])
-        A.flat[::NUM_UNKNOWNS + 1] += self._DampingFromNorm(math.sqrt(ew2))[0]
-        dx_list = _SOLVE1(A, b).tolist() if _SOLVE1 is not None else [math.nan]
-        x_list = x0.tolist()
-        lower, upper = self._lower_list, self._upper_list
-        new = [q + d for q, d in zip(x_list[3:], dx_list[3:])]
-        if not math.isfinite(sum(dx_list)) or any(
-                v < lo or v > hi for v, lo, hi in zip(new, lower, upper)):
-            dx, scale = self._Direction(x0, Jw, ew)[:2]
-            return self.Clamp(x0 + scale * dx, copy=False)
-        largest_joint = max(map(abs, dx_list[3:]))
-        waist_step = math.sqrt(dx_list[0] * dx_list[0] + dx_list[1] * dx_list[1]
-                               + dx_list[2] * dx_list[2])
-        scale = 1.0
-        if largest_joint > p.max_joint_step_rad:
-            scale = p.max_joint_step_rad / largest_joint
-        if waist_step * scale > p.max_waist_step_m:
-            scale = p.max_waist_step_m / waist_step
-        x = [q + scale * d for q, d in zip(x_list, dx_list)]
-        x[3:] = [min(max(v, lo), hi) for v, lo, hi in zip(x[3:], lower, upper)]  # _Clamp
-        return np.array(x)
 
     def _Damping(self, ew):
         """λ = damping + μ·max(0, ‖W e‖ − r0)² and the factor g with dλ = g·(ew·d(ew))."""
