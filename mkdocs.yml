@@ -159,6 +159,7 @@ nav:
           - Model: api/robot-model.md
           - Platform: api/robot-platform.md
           - Sensors: api/robot-sensors.md
+          - Compiled kinematics: api/robot-kinematics-kernel.md
           - Sensing and faults: api/robot-sensor-faults.md
           - Series-elastic actuators: api/robot-series-elastic-actuators.md
           - Disturbances: api/robot-disturbances.md
