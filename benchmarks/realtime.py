@@ -1,27 +1,47 @@
 #!/usr/bin/env python3
-"""Real-time factor of standing on the tilting platform: sensors + SEA in the loop vs bare plant.
+"""Real-time factors side by side: every case against its own bare plant, in one run.
 
-Both cases simulate the same discrete plant (robot + platform, 1 ms, SAP, point contact) for the
-same duration on the platform tilting ±3° at 0.2 Hz about both axes, each in its own subprocess
-so that the peak memory (max RSS) is measured per case:
+Every case simulates the same discrete plant (robot + platform, 1 ms, SAP) for the same
+duration, each run in its own subprocess (so that the peak memory, max RSS, is per case), the
+cases interleaved and repeated (``--repeats``, at least 5: the machine's speed drifts) and the
+median reported, in wall time and in CPU time (the process's own, ``time.process_time``):
 
-- ``bare``: the MultibodyPlant alone; the robot's joints held by the plant's own implicit PD
-  servos (no Python system in the loop).
-- ``loop``: the model of this package — plant, ComanSensors, SeriesElasticActuators, platform
-  source and push source, fixed joint references.
-- ``closed`` (with ``--closed-loop``): Experiment IV, the full stabiliser of Fig. 7 in the loop
-  (``coman_drake.runs.experiments.RunExperiment``), for the same duration, point contact; and with
-  ``--hydroelastic`` also the same with hydroelastic soles.
+- ``bare``: the MultibodyPlant alone, point contact, the joints held by the plant's own implicit
+  PD servos (no Python system in the loop), on the platform tilting ±3° at 0.2 Hz;
+- ``bare_hydro``: the same with hydroelastic soles;
+- ``loop``: plant, ComanSensors, SeriesElasticActuators, platform and push sources, fixed joint
+  references, on the same platform;
+- ``closed``: Experiment IV, the whole stabiliser of Fig. 7 in the loop
+  (``RunExperiment``), point contact;
+- ``closed_hydro``: the same with hydroelastic soles (compared with ``bare_hydro``).
 
-Prints both real-time factors (simulated s per wall s), their ratio and the peak memory.
+``--profile`` then prints the per-block µs per tick of the closed loop
+(``benchmarks/profile_tick.py``), ``--sweep`` the sweep throughput on 1 and 2 workers
+(``benchmarks/sweep.py``). ``--json FILE`` writes every figure. Targets: closed / bare ≥ 0.5,
+loop / bare ≥ 0.7, closed_hydro / bare_hydro ≥ 0.5, sweep 2 / 1 workers ≥ 1.8.
+
+    python benchmarks/realtime.py --duration 10 --repeats 5 --profile --sweep
 """
 
 import argparse
 import json
 import resource
+import statistics
 import subprocess
 import sys
 import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+#: Every case, in the order they run within a repeat.
+CASES = ("bare", "bare_hydro", "loop", "closed", "closed_hydro")
+#: Each case's bare plant (the ratio's denominator) and label.
+BARE_OF = {"loop": "bare", "closed": "bare", "closed_hydro": "bare_hydro"}
+LABELS = {"bare": "bare plant, point contact (plant PD servos)",
+          "bare_hydro": "bare plant, hydroelastic soles",
+          "loop": "plant + sensors + SEA, fixed references",
+          "closed": "Exp. IV closed loop, point contact",
+          "closed_hydro": "Exp. IV closed loop, hydroelastic"}
 
 
 def _scenario(duration_s):
@@ -31,8 +51,15 @@ def _scenario(duration_s):
     return Scenario(duration_s=duration_s, platform=PlatformParams(roll=motion, pitch=motion))
 
 
-def run_bare(duration_s):
-    """The plant alone, joints held by the plant's own PD servos."""
+def _Timed(simulate, duration_s):
+    """(wall s, CPU s) of ``simulate()``."""
+    wall, cpu = time.perf_counter(), time.process_time()
+    simulate()
+    return time.perf_counter() - wall, time.process_time() - cpu
+
+
+def run_bare(duration_s, contact="point"):
+    """The plant alone, joints held by the plant's own PD servos: (wall s, CPU s)."""
     import numpy as np
     from pydrake.multibody.parsing import Parser
     from pydrake.multibody.plant import AddMultibodyPlant
@@ -57,6 +84,7 @@ def run_bare(duration_s):
     )
 
     sc = _scenario(duration_s)
+    sc.contact.model = contact
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(PlantConfig(sc), builder)
     robot = AddComan(plant, "coman")
@@ -80,73 +108,139 @@ def run_bare(duration_s):
     SetStandingState(plant, pc, q, PlatformPose(0.0, 0.0), robot)
     sim = Simulator(diagram, context)
     sim.Initialize()
-    t0 = time.perf_counter()
-    sim.AdvanceTo(duration_s)
-    return duration_s / (time.perf_counter() - t0)
+    return _Timed(lambda: sim.AdvanceTo(duration_s), duration_s)
 
 
 def run_loop(duration_s):
-    """The package's model: plant + sensors + SEA, fixed references."""
+    """The package's model: plant + sensors + SEA, fixed references: (wall s, CPU s) of the
+    whole run (build, simulation, metrics).
+    """
     from coman_drake.runs.standing import RunStanding
-    metrics, _ = RunStanding(_scenario(duration_s))
-    if metrics["fell"]:
-        raise RuntimeError(f"the robot fell: {metrics['fall_reason']}")
-    return metrics["realtime_factor"]
+    times = {}
+
+    def Run():
+        times["metrics"] = RunStanding(_scenario(duration_s))[0]
+
+    wall, cpu = _Timed(Run, duration_s)
+    if times["metrics"]["fell"]:
+        raise RuntimeError(f"the robot fell: {times['metrics']['fall_reason']}")
+    # the simulation's own share: the run's RTF is simulated s per simulation wall s
+    sim_wall = duration_s / times["metrics"]["realtime_factor"]
+    return sim_wall, cpu * sim_wall / wall
 
 
 def run_closed(duration_s, contact="point"):
-    """Experiment IV in closed loop."""
+    """Experiment IV in closed loop: (wall s, CPU s) of the simulation."""
     from coman_drake.runs.experiments import LoadExperiment, RunExperiment
     sc = LoadExperiment("exp4")
     sc.duration_s = duration_s
     sc.contact.model = contact
-    metrics, _ = RunExperiment(sc)
-    if metrics["fell"]:
-        raise RuntimeError(f"the robot fell: {metrics['fall_reason']}")
-    return metrics["realtime_factor"]
+    times = {}
+
+    def Run():
+        times["metrics"] = RunExperiment(sc)[0]
+
+    wall, cpu = _Timed(Run, duration_s)
+    if times["metrics"]["fell"]:
+        raise RuntimeError(f"the robot fell: {times['metrics']['fall_reason']}")
+    sim_wall = duration_s / times["metrics"]["realtime_factor"]
+    return sim_wall, cpu * sim_wall / wall
+
+
+def _Case(case, duration_s) -> dict:
+    """One run of ``case`` in a subprocess: its RTFs (wall, CPU) and peak memory."""
+    out = subprocess.run([sys.executable, __file__, "--case", case, "--duration",
+                          str(duration_s)], capture_output=True, text=True)
+    if out.returncode != 0:
+        raise RuntimeError(f"case {case}: {out.stderr.strip().splitlines()[-1:]}")
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def Measure(cases, duration_s, repeats, progress=print) -> dict:
+    """Every case ``repeats`` times, interleaved; per case the runs and their medians."""
+    runs = {case: [] for case in cases}
+    for k in range(repeats):
+        for case in cases:
+            runs[case].append(_Case(case, duration_s))
+            progress(f"  repeat {k + 1}/{repeats}: {case:12s} RTF wall "
+                     f"{runs[case][-1]['rtf_wall']:.3f}, CPU {runs[case][-1]['rtf_cpu']:.3f}")
+    result = {}
+    for case, values in runs.items():
+        result[case] = {key: statistics.median(v[key] for v in values)
+                        for key in ("rtf_wall", "rtf_cpu", "peak_memory_MB")}
+        result[case]["runs"] = values
+    for case, bare in BARE_OF.items():
+        if case in result and bare in result:
+            for key in ("rtf_wall", "rtf_cpu"):
+                result[case][f"ratio_{key}"] = result[case][key] / result[bare][key]
+    return result
 
 
 def main():
-    """Runs both cases in subprocesses and prints the comparison."""
+    """Runs the cases (interleaved, in subprocesses) and prints the comparison."""
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--duration", type=float, default=10.0, help="simulated time, s (default 10)")
-    ap.add_argument("--closed-loop", action="store_true",
-                    help="also Experiment IV with the whole stabiliser (point contact)")
-    ap.add_argument("--hydroelastic", action="store_true",
-                    help="with --closed-loop: also Experiment IV with hydroelastic soles")
-    ap.add_argument("--case", choices=("bare", "loop", "closed", "closed_hydro"),
-                    help=argparse.SUPPRESS)
+    ap.add_argument("--repeats", type=int, default=5,
+                    help="interleaved runs per case, the median reported (default 5, >= 1)")
+    ap.add_argument("--cases", default=",".join(CASES),
+                    help=f"comma-separated, of {list(CASES)} (default: all)")
+    ap.add_argument("--profile", action="store_true",
+                    help="also the closed loop's per-block µs per tick (profile_tick.py)")
+    ap.add_argument("--sweep", action="store_true",
+                    help="also the sweep throughput on 1 and 2 workers (sweep.py)")
+    ap.add_argument("--json", help="write every figure to this JSON file")
+    ap.add_argument("--case", choices=CASES, help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if not args.duration > 0:
+        ap.error(f"--duration = {args.duration}: accepted > 0 s")
+    if args.repeats < 1:
+        ap.error(f"--repeats = {args.repeats}: accepted an integer >= 1")
     if args.case:
-        runs = {"bare": run_bare, "loop": run_loop, "closed": run_closed,
+        runs = {"bare": run_bare, "bare_hydro": lambda d: run_bare(d, "hydroelastic"),
+                "loop": run_loop, "closed": run_closed,
                 "closed_hydro": lambda d: run_closed(d, "hydroelastic")}
-        rtf = runs[args.case](args.duration)
+        wall, cpu = runs[args.case](args.duration)
         peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-        print(json.dumps({"case": args.case, "realtime_factor": rtf, "peak_memory_MB": peak_mb}))
+        print(json.dumps({"case": args.case, "rtf_wall": args.duration / wall,
+                          "rtf_cpu": args.duration / cpu, "peak_memory_MB": peak_mb}))
         return 0
-    results = {}
-    cases = ["bare", "loop"] + (["closed"] if args.closed_loop else []) + \
-        (["closed_hydro"] if args.closed_loop and args.hydroelastic else [])
+    cases = [c.strip() for c in args.cases.split(",") if c.strip()]
+    unknown = [c for c in cases if c not in CASES]
+    if unknown:
+        ap.error(f"--cases {unknown}: accepted {list(CASES)}")
+    result = Measure(cases, args.duration, args.repeats)
+    print(f"{args.duration:g} s on the platform tilting (1 ms, SAP); median of {args.repeats} "
+          "interleaved runs per case")
+    print(f"  {'case':44s} {'RTF wall':>9s} {'RTF CPU':>8s} {'ratio wall':>10s} "
+          f"{'ratio CPU':>9s} {'peak MB':>8s}")
     for case in cases:
-        out = subprocess.run([sys.executable, __file__, "--case", case, "--duration",
+        r = result[case]
+        ratio = (f"{r['ratio_rtf_wall']:10.2f} {r['ratio_rtf_cpu']:9.2f}"
+                 if "ratio_rtf_wall" in r else f"{'1':>10s} {'1':>9s}")
+        print(f"  {LABELS[case]:44s} {r['rtf_wall']:9.3f} {r['rtf_cpu']:8.3f} {ratio} "
+              f"{r['peak_memory_MB']:8.0f}")
+    for case, target in (("closed", 0.5), ("loop", 0.7), ("closed_hydro", 0.5)):
+        if "ratio_rtf_wall" in result.get(case, {}):
+            got = result[case]["ratio_rtf_wall"]
+            print(f"  {case} / {BARE_OF[case]}: {got:.2f} (target >= {target}: "
+                  f"{'met' if got >= target else 'missed'})")
+    if args.sweep:
+        sys.path.insert(0, str(HERE))
+        import sweep as sweep_bench
+
+        one, _ = sweep_bench.Measure(1, 6, 3.0)
+        two, _ = sweep_bench.Measure(2, 6, 3.0)
+        result["sweep"] = {"runs_per_min_1": one, "runs_per_min_2": two, "ratio": two / one}
+        print(f"  sweep throughput (6 runs of 3 s): 1 worker {one:.2f}, 2 workers {two:.2f} "
+              f"runs/min, ratio {two / one:.2f} (target >= 1.8)")
+    if args.profile:
+        out = subprocess.run([sys.executable, str(HERE / "profile_tick.py"), "--duration",
                               str(args.duration)], capture_output=True, text=True, check=True)
-        results[case] = json.loads(out.stdout.strip().splitlines()[-1])
-    b, lp = results["bare"], results["loop"]
-    print(f"{args.duration:.0f} s of standing on the platform tilting ±3° at 0.2 Hz (1 ms, SAP, "
-          "point contact)")
-    print(f"  bare plant (plant PD servos):     RTF {b['realtime_factor']:6.2f}   peak "
-          f"{b['peak_memory_MB']:6.0f} MB")
-    print(f"  plant + sensors + SEA (Python):   RTF {lp['realtime_factor']:6.2f}   peak "
-          f"{lp['peak_memory_MB']:6.0f} MB")
-    print(f"  ratio loop / bare:                {lp['realtime_factor'] / b['realtime_factor']:.2f}")
-    for case, label in (("closed", "Exp. IV closed loop, point contact"),
-                        ("closed_hydro", "Exp. IV closed loop, hydroelastic")):
-        if case in results:
-            c = results[case]
-            print(f"  {label + ':':33s} RTF {c['realtime_factor']:6.2f}   peak "
-                  f"{c['peak_memory_MB']:6.0f} MB   ratio to bare "
-                  f"{c['realtime_factor'] / b['realtime_factor']:.2f}")
+        result["profile"] = out.stdout
+        print(out.stdout)
+    if args.json:
+        Path(args.json).write_text(json.dumps(result, indent=1))
     return 0
 
 
