@@ -493,7 +493,7 @@ def Speed(runner: Runner):
     out = runner.results / "speed"
     out.mkdir(parents=True, exist_ok=True)
     for script, name in (("realtime.py", "speed_realtime"), ("profile_tick.py", "speed_profile"),
-                         ("sweep.py", "speed_sweep")):
+                         ("sweep.py", "speed_sweep"), ("kernels.py", "speed_kernels")):
         log = out / f"{name}.txt"
         if not log.exists():
             if not runner.run:
