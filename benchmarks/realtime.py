@@ -156,7 +156,11 @@ def _Case(case, duration_s) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def Measure(cases, duration_s, repeats, progress=print) -> dict:
+def _Progress(message):
+    print(message, file=sys.stderr, flush=True)
+
+
+def Measure(cases, duration_s, repeats, progress=_Progress) -> dict:
     """Every case ``repeats`` times, interleaved; per case the runs and their medians."""
     runs = {case: [] for case in cases}
     for k in range(repeats):
