@@ -36,6 +36,7 @@ def test_stand_writes_metrics(tmp_path):
     assert (tmp_path / "log.npz").exists() and (tmp_path / "scenario.yaml").exists()
 
 
+@pytest.mark.slow  # a long check: `python -m pytest -m slow`
 def test_linearize_writes_json_and_maps(tmp_path):
     """`coman-drake linearize` writes linearization.json with its keys and both maps."""
     assert cli.main(["linearize", "--out", str(tmp_path), "--map-grid", "3", "--quiet"]) == 0

@@ -243,6 +243,7 @@ axes:
     assert again == {"total": 2, "skipped": 1, "done": 1, "failed": 1}
 
 
+@pytest.mark.slow  # a long check: `python -m pytest -m slow`
 def test_killed_sweep_resumes_without_loss_or_duplicates(tmp_path):
     """`coman-drake sweep` killed after its first rows: run again, every run is there exactly
     once (one file per run id; the finished ones were not run again).
@@ -269,6 +270,7 @@ def test_killed_sweep_resumes_without_loss_or_duplicates(tmp_path):
     assert sorted(r["run_id"] for r in LoadSweepResults(out).to_pylist()) == ids
 
 
+@pytest.mark.slow  # a long check: `python -m pytest -m slow`
 def test_explicit_scheduler_gives_the_same_rows(tmp_path):
     """A `dask scheduler` + `dask worker` started here on 127.0.0.1 gives the rows the local
     cluster gives (same ids, same metrics).
