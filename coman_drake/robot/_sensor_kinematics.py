@@ -35,16 +35,12 @@ class _PlantIndices:
 
 
 class _RobotKinematics:
-    """A robot-only plant and context for the float sensor path (the platform pivots at the
-    world origin, so robot poses in this plant equal those in the full plant).
+    """The robot-only plant's compiled kinematics for the float sensor path (the platform
+    pivots at the world origin, so robot poses in this plant equal those in the full plant).
     """
 
     def __init__(self, full_plant, robot_instance, ix):
         self.plant = MakeComanPlant()
-        self.context = self.plant.CreateDefaultContext()
-        self.waist = self.plant.GetBodyByName("waist")
-        self.plates = [self.plant.GetBodyByName("l_foot_plate"),
-                       self.plant.GetBodyByName("r_foot_plate")]
         # Index maps into the full plant's state x = [q, v], computed once: the robot's
         # positions (in this plant's order, as GetPositionsFromArray gives them), the waist's
         # angular velocity ω_WB in W (its floating-base velocities start with it) and the

@@ -22,6 +22,7 @@ spatial Jacobian.
 """
 
 import numpy as np
+from pydrake.multibody.tree import BodyIndex
 
 try:
     from numba import njit
@@ -189,16 +190,11 @@ class TreeKinematics:
     """
 
     def __init__(self, plant, joints, frames):
-        bodies = [plant.get_body(b) for b in plant.GetBodyIndices(
-            plant.GetModelInstanceByName("coman"))] if plant.HasModelInstanceNamed("coman") \
-            else [plant.get_body(b) for b in range(1, plant.num_bodies())]
+        bodies = [plant.get_body(BodyIndex(i)) for i in range(1, plant.num_bodies())]  # no world
         index = {}
         order = []
-        joint_of = {}
-        for j in range(plant.num_joints()):
-            joint = plant.get_joint(plant.GetJointIndices()[j]) if hasattr(
-                plant, "GetJointIndices") else plant.get_joint(j)
-            joint_of[int(joint.child_body().index())] = joint
+        joint_of = {int(plant.get_joint(j).child_body().index()): plant.get_joint(j)
+                    for j in plant.GetJointIndices()}
         pending = list(bodies)
         while pending:  # topological order: a body after its parent
             progressed = False

@@ -26,7 +26,6 @@ from pydrake.autodiffutils import AutoDiffXd, InitializeAutoDiff
 from pydrake.math import RigidTransform
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from coman_drake._internal import rows as _rows
 from coman_drake._internal.scalar_math import (
     _AsSlice,
     _AutoDiffValue,
@@ -98,12 +97,6 @@ class ComIkSolver:
         # Slices where the index runs are contiguous (they are for MakeComanPlant()).
         self._q_x = _AsSlice(np.concatenate([self._q_waist, self._q_legs]))
         self._q_quaternion = _AsSlice(self._q_quaternion)
-        # q = [quaternion, x] exactly: the float tick builds q with one concatenation.
-        self._q_is_quaternion_then_x = (
-            isinstance(self._q_quaternion, slice) and isinstance(self._q_x, slice)
-            and self._q_quaternion == slice(0, 4)
-            and self._q_x == slice(4, 4 + NUM_UNKNOWNS)
-            and plant.num_positions() == 4 + NUM_UNKNOWNS)
         self._q_template = np.zeros(plant.num_positions(), dtype=self._dtype)
 
         margin = self._params.joint_limit_margin_rad
@@ -273,10 +266,9 @@ class ComIkSolver:
                 and s[12] + s[13] + s[14] <= tol_m2)
 
     def _TaskError(self, q_full, x, targets):
-        """Sets the plant positions to (torso, x); returns the 15 task errors."""
-        if not self._is_autodiff:
-            return np.array(self._TaskErrorFloat(None if self._q_is_quaternion_then_x
-                                                 else q_full, x, targets))
+        """Sets the plant positions to (torso, x); returns the 15 task errors (AutoDiffXd: the
+        float solve runs compiled, :meth:`_SolveFloat`).
+        """
         com, _, R_l, p_l, R_r, p_r = targets
         plant, context = self._plant_T, self._context_T
         q_full[self._q_x] = x
@@ -292,34 +284,9 @@ class ComIkSolver:
         e[12:15] = p_r - X_r[:, 3]
         return e
 
-    def _TaskErrorFloat(self, q_full, x, targets):
-        """``_TaskError`` for T = float, as a list of plain floats, outside the solve (which
-        runs compiled): the compiled kinematics at (torso, x) — the COM, each sole pose as rows
-        [R | p] and, kept for ``_TaskJacobian``, the Jacobian — then the rotation error
-        R_target·Rᵀ (``_rows.MulT``) and the position errors. ``q_full`` (the plant's layout)
-        is not needed by the kernel.
-        """
-        com, torso, R_l, p_l, R_r, p_r = targets
-        qx = self._qx
-        qx[:4] = torso
-        qx[4:] = x
-        o = self._kinematics.EvaluateInto(qx, self._J_kernel, 1).tolist()
-        X_l = [[o[3], o[4], o[5], o[12]], [o[6], o[7], o[8], o[13]], [o[9], o[10], o[11], o[14]]]
-        X_r = [[o[15], o[16], o[17], o[24]], [o[18], o[19], o[20], o[25]],
-               [o[21], o[22], o[23], o[26]]]
-        r_l = _RotationLog(_rows.MulT(R_l, X_l), math.sqrt, math.atan2, _FloatValue)
-        r_r = _RotationLog(_rows.MulT(R_r, X_r), math.sqrt, math.atan2, _FloatValue)
-        return [com[0] - o[0], com[1] - o[1], com[2] - o[2],
-                r_l[0], r_l[1], r_l[2],
-                p_l[0] - X_l[0][3], p_l[1] - X_l[1][3], p_l[2] - X_l[2][3],
-                r_r[0], r_r[1], r_r[2],
-                p_r[0] - X_r[0][3], p_r[1] - X_r[1][3], p_r[2] - X_r[2][3]]
-
     def _TaskJacobian(self):
-        """15×15 ∂(task)/∂x at the positions set by the last ``_TaskError``."""
+        """15×15 ∂(task)/∂x at the positions set by the last ``_TaskError`` (AutoDiffXd)."""
         plant, context, world, kV = self._plant_T, self._context_T, self._world_T, self._kV
-        if not self._is_autodiff:  # the kernel's, at the last _TaskErrorFloat's positions
-            return self._J_kernel[:, 1:].copy()
         J = np.empty((_NUM_TASKS, self._plant_T.num_velocities()), dtype=self._dtype)
         J[0:3] = plant.CalcJacobianCenterOfMassTranslationalVelocity(context, kV, world,
                                                                      world)
