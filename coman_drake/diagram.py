@@ -52,6 +52,7 @@ from coman_drake.robot.model import (
     SOLE_X_RANGE_M,
     SOLE_Y_RANGE_M,
     AddComan,
+    MakeComanPlant,
     LegJoints,
     ModelParser,
     ModelUrl,
@@ -175,7 +176,7 @@ def PendulumPivot(scenario: Scenario, X_WWaist=None) -> RigidTransform:
     length_m, radius_m = 0.75, 0.05  # urdf/impact_pendulum.urdf
     front_x_m, front_z_m = 0.07, 0.05  # waist_front box face and centre height, waist frame
     if X_WWaist is None:
-        start = StandingStartOf(scenario.robot.standing)
+        start = StandingStartOf(scenario.robot.standing, scenario.robot.model)
         X_WWaist = InitialRobotState(scenario, start.standing_q)[1]
     p_face = X_WWaist @ np.array([front_x_m, 0.0, front_z_m])
     a = np.radians(scenario.pendulum.impact_deg)
@@ -220,7 +221,7 @@ def AddComanOnPlatform(builder: DiagramBuilder, scenario: Scenario, meshcat=None
             (connected by the stabiliser to the terrain estimate).
         imu_latency: the sensors' IMU latency compensation (a strategy; None: none).
     """
-    start = StandingStartOf(scenario.robot.standing)
+    start = StandingStartOf(scenario.robot.standing, scenario.robot.model)
     standing_q = start.standing_q
     # The robot standing on the plate with its standing references (the pushes' points of
     # application and the pendulum's pivot are placed on it).
@@ -228,7 +229,8 @@ def AddComanOnPlatform(builder: DiagramBuilder, scenario: Scenario, meshcat=None
     plant, scene_graph = AddMultibodyPlant(PlantConfig(scenario, use_sampled_output_ports),
                                            builder)
     plant.set_name("plant")
-    robot = AddComan(plant, "coman", scenario.robot.mass_scale)
+    robot = AddComan(plant, "coman", scenario.robot.mass_scale, scenario.robot.model,
+                     scenario.robot.arm_servo)
     (platform,) = ModelParser(plant).AddModels(url=ModelUrl("tilting_platform.urdf"))
     plant.RenameModelInstance(platform, "platform")
     ApplyActuatorModelToPlant(plant, scenario.robot.actuators, robot)
@@ -398,7 +400,7 @@ def AddStabilizer(builder: DiagramBuilder, parts: ComanOnPlatformParts,
     """
     CheckController(scenario)
     kind = ResolveKind(scenario.controller.kind)
-    return kind.Add(builder, parts, scenario, StandingStartOf(scenario.robot.standing))
+    return kind.Add(builder, parts, scenario, StandingStartOf(scenario.robot.standing, scenario.robot.model))
 
 
 def MakeStabilizationDiagram(scenario: Scenario, meshcat=None, *, prebuild=None,
@@ -429,7 +431,7 @@ def MakeStabilizationDiagram(scenario: Scenario, meshcat=None, *, prebuild=None,
     builder = DiagramBuilder()
     parts = AddComanOnPlatform(builder, scenario, meshcat, use_sampled_output_ports,
                                **kind.SensorOptions(scenario))
-    start = StandingStartOf(scenario.robot.standing)
+    start = StandingStartOf(scenario.robot.standing, scenario.robot.model)
     stab = kind.Add(builder, parts, scenario, start)
     for name, _ in SENSOR_OUTPUTS:
         builder.ExportOutput(parts.sensor(name), f"coman.{name}")
@@ -482,7 +484,7 @@ def SetInitialState(diagram, context, scenario: Scenario, standing_q=None):
     else:
         if standing_q is None:
             standing_q = (record.reference_q if record is not None
-                          else StandingStartOf(scenario.robot.standing).standing_q)
+                          else StandingStartOf(scenario.robot.standing, scenario.robot.model).standing_q)
         initial = InitialRobotState(scenario, standing_q)
     standing_q = np.array(standing_q, dtype=float)
     plant = diagram.GetSubsystemByName("plant")
@@ -525,11 +527,12 @@ def InitialRobotState(scenario: Scenario, standing_q):
     X_WP = PlatformPose(x0[0], x0[1])
     g_B = X_WP.rotation().inverse() @ np.array([0.0, 0.0, -9.81])
     q, X_BWaist, tau = StaticStandingState(standing_q, JointStiffness(scenario.robot.actuators),
-                                           g_B)
+                                           g_B, plant=MakeComanPlant(model=scenario.robot.model))
     if scenario.contact.model == "point":
         # Start with the sole spheres compressed by their static share of the weight (8 spheres),
         # so the first contact step already carries the robot.
-        depth_m = 15.95 * 9.81 / (8 * scenario.contact.point_stiffness_N_per_m)
+        mass_kg = StandingStartOf(scenario.robot.standing, scenario.robot.model).mass_kg
+        depth_m = mass_kg * 9.81 / (8 * scenario.contact.point_stiffness_N_per_m)
         X_BWaist = RigidTransform([0.0, 0.0, -depth_m]) @ X_BWaist
     return q, X_WP @ X_BWaist, tau, x0
 
@@ -542,7 +545,7 @@ def PendulumLength(scenario: Scenario, standing_q=None) -> float:
     rest (eq. 25 at θ_d = 0) is where the standing robot's COM is. (``standing_q`` is accepted
     for compatibility; the pose is ``robot.standing``.)
     """
-    start = StandingStartOf(scenario.robot.standing)
+    start = StandingStartOf(scenario.robot.standing, scenario.robot.model)
     return start.PendulumLength(scenario.controller.admittance.length_m)
 
 
@@ -550,8 +553,10 @@ def AdmittanceParamsOf(scenario: Scenario, standing_q=None):
     """The scenario's admittance parameters with the pendulum length resolved
     (:func:`PendulumLength`): what the closed loop's ``AdmittanceController`` is built with.
     """
+    start = StandingStartOf(scenario.robot.standing, scenario.robot.model)
     return dataclasses.replace(scenario.controller.admittance,
-                               length_m=PendulumLength(scenario))
+                               length_m=PendulumLength(scenario),
+                               mass_kg=start.PendulumMass(scenario.controller.admittance.mass_kg))
 
 
 __all__ = ["AddComanOnPlatform", "AddStabilizer", "AdmittanceParamsOf", "BuildRecord",

@@ -22,10 +22,10 @@ from coman_drake.extensions.stance_anchor import StanceAnchorParams
 from coman_drake.extensions.support_authority import SupportAuthorityParams
 from coman_drake.extensions.torso_feedback import TorsoFeedbackParams
 from coman_drake.robot.disturbances import PendulumParams, Push
-from coman_drake.robot.model import StandingPose
+from coman_drake.robot.model import ROBOT_MODELS, ArmServoParams, StandingPose
 from coman_drake.robot.platform import PlatformParams
 from coman_drake.robot.sensor_faults import SensingParams
-from coman_drake.robot.series_elastic_actuators import SeaParams
+from coman_drake.robot.series_elastic_actuators import CALIBRATED_SERVO_GAINS, SeaParams
 from coman_drake.stabilizer.admittance_controller import AdmittanceParams
 from coman_drake.stabilizer.com_inverse_kinematics import ComInverseKinematicsParams
 from coman_drake.stabilizer.gait import WalkInPlaceParams
@@ -70,11 +70,19 @@ class ContactParams(Config):
 
 @dataclasses.dataclass
 class RobotParams(Config):
-    """The robot: its standing pose and its actuators.
+    """The robot: its model, its standing pose and its actuators.
 
     Attributes:
+        model: the robot simulated and the controller's model of it: ``lower_body`` (legs,
+            pelvis and waist modules, 15.95 kg; the default) or ``whole_body`` (with the torso,
+            arms, forearms and hands, 31.45 kg; its arms held by servos at the named pose "arms
+            hanging"). The controller's m, l and I (the paper's Table 1) are read from it.
+        arm_servo: the whole body's arm servos (:class:`ArmServoParams`; unused on the lower
+            body).
         standing: the initial pose and the fixed joint references of the standing pose.
-        actuators: SEA parameters (:class:`SeaParams`).
+        actuators: SEA parameters (:class:`SeaParams`). A scenario loaded with ``model:
+            whole_body`` takes the whole body's calibrated servo gains for every field it does
+            not set (``SeaParamsFor``); :func:`WithRobot` does the same for a loaded scenario.
         mass_scale: the simulated robot's link masses and rotational inertias times this
             (dimensionless, 0.5-1.5; default 1.0, the model file's values). The controller keeps
             the nominal masses: a model-uncertainty parameter (the Monte Carlo of ``model_uncertainty``).
@@ -84,6 +92,8 @@ class RobotParams(Config):
     VALIDATE_ON_INIT = False  # a scenario section: checked with its path
     PREFIX = "robot"
 
+    model: str = Field("lower_body", choices=ROBOT_MODELS)
+    arm_servo: ArmServoParams = Field(factory=ArmServoParams)
     standing: StandingPose = Field(factory=StandingPose)
     actuators: SeaParams = Field(factory=SeaParams)
     mass_scale: float = Field(1.0, "", "[0.5, 1.5]")
@@ -539,6 +549,37 @@ def ScenarioData(source, _chain=()) -> dict:
     return DeepMerge(ScenarioData(base, chain + (base,)), data)
 
 
+def _WithModelDefaults(data: dict) -> dict:
+    """The scenario data with its robot model's calibrated servo gains under the fields it sets
+    (the lower body's are the dataclass defaults; the whole body's differ).
+    """
+    robot = data.get("robot")
+    model = robot.get("model") if isinstance(robot, dict) else None
+    gains = CALIBRATED_SERVO_GAINS.get(model) if isinstance(model, str) else None
+    if not gains:
+        return data
+    return DeepMerge({"robot": {"actuators": dict(gains)}}, data)
+
+
+def WithRobot(scenario, model: str):
+    """A copy of ``scenario`` on robot ``model`` (``lower_body`` | ``whole_body``): the model set,
+    and every actuator field still at the former model's calibrated value moved to the new
+    model's (a field the scenario changed is kept). What ``--robot`` does on the runners.
+    """
+    if model not in ROBOT_MODELS:
+        raise ValueError(f"--robot {model!r}: accepted {' | '.join(ROBOT_MODELS)}")
+    old = scenario.robot.model
+    if old == model:
+        return scenario
+    before = dataclasses.replace(SeaParams(), **CALIBRATED_SERVO_GAINS[old])
+    after = dataclasses.replace(SeaParams(), **CALIBRATED_SERVO_GAINS[model])
+    actuators = dataclasses.replace(scenario.robot.actuators, **{
+        f.name: getattr(after, f.name) for f in dataclasses.fields(SeaParams)
+        if getattr(scenario.robot.actuators, f.name) == getattr(before, f.name)})
+    robot = dataclasses.replace(scenario.robot, model=model, actuators=actuators)
+    return dataclasses.replace(scenario, robot=robot).validate()
+
+
 def LoadScenario(source, schema=Scenario):
     """Loads and validates a scenario.
 
@@ -551,7 +592,7 @@ def LoadScenario(source, schema=Scenario):
     Raises:
         ScenarioError: on malformed YAML, unknown keys, wrong types or out-of-range values.
     """
-    data = ScenarioData(source)
+    data = _WithModelDefaults(ScenarioData(source))
     _ScalarsToLists(data)  # ``value: 3`` is ``value: [3]``; ``extensions: walking`` a list
     params = PopMapping(data, "controller", "params", ScenarioError)
     _check_keys(data, schema, "")
@@ -579,4 +620,4 @@ def DumpScenario(scenario) -> str:
 
 __all__ = ["CONTACT_MODELS", "CONTROLLER_KINDS", "KIND_IMPORT_PATH", "ContactParams", "ControllerParams",
            "DeepMerge", "DumpScenario", "LoadScenario", "RobotParams", "SHIPPED_SCENARIOS_DIR",
-           "Scenario", "ScenarioData", "ScenarioError"]
+           "Scenario", "ScenarioData", "ScenarioError", "WithRobot"]

@@ -19,6 +19,9 @@ resumes), then writes its tables and copies its figures. Sections (default: all)
 - ``walking``: the walking families (training and held-out) beside the exp5 trio;
 - ``stabilizers``: the DCM stabiliser's training, then every benchmark with the paper's
   stabiliser, the DCM stabiliser and the paper's baselines side by side;
+- ``robots``: the lower body and the whole body side by side: the identification, every
+  experiment with its baseline, Experiment III at the paper's 25° release, the standing sweeps,
+  the fault suite on Experiment IV and the COMTEST bench;
 - ``speed``: the real-time factors, the tick profile and the sweep throughput.
 
 ``--no-run`` writes the tables from what is under ``RESULTS`` and fails naming what is missing.
@@ -693,9 +696,16 @@ def Stabilizers(runner: Runner):
     generate_stabilizers.Stabilizers(runner)
 
 
+def Robots(runner: Runner):
+    """The two robot models side by side (``generate_robots``, a module of its own)."""
+    import generate_robots
+
+    generate_robots.Robots(runner)
+
+
 SECTIONS = {"experiments": Experiments, "sysid": SysId, "linearize": Linearize,
             "sensing": Sensing, "faults": Faults, "sweeps": Sweeps, "walking": Walking,
-            "comtest": Comtest, "stabilizers": Stabilizers, "speed": Speed}
+            "comtest": Comtest, "stabilizers": Stabilizers, "robots": Robots, "speed": Speed}
 
 
 def main(argv=None) -> int:

@@ -73,6 +73,9 @@ def MakeReducedLoop(pendulum_params: ReducedPendulumParams = None,
     if admittance_params.length_m is None:  # the law's pendulum is the model's: this pendulum
         admittance_params = dataclasses.replace(admittance_params,
                                                 length_m=pendulum_params.length_m)
+    if admittance_params.mass_kg is None:
+        admittance_params = dataclasses.replace(admittance_params,
+                                                mass_kg=pendulum_params.mass_kg)
     period_s = CheckPeriod(period_s)
     if isinstance(sensor_delay_ticks, bool) or not (
             isinstance(sensor_delay_ticks, (int, np.integer)) and sensor_delay_ticks >= 0):

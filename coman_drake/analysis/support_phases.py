@@ -114,9 +114,11 @@ def SupportPhaseModes(admittance_params: AdmittanceParams, com_filter_hz: float 
         raise ValueError(f"authorities = {authorities!r}: a non-empty grid within [0, 1]")
     inertia = (CheckPair("inertia_kgm2", inertia_kgm2, positive=True)
                if isinstance(inertia_kgm2, (list, tuple, np.ndarray)) else [inertia_kgm2] * 2)
-    if admittance_params.length_m is None:
-        raise ValueError("admittance_params.length_m = None: give the law with its pendulum length "
-                         "resolved for the robot's pose (coman_drake.diagram.AdmittanceParamsOf)")
+    for field in ("length_m", "mass_kg"):
+        if getattr(admittance_params, field) is None:
+            raise ValueError(f"admittance_params.{field} = None: give the law with its pendulum "
+                             "length and mass resolved for the robot's model and pose "
+                             "(coman_drake.diagram.AdmittanceParamsOf)")
     law = copy.deepcopy(admittance_params).validate()
     filters = (com_filter_hz, equilibrium_match_hz)
     result, by_inertia = {}, {}

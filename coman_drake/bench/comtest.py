@@ -23,7 +23,8 @@ from coman_drake._internal import comtest
 from coman_drake.analysis.sway_response import PredictPrtsBins, SwayStateSpace
 from coman_drake.runs.experiments import ApplyBaseline, PaperOnly, RunExperiment, WithController
 from coman_drake.runs.sweep import ExecuteRuns, LoadSweepResults, RunId, SweepRun, _Versions
-from coman_drake.scenario import LoadScenario
+from coman_drake.robot.model import ROBOT_MODELS
+from coman_drake.scenario import LoadScenario, WithRobot
 
 #: The protocols, and the platform profile each plays.
 PROTOCOLS = {"prts": "prts", "raised_cosine": "raised_cosine", "sinusoid": "comtest_sinusoid"}
@@ -63,6 +64,7 @@ class BenchConfig:
         paper_only: the paper's controller alone (no extension) in every configuration.
         controller: the stabiliser of the ``stabilised`` configuration (``controller.kind``;
             None: the paper's, as shipped); the baselines are the paper's.
+        robot: the robot model of every trial (``robot.model``; None: the shipped lower body).
     """
 
     protocols: list = dataclasses.field(default_factory=lambda: list(PROTOCOLS))
@@ -73,6 +75,7 @@ class BenchConfig:
     sensing_seed: int = 0
     paper_only: bool = False
     controller: str = None
+    robot: str = None
 
     def validate(self) -> "BenchConfig":
         """Checks every field; a ValueError names the field and what it accepts."""
@@ -91,6 +94,8 @@ class BenchConfig:
         if self.paper_only and self.controller not in (None, "paper"):
             raise ValueError(f"controller = {self.controller!r} with paper_only: paper_only is "
                              "the paper's stabiliser alone; give one or the other")
+        if self.robot is not None and self.robot not in ROBOT_MODELS:
+            raise ValueError(f"robot = {self.robot!r}: accepted {' | '.join(ROBOT_MODELS)}")
         if self.sensing not in ("ideal", "coman"):
             raise ValueError(f"sensing = {self.sensing!r}: accepted 'ideal' or 'coman'")
         return self
@@ -172,6 +177,8 @@ def BenchRuns(config: BenchConfig) -> list:
             for amplitude in config.Amplitudes(protocol):
                 base = TrialScenario(protocol, axis, amplitude, config.sensing,
                                      config.sensing_seed)
+                if config.robot is not None:
+                    base = WithRobot(base, config.robot)
                 for configuration in config.configurations:
                     scenario = _Configured(base, configuration, config.paper_only,
                                            config.controller)
@@ -253,14 +260,16 @@ def ScoreResponse(protocol: str, amplitude_pp_deg: float, sway_deg, axis: str = 
 
 
 def Predictions(axes, configurations, paper_only: bool = False, progress=None,
-                controller: str = None) -> dict:
+                controller: str = None, robot: str = None) -> dict:
     """The linearised loop's PRTS FRF per (axis, configuration) (``PredictPrtsBins``), about the
     trial scenario's quiet standing with ideal sensing (as every linearisation).
     """
     out = {}
     for configuration in configurations:
-        scenario = _Configured(TrialScenario("prts", "pitch", 1.0, still=True), configuration,
-                               paper_only, controller)
+        trial = TrialScenario("prts", "pitch", 1.0, still=True)
+        if robot is not None:
+            trial = WithRobot(trial, robot)
+        scenario = _Configured(trial, configuration, paper_only, controller)
         scenario.duration_s = 1.0
         model = SwayStateSpace(scenario)
         for axis in axes:
@@ -323,7 +332,7 @@ def RunBench(out_dir, config: BenchConfig = None, workers: int = None, scheduler
                           execute=execute or ExecuteTrial)
     t1 = time.perf_counter()
     predictions = Predictions(config.axes, config.configurations, config.paper_only,
-                              progress, config.controller) if predict and "prts" in config.protocols else {}
+                              progress, config.controller, config.robot) if predict and "prts" in config.protocols else {}
     ids = {run.run_id for run in runs}
     rows = [r for r in LoadSweepResults(out_dir).to_pylist() if r["run_id"] in ids]
     order = {run.run_id: i for i, run in enumerate(runs)}

@@ -11,7 +11,8 @@ import numpy as np
 
 from coman_drake.controllers import ResolveKind
 from coman_drake.runs.metrics import StrictJson
-from coman_drake.scenario import LoadScenario, Scenario, ScenarioError
+from coman_drake.robot.model import ROBOT_MODELS
+from coman_drake.scenario import LoadScenario, Scenario, ScenarioError, WithRobot
 
 
 def _progress(msg):
@@ -45,9 +46,27 @@ def _load_file(path: str, what: str):
 
 
 def _load_scenario(args):
-    """The ``--scenario`` file, validated, or the default :class:`Scenario`."""
+    """The ``--scenario`` file, validated, or the default :class:`Scenario`; on ``--robot``'s
+    model where given.
+    """
     path = getattr(args, "scenario", None)
-    return Scenario() if path is None else _load_file(path, "--scenario")
+    scenario = Scenario() if path is None else _load_file(path, "--scenario")
+    return _WithRobotArgument(scenario, args)
+
+
+def _AddRobotArgument(p):
+    """``--robot MODEL``: the robot model simulated (``robot.model``)."""
+    p.add_argument("--robot", choices=ROBOT_MODELS,
+                   help="the robot model: lower_body (legs, pelvis, waist modules; 15.95 kg) or "
+                   "whole_body (with the torso, arms and hands; 31.45 kg, its own calibrated "
+                   "servo gains); the controller's m, l, I are the model's (default: the "
+                   "scenario's robot.model)")
+
+
+def _WithRobotArgument(scenario, args):
+    """``scenario`` on ``--robot``'s model (unchanged when not given)."""
+    model = getattr(args, "robot", None)
+    return scenario if model is None else WithRobot(scenario, model)
 
 
 def _override_duration(scenario, duration_s):

@@ -19,6 +19,7 @@ from coman_drake.bench.comtest import (
 from coman_drake.cli._common import (
     _AddClusterArguments,
     _AddControllerArgument,
+    _AddRobotArgument,
     _Controller,
     _existing_file,
     _ListRuns,
@@ -75,7 +76,7 @@ def cmd_comtest_run(args):
                                                CONFIGURATIONS),
                          sensing=args.sensing, sensing_seed=args.sensing_seed,
                          paper_only=args.paper_only,
-                         controller=_Controller(args)).validate()
+                         controller=_Controller(args), robot=args.robot).validate()
     runs = BenchRuns(config)  # every scenario checked before anything runs
     if args.dry_run:
         finished = _ListRuns(runs, args.out, lambda run: (
@@ -162,6 +163,7 @@ def AddCommands(sub):
     p.add_argument("--sensing-seed", type=int, default=0, help="seed of the sensing noise")
     _AddClusterArguments(p)
     _AddControllerArgument(p)
+    _AddRobotArgument(p)
     p.add_argument("--dry-run", action="store_true", help="list the trials; run nothing")
     p.add_argument("--quiet", action="store_true", help="no progress messages")
     p.set_defaults(func=cmd_comtest_run)

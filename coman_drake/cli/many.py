@@ -8,6 +8,7 @@ from pathlib import Path
 from coman_drake.cli._common import (
     _AddClusterArguments,
     _AddControllerArgument,
+    _AddRobotArgument,
     _Controller,
     _existing_file,
     _ListRuns,
@@ -50,6 +51,7 @@ def cmd_sweep(args):
     spec = ParseSweepSpec(_existing_file(args.spec, "SPEC"))
     spec.paper_only = spec.paper_only or args.paper_only
     spec.controller = _Controller(args) or spec.controller
+    spec.robot = args.robot or spec.robot
     if args.no_baseline:
         spec.baselines = []
     if args.workers is not None and args.workers < 1:
@@ -84,7 +86,7 @@ def cmd_faults(args):
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers = {args.workers}: accepted an integer >= 1")
     config = SuiteConfig(experiments=list(args.experiments), paper_only=args.paper_only,
-                         controller=_Controller(args))
+                         controller=_Controller(args), robot=args.robot)
     if args.classes:
         config.classes = list(args.classes)
     if args.no_baseline:
@@ -201,6 +203,7 @@ def cmd_walking(args):
         if kind == "spec":  # a family spec: run it first (resumable)
             item.paper_only = item.paper_only or args.paper_only
             item.controller = _Controller(args) or item.controller
+            item.robot = args.robot or item.robot
             path = out / item.name
             RunSweep(item, path, workers=args.workers, scheduler=args.scheduler,
                      progress=None if args.quiet else _progress)
@@ -254,6 +257,7 @@ def AddCommands(sub):
     p.add_argument("--no-baseline", action="store_true",
                    help="stabilised runs only: the spec's baselines left out")
     _AddControllerArgument(p)
+    _AddRobotArgument(p)
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("envelope", help="success-rate maps of a sweep's results",
@@ -284,6 +288,7 @@ def AddCommands(sub):
     p.add_argument("--out", required=True, help="output directory")
     _AddClusterArguments(p)
     _AddControllerArgument(p)
+    _AddRobotArgument(p)
     p.add_argument("--quiet", action="store_true", help="no progress messages")
     p.set_defaults(func=cmd_walking)
 
@@ -307,5 +312,6 @@ def AddCommands(sub):
     p.add_argument("--dry-run", action="store_true", help="list the runs; run nothing")
     p.add_argument("--quiet", action="store_true", help="no progress messages")
     _AddControllerArgument(p)
+    _AddRobotArgument(p)
     p.set_defaults(func=cmd_faults)
 

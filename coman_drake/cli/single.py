@@ -10,6 +10,8 @@ from pydrake.geometry import Meshcat, MeshcatParams
 from coman_drake import analysis
 from coman_drake.cli._common import (
     _AddControllerArgument,
+    _AddRobotArgument,
+    _WithRobotArgument,
     _Controller,
     _json_default,
     _load_file,
@@ -93,6 +95,7 @@ def cmd_run(args):
     else:
         raise ValueError(f"experiment {args.experiment!r}: accepted {sorted(EXPERIMENTS)} or a "
                          "path to a .yaml scenario")
+    scenario = _WithRobotArgument(scenario, args)
     scenario = _override_duration(scenario, args.duration)
     if args.sensing is not None:
         scenario.sensing = dataclasses.replace(scenario.sensing, preset=args.sensing)
@@ -269,11 +272,14 @@ def AddCommands(sub):
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--scenario", help="YAML scenario (robot, contact) to identify; default: "
                    "the package defaults")
-    p.add_argument("--force-x-axis", type=float, default=20.0,
-                   help="peak lateral push for the x-axis test, N (default 20)")
-    p.add_argument("--force-y-axis", type=float, default=20.0,
-                   help="peak forward push for the y-axis test, N (default 20)")
+    p.add_argument("--force-x-axis", type=float, default=None,
+                   help="peak lateral push for the x-axis test, N (default: the model's, 20 on "
+                   "the lower body, 12.7 on the whole body: the same quasi-static deflection)")
+    p.add_argument("--force-y-axis", type=float, default=None,
+                   help="peak forward push for the y-axis test, N (default: the model's, 20 on "
+                   "the lower body, 4.3 on the whole body)")
     p.add_argument("--quiet", action="store_true", help="no progress messages")
+    _AddRobotArgument(p)
     p.set_defaults(func=cmd_sysid)
 
     p = sub.add_parser("stand", help="stand with fixed references (no stabiliser)",
@@ -282,6 +288,7 @@ def AddCommands(sub):
     p.add_argument("--scenario", help="YAML scenario file (default: flat, still platform)")
     p.add_argument("--duration", type=float, help="override the scenario's duration, s")
     p.add_argument("--quiet", action="store_true", help="no progress messages")
+    _AddRobotArgument(p)
     p.set_defaults(func=cmd_stand)
 
     p = sub.add_parser("run", help="run an experiment (exp1..exp5) or a YAML scenario in closed "
@@ -308,6 +315,7 @@ def AddCommands(sub):
     p.add_argument("--meshcat", action="store_true",
                    help="visualise in Meshcat (localhost) and write replay.html")
     _AddControllerArgument(p)
+    _AddRobotArgument(p)
     p.add_argument("--quiet", action="store_true", help="no progress messages")
     p.set_defaults(func=cmd_run)
 

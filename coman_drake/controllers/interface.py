@@ -120,7 +120,7 @@ class StabilizerBuild:
             The system; its ``joint_position_reference`` is the 12 references (rad).
         """
         ik = self.AddSystem("com_ik", ComInverseKinematics(
-            MakeComanPlant(), self.period_s, params or self.scenario.controller.ik))
+            MakeComanPlant(model=self.start.model), self.period_s, params or self.scenario.controller.ik))
         connect = self.builder.Connect
         if torso_orientation is None:
             torso_orientation = self.AddSystem("upright_torso", ConstantVectorSource(

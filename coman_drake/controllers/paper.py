@@ -160,8 +160,9 @@ def AddPaperStabilizer(builder, coman, scenario, start) -> StabilizerParts:
     """
     ctrl = scenario.controller
     extensions = Extensions(scenario)
-    admittance = dataclasses.replace(ctrl.admittance, length_m=start.PendulumLength(
-        ctrl.admittance.length_m))
+    admittance = dataclasses.replace(
+        ctrl.admittance, length_m=start.PendulumLength(ctrl.admittance.length_m),
+        mass_kg=start.PendulumMass(ctrl.admittance.mass_kg))
     loop = StabilizerLoop(builder, scenario, coman, start, [e.NAME for e in extensions],
                           admittance, JointStiffness(scenario.robot.actuators))
     for name in SENSOR_READS:
@@ -178,7 +179,7 @@ def AddPaperStabilizer(builder, coman, scenario, start) -> StabilizerParts:
         extension.CommandTorso(loop)
     for extension in extensions:
         extension.CommandFeet(loop)
-    ik = loop.AddSystem("com_ik", ComInverseKinematics(MakeComanPlant(), loop.period_s,
+    ik = loop.AddSystem("com_ik", ComInverseKinematics(MakeComanPlant(model=start.model), loop.period_s,
                                                        ctrl.ik))
     builder.Connect(loop.signals["torso_orientation"], ik.GetInputPort("torso_orientation"))
     builder.Connect(loop.systems["admittance"].GetOutputPort("com_position"),

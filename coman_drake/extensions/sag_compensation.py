@@ -78,6 +78,8 @@ class SagTableSpec:
         slope_range_deg: the tables span q0 in [−range, +range] per axis, deg (steps ≤ 2.5°).
         sway_m: the walking pattern's sway amplitude, m (the COM over the stance foot in the
             single-support tables; unused by the double-support table).
+        model: the robot model whose postures and joint torques the tables hold
+            (``robot.model``).
     """
 
     joint_stiffness_Nm_per_rad: tuple
@@ -86,6 +88,7 @@ class SagTableSpec:
     pendulum_length_m: float = 0.35
     slope_range_deg: float = 20.0
     sway_m: float = 0.0
+    model: str = "lower_body"
 
     def __post_init__(self):
         self.validate("SagTableSpec")
@@ -110,7 +113,7 @@ class SagTableSpec:
         return (tuple(np.round(np.asarray(standing_q, dtype=float), 12)),
                 self.joint_stiffness_Nm_per_rad, float(self.slope_range_deg),
                 float(self.pendulum_length_m), float(self.period_s), repr(self.ik),
-                float(self.sway_m))
+                float(self.sway_m), self.model)
 
 
 def PendulumGravity(equilibrium_rad, gravity_mps2: float = 9.81) -> np.ndarray:
@@ -136,13 +139,13 @@ def SlopePosture(standing_q, spec: SagTableSpec, equilibrium_rad, settle_ticks: 
     period = spec.period_s
     builder = DiagramBuilder()
     attitude = builder.AddSystem(AttitudeCompensation(period))
-    ik = builder.AddSystem(ComInverseKinematics(MakeComanPlant(), period, spec.ik))
+    ik = builder.AddSystem(ComInverseKinematics(MakeComanPlant(model=spec.model), period, spec.ik))
     tan_x, tan_y = np.tan(q0)
     z_d = spec.pendulum_length_m / np.sqrt(1.0 + tan_x ** 2 + tan_y ** 2)
     sources = {"equilibrium": (attitude, q0),
                "com_position": (ik, np.array([z_d * tan_y, -z_d * tan_x, z_d])  # eq. 25
                                 + np.asarray(com_shift_m, dtype=float))}
-    feet = StandingFootPoses(standing_q)
+    feet = StandingFootPoses(standing_q, spec.model)
     sources["foot_pose_l"], sources["foot_pose_r"] = (ik, feet[0]), (ik, feet[1])
     for port, (system, value) in sources.items():
         src = builder.AddSystem(ConstantVectorSource(np.asarray(value, dtype=float)))
@@ -275,7 +278,7 @@ def _Table(standing_q, spec: SagTableSpec, support="double", com_shift_m=(0.0, 0
     stiffness, range_deg = np.array(spec.joint_stiffness_Nm_per_rad), float(spec.slope_range_deg)
     n = 2 * int(np.ceil(range_deg / 2.5)) + 1
     grid = np.radians(np.linspace(-range_deg, range_deg, n))
-    plant = MakeComanPlant()
+    plant = MakeComanPlant(model=spec.model)
     offsets = np.zeros((2, n, 12))
     centre = n // 2
     for axis in range(2):
@@ -400,7 +403,7 @@ def SagTableSpecOf(loop) -> SagTableSpec:
         period_s=loop.period_s, ik=scenario.controller.ik,
         pendulum_length_m=loop.admittance_params.length_m,
         slope_range_deg=settings.slope_range_deg,
-        sway_m=scenario.walking.pattern.sway_amplitude_m)
+        sway_m=scenario.walking.pattern.sway_amplitude_m, model=scenario.robot.model)
 
 
 class SagCompensationExtension(Extension):

@@ -9,7 +9,7 @@ import numpy as np
 from pydrake.math import RotationMatrix, RotationMatrix_
 
 from coman_drake.robot.kinematics_kernel import TreeKinematics
-from coman_drake.robot.model import LEG_JOINT_NAMES, MakeComanPlant
+from coman_drake.robot.model import LEG_JOINT_NAMES, MakeComanPlant, RobotModelOf
 
 
 class _PlantIndices:
@@ -40,20 +40,9 @@ class _RobotKinematics:
     """
 
     def __init__(self, full_plant, robot_instance, ix):
-        self.plant = MakeComanPlant()
-        # Index maps into the full plant's state x = [q, v], computed once: the robot's
-        # positions (in this plant's order, as GetPositionsFromArray gives them), the waist's
-        # angular velocity ω_WB in W (its floating-base velocities start with it) and the
-        # encoder readings [q_legs, v_legs].
-        nq, nv = full_plant.num_positions(), full_plant.num_velocities()
-        q_robot = full_plant.GetPositionsFromArray(
-            robot_instance, np.arange(nq, dtype=float)).astype(int)
-        contiguous = np.array_equal(q_robot, np.arange(q_robot[0], q_robot[0] + q_robot.size))
-        self.q_robot = slice(int(q_robot[0]), int(q_robot[-1]) + 1) if contiguous else q_robot
-        v_robot = full_plant.GetVelocitiesFromArray(
-            robot_instance, np.arange(nv, dtype=float)).astype(int) + nq
-        self.w_waist = v_robot[:3]
-        self.joint_state = np.concatenate([ix.q_idx, ix.v_idx])
+        # The controller's model of the robot simulated (the whole body's arms welded at the
+        # named pose the servos hold).
+        self.plant = MakeComanPlant(model=RobotModelOf(full_plant, robot_instance))
         # The compiled kinematics on this plant's own positions [quaternion, p, legs in their
         # position order]: the waist's and the plates' poses (a body's own frame) and the COM.
         joints = sorted((self.plant.get_joint(i) for i in self.plant.GetJointIndices()
@@ -62,6 +51,20 @@ class _RobotKinematics:
         if [j.position_start() for j in joints] != list(range(7, 7 + len(joints))) or \
                 self.plant.num_positions() != 7 + len(joints):
             raise ValueError("the robot-only plant's positions are not [quaternion, p, joints]")
+        # Index maps into the full plant's state x = [q, v], computed once: the robot's
+        # positions in this plant's order (the waist's 7, then its joints by name; the whole
+        # body's arm joints are not among them), the waist's angular velocity ω_WB in W (its
+        # floating-base velocities start with it) and the encoder readings [q_legs, v_legs].
+        nq = full_plant.num_positions()
+        waist = full_plant.GetBodyByName("waist", robot_instance)
+        q_robot = np.concatenate([
+            waist.floating_positions_start() + np.arange(7),
+            [full_plant.GetJointByName(j.name(), robot_instance).position_start()
+             for j in joints]]).astype(int)
+        contiguous = np.array_equal(q_robot, np.arange(q_robot[0], q_robot[0] + q_robot.size))
+        self.q_robot = slice(int(q_robot[0]), int(q_robot[-1]) + 1) if contiguous else q_robot
+        self.w_waist = nq + waist.floating_velocities_start_in_v() + np.arange(3)
+        self.joint_state = np.concatenate([ix.q_idx, ix.v_idx])
         self.kinematics = TreeKinematics(self.plant, joints,
                                          ("waist", "l_foot_plate", "r_foot_plate"))
 

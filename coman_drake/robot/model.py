@@ -1,4 +1,5 @@
-"""The COMAN lower-body model: file locations, names, the robot-only plant and the standing pose.
+"""The COMAN models (the lower body and the whole body): file locations, names, the robot-only
+plant and the standing pose.
 
 Frames and names follow DESIGN.md §2 and §4: body ``waist`` (floating base, frame ``imu`` on it),
 frames ``l_sole``/``r_sole`` (sole plane under each ankle, x forward, z up) and ``l_ft``/``r_ft``
@@ -26,6 +27,16 @@ LEG_JOINT_NAMES = tuple(f"{s}{j}" for s in ("L", "R") for j in LEG_JOINT_SUFFIXE
 COMPLIANT_JOINT_NAMES = tuple(n for n in LEG_JOINT_NAMES if n.endswith("Sag"))
 NUM_LEG_JOINTS = 12
 PLATFORM_JOINT_NAMES = ("platform_roll", "platform_pitch")
+
+#: The robot models a scenario may simulate (``robot.model``) and their files in ``urdf/``: the
+#: lower body (legs, pelvis and the waist modules, 15.95 kg) and the whole body (with the torso,
+#: arms, forearms and hands, 31.45 kg; ``urdf/README.md``).
+MODEL_FILES = {"lower_body": "coman_lower_body.urdf", "whole_body": "coman_whole_body.urdf"}
+ROBOT_MODELS = tuple(MODEL_FILES)
+#: The whole body's arm joints (4 per arm, P16 §2), held by position servos at their zero, the
+#: named pose "arms hanging" (:class:`ArmServoParams`); the forearms and hands are welded.
+ARM_JOINT_SUFFIXES = ("ShSag", "ShLat", "ShYaw", "Elbj")
+ARM_JOINT_NAMES = tuple(f"{s}{j}" for s in ("L", "R") for j in ARM_JOINT_SUFFIXES)
 
 ANKLE_TO_SOLE_M = 0.09  # coman_facts.md §1 (URDF r_sole_joint)
 ANKLE_TO_FT_M = 0.065  # coman_facts.md §4 (URDF l/r_leg_ft)
@@ -102,8 +113,49 @@ def ScaledMassUrdf(text: str, mass_scale: float) -> str:
     return ElementTree.tostring(root, encoding="unicode")
 
 
-def AddComan(plant: MultibodyPlant, name: str = "coman", mass_scale: float = 1.0):
-    """Parses the COMAN lower body into ``plant`` (strict parsing); returns its model instance.
+@dataclasses.dataclass
+class ArmServoParams(Config):
+    """The position servos that hold the whole body's arm joints at the named pose "arms
+    hanging" (every arm joint at 0, the URDF zero; the paper's experiments keep the arms still):
+    a joint-space spring and damper on each arm joint, computed inside the plant.
+
+    Attributes:
+        kp_Nm_per_rad: servo stiffness (coman_facts.md §3: the cogimon hardware impedance,
+            300 N·m/rad; CGM).
+        kd_Nms_per_rad: servo damping (coman_facts.md §3: 30 N·m·s/rad; CGM).
+    """
+
+    kp_Nm_per_rad: float = Field(300.0, "N·m/rad", "(0, inf)")
+    kd_Nms_per_rad: float = Field(30.0, "N·m·s/rad", "[0, inf)")
+
+
+def _CheckModel(model: str) -> str:
+    if model not in MODEL_FILES:
+        raise ValueError(f"robot.model = {model!r}: accepted {' | '.join(ROBOT_MODELS)}")
+    return model
+
+
+def RigidArmsUrdf(text: str) -> str:
+    """The URDF ``text`` with every arm joint welded at its zero (the named pose "arms
+    hanging"): the controller's model of the whole body, whose arms the servos keep still.
+    Every URDF joint origin has rpy = 0 and the pose is the joints' zero, so the weld is exact.
+    """
+    import xml.etree.ElementTree as ElementTree
+
+    root = ElementTree.fromstring(text)
+    for joint in root.iter("joint"):
+        if joint.get("name") in ARM_JOINT_NAMES:
+            joint.set("type", "fixed")
+            for tag in ("axis", "limit", "dynamics"):
+                for child in joint.findall(tag):
+                    joint.remove(child)
+    return ElementTree.tostring(root, encoding="unicode")
+
+
+def AddComan(plant: MultibodyPlant, name: str = "coman", mass_scale: float = 1.0,
+             model: str = "lower_body", arm_servo: ArmServoParams = None,
+             rigid_arms: bool = False):
+    """Parses a COMAN model into ``plant`` (strict parsing); returns its model instance.
 
     Args:
         plant: the (unfinalised) plant.
@@ -111,15 +163,42 @@ def AddComan(plant: MultibodyPlant, name: str = "coman", mass_scale: float = 1.0
         mass_scale: every link's mass and rotational inertia times this (dimensionless, > 0;
             1.0 parses the model file unchanged). Only the simulated plant is scaled: the
             controller's models keep the nominal masses (model uncertainty).
+        model: ``lower_body`` or ``whole_body`` (:data:`MODEL_FILES`).
+        arm_servo: the whole body's arm servos (default :class:`ArmServoParams`); each arm
+            joint gets a ``RevoluteSpring`` to 0 rad and the servo's damping as joint damping
+            (both in the plant: no port, no Python on the step).
+        rigid_arms: the whole body with its arms welded at the named pose (the controller's
+            model, :func:`MakeComanPlant`); ``arm_servo`` is then unused.
     """
-    if mass_scale == 1.0:
-        (instance,) = ModelParser(plant).AddModels(url=ModelUrl("coman_lower_body.urdf"))
+    from pydrake.multibody.tree import RevoluteSpring
+
+    file = MODEL_FILES[_CheckModel(model)]
+    if mass_scale == 1.0 and not (rigid_arms and model == "whole_body"):
+        (instance,) = ModelParser(plant).AddModels(url=ModelUrl(file))
     else:
-        text = Path(ModelFile("coman_lower_body.urdf")).read_text()
-        (instance,) = ModelParser(plant).AddModelsFromString(
-            ScaledMassUrdf(text, mass_scale), "urdf")
+        text = Path(ModelFile(file)).read_text()
+        if mass_scale != 1.0:
+            text = ScaledMassUrdf(text, mass_scale)
+        if rigid_arms and model == "whole_body":
+            text = RigidArmsUrdf(text)
+        (instance,) = ModelParser(plant).AddModelsFromString(text, "urdf")
     plant.RenameModelInstance(instance, name)
+    if model == "whole_body" and not rigid_arms:
+        servo = ArmServoParams() if arm_servo is None else arm_servo
+        for joint_name in ARM_JOINT_NAMES:
+            joint = plant.GetJointByName(joint_name, instance)
+            joint.set_default_damping(servo.kd_Nms_per_rad)
+            plant.AddForceElement(RevoluteSpring(joint, 0.0, servo.kp_Nm_per_rad))
     return instance
+
+
+def RobotModelOf(plant: MultibodyPlant, instance=None) -> str:
+    """``whole_body`` when the robot in ``plant`` has arms (welded or jointed), else
+    ``lower_body``.
+    """
+    has = (lambda n: plant.HasBodyNamed(n, instance)) if instance is not None else \
+        plant.HasBodyNamed
+    return "whole_body" if has("DWYTorso") else "lower_body"
 
 
 def LegJoints(plant: MultibodyPlant, instance=None):
@@ -129,19 +208,23 @@ def LegJoints(plant: MultibodyPlant, instance=None):
     return [plant.GetJointByName(n, instance) for n in LEG_JOINT_NAMES]
 
 
-def MakeComanPlant(time_step_s: float = 0.0) -> MultibodyPlant:
-    """Returns the finalised robot-only plant (floating ``waist``, no ground, no platform).
+def MakeComanPlant(time_step_s: float = 0.0, model: str = "lower_body") -> MultibodyPlant:
+    """Returns the finalised robot-only plant (floating ``waist``, no ground, no platform): the
+    controller's model of the robot.
 
-    Used by the COM inverse kinematics and the analysis. Its positions are
-    ``[q_waist (quaternion wxyz, xyz; 7), q_legs (12, actuator order)]``.
+    Used by the COM inverse kinematics, the sensors' kinematics and the analysis. Its positions
+    are ``[q_waist (quaternion wxyz, xyz; 7), q_legs (12, actuator order)]`` for either model:
+    the whole body's arms are welded at the named pose (:func:`RigidArmsUrdf`), as the servos
+    hold them.
 
     Args:
         time_step_s: plant time step in s (0 for a continuous plant).
+        model: ``lower_body`` or ``whole_body``.
     """
     if not time_step_s >= 0.0:
         raise ValueError(f"time_step_s = {time_step_s}: must be >= 0")
     plant = MultibodyPlant(time_step_s)
-    AddComan(plant)
+    AddComan(plant, model=model, rigid_arms=True)
     plant.Finalize()
     return plant
 
@@ -232,7 +315,8 @@ def JointIndices(plant: MultibodyPlant, instance=None):
 
 
 __all__ = [
-    "ANKLE_TO_FT_M", "ANKLE_TO_SOLE_M", "AddComan", "MODEL_PACKAGE", "ModelParser", "ModelUrl",
+    "ANKLE_TO_FT_M", "ANKLE_TO_SOLE_M", "ARM_JOINT_NAMES", "AddComan", "ArmServoParams",
+    "MODEL_FILES", "ROBOT_MODELS", "RigidArmsUrdf", "RobotModelOf", "MODEL_PACKAGE", "ModelParser", "ModelUrl",
     "COMPLIANT_JOINT_NAMES", "JointIndex",
     "JointIndices", "LEG_JOINT_NAMES", "LegJoints", "MakeComanPlant", "ModelFile",
     "ModelsDirectory", "NUM_LEG_JOINTS", "PLATFORM_JOINT_NAMES", "SOLE_X_RANGE_M",
@@ -352,7 +436,12 @@ class StandingStart:
         foot_poses: (2, 7) the sole frames l_sole, r_sole in Σ_B, [qw, qx, qy, qz, x, y, z]
             (:func:`StandingFootPoses`): the COM IK's foot targets while standing.
         com_in_waist_m: the COM in the waist frame, m.
-        com_height_m: the COM's height above Σ_B, m (:func:`StandingComHeight`).
+        com_height_m: the COM's height above Σ_B, m (:func:`StandingComHeight`): l of the
+            paper's Table 1.
+        model: the robot model (``lower_body`` or ``whole_body``).
+        mass_kg: the model's total mass, kg: m of Table 1.
+        inertia_about_pivot_kgm2: the model's rotational inertia about the Σ_B origin, about x
+            and y, kg·m²: I = I_c + m l² of Table 1.
     """
 
     pose: StandingPose
@@ -360,6 +449,9 @@ class StandingStart:
     foot_poses: np.ndarray
     com_in_waist_m: np.ndarray
     com_height_m: float
+    model: str = "lower_body"
+    mass_kg: float = 0.0
+    inertia_about_pivot_kgm2: tuple = (0.0, 0.0)
 
     def PendulumLength(self, length_m=None) -> float:
         """l, m: ``length_m`` if given, else the standing COM height (the admittance law's
@@ -367,12 +459,18 @@ class StandingStart:
         """
         return self.com_height_m if length_m is None else float(length_m)
 
+    def PendulumMass(self, mass_kg=None) -> float:
+        """m, kg: ``mass_kg`` if given, else the model's total mass (Table 1's m)."""
+        return self.mass_kg if mass_kg is None else float(mass_kg)
 
-def StandingStartOf(pose: StandingPose = StandingPose()) -> StandingStart:
-    """The :class:`StandingStart` of ``pose`` (cached per pose: the same arrays every call)."""
-    key = (float(pose.knee_rad), float(pose.hip_roll_rad))
+
+def StandingStartOf(pose: StandingPose = StandingPose(), model: str = "lower_body") -> StandingStart:
+    """The :class:`StandingStart` of ``pose`` on ``model`` (cached per pose and model: the same
+    arrays every call).
+    """
+    key = (float(pose.knee_rad), float(pose.hip_roll_rad), _CheckModel(model))
     if key not in _STARTS:
-        plant = MakeComanPlant()
+        plant = MakeComanPlant(model=model)
         standing_q = StandingJointPositions(plant, pose)
         context = plant.CreateDefaultContext()
         SetStandingState(plant, context, standing_q, RigidTransform())
@@ -386,11 +484,17 @@ def StandingStartOf(pose: StandingPose = StandingPose()) -> StandingStart:
         arrays = [np.array(standing_q), np.array(feet), X_WWaist.inverse() @ com_W]
         for a in arrays:
             a.setflags(write=False)
-        _STARTS[key] = StandingStart(dataclasses.replace(pose), *arrays, float(com_W[2]))
+        # Table 1's I about the pivot (the Σ_B origin, here the world origin), axes x and y.
+        bodies = [b for b in plant.GetBodyIndices(plant.GetModelInstanceByName("coman"))]
+        inertia = plant.CalcSpatialInertia(context, plant.world_frame(), bodies) \
+            .CalcRotationalInertia().CopyToFullMatrix3()
+        _STARTS[key] = StandingStart(dataclasses.replace(pose), *arrays, float(com_W[2]), model,
+                                     float(plant.CalcTotalMass(context)),
+                                     (float(inertia[0, 0]), float(inertia[1, 1])))
     return _STARTS[key]
 
 
-_STARTS = {}  # StandingStartOf's cache: (knee_rad, hip_roll_rad) -> StandingStart
+_STARTS = {}  # StandingStartOf's cache: (knee_rad, hip_roll_rad, model) -> StandingStart
 
 
 def StandingComHeight(standing_q, plant: MultibodyPlant = None) -> float:
@@ -405,18 +509,20 @@ def StandingComHeight(standing_q, plant: MultibodyPlant = None) -> float:
     return float(plant.CalcCenterOfMassPositionInWorld(context)[2])
 
 
-def StandingFootPoses(standing_q) -> np.ndarray:
+def StandingFootPoses(standing_q, model: str = "lower_body") -> np.ndarray:
     """The sole frames l_sole, r_sole in Σ_B for the standing joint angles, as two 7-vectors
     [qw, qx, qy, qz, x, y, z] (m): the constant foot targets of the COM IK while standing.
 
     Args:
         standing_q: the 12 leg angles, rad, actuator order (e.g. ``StandingJointPositions``).
+        model: the robot model (the feet are the same on both; the argument keeps the call
+            explicit).
 
     Returns:
         (2, 7) array: row 0 l_sole, row 1 r_sole, as ``SetStandingState`` places them with Σ_B
         at the soles' midpoint.
     """
-    plant = MakeComanPlant()
+    plant = MakeComanPlant(model=model)
     context = plant.CreateDefaultContext()
     SetStandingState(plant, context, standing_q, RigidTransform())
     poses = []

@@ -37,7 +37,8 @@ ANKLE_PITCH_INDICES = tuple(i for i, n in enumerate(LEG_JOINT_NAMES) if n.endswi
 class SeaParams(Config):
     """Parameters of the leg actuators (link-side units: rad, N·m).
 
-    The defaults are the calibrated set: with them the whole robot, identified as in the paper's
+    The defaults are the lower body's calibrated set (the whole body's: :func:`SeaParamsFor`,
+    which a scenario with ``robot.model: whole_body`` takes unless it sets them): with them the robot, identified as in the paper's
     Fig. 3 (``coman-drake sysid``), shows K_x / K_y ≈ 2822 / 217 N·m/rad and ζ_x / ζ_y ≈ 0.27 /
     0.072 (docs: the model, for the measured figures). The identification fixes the servo gains'
     totals, not their split between joints: K_y is set by the ankles (stiffening the hip and
@@ -398,6 +399,28 @@ def ApplyActuatorModelToPlant(plant, params: SeaParams, instance=None):
         act.set_default_gear_ratio(1.0)
 
 
+#: The whole body's calibrated servo gains (the fields of :class:`SeaParams` that differ from the
+#: lower body's; the spring, motor and limits are the same): identified as in Fig. 3 they give
+#: K_x / K_y = 2815 / 227 N·m/rad and ζ_x / ζ_y = 0.240 / 0.075 (decision record: the whole
+#: body's servo gains). The heavier robot (m g l = 164 of the paper's 217 N·m/rad) needs stiffer
+#: hip and knee servos to hold its posture and a damped ankle to stand at the paper's K_y.
+WHOLE_BODY_SERVO_GAINS = {
+    "compliant_kp_Nm_per_rad": 600.0, "compliant_kd_Nms_per_rad": 5.0,
+    "ankle_kp_Nm_per_rad": 150.0, "ankle_kd_Nms_per_rad": 2.0,
+    "stiff_kp_Nm_per_rad": 360.0, "stiff_kd_Nms_per_rad": 12.0,
+}
+#: Per robot model, the fields of its calibrated :class:`SeaParams` that differ from the defaults.
+CALIBRATED_SERVO_GAINS = {"lower_body": {}, "whole_body": WHOLE_BODY_SERVO_GAINS}
+
+
+def SeaParamsFor(model: str) -> SeaParams:
+    """The calibrated actuator parameters of a robot model (``lower_body``: the defaults)."""
+    if model not in CALIBRATED_SERVO_GAINS:
+        raise ValueError(f"robot.model = {model!r}: accepted "
+                         f"{' | '.join(CALIBRATED_SERVO_GAINS)}")
+    return dataclasses.replace(SeaParams(), **CALIBRATED_SERVO_GAINS[model])
+
+
 def JointStiffness(params: SeaParams) -> np.ndarray:
     """Effective static stiffness of each leg joint (12, N·m/rad, actuator order):
     k_p k_s / (k_p + k_s) for the compliant joints (servo in series with the spring), k_p for the
@@ -411,6 +434,7 @@ def JointStiffness(params: SeaParams) -> np.ndarray:
     return k
 
 
-__all__ = ["ANKLE_PITCH_INDICES", "ApplyActuatorModelToPlant", "COMPLIANT_INDICES", "JointStiffness",
+__all__ = ["ANKLE_PITCH_INDICES", "ApplyActuatorModelToPlant", "CALIBRATED_SERVO_GAINS",
+           "COMPLIANT_INDICES", "JointStiffness", "SeaParamsFor", "WHOLE_BODY_SERVO_GAINS",
            "MotorDiscretization", "MotorGains", "STIFF_INDICES", "SeaParams",
            "SeriesElasticActuators", "SeriesElasticActuators_"]

@@ -23,6 +23,7 @@ import math
 from pathlib import Path
 
 from coman_drake.controllers import CheckController
+from coman_drake.scenario import WithRobot
 from coman_drake.robot.sensor_faults import SensorFault
 from coman_drake.runs.experiments import ApplyBaseline, LoadExperiment, PaperOnly, WithController
 from coman_drake.runs.sweep import ExecuteRuns, LoadSweepResults, RunId, SweepRun
@@ -95,6 +96,7 @@ class SuiteConfig:
         paper_only: every run with the paper's controller alone (no extension).
         controller: every run with this stabiliser (``controller.kind``); None: the
             experiments' own.
+        robot: every run on this robot model (``robot.model``); None: the experiments' own.
     """
 
     experiments: list = dataclasses.field(default_factory=lambda: ["exp4", "exp5"])
@@ -106,6 +108,7 @@ class SuiteConfig:
     seed: int = 0
     paper_only: bool = False
     controller: str = None
+    robot: str = None
 
 
 def SuiteRuns(config: SuiteConfig = None) -> list:
@@ -122,6 +125,8 @@ def SuiteRuns(config: SuiteConfig = None) -> list:
             base = WithController(base, config.controller)
         if config.paper_only:
             base = PaperOnly(base)
+        if config.robot is not None:
+            base = WithRobot(base, config.robot)
         try:
             CheckController(base)  # the kind imports, its params validate, it walks if need be
         except ValueError as e:

@@ -14,6 +14,7 @@ A sweep spec (strict YAML, :class:`SweepSpec`)::
     baselines: [no_adaptation]      # the paper's baselines run beside each point
     success: {no_fall: true, no_divergence: true}
     paper_only: false               # true: the paper's controller alone (no extension)
+    robot: whole_body               # optional: every run on this robot model (--robot)
 
 :func:`ExpandSweep` turns it into :class:`SweepRun`s — the grid of the list / ``linspace`` axes ×
 the repeats, the ``uniform`` / ``normal`` axes drawn per repeat from its seed, the stabilised run
@@ -54,7 +55,15 @@ from coman_drake.runs.experiments import (
     WithController,
 )
 from coman_drake.runs.row_schema import RowColumns, RowSchema, RowTable
-from coman_drake.scenario import DeepMerge, DumpScenario, LoadScenario, Scenario, ScenarioError
+from coman_drake.robot.model import ROBOT_MODELS
+from coman_drake.scenario import (
+    DeepMerge,
+    DumpScenario,
+    LoadScenario,
+    Scenario,
+    ScenarioError,
+    WithRobot,
+)
 
 #: The shipped sweep specs.
 SWEEP_DIR = Path(__file__).resolve().parent / "sweeps"
@@ -117,6 +126,8 @@ class SweepSpec:
     paper_only: bool = False
     #: Every run with this stabiliser (``controller.kind``; ``--controller``); None: the base's.
     controller: str = None
+    #: Every run on this robot model (``robot.model``; ``--robot``); None: the base's.
+    robot: str = None
 
 
 @dataclasses.dataclass
@@ -235,7 +246,7 @@ def ParseSweepSpec(source) -> SweepSpec:
     data = SpecData(source)
     text = yaml.safe_dump(data, sort_keys=False)  # the effective spec (its extends merged in)
     known = {"base", "axes", "repeats", "seed", "baselines", "duration_s", "success", "name",
-             "paper_only", "controller"}
+             "paper_only", "controller", "robot"}
     unknown = sorted(set(data) - known)
     if unknown:
         raise SweepError(f"unknown key(s) {unknown}: accepted {sorted(known)}")
@@ -270,11 +281,14 @@ def ParseSweepSpec(source) -> SweepSpec:
     if controller is not None and (not isinstance(controller, str) or not controller):
         raise SweepError(f"controller = {controller!r}: accepted a stabiliser kind (paper, or "
                          "package.module:Class)")
+    robot = data.get("robot")
+    if robot is not None and robot not in ROBOT_MODELS:
+        raise SweepError(f"robot = {robot!r}: accepted {' | '.join(ROBOT_MODELS)}")
     return SweepSpec(base=data["base"], axes=[_ParseAxis(f, v) for f, v in axes.items()],
                      repeats=repeats, seed=seed, baselines=list(baselines), duration_s=duration,
                      success=SuccessSpec(**success), name=str(data.get("name", name)),
                      directory=directory, text=text, paper_only=paper_only,
-                     controller=controller)
+                     controller=controller, robot=robot)
 
 
 def _BaseScenario(spec: SweepSpec) -> Scenario:
@@ -301,6 +315,8 @@ def _BaseScenario(spec: SweepSpec) -> Scenario:
             raise SweepError(f"controller: {e}") from None
     if spec.paper_only:
         scenario = PaperOnly(scenario)
+    if spec.robot is not None:
+        scenario = WithRobot(scenario, spec.robot)
     return scenario
 
 
@@ -508,6 +524,8 @@ def RunSweep(spec: SweepSpec, out_dir, workers: int = None, scheduler: str = Non
             text += "\npaper_only: true\n"
         if spec.controller and not re.search(r"(?m)^controller:", text):
             text += f"\ncontroller: {spec.controller!r}\n"
+        if spec.robot and not re.search(r"(?m)^robot:", text):
+            text += f"\nrobot: {spec.robot}\n"
         (out / "sweep.yaml").write_text(text)
     return ExecuteRuns(runs, out, spec.name, workers, scheduler, progress)
 

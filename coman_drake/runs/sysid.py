@@ -11,6 +11,7 @@ I = 2.7 kg·m² it turns ζ = 0.27 / 0.072 into B = 47 / 3.5 N·m·s/rad).
 """
 
 import dataclasses
+import typing
 import time
 
 import numpy as np
@@ -22,7 +23,7 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 from coman_drake._internal.config import Config, Field
 from coman_drake.diagram import AddComanOnPlatform, SetInitialState
 from coman_drake.robot.disturbances import Push
-from coman_drake.robot.model import MakeComanPlant, SetStandingState, StandingJointPositions
+from coman_drake.robot.model import StandingStartOf
 from coman_drake.scenario import Scenario
 
 #: The paper's identified figures (Section 2.1, Fig. 3).
@@ -40,8 +41,10 @@ class SysIdParams(Config):
         ramp_s: time over which the push force rises linearly (s): slow, quasi-static.
         hold_s: time the peak force is held before release (s).
         free_s: time recorded after the release (s).
-        force_x_axis_N: peak lateral force (along −y, tilting the COM about +x), N.
-        force_y_axis_N: peak forward force (along +x, tilting the COM about +y), N.
+        force_x_axis_N: peak lateral force (along −y, tilting the COM about +x), N, or None
+            (the default): the model's (:func:`IdentificationForce`; 20 N on the lower body).
+        force_y_axis_N: peak forward force (along +x, tilting the COM about +y), N, or None
+            (the default): the model's.
         fit_fraction: the part of the ramp [a, b] (fractions of ramp_s) used for the fit.
         sample_period_s: logging period (s).
     """
@@ -50,8 +53,8 @@ class SysIdParams(Config):
     ramp_s: float = Field(3.0, "s", "(0, inf)")
     hold_s: float = Field(0.5, "s", "(0, inf)")
     free_s: float = Field(3.0, "s", "(0, inf)")
-    force_x_axis_N: float = Field(20.0, "N", "(0, 200]")
-    force_y_axis_N: float = Field(20.0, "N", "(0, 200]")
+    force_x_axis_N: typing.Optional[float] = Field(None, "N", "(0, 200]")
+    force_y_axis_N: typing.Optional[float] = Field(None, "N", "(0, 200]")
     fit_fraction: list[float] = Field([0.2, 1.0], "", "[0, 1]", size=2)
     sample_period_s: float = Field(0.001, "s", "(0, inf)")
 
@@ -140,24 +143,39 @@ def FitDampedOscillation(t, y):
             "rms_residual": float(np.sqrt(best[0] / len(t))), "fit": fit}
 
 
+#: The lower body's identification push, N (either axis): what the other model's is scaled from.
+LOWER_BODY_FORCE_N = 20.0
+
+
+def IdentificationForce(scenario: Scenario, axis: str) -> float:
+    """The default identification push about ``axis`` ("x" or "y") on the scenario's model, N:
+    the force that deflects the COM as far as 20 N deflects the lower body, by the quasi-static
+    pendulum θ = F l / (K_s − m g l) with the paper's K_s (Fig. 3) and each model's m and l
+    (Table 1, read from the model): 20 N on the lower body, 12.7 N (x) and 4.3 N (y) on the
+    whole body, whose gravity nearly balances the paper's sagittal stiffness (m g l = 164 of
+    217 N·m/rad) so that 20 N would tip it.
+    """
+    k = PAPER_STIFFNESS_NM_PER_RAD[axis]
+    lower = StandingStartOf(scenario.robot.standing, "lower_body")
+    model = StandingStartOf(scenario.robot.standing, scenario.robot.model)
+    net = lambda s: k - s.mass_kg * 9.81 * s.com_height_m  # noqa: E731
+    return LOWER_BODY_FORCE_N * (lower.com_height_m / model.com_height_m) * net(model) / net(lower)
+
+
 def PendulumInertia(scenario: Scenario):
-    """The robot's inertia about the Σ_B origin (x and y axes) in the standing pose, kg·m²."""
-    plant = MakeComanPlant()
-    context = plant.CreateDefaultContext()
-    q = StandingJointPositions(plant, scenario.robot.standing)
-    SetStandingState(plant, context, q, RigidTransform())
-    bodies = [plant.get_body(b).index() for b in plant.GetBodyIndices(
-        plant.GetModelInstanceByName("coman"))]
-    M = plant.CalcSpatialInertia(context, plant.world_frame(), bodies)
-    inertia = M.CalcRotationalInertia().CopyToFullMatrix3()
-    return float(inertia[0, 0]), float(inertia[1, 1])
+    """The robot's inertia about the Σ_B origin (x and y axes) in the standing pose, kg·m²: I of
+    the paper's Table 1, read from the scenario's model (``robot.model``).
+    """
+    return StandingStartOf(scenario.robot.standing, scenario.robot.model).inertia_about_pivot_kgm2
 
 
 def _simulate_axis(scenario, params, axis, progress):
+    given = params.force_x_axis_N if axis == "x" else params.force_y_axis_N
+    magnitude = IdentificationForce(scenario, axis) if given is None else given
     if axis == "x":
-        force = [0.0, -params.force_x_axis_N, 0.0]  # −y push tilts the COM about +x
+        force = [0.0, -magnitude, 0.0]  # −y push tilts the COM about +x
     else:
-        force = [params.force_y_axis_N, 0.0, 0.0]
+        force = [magnitude, 0.0, 0.0]
     sc = dataclasses.replace(scenario, pushes=[Push(
         start_s=params.settle_s, duration_s=params.ramp_s + params.hold_s, force_N=force,
         shape="ramp", rise_s=params.ramp_s, at_com=True)])
@@ -226,6 +244,9 @@ def RunIdentification(scenario: Scenario = None, params: SysIdParams = None, pro
             osc = FitDampedOscillation(t[free], theta[free])
         zeta = osc["damping_ratio"]
         B = 2.0 * zeta * np.sqrt(stiffness * inertia[axis])
+        given = params.force_x_axis_N if axis == "x" else params.force_y_axis_N
+        metrics[f"force_{axis}_N"] = IdentificationForce(scenario, axis) if given is None \
+            else float(given)
         metrics[f"stiffness_{axis}_Nm_per_rad"] = stiffness
         metrics[f"stiffness_{axis}_fit_r2"] = r2
         metrics[f"damping_ratio_{axis}"] = zeta

@@ -56,6 +56,13 @@ LOWER_BODY_MASS_KG = 15.95
 LOWER_BODY_COM_HEIGHT_M = 0.35
 
 
+def DefaultPendulumMass() -> float:
+    """m, kg: the total mass of the default model (the lower body, read from the model file),
+    the mass ``AdmittanceParams.mass_kg = None`` takes in a block built alone.
+    """
+    return StandingStartOf().mass_kg
+
+
 def DefaultPendulumLength() -> float:
     """l, m: the COM height above Σ_B of the model in its default standing pose
     (``robot.model.StandingComHeight``), the length ``AdmittanceParams.length_m = None`` takes.
@@ -74,7 +81,10 @@ class AdmittanceParams(Config):
         physical_stiffness: K_s, identified stiffness about the Σ_B origin, N·m/rad.
             Default: Fig. 3(a).
         physical_damping: B, identified viscous coefficient, N·m·s/rad. Default: Fig. 3(b).
-        mass_kg: m, pendulum mass, kg. Default: the lower-body model (coman_facts.md §2, §6).
+        mass_kg: m, pendulum mass, kg, or None (the default): the simulated model's total
+            mass (Table 1's m, read from the model: 15.948 kg for the lower body, 31.45 kg for
+            the whole body); a block built alone takes the lower body's
+            (:func:`DefaultPendulumMass`).
         length_m: l, pivot-to-COM length, m, or None (the default): the model's standing
             COM height above Σ_B — the diagram builder uses the scenario's standing pose, a block
             built alone the default pose (:func:`DefaultPendulumLength`, 0.3497 m).
@@ -102,7 +112,7 @@ class AdmittanceParams(Config):
     desired_damping: list[float] = Field([135.0, 50.0], "N·m·s/rad", "[0, inf)", size=2)
     physical_stiffness: list[float] = Field([2822.0, 217.0], "N·m/rad", "(0, inf)", size=2)
     physical_damping: list[float] = Field([47.0, 3.5], "N·m·s/rad", "[0, inf)", size=2)
-    mass_kg: float = Field(LOWER_BODY_MASS_KG, "kg", "(0, inf)")
+    mass_kg: typing.Optional[float] = Field(None, "kg", "(0, inf)")
     length_m: typing.Optional[float] = Field(None, "m", "(0, inf)")
     gravity_mps2: float = Field(9.81, "m/s²", "[0, inf)")
     elastic: bool = Field(True)
@@ -209,7 +219,8 @@ def AdmittanceController_(T):
             self._Kd, self._Bd = tuple(p.desired_stiffness), tuple(p.desired_damping)
             self._Ks, self._B = tuple(p.physical_stiffness), tuple(p.physical_damping)
             self._length_m = DefaultPendulumLength() if p.length_m is None else p.length_m
-            self._mgl = p.mass_kg * p.gravity_mps2 * self._length_m
+            self._mass_kg = DefaultPendulumMass() if p.mass_kg is None else p.mass_kg
+            self._mgl = self._mass_kg * p.gravity_mps2 * self._length_m
             self._coefficients = self._Coefficients()
             fc = p.rate_filter_hz
             self._rate_a = 1.0 - math.exp(-2.0 * math.pi * fc * self._period_s) if fc > 0 else 1.0
@@ -408,4 +419,4 @@ AdmittanceController = AdmittanceController_[None]
 
 __all__ = ["AdmittanceController", "AdmittanceController_", "AdmittanceInputs",
            "AdmittanceParams", "DISCRETIZATIONS", "DefaultPendulumLength",
-           "LOWER_BODY_COM_HEIGHT_M", "LOWER_BODY_MASS_KG", "MEASURED_FORMS"]
+           "LOWER_BODY_COM_HEIGHT_M", "LOWER_BODY_MASS_KG", "DefaultPendulumMass", "MEASURED_FORMS"]

@@ -37,6 +37,7 @@ from coman_drake.robot.model import (
     NUM_LEG_JOINTS,
     MakeComanPlant,
     StandingStartOf,
+    RobotModelOf,
 )
 from coman_drake.stabilizer.com_ik_solver import (
     IK_STATUS_CONVERGED,
@@ -236,8 +237,10 @@ def ComInverseKinematics_(T):
             self._solver = ComIkSolver(plant, self._params, T is AutoDiffXd)
             self._is_autodiff = T is AutoDiffXd
 
-            # The named standing pose (computed once per process: StandingStartOf's cache).
-            self._default_warm_start = self._StandingWarmStart(StandingStartOf().standing_q)
+            # The named standing pose of the plant's model (computed once per process and
+            # model: StandingStartOf's cache).
+            self._default_warm_start = self._StandingWarmStart(
+                StandingStartOf(model=RobotModelOf(plant)).standing_q)
             self._state_index = self.DeclareDiscreteState(
                 np.concatenate([self._default_warm_start, [0.0]]))
 

@@ -15,7 +15,7 @@ from coman_drake.analysis.support_phases import (
     ONE_FOOT_STIFFNESS_NM_PER_RAD,
     SupportPhaseModes,
 )
-from coman_drake.stabilizer.admittance_controller import AdmittanceParams
+from coman_drake.stabilizer.admittance_controller import AdmittanceParams, DefaultPendulumMass
 
 INERTIA = (2.37, 2.33)  # kg·m², about x / y (the walking pose's, runs.sysid.PendulumInertia)
 
@@ -50,7 +50,7 @@ def test_the_modes_follow_the_reduced_loops_continuous_equations():
     """
     law = AdmittanceParams(discretization="measured", rate_filter_hz=50.0,
                            desired_stiffness=[800.0, 110.0], desired_damping=[400.0, 80.0],
-                           length_m=0.3355)
+                           length_m=0.3355, mass_kg=DefaultPendulumMass())
     damping = (44.0, 6.0)  # a little sagittal damping: every case's slowest mode is damped
     grid = (0.0, 0.3, 0.6, 1.0)
     r = SupportPhaseModes(law, 0.0, one_foot_damping=damping, inertia_kgm2=INERTIA,
@@ -77,7 +77,7 @@ def test_walking_law_one_foot_modes():
     law = AdmittanceParams(discretization="measured", rate_filter_hz=5.0,
                            filter_equilibrium_rate=True,
                            desired_stiffness=[800.0, 110.0], desired_damping=[400.0, 80.0],
-                           length_m=0.3355)
+                           length_m=0.3355, mass_kg=DefaultPendulumMass())
     r = SupportPhaseModes(law, 3.0, inertia_kgm2=INERTIA, equilibrium_match_hz=3.0)
     mgl = law.mass_kg * law.gravity_mps2 * law.length_m
     g0 = r["single_support_authority"]["y"][0]

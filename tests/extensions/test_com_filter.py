@@ -7,7 +7,7 @@ import types
 
 import numpy as np
 import pytest
-from admittance_helpers import L_COM, ComFromAngles, FixInputs, Length, Tick
+from admittance_helpers import Mass, L_COM, ComFromAngles, FixInputs, Length, Tick
 
 from coman_drake.extensions.com_filter import ComFilterExtension, ComFilterParams, MatchedEquilibrium
 from coman_drake.scenario import LoadScenario, ScenarioError
@@ -39,7 +39,7 @@ def test_matched_equilibrium_filter_reads_no_deviation_from_the_filters_lag():
     fc, T = 3.0, WALK_PERIOD_S
     a = 1.0 - math.exp(-2.0 * math.pi * fc * T)
     p = AdmittanceParams()
-    Ks, mgl = np.array(p.physical_stiffness), p.mass_kg * p.gravity_mps2 * Length(p)
+    Ks, mgl = np.array(p.physical_stiffness), Mass(p) * p.gravity_mps2 * Length(p)
     action = {}
     for matched in (0.0, fc):
         block = _Measured(_Match(matched), filter_equilibrium_rate=True)

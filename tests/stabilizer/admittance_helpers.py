@@ -14,11 +14,23 @@ PORTS_OUT = (("pendulum_angle", 2), ("com_position", 3), ("resultant_torque", 2)
 #: The extra input of the ``measured_rate`` discretization (after the six of PORTS_IN).
 COM_MEASURED = ("com_measured", 3)
 G = 9.81
-from coman_drake.stabilizer.admittance_controller import DefaultPendulumLength  # noqa: E402
+from coman_drake.stabilizer.admittance_controller import (  # noqa: E402
+    DefaultPendulumLength,
+    DefaultPendulumMass,
+)
 
 #: l, m: the pendulum length a block takes when ``AdmittanceParams.length_m`` is None (the
 #: model's standing COM height).
 L_COM = DefaultPendulumLength()
+
+
+#: m, kg: the mass a block takes when ``AdmittanceParams.mass_kg`` is None (the model's).
+M_MODEL = DefaultPendulumMass()
+
+
+def Mass(p) -> float:
+    """m, kg, of AdmittanceParams ``p``: its ``mass_kg``, or the block's default when None."""
+    return M_MODEL if p.mass_kg is None else p.mass_kg
 
 
 def Length(p) -> float:
@@ -161,7 +173,7 @@ def AutoDiffAndCentralJacobians(system, context, h=1e-6):
 
 # --- the reduced 1-DOF model of Fig. 2 -------------------------------------------------------------
 
-I_PIVOT, KS_Y, B_Y, MGL = 2.7, 217.0, 3.5, 15.95 * 9.81 * L_COM
+I_PIVOT, KS_Y, B_Y, MGL = 2.7, 217.0, 3.5, M_MODEL * 9.81 * L_COM
 
 
 class ReducedPendulum:

@@ -6,6 +6,8 @@ import math
 import numpy as np
 import pytest
 from admittance_helpers import (
+    M_MODEL,
+    Mass,
     I_PIVOT,
     L_COM,
     PORTS_IN,
@@ -59,7 +61,7 @@ class ReferenceLaw:
     def __init__(self, p: AdmittanceParams, T: float):
         self.Kd, self.Bd = np.array(p.desired_stiffness), np.array(p.desired_damping)
         self.Ks, self.B = np.array(p.physical_stiffness), np.array(p.physical_damping)
-        self.mgl, self.T, self.p = p.mass_kg * p.gravity_mps2 * Length(p), T, p
+        self.mgl, self.T, self.p = Mass(p) * p.gravity_mps2 * Length(p), T, p
         self.memory = None  # (θ_d(i−1), τ(i−1), q0(i−1), q̂(i−1))
 
     def Step(self, q0, alpha, tau, theta_applied=None):
@@ -193,7 +195,8 @@ def test_defaults():
     p = AdmittanceParams()
     assert (p.desired_stiffness, p.desired_damping) == ([225.0, 110.0], [135.0, 50.0])
     assert (p.physical_stiffness, p.physical_damping) == ([2822.0, 217.0], [47.0, 3.5])
-    assert (p.mass_kg, p.length_m, p.gravity_mps2) == (15.95, None, 9.81)
+    assert (p.mass_kg, p.length_m, p.gravity_mps2) == (None, None, 9.81)
+    assert Mass(p) == pytest.approx(15.9477648, abs=1e-7)  # the lower body's own mass
     assert AdmittanceController(p, 0.001).length_m() == pytest.approx(0.34970164, abs=1e-8)
     assert AdmittanceController(AdmittanceParams(length_m=0.3), 0.001).length_m() == 0.3
     assert (p.elastic, p.enabled, p.discretization) == (True, True, "consistent")
@@ -223,7 +226,7 @@ def test_sign_forward_lean_gives_negative_torque_and_forward_q():
     p = AdmittanceParams()
     system = Make()
     context = system.CreateDefaultContext()
-    F = 0.5 * p.mass_kg * G  # each foot carries half the weight, at a COP 5 cm ahead
+    F = 0.5 * Mass(p) * G  # each foot carries half the weight, at a COP 5 cm ahead
     r_l, r_r = np.array([0.0, 0.0725, -0.065]), np.array([0.0, -0.0725, -0.065])
     wrenches = []
     for r in (r_l, r_r):
@@ -232,7 +235,7 @@ def test_sign_forward_lean_gives_negative_torque_and_forward_q():
         wrenches.append(np.concatenate([np.cross(p_cop - r, f), f]))  # moment about the sensor
     FixInputs(system, context, w_l=wrenches[0], w_r=wrenches[1], r_l=r_l, r_r=r_r)
     out, x = Tick(system, context)
-    np.testing.assert_allclose(out["resultant_torque"], [0.0, -0.05 * p.mass_kg * G],
+    np.testing.assert_allclose(out["resultant_torque"], [0.0, -0.05 * Mass(p) * G],
                                atol=1e-12)
     qhat_y = x[system.state_names().index("qhat_prev_y")]
     assert qhat_y > 0.0  # q = θ_d − τ/K_s with θ_d(i−1) = q0 = 0: the link leans forward
@@ -310,7 +313,7 @@ def test_consistent_hand_worked_ticks():
     """Consistent form, sagittal axis, two hand-worked ticks (eq. 7, 13, 5)."""
     system = Make("consistent")
     context = system.CreateDefaultContext()
-    mgl = 15.95 * 9.81 * L_COM
+    mgl = M_MODEL * 9.81 * L_COM  # m: the lower body's own mass
     FixInputs(system, context, w_l=TorqueWrench((0.0, 0.0)), r_l=(0, 0, 0), r_r=(0, 0, 0))
     out, _ = Tick(system, context)
     assert out["pendulum_angle"][1] == 0.0  # τ = 0, q0 = α = 0: θ_d = q0
@@ -326,7 +329,7 @@ def test_paper_hand_worked_tick():
     """Paper form, sagittal axis: one hand-worked tick after a zero-torque first tick."""
     system = Make("paper")
     context = system.CreateDefaultContext()
-    mgl = 15.95 * 9.81 * L_COM
+    mgl = M_MODEL * 9.81 * L_COM  # m: the lower body's own mass
     FixInputs(system, context, r_l=(0, 0, 0), r_r=(0, 0, 0))
     Tick(system, context)
     FixInputs(system, context, q0=(0.0, 0.02), w_l=TorqueWrench((0.0, -2.17)), r_l=(0, 0, 0),
@@ -353,7 +356,7 @@ def test_first_tick_has_no_startup_kick(variant):
     out, x = Tick(system, context)
     Kd, Bd = np.array(p.desired_stiffness), np.array(p.desired_damping)
     Ks, B = np.array(p.physical_stiffness), np.array(p.physical_damping)
-    mgl, T = p.mass_kg * G * Length(p), 0.001
+    mgl, T = Mass(p) * G * Length(p), 0.001
     if variant == "consistent":  # θ_d = q0 − (K_s − K_d)τ/K_s² − τ_g/K_s
         expected = q0 - (Ks - Kd) * tau / Ks ** 2 - mgl * np.sin(q0 - tau / Ks + alpha) / Ks
     elif variant == "paper":  # eq. 10 with θ_d(i−1) = q0 and τ̇ = q̇0 = 0
@@ -389,7 +392,7 @@ def test_first_tick_at_rest_gives_equilibrium(variant):
 def FixedPoint(p, variant, q0, alpha, tau):
     """Solves the per-axis fixed point θ* of the law with constant inputs (Newton)."""
     Kd, Ks = np.array(p.desired_stiffness), np.array(p.physical_stiffness)
-    mgl = p.mass_kg * p.gravity_mps2 * Length(p)
+    mgl = Mass(p) * p.gravity_mps2 * Length(p)
     shift = np.zeros(2) if variant == "rigid" else tau / Ks  # q = θ − shift
 
     def residual(th):  # K_d θ = K_d q0 + (K_d − K_s)/K_s τ − τ_g  (eq. 5 and eq. 10 alike)
@@ -424,7 +427,7 @@ def test_steady_state_satisfies_eq4(variant):
     np.testing.assert_allclose(out["pendulum_angle"], theta, rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(x, state + [1.0], rtol=1e-12, atol=1e-15)
     Kd, Ks = np.array(p.desired_stiffness), np.array(p.physical_stiffness)
-    tau_g = p.mass_kg * G * Length(p) * np.sin(q + alpha)
+    tau_g = Mass(p) * G * Length(p) * np.sin(q + alpha)
     spring = tau if variant == "rigid" else Ks * (theta - q)  # = τ (eq. 6)
     np.testing.assert_allclose(tau_g + spring, Kd * (q0 - q), rtol=1e-10)
 

@@ -10,6 +10,7 @@ import math
 import numpy as np
 import pytest
 from admittance_helpers import (
+    Mass,
     B_Y,
     I_PIVOT,
     KS_Y,
@@ -64,7 +65,7 @@ class MeasuredRateLaw:
     def __init__(self, p: AdmittanceParams, T: float):
         self.Kd, self.Bd = np.array(p.desired_stiffness), np.array(p.desired_damping)
         self.Ks, self.B = np.array(p.physical_stiffness), np.array(p.physical_damping)
-        self.mgl, self.T = p.mass_kg * p.gravity_mps2 * Length(p), T
+        self.mgl, self.T = Mass(p) * p.gravity_mps2 * Length(p), T
         fc = p.rate_filter_hz
         self.a = 1.0 - math.exp(-2.0 * math.pi * fc * T) if fc > 0 else 1.0
         self.memory = None  # (θ_d(i−1), q0(i−1), q_kin(i−1), q̇_f(i−1))
@@ -184,7 +185,7 @@ def test_steady_state_satisfies_eq4():
     context = system.CreateDefaultContext()
     q0, alpha, tau = np.array([0.02, -0.04]), np.array([-0.01, 0.05]), np.array([-8.0, 3.0])
     Kd, Ks = np.array(p.desired_stiffness), np.array(p.physical_stiffness)
-    mgl = p.mass_kg * G * Length(p)
+    mgl = Mass(p) * G * Length(p)
     # Fixed point of eq. 5 with q̇ = q̇0 = 0: K_d θ = K_d q0 + (K_d − K_s)/K_s τ − τ_g (Newton).
     theta = q0.copy()
     for _ in range(50):
@@ -249,7 +250,7 @@ def MakeReducedModelBlock(rate_filter_hz, T):
     p = system.params()
     assert (p.desired_stiffness[1], p.desired_damping[1]) == (110.0, 50.0)
     assert (p.physical_stiffness[1], p.physical_damping[1]) == (KS_Y, B_Y)
-    assert p.mass_kg * p.gravity_mps2 * Length(p) == pytest.approx(MGL, rel=1e-15)
+    assert Mass(p) * p.gravity_mps2 * Length(p) == pytest.approx(MGL, rel=1e-15)
     return system
 
 

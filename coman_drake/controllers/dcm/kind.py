@@ -117,7 +117,8 @@ class DcmStabilizer(Stabilizer):
     def Build(self, loop, params):
         """Adds the blocks (module docstring); returns the references' port."""
         connect, sensor = loop.builder.Connect, loop.Sensor
-        model = MakeComanPlant()  # the nominal model (the controller's, whatever is simulated)
+        # the controller's model of the robot simulated (nominal masses, arms at the named pose)
+        model = MakeComanPlant(model=loop.start.model)
         robot = model.GetModelInstanceByName("coman")
         ankles = AnkleInSole(model, robot)
         height = loop.start.com_height_m if params.com_height_m is None else params.com_height_m

@@ -1,0 +1,274 @@
+"""The two robot models side by side (``python docs/generate.py robots``): the identification of
+Fig. 3 on each, Experiments I–V with their baselines, Experiment III at the paper's own 25°
+release, the shipped standing sweeps, the fault suite on Experiment IV and the COMTEST bench —
+each a table in ``docs/generated/robots_*.md`` (figures ``docs/figures/robots_*.png``), from runs
+under ``RESULTS/robots/<model>/``. The lower body's shipped runs are the other sections' own
+(``RESULTS/experiments``, ``sweeps``, ``faults``, ``comtest``, ``sysid``); the whole body's are
+the same commands with ``--robot whole_body``.
+"""
+
+import json
+from pathlib import Path
+
+import generate as g
+import numpy as np
+
+MODELS = ("lower_body", "whole_body")
+LABELS = {"lower_body": "lower body (15.95 kg)", "whole_body": "whole body (31.45 kg)"}
+#: The standing sweeps compared.
+SWEEPS = ("slope_amplitude_frequency", "push_recovery", "model_uncertainty")
+#: The paper's Exp. III impact: a 5 kg, 0.75 m pendulum released at 25° (1.15 m/s at impact).
+PAPER_RELEASE_DEG = 25.0
+#: The paper's fall of the naive-estimator robot after the impact (impact at 0.5 s, the fall
+#: from 1.4 s in Fig. 12a), s.
+PAPER_FALL_AFTER_IMPACT_S = 0.9
+
+
+def _Dir(runner, model: str) -> Path:
+    return runner.results / "robots" / model
+
+
+def _Robot(model: str) -> list:
+    return ["--robot", model]
+
+
+# ---- identification -----------------------------------------------------------------------------
+
+def SysId(runner) -> dict:
+    """``coman-drake sysid`` on both models, with what each matches of K, ζ and B."""
+    results = {}
+    for model in MODELS:
+        out = _Dir(runner, model) / "sysid"
+        runner.Command(out / "metrics.json", "sysid", "--out", out, "--quiet", *_Robot(model))
+        results[model] = g._Json(out / "metrics.json")
+        g.Figure(out / "sysid.png", f"robots_sysid_{model}.png")
+
+    def pct(v, ref):
+        return f"{v:.4g} ({100 * (v - ref) / ref:+.1f} %)"
+
+    rows = []
+    for model, m in results.items():
+        for axis, k, z, b in (("x", 2822.0, 0.27, 47.0), ("y", 217.0, 0.072, 3.5)):
+            within = (abs(m[f"stiffness_{axis}_Nm_per_rad"] / k - 1) <= 0.15,
+                      abs(m[f"damping_ratio_{axis}"] / z - 1) <= 0.30,
+                      abs(m[f"damping_{axis}_Nms_per_rad"] / b - 1) <= 0.30)
+            rows.append([LABELS[model], axis, g.F(m[f"force_{axis}_N"], 3),
+                         pct(m[f"stiffness_{axis}_Nm_per_rad"], k),
+                         pct(m[f"damping_ratio_{axis}"], z),
+                         g.F(m[f"pendulum_inertia_{axis}_kgm2"], 3),
+                         pct(m[f"damping_{axis}_Nms_per_rad"], b),
+                         ", ".join(n for n, ok in zip(("K", "ζ", "B"), within) if ok) or "none"])
+    g.Write("robots_sysid", "coman-drake sysid --robot MODEL",
+            ["model", "axis", "push [N]", "K_s [N·m/rad] (paper 2822 / 217)",
+             "ζ (paper 0.27 / 0.072)", "I about the pivot [kg·m²]",
+             "B = 2ζ√(K_s I) [N·m·s/rad] (paper 47 / 3.5)",
+             "within the bounds (K ±15 %, ζ and B ±30 %)"], rows)
+    return results
+
+
+# ---- experiments --------------------------------------------------------------------------------
+
+def _ExperimentRuns(runner, model: str, name: str) -> Path:
+    if model == "lower_body":
+        return runner.results / "experiments" / "shipped" / name
+    return _Dir(runner, model) / "experiments" / name
+
+
+def Experiments(runner) -> dict:
+    """Experiments I–V with their paper baselines on both models."""
+    commands = []
+    for name in g.EXPERIMENTS:
+        commands.append((runner.results / "experiments" / "shipped" / name / "metrics.json",
+                         ["run", name, "--out", runner.results / "experiments" / "shipped" / name,
+                          "--quiet"]))
+        out = _ExperimentRuns(runner, "whole_body", name)
+        commands.append((out / "metrics.json",
+                         ["run", name, "--out", out, "--quiet", *_Robot("whole_body")]))
+    runner.Many(commands)
+    runs = {n: {m: g._Json(_ExperimentRuns(runner, m, n) / "metrics.json") for m in MODELS}
+            for n in g.EXPERIMENTS}
+    rows = []
+    for name, per in runs.items():
+        for model, m in per.items():
+            rows.append([name if model == "lower_body" else "", LABELS[model],
+                         g.ExperimentSummary(name, m),
+                         f"{g.BASELINE_NAMES[name]}: {g.ExperimentSummary(name, m['baseline'])}",
+                         g.PAPER[name] if model == "lower_body" else ""])
+    g.Write("robots_experiments", "coman-drake run NAME [--robot whole_body] (its paper baseline "
+            "beside it)", ["experiment", "model", "stabilised (shipped preset)",
+                           "the paper's baseline", "paper"], rows)
+    _PlotExperiments(runner)
+    return runs
+
+
+def _PlotExperiments(runner):
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(11, 7))
+    axes = fig.subplots(2, 2).ravel()
+    for ax, name in zip(axes, g.STANDING):
+        for model, colour in zip(MODELS, ("tab:blue", "tab:orange")):
+            folder = _ExperimentRuns(runner, model, name)
+            for file, style, what in (("log.npz", "-", "stabilised"),
+                                      ("log_baseline.npz", "--", "baseline")):
+                log = np.load(folder / file)
+                ax.plot(log["t"], np.degrees(log["true_torso_tilt"][:, 0]), style, lw=1.1,
+                        color=colour, label=f"{LABELS[model]}, {what}")
+        ax.set_title(f"{name} (baseline: {g.BASELINE_NAMES[name]})", fontsize=9)
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("torso tilt [°]")
+        ax.set_ylim(0, 40)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    g.FIGURES.mkdir(exist_ok=True)
+    fig.savefig(g.FIGURES / "robots_experiments.png", dpi=100)
+
+
+def PaperImpact(runner) -> dict:
+    """Experiment III at the paper's 25° release on both models, with and without the contact
+    logic (the shipped exp3 otherwise: the pendulum's mass, length and impact angle are the
+    paper's).
+    """
+    results = {}
+    for model in MODELS:
+        out = _Dir(runner, model) / "exp3_release_25deg"
+        out.mkdir(parents=True, exist_ok=True)
+        scenario = out / "exp3_release_25deg.yaml"
+        scenario.write_text(f"base: exp3\nname: exp3-release-25deg\n"
+                            f"pendulum: {{release_deg: {PAPER_RELEASE_DEG}}}\n")
+        commands = [(out / "stabilised" / "metrics.json",
+                     ["run", scenario, "--out", out / "stabilised", "--quiet", *_Robot(model)]),
+                    (out / "no_contact_logic" / "metrics.json",
+                     ["run", scenario, "--no-contact-logic", "--out", out / "no_contact_logic",
+                      "--quiet", *_Robot(model)])]
+        runner.Many(commands)
+        results[model] = {k: g._Json(out / k / "metrics.json")
+                          for k in ("stabilised", "no_contact_logic")}
+    rows = []
+    for model, per in results.items():
+        for config, m in per.items():
+            after = m.get("fall_time_after_event_s") if m.get("fell") else None
+            rows.append([LABELS[model], "with the contact logic" if config == "stabilised"
+                         else "naive estimator (α_t = α_f)", g.Outcome(m),
+                         "–" if after is None else f"{after:.2f} s (paper about "
+                         f"{PAPER_FALL_AFTER_IMPACT_S:g} s)",
+                         g.F(m["foot_tilt_max_deg"], 3), g.F(m["estimate_error_max_deg"]),
+                         g.F(m["torso_tilt_max_deg"], 3), g.F(m.get("com_outside_support_s"), 2)])
+    g.Write("robots_exp3_release_25deg", "coman-drake run exp3_release_25deg.yaml --robot MODEL "
+            "[--no-contact-logic] (base: exp3, pendulum.release_deg: 25)",
+            ["model", "estimator", "outcome", "fall after the impact", "feet tilt max [°]",
+             "estimate error max [°]", "torso tilt max [°]", "COM outside the support [s]"],
+            rows)
+    return results
+
+
+# ---- sweeps, faults, COMTEST --------------------------------------------------------------------
+
+def _SweepDir(runner, model: str, name: str) -> Path:
+    if model == "lower_body":
+        return runner.results / "sweeps" / name
+    return _Dir(runner, model) / "sweeps" / name
+
+
+def Sweeps(runner) -> dict:
+    """The shipped standing sweeps on both models; each model's envelope."""
+    rows, envelopes = [], {}
+    for name in SWEEPS:
+        spec = g.ROOT / "coman_drake" / "runs" / "sweeps" / f"{name}.yaml"
+        for model in MODELS:
+            out = _SweepDir(runner, model, name)
+            extra = [] if model == "lower_body" else _Robot(model)
+            runner.Command(out / "sweep.done", "sweep", spec, "--out", out, "--workers",
+                           runner.workers, "--quiet", *extra)
+            if runner.run and not (out / "sweep.done").exists():
+                (out / "sweep.done").write_text("")
+            runner.Command(out / "envelope.json", "envelope", out)
+            env = envelopes[(name, model)] = g._Json(out / "envelope.json")
+            for config, o in sorted(env["overall"].items()):
+                rows.append([name, LABELS[model], config, o["runs"],
+                             f"{100 * o['success_rate']:.0f} %",
+                             f"{100 * o['wilson95'][0]:.0f}–{100 * o['wilson95'][1]:.0f} %"])
+    g.Write("robots_sweeps", "coman-drake sweep NAME.yaml [--robot whole_body]; coman-drake "
+            "envelope DIR (envelope.json)", ["sweep", "model", "configuration", "runs", "success",
+                                             "95 % interval"], rows)
+    return envelopes
+
+
+def Faults(runner) -> dict:
+    """The fault suite on Experiment IV on both models (the lower body's is the suite's own
+    run; the whole body runs its exp4 half).
+    """
+    folders = {"lower_body": runner.results / "faults",
+               "whole_body": _Dir(runner, "whole_body") / "faults"}
+    runner.Command(folders["whole_body"] / "faults.json", "faults", "--experiments", "exp4",
+                   "--out", folders["whole_body"], "--workers", runner.workers, "--quiet",
+                   *_Robot("whole_body"))
+    worst = {}
+    for model, folder in folders.items():
+        for r in g._Json(folder / "faults.json")["largest_survived"]:
+            if r["experiment"] == "exp4":
+                worst[(r["fault"], model, r["configuration"])] = r
+    faults = list(dict.fromkeys(f for f, _, _ in worst))
+
+    def Cell(r):
+        if r is None:
+            return "–"
+        text = "none" if r["largest_survived"] is None else f"{r['largest_survived']:g}"
+        return text + (" (all)" if r["all_survived"] else "")
+
+    rows = []
+    for f in faults:
+        any_row = next(r for (ff, _, _), r in worst.items() if ff == f)
+        rows.append([f, any_row["unit"], ", ".join(f"{v:g}" for v in any_row["tried"])]
+                    + [Cell(worst.get((f, m, c))) for m in MODELS
+                       for c in ("stabilised", "no_contact_logic")])
+    g.Write("robots_faults", "coman-drake faults --experiments exp4 [--robot whole_body] "
+            "(faults.json)", ["fault on exp4", "unit", "levels",
+                              "lower body: stabilised", "lower body: baseline",
+                              "whole body: stabilised", "whole body: baseline"], rows,
+            note="Each cell: the most severe level survived (no fall, no divergence); "
+            "\"(all)\": every level. The baseline is the suite's (no contact logic).")
+    return worst
+
+
+def Comtest(runner) -> list:
+    """The COMTEST bench on both models."""
+    folders = {"lower_body": runner.results / "comtest",
+               "whole_body": _Dir(runner, "whole_body") / "comtest"}
+    runner.Command(folders["whole_body"] / "comtest_summary.json", "comtest", "run", "--out",
+                   folders["whole_body"], "--workers", runner.workers, "--quiet",
+                   *_Robot("whole_body"))
+    records = []
+    for model, folder in folders.items():
+        records += [dict(r, model=model) for r in g._Json(folder / "comtest.json")]
+    prts = sorted((r for r in records if r["protocol"] == "prts"),
+                  key=lambda r: (r["axis"], r["amplitude_pp_deg"], r["configuration"],
+                                 MODELS.index(r["model"])))
+    rows = [[LABELS[r["model"]]] + g._PrtsRow(r) for r in prts]
+    fell = [[r["protocol"], r["axis"], f"{r['amplitude_pp_deg']:g}", r["configuration"],
+             LABELS[r["model"]]] for r in records if r.get("fell")]
+    g.Write("robots_comtest", "coman-drake comtest run [--robot whole_body] (comtest.json)",
+            ["model", "axis", "configuration", "amplitude (° p-p)", "outcome",
+             "gain at 0.05 / 0.55 / 1.35 Hz", "phase (°) there", "min coherence ≤ 1.35 Hz",
+             "min coherence", "human likeness", "estimated sway's gain there"], rows)
+    g.Write("robots_comtest_falls", "coman-drake comtest run [--robot whole_body] (comtest.json)",
+            ["protocol", "axis", "amplitude (° p-p)", "configuration", "model"],
+            fell or [["–", "–", "–", "–", "no trial fell"]])
+    return records
+
+
+def Robots(runner):
+    """Every part of the comparison (module docstring), each part skipped with its reason when
+    its runs are missing under ``--no-run``.
+    """
+    SysId(runner)
+    Experiments(runner)
+    PaperImpact(runner)
+    Sweeps(runner)
+    Comtest(runner)
+    Faults(runner)
+
+
+if __name__ == "__main__":  # pragma: no cover - run through docs/generate.py
+    raise SystemExit("run: python docs/generate.py robots")
