@@ -2,9 +2,10 @@
 Fig. 3 on each, Experiments I–V with their baselines, Experiment III at the paper's own 25°
 release, the shipped standing sweeps, the fault suite on Experiment IV and the COMTEST bench —
 each a table in ``docs/generated/robots_*.md`` (figures ``docs/figures/robots_*.png``), from runs
-under ``RESULTS/robots/<model>/``. The lower body's shipped runs are the other sections' own
-(``RESULTS/experiments``, ``sweeps``, ``faults``, ``comtest``, ``sysid``); the whole body's are
-the same commands with ``--robot whole_body``.
+under ``RESULTS/robots/<model>/``: the identification and the experiments run here on both
+models; the lower body's sweeps, fault suite and COMTEST bench are the other sections' own runs
+(``RESULTS/sweeps``, ``faults``, ``comtest``), the whole body's the same commands with
+``--robot whole_body``.
 """
 
 import json
@@ -69,21 +70,19 @@ def SysId(runner) -> dict:
 # ---- experiments --------------------------------------------------------------------------------
 
 def _ExperimentRuns(runner, model: str, name: str) -> Path:
-    if model == "lower_body":
-        return runner.results / "experiments" / "shipped" / name
     return _Dir(runner, model) / "experiments" / name
 
 
 def Experiments(runner) -> dict:
-    """Experiments I–V with their paper baselines on both models."""
+    """Experiments I–V with their paper baselines on both models (both run here, by the same
+    code).
+    """
     commands = []
     for name in g.EXPERIMENTS:
-        commands.append((runner.results / "experiments" / "shipped" / name / "metrics.json",
-                         ["run", name, "--out", runner.results / "experiments" / "shipped" / name,
-                          "--quiet"]))
-        out = _ExperimentRuns(runner, "whole_body", name)
-        commands.append((out / "metrics.json",
-                         ["run", name, "--out", out, "--quiet", *_Robot("whole_body")]))
+        for model in MODELS:
+            out = _ExperimentRuns(runner, model, name)
+            commands.append((out / "metrics.json",
+                             ["run", name, "--out", out, "--quiet", *_Robot(model)]))
     runner.Many(commands)
     runs = {n: {m: g._Json(_ExperimentRuns(runner, m, n) / "metrics.json") for m in MODELS}
             for n in g.EXPERIMENTS}
