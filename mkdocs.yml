@@ -55,6 +55,7 @@ plugins:
 exclude_docs: |
   /generate.py
   /generate_stabilizers.py
+  /generate_robots.py
 
 not_in_nav: |
   /generated/
@@ -96,6 +97,7 @@ nav:
       - Configuration: configuration.md
       - Stabilisers, your own: stabilizers.md
       - Two stabilisers compared: stabilizers-compared.md
+      - Two robots compared: robots-compared.md
       - Sweeps: sweeps.md
       - The COMTEST bench: comtest.md
       - Sensing and faults: sensing.md
@@ -137,6 +139,8 @@ nav:
           - decisions/0030-extensions-apart.md
           - decisions/0031-comtest-speeds.md
           - decisions/0032-dcm-gains.md
+          - decisions/0033-whole-body-servo-gains.md
+          - decisions/0034-default-robot-model.md
       - Rejected:
           - decisions/0040-rejected-edge-hold.md
           - decisions/0041-rejected-per-axis-bands.md

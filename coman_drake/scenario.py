@@ -73,16 +73,15 @@ class RobotParams(Config):
     """The robot: its model, its standing pose and its actuators.
 
     Attributes:
-        model: the robot simulated and the controller's model of it: ``lower_body`` (legs,
-            pelvis and waist modules, 15.95 kg; the default) or ``whole_body`` (with the torso,
-            arms, forearms and hands, 31.45 kg; its arms held by servos at the named pose "arms
-            hanging"). The controller's m, l and I (the paper's Table 1) are read from it.
-        arm_servo: the whole body's arm servos (:class:`ArmServoParams`; unused on the lower
-            body).
+        model: the robot simulated and the controller's model of it (its m, l, I: Table 1):
+            ``lower_body`` (15.95 kg; the default) or ``whole_body`` (with the torso, arms and
+            hands, 31.45 kg; the arms held at the named pose "arms hanging").
+        arm_servo: the whole body's arm servos (:class:`ArmServoParams`).
         standing: the initial pose and the fixed joint references of the standing pose.
         actuators: SEA parameters (:class:`SeaParams`). A scenario loaded with ``model:
             whole_body`` takes the whole body's calibrated servo gains for every field it does
-            not set (``SeaParamsFor``); :func:`WithRobot` does the same for a loaded scenario.
+            not set (``SeaParamsFor``); ``runs.experiments.WithRobot`` does the same for a loaded
+            scenario.
         mass_scale: the simulated robot's link masses and rotational inertias times this
             (dimensionless, 0.5-1.5; default 1.0, the model file's values). The controller keeps
             the nominal masses: a model-uncertainty parameter (the Monte Carlo of ``model_uncertainty``).
@@ -550,34 +549,11 @@ def ScenarioData(source, _chain=()) -> dict:
 
 
 def _WithModelDefaults(data: dict) -> dict:
-    """The scenario data with its robot model's calibrated servo gains under the fields it sets
-    (the lower body's are the dataclass defaults; the whole body's differ).
-    """
+    """``data`` over its robot model's calibrated servo gains (the lower body's: the defaults)."""
     robot = data.get("robot")
     model = robot.get("model") if isinstance(robot, dict) else None
     gains = CALIBRATED_SERVO_GAINS.get(model) if isinstance(model, str) else None
-    if not gains:
-        return data
-    return DeepMerge({"robot": {"actuators": dict(gains)}}, data)
-
-
-def WithRobot(scenario, model: str):
-    """A copy of ``scenario`` on robot ``model`` (``lower_body`` | ``whole_body``): the model set,
-    and every actuator field still at the former model's calibrated value moved to the new
-    model's (a field the scenario changed is kept). What ``--robot`` does on the runners.
-    """
-    if model not in ROBOT_MODELS:
-        raise ValueError(f"--robot {model!r}: accepted {' | '.join(ROBOT_MODELS)}")
-    old = scenario.robot.model
-    if old == model:
-        return scenario
-    before = dataclasses.replace(SeaParams(), **CALIBRATED_SERVO_GAINS[old])
-    after = dataclasses.replace(SeaParams(), **CALIBRATED_SERVO_GAINS[model])
-    actuators = dataclasses.replace(scenario.robot.actuators, **{
-        f.name: getattr(after, f.name) for f in dataclasses.fields(SeaParams)
-        if getattr(scenario.robot.actuators, f.name) == getattr(before, f.name)})
-    robot = dataclasses.replace(scenario.robot, model=model, actuators=actuators)
-    return dataclasses.replace(scenario, robot=robot).validate()
+    return DeepMerge({"robot": {"actuators": dict(gains)}}, data) if gains else data
 
 
 def LoadScenario(source, schema=Scenario):
@@ -620,4 +596,4 @@ def DumpScenario(scenario) -> str:
 
 __all__ = ["CONTACT_MODELS", "CONTROLLER_KINDS", "KIND_IMPORT_PATH", "ContactParams", "ControllerParams",
            "DeepMerge", "DumpScenario", "LoadScenario", "RobotParams", "SHIPPED_SCENARIOS_DIR",
-           "Scenario", "ScenarioData", "ScenarioError", "WithRobot"]
+           "Scenario", "ScenarioData", "ScenarioError"]

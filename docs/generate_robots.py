@@ -8,7 +8,6 @@ models; the lower body's sweeps, fault suite and COMTEST bench are the other sec
 ``--robot whole_body``.
 """
 
-import json
 from pathlib import Path
 
 import generate as g

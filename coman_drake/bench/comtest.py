@@ -21,10 +21,16 @@ import yaml
 
 from coman_drake._internal import comtest
 from coman_drake.analysis.sway_response import PredictPrtsBins, SwayStateSpace
-from coman_drake.runs.experiments import ApplyBaseline, PaperOnly, RunExperiment, WithController
-from coman_drake.runs.sweep import ExecuteRuns, LoadSweepResults, RunId, SweepRun, _Versions
 from coman_drake.robot.model import ROBOT_MODELS
-from coman_drake.scenario import LoadScenario, WithRobot
+from coman_drake.runs.experiments import (
+    ApplyBaseline,
+    PaperOnly,
+    RunExperiment,
+    WithController,
+    WithRobot,
+)
+from coman_drake.runs.sweep import ExecuteRuns, LoadSweepResults, RunId, SweepRun, _Versions
+from coman_drake.scenario import LoadScenario
 
 #: The protocols, and the platform profile each plays.
 PROTOCOLS = {"prts": "prts", "raised_cosine": "raised_cosine", "sinusoid": "comtest_sinusoid"}
@@ -331,8 +337,10 @@ def RunBench(out_dir, config: BenchConfig = None, workers: int = None, scheduler
     summary = ExecuteRuns(runs, out_dir, "comtest", workers, scheduler, progress,
                           execute=execute or ExecuteTrial)
     t1 = time.perf_counter()
-    predictions = Predictions(config.axes, config.configurations, config.paper_only,
-                              progress, config.controller, config.robot) if predict and "prts" in config.protocols else {}
+    predictions = {}
+    if predict and "prts" in config.protocols:
+        predictions = Predictions(config.axes, config.configurations, config.paper_only,
+                                  progress, config.controller, config.robot)
     ids = {run.run_id for run in runs}
     rows = [r for r in LoadSweepResults(out_dir).to_pylist() if r["run_id"] in ids]
     order = {run.run_id: i for i, run in enumerate(runs)}

@@ -10,9 +10,10 @@ from pathlib import Path
 import numpy as np
 
 from coman_drake.controllers import ResolveKind
-from coman_drake.runs.metrics import StrictJson
 from coman_drake.robot.model import ROBOT_MODELS
-from coman_drake.scenario import LoadScenario, Scenario, ScenarioError, WithRobot
+from coman_drake.runs.experiments import WithRobot
+from coman_drake.runs.metrics import StrictJson
+from coman_drake.scenario import LoadScenario, Scenario, ScenarioError
 
 
 def _progress(msg):

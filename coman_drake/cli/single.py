@@ -11,7 +11,6 @@ from coman_drake import analysis
 from coman_drake.cli._common import (
     _AddControllerArgument,
     _AddRobotArgument,
-    _WithRobotArgument,
     _Controller,
     _json_default,
     _load_file,
@@ -19,6 +18,7 @@ from coman_drake.cli._common import (
     _override_duration,
     _prepare_out,
     _progress,
+    _WithRobotArgument,
     _WriteJson,
 )
 from coman_drake.diagram import AdmittanceParamsOf
@@ -41,7 +41,7 @@ from coman_drake.runs.experiments import (
 )
 from coman_drake.runs.standing import RunStanding
 from coman_drake.runs.sysid import PendulumInertia, RunIdentification, SysIdParams
-from coman_drake.scenario import DumpScenario
+from coman_drake.scenario import DumpScenario, Scenario
 
 
 def cmd_sysid(args):
@@ -193,7 +193,8 @@ def cmd_linearize(args):
     # The walking law per support phase on the reduced model: exp5's law, the
     # one-foot stiffness and damping identified on the training baselines, the walking pose's
     # inertia from the model.
-    walk = LoadExperiment("exp5")
+    walk = _WithRobotArgument(LoadExperiment("exp5"), args)
+    standing_scenario = None if args.robot is None else _WithRobotArgument(Scenario(), args)
     com_filter = walk.controller.com_filter
     phases = analysis.SupportPhaseModes(AdmittanceParamsOf(walk), com_filter.cutoff_hz,
                                         equilibrium_match_hz=com_filter.cutoff_hz
@@ -203,7 +204,7 @@ def cmd_linearize(args):
     PlotSupportPhaseModes(phases, out / "support_phases.png")
     if progress:
         progress("reduced model done; linearising the full closed loop")
-    full = analysis.LinearizeFullLoop()
+    full = analysis.LinearizeFullLoop(standing_scenario)
     result["full"] = {k: full[k] for k in (
         "state_dim", "spectral_radius", "spectral_radius_autodiff", "spectral_radius_fd",
         "spectral_radius_excluding_neutral", "neutral_modes", "autodiff_vs_fd_rel_err",
@@ -220,7 +221,7 @@ def cmd_linearize(args):
                             walk.controller.torso_feedback.gain_xy)
     if progress:
         progress("fitting a simulated release against the linearisation")
-    fit = analysis.FitReleaseDamping()
+    fit = analysis.FitReleaseDamping(standing_scenario)
     result["full"]["release_fit"] = {k: fit[k] for k in (
         "damping_ratio", "damping_ratio_rel_err", "slow_pole_per_s")}
     np.savez_compressed(out / "full_loop_jacobians.npz", A_autodiff=full["A_autodiff"],
@@ -336,5 +337,6 @@ def AddCommands(sub):
     p.add_argument("--map-grid", type=int, default=8,
                    help="grid points per gain axis of the stability maps, >= 2 (default 8)")
     p.add_argument("--quiet", action="store_true", help="no progress messages")
+    _AddRobotArgument(p)
     p.set_defaults(func=cmd_linearize)
 

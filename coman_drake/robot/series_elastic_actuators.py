@@ -38,15 +38,15 @@ class SeaParams(Config):
     """Parameters of the leg actuators (link-side units: rad, N·m).
 
     The defaults are the lower body's calibrated set (the whole body's: :func:`SeaParamsFor`,
-    which a scenario with ``robot.model: whole_body`` takes unless it sets them): with them the robot, identified as in the paper's
-    Fig. 3 (``coman-drake sysid``), shows K_x / K_y ≈ 2822 / 217 N·m/rad and ζ_x / ζ_y ≈ 0.27 /
-    0.072 (docs: the model, for the measured figures). The identification fixes the servo gains'
-    totals, not their split between joints: K_y is set by the ankles (stiffening the hip and
-    knee servos ~20× moves it by 10 %). The hip and knee servos are the stiffer and better
-    damped ones (k_p 200, k_d 5), the ankles the compliant ones (88, 1.0): in single support the
-    waist and the swing leg hang on the stance hip alone, and with one gain set for all pitch
-    joints (91 / 1.1, the first calibration) that mode rocked the torso by ±10° while walking
-    (docs: decisions, the servo-gain split).
+    which a scenario with ``robot.model: whole_body`` takes unless it sets them): with them the
+    robot, identified as in the paper's Fig. 3 (``coman-drake sysid``), shows K_x / K_y ≈ 2822
+    / 217 N·m/rad and ζ_x / ζ_y ≈ 0.27 / 0.072 (docs: the model, for the measured figures). The
+    identification fixes the servo gains' totals, not their split between joints: K_y is set by
+    the ankles (stiffening the hip and knee servos ~20× moves it by 10 %). The hip and knee
+    servos are the stiffer and better damped ones (k_p 200, k_d 5), the ankles the compliant
+    ones (88, 1.0): in single support the waist and the swing leg hang on the stance hip alone,
+    and with one gain set for all pitch joints (91 / 1.1, the first calibration) that mode
+    rocked the torso by ±10° while walking (docs: decisions, the servo-gain split).
 
     Attributes:
         spring_stiffness_Nm_per_rad: series spring of each compliant joint (coman_facts.md §3, RBT

@@ -18,6 +18,8 @@ from pydrake.systems.primitives import LogVectorOutput, Multiplexer
 from coman_drake.controllers import ResolveKind
 from coman_drake.controllers.paper import PaperStabilizer
 from coman_drake.diagram import MakeStabilizationDiagram, SetInitialState
+from coman_drake.robot.model import ROBOT_MODELS
+from coman_drake.robot.series_elastic_actuators import SeaParams, SeaParamsFor
 from coman_drake.robot.sway import AddSwayAngle
 from coman_drake.runs.metrics import (  # noqa: F401 (re-exported: the metrics' old home)
     ComputeMetrics,
@@ -100,6 +102,24 @@ def WithController(scenario: Scenario, kind: str) -> Scenario:
         sc.controller.kind = kind
         sc.controller.params = {}
     return sc.validate()
+
+
+def WithRobot(scenario, model: str):
+    """A copy of ``scenario`` on robot ``model`` (``lower_body`` | ``whole_body``): the model set,
+    and every actuator field still at the former model's calibrated value moved to the new
+    model's (a field the scenario changed is kept). What ``--robot`` does on the runners.
+    """
+    if model not in ROBOT_MODELS:
+        raise ValueError(f"--robot {model!r}: accepted {' | '.join(ROBOT_MODELS)}")
+    old = scenario.robot.model
+    if old == model:
+        return scenario
+    before, after = SeaParamsFor(old), SeaParamsFor(model)
+    actuators = dataclasses.replace(scenario.robot.actuators, **{
+        f.name: getattr(after, f.name) for f in dataclasses.fields(SeaParams)
+        if getattr(scenario.robot.actuators, f.name) == getattr(before, f.name)})
+    robot = dataclasses.replace(scenario.robot, model=model, actuators=actuators)
+    return dataclasses.replace(scenario, robot=robot).validate()
 
 
 def ApplyBaseline(scenario: Scenario, flag: str) -> Scenario:

@@ -23,9 +23,14 @@ import math
 from pathlib import Path
 
 from coman_drake.controllers import CheckController
-from coman_drake.scenario import WithRobot
 from coman_drake.robot.sensor_faults import SensorFault
-from coman_drake.runs.experiments import ApplyBaseline, LoadExperiment, PaperOnly, WithController
+from coman_drake.runs.experiments import (
+    ApplyBaseline,
+    LoadExperiment,
+    PaperOnly,
+    WithController,
+    WithRobot,
+)
 from coman_drake.runs.sweep import ExecuteRuns, LoadSweepResults, RunId, SweepRun
 
 #: When the faults start (s): the platform of exp4 is moving (faded in over 2 s).

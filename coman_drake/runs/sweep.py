@@ -45,6 +45,7 @@ import numpy as np
 import yaml
 
 from coman_drake.controllers import CheckController
+from coman_drake.robot.model import ROBOT_MODELS
 from coman_drake.runs.experiments import (
     BASELINE_FLAGS,
     EXPERIMENTS,
@@ -53,16 +54,15 @@ from coman_drake.runs.experiments import (
     PaperOnly,
     RunExperiment,
     WithController,
+    WithRobot,
 )
 from coman_drake.runs.row_schema import RowColumns, RowSchema, RowTable
-from coman_drake.robot.model import ROBOT_MODELS
 from coman_drake.scenario import (
     DeepMerge,
     DumpScenario,
     LoadScenario,
     Scenario,
     ScenarioError,
-    WithRobot,
 )
 
 #: The shipped sweep specs.

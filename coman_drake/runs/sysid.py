@@ -11,11 +11,10 @@ I = 2.7 kg·m² it turns ζ = 0.27 / 0.072 into B = 47 / 3.5 N·m·s/rad).
 """
 
 import dataclasses
-import typing
 import time
+import typing
 
 import numpy as np
-from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput

@@ -36,8 +36,8 @@ from coman_drake.robot.model import (
     LEG_JOINT_NAMES,
     NUM_LEG_JOINTS,
     MakeComanPlant,
-    StandingStartOf,
     RobotModelOf,
+    StandingStartOf,
 )
 from coman_drake.stabilizer.com_ik_solver import (
     IK_STATUS_CONVERGED,

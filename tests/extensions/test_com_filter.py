@@ -7,7 +7,7 @@ import types
 
 import numpy as np
 import pytest
-from admittance_helpers import Mass, L_COM, ComFromAngles, FixInputs, Length, Tick
+from admittance_helpers import L_COM, ComFromAngles, FixInputs, Length, Mass, Tick
 
 from coman_drake.extensions.com_filter import ComFilterExtension, ComFilterParams, MatchedEquilibrium
 from coman_drake.scenario import LoadScenario, ScenarioError

@@ -23,10 +23,10 @@ from coman_drake.robot.series_elastic_actuators import (
     SeaParams,
     SeaParamsFor,
 )
-from coman_drake.runs.experiments import LoadExperiment, RunExperiment
+from coman_drake.runs.experiments import LoadExperiment, RunExperiment, WithRobot
 from coman_drake.runs.sweep import ParseSweepSpec, SweepError
 from coman_drake.runs.sysid import IdentificationForce, PendulumInertia
-from coman_drake.scenario import LoadScenario, RobotParams, Scenario, ScenarioError, WithRobot
+from coman_drake.scenario import LoadScenario, RobotParams, Scenario, ScenarioError
 
 PUBLISHED_MASS_KG = 31.45  # coman_facts.md §2, the whole robot by the published URDF
 

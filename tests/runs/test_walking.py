@@ -362,6 +362,7 @@ def test_exp5_sagittal_baseline_steps_are_measured():
         assert walking["steps"] == walking["steps_planned"]
 
 
+@pytest.mark.slow  # a long check (30 s of walking, twice): `python -m pytest -m slow`
 def test_exp5_flat_stabiliser_reduces_the_grf_oscillation_and_the_edge_loading():
     """Exp. V's headline (Fig. 16): on the flat platform the stabiliser lowers the cycle-to-cycle
     oscillation of the vertical GRF below the unstabilised baseline's, both walking every step

@@ -6,10 +6,9 @@ import math
 import numpy as np
 import pytest
 from admittance_helpers import (
-    M_MODEL,
-    Mass,
     I_PIVOT,
     L_COM,
+    M_MODEL,
     PORTS_IN,
     PORTS_OUT,
     AutoDiffAndCentralJacobians,
@@ -18,6 +17,7 @@ from admittance_helpers import (
     FixInputs,
     G,
     Length,
+    Mass,
     OperatingPoint,
     Outputs,
     RandomInputs,

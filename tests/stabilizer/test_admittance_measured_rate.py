@@ -10,7 +10,6 @@ import math
 import numpy as np
 import pytest
 from admittance_helpers import (
-    Mass,
     B_Y,
     I_PIVOT,
     KS_Y,
@@ -26,6 +25,7 @@ from admittance_helpers import (
     Flatten,
     G,
     Length,
+    Mass,
     OperatingPoint,
     Outputs,
     ReducedLoopSpectrum,
