@@ -187,6 +187,20 @@ def Sweeps(runner) -> dict:
                 rows.append([name, LABELS[model], config, o["runs"],
                              f"{100 * o['success_rate']:.0f} %",
                              f"{100 * o['wilson95'][0]:.0f}–{100 * o['wilson95'][1]:.0f} %"])
+    # The model-uncertainty Monte Carlo about the whole body's own calibration (the shipped
+    # spec's servo ranges are about the lower body's).
+    name = "model_uncertainty_whole_body"
+    out = _Dir(runner, "whole_body") / "sweeps" / name
+    runner.Command(out / "sweep.done", "sweep", g.ROOT / "coman_drake" / "runs" / "sweeps" /
+                   f"{name}.yaml", "--out", out, "--workers", runner.workers, "--quiet")
+    if runner.run and not (out / "sweep.done").exists():
+        (out / "sweep.done").write_text("")
+    runner.Command(out / "envelope.json", "envelope", out)
+    env = envelopes[(name, "whole_body")] = g._Json(out / "envelope.json")
+    for config, o in sorted(env["overall"].items()):
+        rows.append([name, LABELS["whole_body"], config, o["runs"],
+                     f"{100 * o['success_rate']:.0f} %",
+                     f"{100 * o['wilson95'][0]:.0f}–{100 * o['wilson95'][1]:.0f} %"])
     g.Write("robots_sweeps", "coman-drake sweep NAME.yaml [--robot whole_body]; coman-drake "
             "envelope DIR (envelope.json)", ["sweep", "model", "configuration", "runs", "success",
                                              "95 % interval"], rows)

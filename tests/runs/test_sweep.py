@@ -314,6 +314,8 @@ def test_shipped_sweeps_expand():
     from coman_drake.runs.sweep import SWEEP_DIR
     sizes = {"slope_amplitude_frequency": 5 * 4 * 2, "push_recovery": 3 * 4 * 2 * 2,
              "gains_y": 5 * 8, "model_uncertainty": 40 * 2,
+             # the same Monte Carlo about the whole body's calibration
+             "model_uncertainty_whole_body": 40 * 2,
              # the walking families, training and held-out: 8 draws, each beside --no-stabilizer
              "walking_heldout_constant": 8 * 2, "walking_heldout_ramp": 8 * 2,
              "walking_heldout_sinusoid": 8 * 2,
