@@ -108,6 +108,31 @@ def Figure(source: Path, name: str):
 
 # ---- formatting ---------------------------------------------------------------------------------
 
+def PlotTorsoTilt(curves: dict, path: Path):
+    """Experiments I–IV's torso tilt, one panel each: ``curves`` maps an experiment to its
+    ``(label, log.npz path, line style, colour or None)`` and the panel's title.
+    """
+    import numpy as np
+    from matplotlib.figure import Figure as MplFigure
+
+    fig = MplFigure(figsize=(11, 7))
+    axes = fig.subplots(2, 2).ravel()
+    for ax, (name, (title, lines)) in zip(axes, curves.items()):
+        for label, log_path, style, colour in lines:
+            log = np.load(log_path)
+            ax.plot(log["t"], np.degrees(log["true_torso_tilt"][:, 0]), style, lw=1.1,
+                    color=colour, label=label)
+        ax.set_title(title, fontsize=9)
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("torso tilt [°]")
+        ax.set_ylim(0, 40)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    FIGURES.mkdir(exist_ok=True)
+    fig.savefig(path, dpi=100)
+
+
 def F(value, digits=2, unit=""):
     """A number with ``digits`` significant places (whole numbers in full) and its unit, or "–"."""
     if value is None:

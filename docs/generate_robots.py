@@ -11,7 +11,6 @@ models; the lower body's sweeps, fault suite and COMTEST bench are the other sec
 from pathlib import Path
 
 import generate as g
-import numpy as np
 
 MODELS = ("lower_body", "whole_body")
 LABELS = {"lower_body": "lower body (15.95 kg)", "whole_body": "whole body (31.45 kg)"}
@@ -100,27 +99,12 @@ def Experiments(runner) -> dict:
 
 
 def _PlotExperiments(runner):
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(11, 7))
-    axes = fig.subplots(2, 2).ravel()
-    for ax, name in zip(axes, g.STANDING):
-        for model, colour in zip(MODELS, ("tab:blue", "tab:orange")):
-            folder = _ExperimentRuns(runner, model, name)
-            for file, style, what in (("log.npz", "-", "stabilised"),
-                                      ("log_baseline.npz", "--", "baseline")):
-                log = np.load(folder / file)
-                ax.plot(log["t"], np.degrees(log["true_torso_tilt"][:, 0]), style, lw=1.1,
-                        color=colour, label=f"{LABELS[model]}, {what}")
-        ax.set_title(f"{name} (baseline: {g.BASELINE_NAMES[name]})", fontsize=9)
-        ax.set_xlabel("t [s]")
-        ax.set_ylabel("torso tilt [°]")
-        ax.set_ylim(0, 40)
-        ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7)
-    fig.tight_layout()
-    g.FIGURES.mkdir(exist_ok=True)
-    fig.savefig(g.FIGURES / "robots_experiments.png", dpi=100)
+    g.PlotTorsoTilt({name: (f"{name} (baseline: {g.BASELINE_NAMES[name]})", [
+        (f"{LABELS[model]}, {what}", _ExperimentRuns(runner, model, name) / file, style, colour)
+        for model, colour in zip(MODELS, ("tab:blue", "tab:orange"))
+        for file, style, what in (("log.npz", "-", "stabilised"),
+                                  ("log_baseline.npz", "--", "baseline"))])
+        for name in g.STANDING}, g.FIGURES / "robots_experiments.png")
 
 
 def PaperImpact(runner) -> dict:

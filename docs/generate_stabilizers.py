@@ -178,28 +178,12 @@ def Experiments(runner, out: Path) -> dict:
 
 
 def _PlotExperiments(base: Path, out: Path):
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(11, 7))
-    axes = fig.subplots(2, 2).ravel()
-    for ax, name in zip(axes, g.STANDING):
-        for label, path, style in (
-                ("paper's stabiliser", base / "shipped" / name / "log.npz", "-"),
-                ("paper's alone", base / "paper" / name / "log.npz", ":"),
-                ("DCM", out / "experiments" / name / "log.npz", "-"),
-                ("paper's baseline", base / "shipped" / name / "log_baseline.npz", "--")):
-            log = np.load(path)
-            ax.plot(log["t"], np.degrees(log["true_torso_tilt"][:, 0]), style, lw=1.1,
-                    label=label)
-        ax.set_title(f"{name} (the paper's baseline: {g.BASELINE_NAMES[name]})", fontsize=9)
-        ax.set_xlabel("t [s]")
-        ax.set_ylabel("torso tilt [°]")
-        ax.set_ylim(0, 40)
-        ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7)
-    fig.tight_layout()
-    g.FIGURES.mkdir(exist_ok=True)
-    fig.savefig(g.FIGURES / "stabilizers_experiments.png", dpi=100)
+    g.PlotTorsoTilt({name: (f"{name} (the paper's baseline: {g.BASELINE_NAMES[name]})", [
+        ("paper's stabiliser", base / "shipped" / name / "log.npz", "-", None),
+        ("paper's alone", base / "paper" / name / "log.npz", ":", None),
+        ("DCM", out / "experiments" / name / "log.npz", "-", None),
+        ("paper's baseline", base / "shipped" / name / "log_baseline.npz", "--", None)])
+        for name in g.STANDING}, g.FIGURES / "stabilizers_experiments.png")
 
 
 # ---- sweeps, faults -----------------------------------------------------------------------------

@@ -122,6 +122,16 @@ def _fmt(v):
     return " ".join(f"{x:.9g}" for x in v)
 
 
+def _revolute_joint(name, parent, child, origin, axis, lower, upper, extra=""):
+    """A revolute joint's URDF text (rpy 0; the file's effort and velocity limits)."""
+    return (f'  <joint name="{name}" type="revolute">\n'
+            f'    <parent link="{parent}"/>\n    <child link="{child}"/>\n'
+            f'    <origin xyz="{_fmt(origin)}" rpy="0 0 0"/>\n'
+            f'    <axis xyz="{_fmt(axis)}"/>\n'
+            f'    <limit lower="{lower}" upper="{upper}" effort="{EFFORT_LIMIT_NM}" '
+            f'velocity="{VELOCITY_LIMIT_RADPS}"/>\n' + extra + '  </joint>\n')
+
+
 def _inertial(mass, com, inertia):
     inertia = _inertia_matrix(inertia) if not isinstance(inertia, np.ndarray) else inertia
     return (f'    <inertial>\n      <origin xyz="{_fmt(com)}" rpy="0 0 0"/>\n'
@@ -229,14 +239,8 @@ def _lower_body_elements():
                 if suffix in ("HipLat",):
                     lo, hi = -hi, -lo  # coman_facts.md §1: L HipLat [-0.4363, 1.0472]
             parent_name = parent if parent == "waist" else f"{side}{parent}"
-            out.append(
-                f'  <joint name="{side}{suffix}" type="revolute">\n'
-                f'    <parent link="{parent_name}"/>\n    <child link="{side}{child}"/>\n'
-                f'    <origin xyz="{_fmt((ox, oy, oz))}" rpy="0 0 0"/>\n'
-                f'    <axis xyz="{_fmt(axis)}"/>\n'
-                f'    <limit lower="{lo}" upper="{hi}" effort="{EFFORT_LIMIT_NM}" '
-                f'velocity="{VELOCITY_LIMIT_RADPS}"/>\n'
-                '  </joint>\n')
+            out.append(_revolute_joint(f"{side}{suffix}", parent_name, f"{side}{child}",
+                                       (ox, oy, oz), axis, lo, hi))
         # The F/T sensor: a weld between the ankle link and the sole plate at the sensor frame.
         out.append(
             f'  <joint name="{s}_ft_weld" type="fixed">\n'
@@ -373,15 +377,9 @@ def _upper_body_elements():
                 if suffix == "ShLat":
                     lo, hi = -hi, -lo  # URDF: LShLat [-0.31415, 2.094]
             parent_name = parent if parent == "DWYTorso" else f"{side}{parent}"
-            out.append(
-                f'  <joint name="{side}{suffix}" type="revolute">\n'
-                f'    <parent link="{parent_name}"/>\n    <child link="{side}{child}"/>\n'
-                f'    <origin xyz="{_fmt((ox, oy, oz))}" rpy="0 0 0"/>\n'
-                f'    <axis xyz="{_fmt(axis)}"/>\n'
-                f'    <limit lower="{lo}" upper="{hi}" effort="{EFFORT_LIMIT_NM}" '
-                f'velocity="{VELOCITY_LIMIT_RADPS}"/>\n'
-                f'    <dynamics damping="{ARM_DAMPING_NMS_PER_RAD}"/>\n'
-                '  </joint>\n')
+            out.append(_revolute_joint(
+                f"{side}{suffix}", parent_name, f"{side}{child}", (ox, oy, oz), axis, lo, hi,
+                f'    <dynamics damping="{ARM_DAMPING_NMS_PER_RAD}"/>\n'))
         for name, parent, child, (ox, oy, oz) in HAND_WELDS_RIGHT:
             if side == "L":
                 name = "l" + name[1:] if name.startswith("r_") else "L" + name[1:]
