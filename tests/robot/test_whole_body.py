@@ -180,3 +180,29 @@ def test_whole_body_stands_in_closed_loop_with_its_arms_held():
     com_sensed = sensors.GetOutputPort("com_B").Eval(sensors.GetMyContextFromRoot(context))
     com_true = sensors.GetOutputPort("true_com_B").Eval(sensors.GetMyContextFromRoot(context))
     assert np.linalg.norm(np.asarray(com_sensed) - np.asarray(com_true)) < 5e-3
+
+
+def test_cli_robot_flag(tmp_path, capsys):
+    """``--robot whole_body`` on a runner: the run stands on the whole body's weight, its
+    effective scenario names the model and its calibrated gains; an unknown model is refused by
+    the parser before anything runs.
+    """
+    import json
+
+    from coman_drake import cli
+
+    out = tmp_path / "stand"
+    assert cli.main(["stand", "--robot", "whole_body", "--duration", "1.5", "--out", str(out),
+                     "--quiet"]) == 0
+    metrics = json.loads((out / "metrics.json").read_text())
+    weight_N = StandingStartOf(model="whole_body").mass_kg * 9.81
+    assert metrics["force_z_sum_mean_N"] == pytest.approx(weight_N, rel=0.03)
+    run = tmp_path / "run"
+    assert cli.main(["run", "exp4", "--robot", "whole_body", "--duration", "0.3",
+                     "--no-baseline", "--out", str(run), "--quiet"]) == 0
+    scenario = LoadScenario(run / "scenario.yaml")
+    assert scenario.robot.model == "whole_body"
+    assert scenario.robot.actuators == SeaParamsFor("whole_body")
+    with pytest.raises(SystemExit):
+        cli.main(["stand", "--robot", "half_body", "--out", str(tmp_path / "x"), "--quiet"])
+    assert "half_body" in capsys.readouterr().err
