@@ -137,9 +137,10 @@ def F(value, digits=2, unit=""):
     """A number with ``digits`` significant places (whole numbers in full) and its unit, or "–"."""
     if value is None:
         return "–"
-    if abs(value) >= 10 ** digits:
+    text = f"{value:.{digits}g}"
+    if abs(value) >= 10 ** digits or ("e" in text and abs(value) >= 1):  # 99.7 -> "100"
         return f"{value:.0f}{unit}"
-    return f"{value:.{digits}g}{unit}"
+    return f"{text}{unit}"
 
 
 def Range(pair, digits=2, unit="°"):
