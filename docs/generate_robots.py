@@ -193,13 +193,13 @@ def Sweeps(runner) -> dict:
 
 def Faults(runner) -> dict:
     """The fault suite on Experiment IV on both models (the lower body's is the suite's own
-    run; the whole body runs its exp4 half).
+    run; the whole body runs its exp4 half, stabilised only).
     """
     folders = {"lower_body": runner.results / "faults",
                "whole_body": _Dir(runner, "whole_body") / "faults"}
     runner.Command(folders["whole_body"] / "faults.json", "faults", "--experiments", "exp4",
-                   "--out", folders["whole_body"], "--workers", runner.workers, "--quiet",
-                   *_Robot("whole_body"))
+                   "--no-baseline", "--out", folders["whole_body"], "--workers", runner.workers,
+                   "--quiet", *_Robot("whole_body"))
     worst = {}
     for model, folder in folders.items():
         for r in g._Json(folder / "faults.json")["largest_survived"]:
@@ -213,28 +213,29 @@ def Faults(runner) -> dict:
         text = "none" if r["largest_survived"] is None else f"{r['largest_survived']:g}"
         return text + (" (all)" if r["all_survived"] else "")
 
+    columns = (("lower_body", "stabilised"), ("lower_body", "no_contact_logic"),
+               ("whole_body", "stabilised"))
     rows = []
     for f in faults:
         any_row = next(r for (ff, _, _), r in worst.items() if ff == f)
         rows.append([f, any_row["unit"], ", ".join(f"{v:g}" for v in any_row["tried"])]
-                    + [Cell(worst.get((f, m, c))) for m in MODELS
-                       for c in ("stabilised", "no_contact_logic")])
-    g.Write("robots_faults", "coman-drake faults --experiments exp4 [--robot whole_body] "
-            "(faults.json)", ["fault on exp4", "unit", "levels",
-                              "lower body: stabilised", "lower body: baseline",
-                              "whole body: stabilised", "whole body: baseline"], rows,
+                    + [Cell(worst.get((f, m, c))) for m, c in columns])
+    g.Write("robots_faults", "coman-drake faults (the lower body's suite) and coman-drake faults "
+            "--experiments exp4 --no-baseline --robot whole_body (faults.json)",
+            ["fault on exp4", "unit", "levels", "lower body: stabilised",
+             "lower body: baseline (no contact logic)", "whole body: stabilised"], rows,
             note="Each cell: the most severe level survived (no fall, no divergence); "
-            "\"(all)\": every level. The baseline is the suite's (no contact logic).")
+            "\"(all)\": every level.")
     return worst
 
 
 def Comtest(runner) -> list:
-    """The COMTEST bench on both models."""
+    """The COMTEST bench on both models (the whole body's stabilised configuration)."""
     folders = {"lower_body": runner.results / "comtest",
                "whole_body": _Dir(runner, "whole_body") / "comtest"}
-    runner.Command(folders["whole_body"] / "comtest_summary.json", "comtest", "run", "--out",
-                   folders["whole_body"], "--workers", runner.workers, "--quiet",
-                   *_Robot("whole_body"))
+    runner.Command(folders["whole_body"] / "comtest_summary.json", "comtest", "run",
+                   "--configurations", "stabilised", "--out", folders["whole_body"], "--workers",
+                   runner.workers, "--quiet", *_Robot("whole_body"))
     records = []
     for model, folder in folders.items():
         records += [dict(r, model=model) for r in g._Json(folder / "comtest.json")]
@@ -244,11 +245,13 @@ def Comtest(runner) -> list:
     rows = [[LABELS[r["model"]]] + g._PrtsRow(r) for r in prts]
     fell = [[r["protocol"], r["axis"], f"{r['amplitude_pp_deg']:g}", r["configuration"],
              LABELS[r["model"]]] for r in records if r.get("fell")]
-    g.Write("robots_comtest", "coman-drake comtest run [--robot whole_body] (comtest.json)",
+    source = ("coman-drake comtest run (the lower body's bench) and coman-drake comtest run "
+              "--configurations stabilised --robot whole_body (comtest.json)")
+    g.Write("robots_comtest", source,
             ["model", "axis", "configuration", "amplitude (° p-p)", "outcome",
              "gain at 0.05 / 0.55 / 1.35 Hz", "phase (°) there", "min coherence ≤ 1.35 Hz",
              "min coherence", "human likeness", "estimated sway's gain there"], rows)
-    g.Write("robots_comtest_falls", "coman-drake comtest run [--robot whole_body] (comtest.json)",
+    g.Write("robots_comtest_falls", source,
             ["protocol", "axis", "amplitude (° p-p)", "configuration", "model"],
             fell or [["–", "–", "–", "–", "no trial fell"]])
     return records
