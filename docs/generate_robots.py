@@ -257,6 +257,32 @@ def Comtest(runner) -> list:
     return records
 
 
+def Linearize(runner) -> dict:
+    """The full closed loop linearised about quiet standing on both models, and the IMU torso
+    feedback's gain limit with exp5's controller (``coman-drake linearize [--robot MODEL]``;
+    the lower body's is the ``linearize`` section's run).
+    """
+    folders = {"lower_body": runner.results / "linearize",
+               "whole_body": _Dir(runner, "whole_body") / "linearize"}
+    runner.Command(folders["whole_body"] / "linearization.json", "linearize", "--out",
+                   folders["whole_body"], "--quiet", *_Robot("whole_body"))
+    results = {m: g._Json(f / "linearization.json") for m, f in folders.items()}
+    rows = []
+    for model, r in results.items():
+        full, torso = r["full"], r["torso_feedback_exp5"]
+        rows.append([LABELS[model], full["state_dim"],
+                     f"{full['spectral_radius_excluding_neutral']:.8f}",
+                     g.F(full["autodiff_vs_fd_rel_err"], 2),
+                     g.F(max(full["autodiff_vs_fd_rel_err_by_system"].values()), 2),
+                     " / ".join(g.F(torso[a]["limit"], 3) for a in ("x", "y"))])
+    g.Write("robots_linearize", "coman-drake linearize [--robot whole_body] (linearization.json)",
+            ["model", "states", "spectral radius without the 4 neutral modes",
+             "AutoDiff vs finite differences (relative)", "worst system's",
+             "torso feedback gain limit x / y (exp5's controller; shipped pitch gain 1.28)"],
+            rows)
+    return results
+
+
 def Robots(runner):
     """Every part of the comparison (module docstring), each part skipped with its reason when
     its runs are missing under ``--no-run``.
@@ -267,6 +293,7 @@ def Robots(runner):
     Sweeps(runner)
     Comtest(runner)
     Faults(runner)
+    Linearize(runner)
 
 
 if __name__ == "__main__":  # pragma: no cover - run through docs/generate.py

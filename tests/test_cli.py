@@ -232,7 +232,9 @@ def test_nonpositive_duration_is_refused(tmp_path, capsys, no_simulation, comman
 PAPER_ONLY_S = {"exp1": 14.1, "exp2": 3.5, "exp3": 1.4, "exp4": 0.3}
 
 
-@pytest.mark.parametrize("name", sorted(PAPER_ONLY_S))
+@pytest.mark.parametrize("name", [
+    # exp1 needs 14 s of simulation: a long check (`python -m pytest -m slow`)
+    pytest.param(n, marks=pytest.mark.slow) if n == "exp1" else n for n in sorted(PAPER_ONLY_S)])
 def test_paper_only_runs_record_the_papers_controller_and_no_extension(tmp_path, name):
     """`run expN --paper-only --no-baseline` writes metrics.json with ``"controller": "paper"``
     and ``"extensions": []`` (and no baseline), and the scenario it ran with no extension on.
