@@ -30,6 +30,7 @@ from coman_drake import (
     TerrainEstimatorParams,
 )
 from coman_drake.robot.model import MakeComanPlant
+from coman_drake.robot.series_elastic_actuators import COMPLIANT_INDICES
 
 PERIOD_S = 0.001
 IDENT = np.array([1.0, 0.0, 0.0, 0.0])
@@ -153,6 +154,47 @@ def _bench_chain(n, cold):
                        INPUTS["wrench_l"], n, cold)
 
 
+def CppSeaLinearPart(params, period_s):
+    """The actuators' arithmetic without their hold of non-finite commands, in Drake's C++
+    systems: one discrete ``LinearSystem`` (the compliant motors' exact ZOH step, the spring and
+    servo torques) and a ``Saturation`` (±torque_limit_Nm); inputs ``position_reference`` (12)
+    and ``joint_state`` (24), output ``joint_torque`` (12). What the SEA block would cost as C++
+    (its hold — a non-finite command replaced by the last finite one and counted — has no Drake
+    primitive: decision record 0035).
+    """
+    from pydrake.systems.primitives import LinearSystem, Multiplexer, Saturation
+
+    from coman_drake.robot.series_elastic_actuators import (
+        COMPLIANT_INDICES,
+        STIFF_INDICES,
+        MotorDiscretization,
+    )
+    n, m = 12, len(COMPLIANT_INDICES)
+    A, B = np.zeros((2 * m, 2 * m)), np.zeros((2 * m, 3 * n))  # x = [θ_m, θ̇_m], u = [θ_r, q, v]
+    C, D = np.zeros((n, 2 * m)), np.zeros((n, 3 * n))
+    ks, bs = params.spring_stiffness_Nm_per_rad, params.spring_damping_Nms_per_rad
+    for k, i in enumerate(COMPLIANT_INDICES):
+        Ad, Bd, Cm, Dm = MotorDiscretization(params, period_s, i)
+        A[np.ix_([k, m + k], [k, m + k])] = Ad
+        B[np.ix_([k, m + k], [i, n + i])] = Bd
+        C[i, [k, m + k]] = ks * Cm  # τ = k_s (θ̄_m − q) − b_s q̇
+        D[i, [i, n + i, 2 * n + i]] = ks * Dm[0], ks * (Dm[1] - 1.0), -bs
+    for i in STIFF_INDICES:  # τ = k_p (θ_r − q) − k_d q̇
+        D[i, [i, n + i, 2 * n + i]] = (params.stiff_kp_Nm_per_rad, -params.stiff_kp_Nm_per_rad,
+                                       -params.stiff_kd_Nms_per_rad)
+    b = DiagramBuilder()
+    mux = b.AddSystem(Multiplexer([n, 2 * n]))
+    linear = b.AddSystem(LinearSystem(A, B, C, D, period_s))
+    limit = np.full(n, params.torque_limit_Nm)
+    saturation = b.AddSystem(Saturation(-limit, limit))
+    b.Connect(mux.get_output_port(), linear.get_input_port())
+    b.Connect(linear.get_output_port(), saturation.get_input_port())
+    b.ExportInput(mux.get_input_port(0), "position_reference")
+    b.ExportInput(mux.get_input_port(1), "joint_state")
+    b.ExportOutput(saturation.get_output_port(), "joint_torque")
+    return b.Build(), linear
+
+
 def main():
     """Prints the per-tick timings."""
     ap = argparse.ArgumentParser(description=__doc__,
@@ -190,6 +232,22 @@ def main():
     actuators, values = robot["actuators"]
     t = _bench_fixed(actuators, values, "joint_state", _all_outputs(actuators), n, cold, 0)[50:]
     print(f"{'SeriesElasticActuators':28s} {np.median(t):8.1f} {t.max():9.1f}")
+    cpp, linear = CppSeaLinearPart(actuators.params(), PERIOD_S)
+    t = _bench_fixed(cpp, values, "joint_state", _all_outputs(cpp), n, cold, 0)[50:]
+    # The same torques from the same motor state (the Python block's, as SetInitialState set it).
+    py_context, cpp_context = actuators.CreateDefaultContext(), cpp.CreateDefaultContext()
+    for system, context in ((actuators, py_context), (cpp, cpp_context)):
+        for i, value in enumerate(values):
+            system.get_input_port(i).FixValue(context, value)
+    motor = np.linspace(-0.2, 0.3, 12)
+    actuators.SetMotorState(py_context, motor, 0.1 * motor)
+    compliant = list(COMPLIANT_INDICES)
+    linear.GetMyMutableContextFromRoot(cpp_context).SetDiscreteState(
+        np.concatenate([motor[compliant], 0.1 * motor[compliant]]))
+    gap = np.max(np.abs(actuators.GetOutputPort("joint_torque").Eval(py_context)
+                        - cpp.GetOutputPort("joint_torque").Eval(cpp_context)))
+    print(f"{'  the same, C++ (no hold)':28s} {np.median(t):8.1f} {t.max():9.1f}   "
+          f"(LinearSystem + Saturation; torques equal to {gap:.0e} N·m)")
     return 0
 
 

@@ -9,6 +9,11 @@ median reported, in wall time and in CPU time (the process's own, ``time.process
 - ``bare``: the MultibodyPlant alone, point contact, the joints held by the plant's own implicit
   PD servos (no Python system in the loop), on the platform tilting ±3° at 0.2 Hz;
 - ``bare_hydro``: the same with hydroelastic soles;
+- ``bare_ft``, ``bare_hydro_ft``: those bare plants with one Python probe that evaluates the
+  plant's reaction forces (the foot F/T sensors' source) every tick, beside ``bare_probe`` and
+  ``bare_hydro_probe``, the same probe reading nothing: the difference is the C++ cost of the
+  F/T reactions alone, which the sensors pay every tick (a sensor cannot read less: the
+  reactions come for every joint at once);
 - ``loop``: plant, ComanSensors, SeriesElasticActuators, platform and push sources, fixed joint
   references, on the same platform;
 - ``closed``: Experiment IV, the whole stabiliser of Fig. 7 in the loop
@@ -34,14 +39,23 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 #: Every case, in the order they run within a repeat.
-CASES = ("bare", "bare_hydro", "loop", "closed", "closed_hydro")
+CASES = ("bare", "bare_hydro", "loop", "closed", "closed_hydro", "bare_probe", "bare_ft",
+         "bare_hydro_probe", "bare_hydro_ft")
+#: The cases run unless ``--cases`` names others (the probes are asked for by name).
+DEFAULT_CASES = CASES[:5]
 #: Each case's bare plant (the ratio's denominator) and label.
-BARE_OF = {"loop": "bare", "closed": "bare", "closed_hydro": "bare_hydro"}
+BARE_OF = {"loop": "bare", "closed": "bare", "closed_hydro": "bare_hydro",
+           "bare_probe": "bare", "bare_ft": "bare", "bare_hydro_probe": "bare_hydro",
+           "bare_hydro_ft": "bare_hydro"}
 LABELS = {"bare": "bare plant, point contact (plant PD servos)",
           "bare_hydro": "bare plant, hydroelastic soles",
           "loop": "plant + sensors + SEA, fixed references",
           "closed": "Exp. IV closed loop, point contact",
-          "closed_hydro": "Exp. IV closed loop, hydroelastic"}
+          "closed_hydro": "Exp. IV closed loop, hydroelastic",
+          "bare_probe": "bare, point + a Python probe per tick",
+          "bare_ft": "bare, point + the probe reading F/T reactions",
+          "bare_hydro_probe": "bare, hydroelastic + a Python probe per tick",
+          "bare_hydro_ft": "bare, hydroelastic + the probe reading F/T"}
 
 
 def _scenario(duration_s):
@@ -58,8 +72,35 @@ def _Timed(simulate, duration_s):
     return time.perf_counter() - wall, time.process_time() - cpu
 
 
-def run_bare(duration_s, contact="point"):
-    """The plant alone, joints held by the plant's own PD servos: (wall s, CPU s)."""
+def _AddProbe(builder, plant, read_reactions: bool):
+    """A Python system with a periodic event every 1 ms that evaluates the plant's reaction
+    forces (``read_reactions``) or nothing: what a sensor reading the F/T reactions adds.
+    """
+    from pydrake.common.value import AbstractValue
+    from pydrake.multibody.math import SpatialForce
+    from pydrake.systems.framework import EventStatus, LeafSystem
+
+    class Probe(LeafSystem):
+        def __init__(self):
+            super().__init__()
+            self._port = self.DeclareAbstractInputPort(
+                "reaction_forces", AbstractValue.Make([SpatialForce()]))
+            self.DeclarePeriodicPublishEvent(0.001, 0.0, self._Read)
+
+        def _Read(self, context):
+            if read_reactions:
+                self._port.Eval(context)
+            return EventStatus.Succeeded()
+
+    probe = builder.AddSystem(Probe())
+    builder.Connect(plant.get_reaction_forces_output_port(), probe.get_input_port())
+
+
+def run_bare(duration_s, contact="point", probe=None):
+    """The plant alone, joints held by the plant's own PD servos: (wall s, CPU s).
+
+    ``probe``: None, "empty" or "reactions" (:func:`_AddProbe`).
+    """
     import numpy as np
     from pydrake.multibody.parsing import Parser
     from pydrake.multibody.plant import AddMultibodyPlant
@@ -102,6 +143,8 @@ def run_bare(duration_s, contact="point"):
     builder.Connect(src.get_output_port(), plant.get_desired_state_input_port(robot))
     motion = builder.AddSystem(PlatformMotionSource(sc.platform))
     builder.Connect(motion.get_output_port(), plant.get_desired_state_input_port(platform))
+    if probe is not None:
+        _AddProbe(builder, plant, probe == "reactions")
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
     pc = plant.GetMyMutableContextFromRoot(context)
@@ -187,8 +230,9 @@ def main():
     ap.add_argument("--duration", type=float, default=10.0, help="simulated time, s (default 10)")
     ap.add_argument("--repeats", type=int, default=5,
                     help="interleaved runs per case, the median reported (default 5, >= 1)")
-    ap.add_argument("--cases", default=",".join(CASES),
-                    help=f"comma-separated, of {list(CASES)} (default: all)")
+    ap.add_argument("--cases", default=",".join(DEFAULT_CASES),
+                    help=f"comma-separated, of {list(CASES)} (default: "
+                         f"{','.join(DEFAULT_CASES)})")
     ap.add_argument("--profile", action="store_true",
                     help="also the closed loop's per-block µs per tick (profile_tick.py)")
     ap.add_argument("--sweep", action="store_true",
@@ -203,7 +247,11 @@ def main():
     if args.case:
         runs = {"bare": run_bare, "bare_hydro": lambda d: run_bare(d, "hydroelastic"),
                 "loop": run_loop, "closed": run_closed,
-                "closed_hydro": lambda d: run_closed(d, "hydroelastic")}
+                "closed_hydro": lambda d: run_closed(d, "hydroelastic"),
+                "bare_probe": lambda d: run_bare(d, probe="empty"),
+                "bare_ft": lambda d: run_bare(d, probe="reactions"),
+                "bare_hydro_probe": lambda d: run_bare(d, "hydroelastic", probe="empty"),
+                "bare_hydro_ft": lambda d: run_bare(d, "hydroelastic", probe="reactions")}
         wall, cpu = runs[args.case](args.duration)
         peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
         print(json.dumps({"case": args.case, "rtf_wall": args.duration / wall,
@@ -224,6 +272,15 @@ def main():
                  if "ratio_rtf_wall" in r else f"{'1':>10s} {'1':>9s}")
         print(f"  {LABELS[case]:44s} {r['rtf_wall']:9.3f} {r['rtf_cpu']:8.3f} {ratio} "
               f"{r['peak_memory_MB']:8.0f}")
+    for plain, probe, ft in (("bare", "bare_probe", "bare_ft"),
+                             ("bare_hydro", "bare_hydro_probe", "bare_hydro_ft")):
+        if probe in result and ft in result:  # µs per 1 ms tick (the simulated step)
+            per_tick = {c: 1e3 / result[c]["rtf_wall"] for c in (plain, probe, ft)
+                        if c in result}
+            result[ft]["reactions_us_per_tick"] = per_tick[ft] - per_tick[probe]
+            print(f"  {ft}: the F/T reactions cost {per_tick[ft] - per_tick[probe]:.0f} µs per "
+                  f"tick (probe reading them − probe reading nothing)"
+                  + (f"; the bare step {per_tick[plain]:.0f} µs" if plain in per_tick else ""))
     for case, target in (("closed", 0.5), ("loop", 0.7), ("closed_hydro", 0.5)):
         if "ratio_rtf_wall" in result.get(case, {}):
             got = result[case]["ratio_rtf_wall"]
@@ -235,9 +292,14 @@ def main():
 
         one, _ = sweep_bench.Measure(1, 6, 3.0)
         two, _ = sweep_bench.Measure(2, 6, 3.0)
-        result["sweep"] = {"runs_per_min_1": one, "runs_per_min_2": two, "ratio": two / one}
+        pool_one = sweep_bench.MeasurePool(1, 6, 3.0)
+        pool_two = sweep_bench.MeasurePool(2, 6, 3.0)
+        result["sweep"] = {"runs_per_min_1": one, "runs_per_min_2": two, "ratio": two / one,
+                           "pool_runs_per_min_1": pool_one, "pool_runs_per_min_2": pool_two,
+                           "pool_ratio": pool_two / pool_one}
         print(f"  sweep throughput (6 runs of 3 s): 1 worker {one:.2f}, 2 workers {two:.2f} "
-              f"runs/min, ratio {two / one:.2f} (target >= 1.8)")
+              f"runs/min, ratio {two / one:.2f} (target >= 1.8); the same runs on a plain "
+              f"process pool (no Dask): ratio {pool_two / pool_one:.2f}")
     if args.profile:
         out = subprocess.run([sys.executable, str(HERE / "profile_tick.py"), "--duration",
                               str(args.duration)], capture_output=True, text=True, check=True)

@@ -7,6 +7,11 @@ worker is started before the clock starts (imports and Drake load excluded); eac
 own diagram (included: that is what a sweep pays per run). Prints runs per minute, their ratio
 (target ≥ 1.8 on 2 cores) and the peak memory (max RSS) of each worker.
 
+Beside it, the machine's own ceiling: the same runs on a plain process pool (``multiprocessing``,
+1 then 2 processes, warmed the same way, no Dask), whose ratio is what two processes achieve
+side by side on this machine (shared caches, memory bandwidth, the hypervisor); Dask's own cost
+is the gap between the two ratios.
+
     python benchmarks/sweep.py --runs 6 --duration 3
 """
 
@@ -48,6 +53,29 @@ def Measure(workers, runs, duration_s):
     return runs / wall * 60.0, peaks
 
 
+def _PoolRun(amplitude_deg, duration_s):
+    """One run of the sweep's (exp4, pitch amplitude ``amplitude_deg``), built and simulated."""
+    from coman_drake.runs.experiments import LoadExperiment, RunExperiment
+    scenario = LoadExperiment("exp4")
+    scenario.duration_s = duration_s
+    scenario.platform.pitch.amplitude_deg = amplitude_deg
+    return RunExperiment(scenario)[0]["fell"]
+
+
+def MeasurePool(processes, runs, duration_s):
+    """Runs per minute of the same runs on a plain pool of ``processes`` processes (no Dask)."""
+    import functools
+    import multiprocessing
+
+    amplitudes = [1.0 + i for i in range(runs)]
+    with multiprocessing.get_context("spawn").Pool(processes, initializer=_Warm) as pool:
+        pool.map(abs, range(processes), chunksize=1)  # every process started and warmed
+        t0 = time.perf_counter()
+        pool.map(functools.partial(_PoolRun, duration_s=duration_s), amplitudes, chunksize=1)
+        wall = time.perf_counter() - t0
+    return runs / wall * 60.0
+
+
 def main():
     """Measures 1 and 2 workers and prints the comparison."""
     ap = argparse.ArgumentParser(description=__doc__,
@@ -64,6 +92,10 @@ def main():
     print(f"  2 workers: {two:6.2f} runs/min   peak memory per worker "
           f"{', '.join(f'{p:.0f}' for p in peak2)} MB")
     print(f"  ratio 2 / 1 workers: {two / one:.2f} (target >= 1.8)")
+    pool_one = MeasurePool(1, args.runs, args.duration)
+    pool_two = MeasurePool(2, args.runs, args.duration)
+    print(f"  the machine's ceiling, the same runs on a plain process pool (no Dask): 1 process "
+          f"{pool_one:.2f}, 2 processes {pool_two:.2f} runs/min, ratio {pool_two / pool_one:.2f}")
     return 0
 
 

@@ -24,6 +24,7 @@ pose (docs: extensions/sag-compensation). Where it acts: ``sag_offset`` + the CO
 references → the SEA.
 """
 
+import bisect
 import dataclasses
 
 import numpy as np
@@ -347,6 +348,11 @@ def SagCompensator_(T):
                                      f"12) array, got shape {support.shape}")
                 tables += [support[0], support[1]]
             self._grid, self._tables = grid, tables
+            # For T = float: the grid as Python floats (bisect instead of np.searchsorted) and
+            # each segment's slope computed once, by the same expression as _Interpolate's.
+            self._grid_f = grid.tolist()
+            self._slopes = [[(t[a][1:] - t[a][:-1]) / (grid[1:] - grid[:-1])[:, None]
+                             for a in range(2)] for t in tables]
             self._zero = [0.5 * (self._Interpolate(t, 0, 0.0) + self._Interpolate(t, 1, 0.0))
                           for t in tables]
             self._equilibrium = self.DeclareVectorInputPort("equilibrium", 2)
@@ -369,7 +375,24 @@ def SagCompensator_(T):
             slope = (table[i + 1] - table[i]) / (grid[i + 1] - grid[i])
             return table[i] + slope * (q - grid[i])
 
+        def _InterpolateFloat(self, k, axis, q):
+            """``_Interpolate`` for a float ``q``: the same values, the segment found by bisect
+            and its slope precomputed (this runs every control tick).
+            """
+            grid, table = self._grid_f, self._tables[k][axis]
+            if q <= grid[0]:
+                return table[0] + 0.0 * q
+            if q >= grid[-1]:
+                return table[-1] + 0.0 * q
+            i = min(bisect.bisect_right(grid, q) - 1, len(grid) - 2)
+            return table[i] + self._slopes[k][axis][i] * (q - grid[i])
+
         def _Offset(self, k, q0):
+            if T is float:
+                q_x, q_y = float(q0[0]), float(q0[1])
+                if q_x == q_x and q_y == q_y:  # (NaN: the generic path's NaN semantics)
+                    return self._InterpolateFloat(k, 0, q_x) + \
+                        self._InterpolateFloat(k, 1, q_y) - self._zero[k]
             table = self._tables[k]
             return self._Interpolate(table, 0, q0[0]) + self._Interpolate(table, 1, q0[1]) \
                 - self._zero[k]

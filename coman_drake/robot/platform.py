@@ -244,6 +244,17 @@ def PlatformMotionSource_(T):
 
         def _calc(self, context, output):
             t = context.get_time()
+            if T is float:
+                # The same values as below, without the array arithmetic: each axis's profile
+                # evaluated, the offset (when connected) added entry by entry.
+                params = self._params
+                r, rd = params.roll.evaluate(t)
+                p, pd = params.pitch.evaluate(t)
+                state = [r, p, rd, pd]
+                if self._offset.HasValue(context):
+                    state = [a + b for a, b in zip(state, self._offset.Eval(context).tolist())]
+                output.SetFromVector(state)
+                return
             t = t.value() if hasattr(t, "value") else t
             state = self._params.evaluate(float(t))
             if self._offset.HasValue(context):

@@ -170,6 +170,36 @@ def test_table_and_compensator(setup):
     np.testing.assert_allclose(derivs[:, 1], slope, atol=1e-9)
 
 
+def test_compensator_float_path_equals_generic_path():
+    """The float block's interpolation (bisect, precomputed slopes) gives bit for bit the values
+    of the scalar-generic one (its AutoDiffXd conversion), inside, at and beyond the grid, on
+    both axes and with the walking blend; a NaN equilibrium gives NaN offsets on both.
+    """
+    rng = np.random.default_rng(7)
+    grid = np.sort(rng.uniform(-0.3, 0.3, 9))
+    table, support = rng.normal(size=(2, 9, 12)), rng.normal(size=(2, 2, 9, 12))
+    for tables in ((table,), (table, support)):
+        sag = SagCompensator(grid, *tables)
+        ad = sag.ToAutoDiffXd()
+        contexts = sag.CreateDefaultContext(), ad.CreateDefaultContext()
+        cases = [[grid[0], grid[-1]], [grid[3], grid[4]], [-1.0, 1.0], [0.0, np.nan]] + \
+            rng.uniform(-0.35, 0.35, (20, 2)).tolist()
+        for q0 in cases:
+            for weight in ([0.2, 0.5, 0.9] if len(tables) == 2 else [None]):
+                out = []
+                for system, context in zip((sag, ad), contexts):
+                    system.GetInputPort("equilibrium").FixValue(context, np.array(q0))
+                    if weight is not None:
+                        system.GetInputPort("support_weight_l").FixValue(context, [weight])
+                    value = system.GetOutputPort("joint_offset").Eval(context)
+                    out.append(np.array([getattr(v, "value", lambda: v)() for v in value],
+                                        dtype=float))
+                if np.isnan(q0[1]):
+                    assert np.all(np.isnan(out[0])) and np.all(np.isnan(out[1]))
+                else:
+                    np.testing.assert_array_equal(out[0], out[1])
+
+
 def test_compensator_rejects_bad_tables():
     """A grid not strictly increasing or offsets of the wrong shape are refused, naming them."""
     with pytest.raises(ValueError, match="grid_rad"):
