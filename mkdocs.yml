@@ -157,6 +157,7 @@ nav:
           - decisions/0052-rejected-equilibrium-lead.md
           - decisions/0053-rejected-walking-rate-filter-2hz.md
           - decisions/0054-rejected-support-frame-alternatives.md
+          - decisions/0055-rejected-sea-linear-system.md
   - API reference:
       - api/index.md
       - The robot and its lab:

@@ -160,7 +160,7 @@ def CppSeaLinearPart(params, period_s):
     servo torques) and a ``Saturation`` (±torque_limit_Nm); inputs ``position_reference`` (12)
     and ``joint_state`` (24), output ``joint_torque`` (12). What the SEA block would cost as C++
     (its hold — a non-finite command replaced by the last finite one and counted — has no Drake
-    primitive: decision record 0035).
+    primitive: decision record 0055).
     """
     from pydrake.systems.primitives import LinearSystem, Multiplexer, Saturation
 

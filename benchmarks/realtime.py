@@ -38,6 +38,8 @@ import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
+#: The shortest run, s: ten log periods of the closed loop's metrics.
+MIN_DURATION_S = 0.05
 #: Every case, in the order they run within a repeat.
 CASES = ("bare", "bare_hydro", "loop", "closed", "closed_hydro", "bare_probe", "bare_ft",
          "bare_hydro_probe", "bare_hydro_ft")
@@ -240,8 +242,9 @@ def main():
     ap.add_argument("--json", help="write every figure to this JSON file")
     ap.add_argument("--case", choices=CASES, help=argparse.SUPPRESS)
     args = ap.parse_args()
-    if not args.duration > 0:
-        ap.error(f"--duration = {args.duration}: accepted > 0 s")
+    if not args.duration >= MIN_DURATION_S:
+        ap.error(f"--duration = {args.duration}: accepted >= {MIN_DURATION_S} s (the closed "
+                 "loop's metrics need logged samples)")
     if args.repeats < 1:
         ap.error(f"--repeats = {args.repeats}: accepted an integer >= 1")
     if args.case:
@@ -290,16 +293,12 @@ def main():
         sys.path.insert(0, str(HERE))
         import sweep as sweep_bench
 
-        one, _ = sweep_bench.Measure(1, 6, 3.0)
-        two, _ = sweep_bench.Measure(2, 6, 3.0)
-        pool_one = sweep_bench.MeasurePool(1, 6, 3.0)
-        pool_two = sweep_bench.MeasurePool(2, 6, 3.0)
-        result["sweep"] = {"runs_per_min_1": one, "runs_per_min_2": two, "ratio": two / one,
-                           "pool_runs_per_min_1": pool_one, "pool_runs_per_min_2": pool_two,
-                           "pool_ratio": pool_two / pool_one}
-        print(f"  sweep throughput (6 runs of 3 s): 1 worker {one:.2f}, 2 workers {two:.2f} "
-              f"runs/min, ratio {two / one:.2f} (target >= 1.8); the same runs on a plain "
-              f"process pool (no Dask): ratio {pool_two / pool_one:.2f}")
+        r = sweep_bench.MeasureAll(6, 3.0, 3, progress=_Progress)
+        result["sweep"] = r
+        print(f"  sweep throughput (6 runs of 3 s, median of 3 rounds): 1 worker "
+              f"{r['dask_1']:.2f}, 2 workers {r['dask_2']:.2f} runs/min, ratio "
+              f"{r['dask_ratio']:.2f} (target >= 1.8); the same runs on a plain process pool "
+              f"(no Dask): ratio {r['pool_ratio']:.2f}")
     if args.profile:
         out = subprocess.run([sys.executable, str(HERE / "profile_tick.py"), "--duration",
                               str(args.duration)], capture_output=True, text=True, check=True)

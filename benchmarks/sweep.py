@@ -53,6 +53,13 @@ def Measure(workers, runs, duration_s):
     return runs / wall * 60.0, peaks
 
 
+def _Pid(_):
+    """This process's id, after a short wait (so that every process of a pool takes a task)."""
+    import os
+    time.sleep(0.2)
+    return os.getpid()
+
+
 def _PoolRun(amplitude_deg, duration_s):
     """One run of the sweep's (exp4, pitch amplitude ``amplitude_deg``), built and simulated."""
     from coman_drake.runs.experiments import LoadExperiment, RunExperiment
@@ -69,11 +76,42 @@ def MeasurePool(processes, runs, duration_s):
 
     amplitudes = [1.0 + i for i in range(runs)]
     with multiprocessing.get_context("spawn").Pool(processes, initializer=_Warm) as pool:
-        pool.map(abs, range(processes), chunksize=1)  # every process started and warmed
+        # Every process started and warmed (its initializer has run once it answers a task).
+        while len(set(pool.map(_Pid, range(4 * processes), chunksize=1))) < processes:
+            pass
         t0 = time.perf_counter()
         pool.map(functools.partial(_PoolRun, duration_s=duration_s), amplitudes, chunksize=1)
         wall = time.perf_counter() - t0
     return runs / wall * 60.0
+
+
+def MeasureAll(runs, duration_s, repeats, pool=True, progress=None) -> dict:
+    """``repeats`` rounds, each 1 then 2 Dask workers (and, with ``pool``, 1 then 2 pool
+    processes): per configuration the rates of every round and their median, and the median of
+    the rounds' ratios (each ratio from two measurements minutes apart at most: the machine's
+    speed drifts more than that between rounds).
+    """
+    import statistics
+
+    rounds = []
+    for k in range(repeats):
+        one, peak1 = Measure(1, runs, duration_s)
+        two, peak2 = Measure(2, runs, duration_s)
+        row = {"dask_1": one, "dask_2": two, "peak_1_MB": peak1, "peak_2_MB": peak2}
+        if pool:
+            row.update(pool_1=MeasurePool(1, runs, duration_s),
+                       pool_2=MeasurePool(2, runs, duration_s))
+        rounds.append(row)
+        if progress:
+            progress(f"  round {k + 1}/{repeats}: Dask {one:.2f} / {two:.2f} runs/min"
+                     + (f", pool {row['pool_1']:.2f} / {row['pool_2']:.2f}" if pool else ""))
+    result = {"rounds": rounds}
+    for kind in ("dask", "pool") if pool else ("dask",):
+        for n in (1, 2):
+            result[f"{kind}_{n}"] = statistics.median(r[f"{kind}_{n}"] for r in rounds)
+        result[f"{kind}_ratio"] = statistics.median(r[f"{kind}_2"] / r[f"{kind}_1"]
+                                                    for r in rounds)
+    return result
 
 
 def main():
@@ -82,20 +120,27 @@ def main():
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--runs", type=int, default=6, help="runs per measurement (default 6)")
     ap.add_argument("--duration", type=float, default=3.0, help="simulated s per run (default 3)")
+    ap.add_argument("--repeats", type=int, default=3,
+                    help="rounds of (1 worker, 2 workers), the medians reported (default 3)")
     args = ap.parse_args()
-    if args.runs < 2 or not args.duration > 0:
-        ap.error("--runs must be >= 2 and --duration > 0")
-    one, peak1 = Measure(1, args.runs, args.duration)
-    two, peak2 = Measure(2, args.runs, args.duration)
-    print(f"exp4 sweep of {args.runs} runs of {args.duration:g} s (each run builds its diagram)")
-    print(f"  1 worker:  {one:6.2f} runs/min   peak memory per worker {peak1[0]:.0f} MB")
-    print(f"  2 workers: {two:6.2f} runs/min   peak memory per worker "
-          f"{', '.join(f'{p:.0f}' for p in peak2)} MB")
-    print(f"  ratio 2 / 1 workers: {two / one:.2f} (target >= 1.8)")
-    pool_one = MeasurePool(1, args.runs, args.duration)
-    pool_two = MeasurePool(2, args.runs, args.duration)
-    print(f"  the machine's ceiling, the same runs on a plain process pool (no Dask): 1 process "
-          f"{pool_one:.2f}, 2 processes {pool_two:.2f} runs/min, ratio {pool_two / pool_one:.2f}")
+    if args.runs < 2 or not args.duration > 0 or args.repeats < 1:
+        ap.error("--runs must be >= 2, --duration > 0 and --repeats >= 1")
+    r = MeasureAll(args.runs, args.duration, args.repeats,
+                   progress=lambda m: print(m, file=sys.stderr, flush=True))
+    last = r["rounds"][-1]
+    print(f"exp4 sweep of {args.runs} runs of {args.duration:g} s (each run builds its diagram); "
+          f"median of {args.repeats} rounds")
+    print(f"  1 worker:  {r['dask_1']:6.2f} runs/min   peak memory per worker "
+          f"{last['peak_1_MB'][0]:.0f} MB")
+    print(f"  2 workers: {r['dask_2']:6.2f} runs/min   peak memory per worker "
+          f"{', '.join(f'{p:.0f}' for p in last['peak_2_MB'])} MB")
+    ratios = {kind: ", ".join(f"{x[kind + '_2'] / x[kind + '_1']:.2f}" for x in r["rounds"])
+              for kind in ("dask", "pool")}
+    print(f"  ratio 2 / 1 workers: {r['dask_ratio']:.2f} (target >= 1.8; the rounds' ratios "
+          f"{ratios['dask']})")
+    print(f"  the same runs on a plain process pool (no Dask): 1 process {r['pool_1']:.2f}, "
+          f"2 processes {r['pool_2']:.2f} runs/min, ratio {r['pool_ratio']:.2f} (the rounds' "
+          f"{ratios['pool']})")
     return 0
 
 
