@@ -40,6 +40,8 @@ sys.path.insert(0, str(HERE))
 from realtime import BARE_OF, DEFAULT_CASES, LABELS, MIN_DURATION_S  # noqa: E402
 
 PERIOD_S = 0.001
+#: The cases whose systems run the compiled kernels (the others are the plant alone).
+KERNEL_CASES = {"loop", "closed", "closed_hydro"}
 
 
 def _Count(case, duration_s, folder) -> int:
@@ -66,7 +68,7 @@ def Measure(cases, short_s, long_s, processes=2, progress=None) -> dict:
     counts = {}
     with tempfile.TemporaryDirectory() as folder, \
             concurrent.futures.ThreadPoolExecutor(processes) as pool:
-        if set(cases) - {"bare", "bare_hydro"} - {c for c in cases if c.startswith("bare_")}:
+        if set(cases) & KERNEL_CASES:
             # The compiled kernels' numba cache is per CPU, and valgrind's CPU is not the
             # machine's: one short run first compiles them for it, so that no counted run
             # compiles (two runs compiling side by side would not count the same).
