@@ -297,20 +297,19 @@ def AddComanOnPlatform(builder: DiagramBuilder, scenario: Scenario, meshcat=None
             sensor_outputs[name] = demux.get_output_port(i)
     actuators = builder.AddNamedSystem(
         "actuators", SeriesElasticActuators(scenario.robot.actuators, period))
-    if faults is None:
-        builder.Connect(sensor_outputs["joint_state"], actuators.GetInputPort("joint_state"))
-    else:
-        # The springs act on the true deflection and the stiff servos close their loops on
-        # their own motor encoders: the actuators read the plant's joint state, not the
-        # (corrupted) link encoders the controller reads (with ideal sensing the two are equal).
-        joints = LegJoints(plant, robot)
-        select = np.zeros((24, plant.num_multibody_states()))
-        for i, joint in enumerate(joints):
-            select[i, joint.position_start()] = 1.0
-            select[12 + i, plant.num_positions() + joint.velocity_start()] = 1.0
-        true_joints = builder.AddNamedSystem("true_joint_state", MatrixGain(select))
-        builder.Connect(plant.get_state_output_port(), true_joints.get_input_port())
-        builder.Connect(true_joints.get_output_port(), actuators.GetInputPort("joint_state"))
+    # The springs act on the true deflection and the stiff servos close their loops on their
+    # own motor encoders: the actuators read the plant's joint state through a C++ selector,
+    # not the link encoders the controller reads (with ideal sensing the two are equal, and
+    # with realistic sensing those are corrupted). The SEA's torque, which the plant's step
+    # evaluates, then waits on no Python sensor output.
+    joints = LegJoints(plant, robot)
+    select = np.zeros((24, plant.num_multibody_states()))
+    for i, joint in enumerate(joints):
+        select[i, joint.position_start()] = 1.0
+        select[12 + i, plant.num_positions() + joint.velocity_start()] = 1.0
+    true_joints = builder.AddNamedSystem("true_joint_state", MatrixGain(select))
+    builder.Connect(plant.get_state_output_port(), true_joints.get_input_port())
+    builder.Connect(true_joints.get_output_port(), actuators.GetInputPort("joint_state"))
     builder.Connect(actuators.GetOutputPort("joint_torque"),
                     plant.get_actuation_input_port(robot))
 

@@ -178,7 +178,17 @@ def test_standing_loop_is_wired_as_fig7(standing):
                       ("sag_offset", sag.get_output_port().get_name())}
     if sag.HasInputPort("equilibrium"):
         assert source_of(d, "sag_offset", "equilibrium") == ("terrain_estimator", "equilibrium")
-    assert source_of(d, "actuators", "joint_state") == ("sensors", "joint_state")
+    # The actuators read the plant's joint state through a C++ selector (the springs act on the
+    # true deflection); with ideal sensing it equals the sensors' joint_state bit for bit.
+    assert source_of(d, "actuators", "joint_state") == ("true_joint_state", "y0")
+    assert source_of(d, "true_joint_state", "u0") == ("plant", "state")
+    context = d.CreateDefaultContext()
+    SetInitialState(d, context, sc)
+    selector = d.GetSubsystemByName("true_joint_state")
+    sensors = d.GetSubsystemByName("sensors")
+    np.testing.assert_array_equal(
+        selector.get_output_port().Eval(selector.GetMyContextFromRoot(context)),
+        sensors.GetOutputPort("joint_state").Eval(sensors.GetMyContextFromRoot(context)))
     plant = d.GetSubsystemByName("plant")
     robot = plant.GetModelInstanceByName("coman")
     actuation = plant.get_actuation_input_port(robot).get_name()
