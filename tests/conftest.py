@@ -7,11 +7,13 @@ are collected first, so that the last file either worker starts is a short one.
 
 import pytest
 
-#: The longest test files (tens of seconds to two minutes each on two cores), longest first.
+#: The longest test files, longest first (two-worker run, 2 cores: 140, 113, 77, 50, 48, 41, 18,
+#: 18 and 17 s of the suite's 642 s of test time).
 LONGEST_FIRST = ("tests/test_notebooks.py", "tests/runs/test_experiments.py",
-                 "tests/runs/test_walking.py", "tests/runs/test_faults.py",
-                 "tests/runs/test_sweep.py", "tests/test_golden.py", "tests/test_cli.py",
-                 "tests/analysis/test_analysis.py")
+                 "tests/runs/test_faults.py", "tests/runs/test_sweep.py",
+                 "tests/runs/test_walking.py", "tests/test_golden.py",
+                 "tests/runs/test_walking_family.py", "tests/analysis/test_analysis.py",
+                 "tests/bench/test_comtest_bench.py")
 
 
 def pytest_collection_modifyitems(config, items):
