@@ -35,6 +35,7 @@ from coman_drake.runs.monitor import (
     FallMonitor,
     SimulateMonitored,
 )
+from coman_drake.runs.stacked_log import StackedLog
 from coman_drake.scenario import LoadScenario, Scenario, ScenarioError
 
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
@@ -160,11 +161,10 @@ def RunExperiment(scenario: Scenario, meshcat=None, progress=None):
     """
     scenario.validate()
     period = scenario.analysis.log_period_s
-    loggers, built, columns = {}, {}, {}
+    loggers, built = {}, {}
 
     def prebuild(builder, parts):
-        # One logger for every signal: a Multiplexer (C++) stacks them, so the run has one
-        # logging event per period instead of one per signal (columns split after the run).
+        # One logger for every signal (StackedLog: one logging event per period).
         systems = parts.systems()
         logged = SENSORS_LOGGED + ResolveKind(scenario.controller.kind).DIAGNOSTICS + (
             WALKING_LOGGED if parts.stabilizer.gait is not None else ())
@@ -172,13 +172,8 @@ def RunExperiment(scenario: Scenario, meshcat=None, progress=None):
             logged += (("swing_levelling", "levelling_angle"),)
         ports = [parts.coman.sensor(name) if sys == "sensors" else
                  systems[sys].GetOutputPort(name) for sys, name in logged]
-        mux = builder.AddNamedSystem("logged_signals", Multiplexer([p.size() for p in ports]))
-        start = 0
-        for (_, name), port, i in zip(logged, ports, range(len(ports))):
-            builder.Connect(port, mux.get_input_port(i))
-            columns[name] = (start, start + port.size())
-            start += port.size()
-        loggers["all"] = LogVectorOutput(mux.get_output_port(), builder, period)
+        loggers["all"] = StackedLog(builder, {name: port for (_, name), port in zip(logged, ports)},
+                                    period)
         if scenario.analysis.log_sway:
             sway = AddSwayAngle(builder, parts.coman.plant, parts.coman.robot, parts.coman.sensor)
             both = builder.AddNamedSystem("logged_sway", Multiplexer([2, 2, 2]))
@@ -216,9 +211,7 @@ def RunExperiment(scenario: Scenario, meshcat=None, progress=None):
     if coman.visualizer is not None:
         coman.visualizer.StopRecording()
         coman.visualizer.PublishRecording()
-    data = loggers["all"].FindLog(context).data()
-    log = {name: data[a:b].T.copy() for name, (a, b) in columns.items()}
-    log["t"] = loggers["all"].FindLog(context).sample_times().copy()
+    log = loggers["all"].Read(context)
     if "sway" in loggers:
         sway_log = loggers["sway"].FindLog(context).data()
         log["sway_true_deg"], log["sway_estimated_deg"] = sway_log[:2].T.copy(), sway_log[2:4].T.copy()

@@ -4,10 +4,11 @@
 import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+from pydrake.systems.primitives import ConstantVectorSource
 
 from coman_drake.diagram import AddComanOnPlatform, SetInitialState
 from coman_drake.runs.monitor import FallMonitor, SimulateMonitored
+from coman_drake.runs.stacked_log import StackedLog
 from coman_drake.scenario import Scenario
 
 
@@ -40,8 +41,7 @@ def RunStanding(scenario: Scenario, progress=None, log_period_s=0.01):
     names = ("true_sole_pose_l_W", "true_sole_pose_r_W", "true_platform_pose_W",
              "true_torso_tilt", "force_z_l", "force_z_r", "true_platform_angles", "true_com_B",
              "cop_l", "cop_r")
-    loggers = {n: LogVectorOutput(parts.sensors.GetOutputPort(n), builder, log_period_s)
-               for n in names}
+    logged = StackedLog(builder, {n: parts.sensor(n) for n in names}, log_period_s)
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
     SetInitialState(diagram, context, scenario, parts.standing_q)
@@ -51,8 +51,7 @@ def RunStanding(scenario: Scenario, progress=None, log_period_s=0.01):
     sim.Initialize()
     wall = SimulateMonitored(sim, monitor, scenario.duration_s, chunk_s=1.0, progress=progress,
                              label="stand")
-    log = {n: lg.FindLog(context).data().T for n, lg in loggers.items()}
-    log["t"] = loggers[names[0]].FindLog(context).sample_times()
+    log = logged.Read(context)
     slip = 0.0
     for side in ("l", "r"):
         p = _in_plate(log[f"true_sole_pose_{side}_W"], log["true_platform_pose_W"])

@@ -17,12 +17,13 @@ import typing
 import numpy as np
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+from pydrake.systems.primitives import ConstantVectorSource
 
 from coman_drake._internal.config import Config, Field
 from coman_drake.diagram import AddComanOnPlatform, SetInitialState
 from coman_drake.robot.disturbances import Push
 from coman_drake.robot.model import StandingStartOf
+from coman_drake.runs.stacked_log import StackedLog
 from coman_drake.scenario import Scenario
 
 #: The paper's identified figures (Section 2.1, Fig. 3).
@@ -185,10 +186,9 @@ def _simulate_axis(scenario, params, axis, progress):
     builder.Connect(ref.get_output_port(), parts.actuators.GetInputPort("position_reference"))
     names = ("wrench_l", "wrench_r", "sensor_position_l", "sensor_position_r", "true_com_B",
              "cop_l", "cop_r", "force_z_l", "force_z_r")
-    loggers = {n: LogVectorOutput(parts.sensors.GetOutputPort(n), builder,
-                                  params.sample_period_s) for n in names}
-    loggers["push_force"] = LogVectorOutput(parts.pushes.GetOutputPort("push_force"), builder,
-                                            params.sample_period_s)
+    ports = {n: parts.sensor(n) for n in names}
+    ports["push_force"] = parts.pushes.GetOutputPort("push_force")
+    logged = StackedLog(builder, ports, params.sample_period_s)
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
     SetInitialState(diagram, context, sc, parts.standing_q)
@@ -200,8 +200,7 @@ def _simulate_axis(scenario, params, axis, progress):
         if progress:
             progress(f"sysid axis {axis}: {duration * k / 10:5.2f} / {duration:.2f} s")
     wall = time.perf_counter() - t0
-    data = {n: lg.FindLog(context).data().T for n, lg in loggers.items()}
-    data["t"] = loggers["wrench_l"].FindLog(context).sample_times()
+    data = logged.Read(context)
     data["wall_s"] = wall
     data["duration_s"] = duration
     return data
