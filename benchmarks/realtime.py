@@ -15,7 +15,9 @@ median reported, in wall time and in CPU time (the process's own, ``time.process
   F/T reactions alone, which the sensors pay every tick (a sensor cannot read less: the
   reactions come for every joint at once);
 - ``loop``: plant, ComanSensors, SeriesElasticActuators, platform and push sources, fixed joint
-  references, on the same platform;
+  references, on the same platform (``RunStanding``: with its fall monitor and its logger of
+  ten sensor signals every 10 ms; the actuators read the plant's joint state, so the sensors
+  compute their kinematics only for the logger and the monitor, and sample the F/T every tick);
 - ``closed``: Experiment IV, the whole stabiliser of Fig. 7 in the loop
   (``RunExperiment``), point contact;
 - ``closed_hydro``: the same with hydroelastic soles (compared with ``bare_hydro``).
