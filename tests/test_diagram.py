@@ -184,13 +184,16 @@ def test_standing_loop_is_wired_as_fig7(standing):
     assert source_of(d, "true_joint_state", "u0") == ("plant", "state")
     context = d.CreateDefaultContext()
     SetInitialState(d, context, sc)
+    plant = d.GetSubsystemByName("plant")
+    robot = plant.GetModelInstanceByName("coman")
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    rng = np.random.default_rng(0)  # a moving robot: every joint velocity nonzero
+    plant.SetVelocities(plant_context, robot, rng.uniform(-1.0, 1.0, plant.num_velocities(robot)))
     selector = d.GetSubsystemByName("true_joint_state")
     sensors = d.GetSubsystemByName("sensors")
     np.testing.assert_array_equal(
         selector.get_output_port().Eval(selector.GetMyContextFromRoot(context)),
         sensors.GetOutputPort("joint_state").Eval(sensors.GetMyContextFromRoot(context)))
-    plant = d.GetSubsystemByName("plant")
-    robot = plant.GetModelInstanceByName("coman")
     actuation = plant.get_actuation_input_port(robot).get_name()
     assert source_of(d, "plant", actuation) == ("actuators", "joint_torque")
     if sc.controller.support_frame == "estimate":
