@@ -170,10 +170,9 @@ def RunExperiment(scenario: Scenario, meshcat=None, progress=None):
             WALKING_LOGGED if parts.stabilizer.gait is not None else ())
         if parts.stabilizer.swing_levelling is not None:
             logged += (("swing_levelling", "levelling_angle"),)
-        ports = [parts.coman.sensor(name) if sys == "sensors" else
-                 systems[sys].GetOutputPort(name) for sys, name in logged]
-        loggers["all"] = StackedLog(builder, {name: port for (_, name), port in zip(logged, ports)},
-                                    period)
+        ports = {name: parts.coman.sensor(name) if sys == "sensors" else
+                 systems[sys].GetOutputPort(name) for sys, name in logged}
+        loggers["all"] = StackedLog(builder, ports, period)
         if scenario.analysis.log_sway:
             sway = AddSwayAngle(builder, parts.coman.plant, parts.coman.robot, parts.coman.sensor)
             both = builder.AddNamedSystem("logged_sway", Multiplexer([2, 2, 2]))
